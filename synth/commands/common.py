@@ -1,0 +1,71 @@
+"""Helpers shared by the CLI commands."""
+from __future__ import annotations
+
+import json
+import math
+import sys
+from fractions import Fraction
+
+from ..errors import InputError
+from ..problem import Design, load_design, parse_matrix
+
+
+def add_design_args(p, required: bool = True) -> None:
+    p.add_argument("design", nargs="?", help="design file (TOML), e.g. problems/fig2.toml")
+    p.add_argument("--matrix", help='structure matrix inline, rows separated by ";", e.g. "1 1 -2; -1 1 0"')
+
+
+def design_from_args(args) -> Design:
+    if args.design and args.matrix:
+        raise InputError("give either a design file or --matrix, not both")
+    if args.matrix is not None:
+        return Design(matrix=parse_matrix(args.matrix), source="--matrix")
+    if not args.design:
+        raise InputError("no design given: name a design file (e.g. problems/fig2.toml) or use --matrix \"...\"")
+    return load_design(args.design)
+
+
+def _default(o):
+    if isinstance(o, Fraction):
+        return str(o)
+    if hasattr(o, "tolist"):
+        return o.tolist()
+    raise TypeError(f"not JSON serialisable: {type(o)}")
+
+
+def _clean(o):
+    if isinstance(o, float) and not math.isfinite(o):
+        return None
+    if isinstance(o, dict):
+        return {k: _clean(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_clean(v) for v in o]
+    return o
+
+
+def print_json(obj) -> None:
+    sys.stdout.write(json.dumps(_clean(obj), default=_default, indent=2) + "\n")
+
+
+def nonneg_int(name: str):
+    def conv(s: str) -> int:
+        try:
+            v = int(s)
+        except ValueError:
+            raise InputError(f"{name}: expected a whole number, got {s!r}") from None
+        if v < 0:
+            raise InputError(f"{name}: expected a number >= 0, got {v}")
+        return v
+    return conv
+
+
+def finite_float(name: str):
+    def conv(s: str) -> float:
+        try:
+            v = float(s)
+        except ValueError:
+            raise InputError(f"{name}: expected a number, got {s!r}") from None
+        if not math.isfinite(v):
+            raise InputError(f"{name}: expected a finite number, got {s!r}")
+        return v
+    return conv
