@@ -13,7 +13,13 @@ positively spans Rⁿ). Everything here is generated, never copied.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from itertools import combinations
+from math import comb
+
+import numpy as np
+
+from .combinatorics import label, minor_index
 
 
 @dataclass(frozen=True)
@@ -61,3 +67,241 @@ def paper_criterion_holds(signs: dict[tuple[int, ...], int], n: int, m: int, fau
         if not any(all(e.coef * signs[e.minor] * sp > 0 for e in ents) for _, ents in rb.columns):
             return False
     return True
+
+
+# ---------------------------------------------------------------------------
+# The paper's criterion as a Boolean formula (generated), and its printing
+# ---------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Literal:
+    """``D_pivot × D_minor`` has sign ``sign`` (±1): coef · D_minor / D_pivot > 0."""
+
+    pivot: tuple[int, ...]
+    minor: tuple[int, ...]
+    sign: int
+
+
+@dataclass(frozen=True)
+class FailureClause:
+    """One failure set: OR over non-pivot columns j of AND over that column's literals."""
+
+    broken: tuple[int, ...]
+    pivot: tuple[int, ...]
+    columns: tuple[tuple[int, tuple[Literal, ...]], ...]
+
+
+def paper_formula(n: int, m: int, faults: int = 1) -> list[FailureClause]:
+    """The paper's criterion as AND over failure sets of OR over columns of AND of literals."""
+    out = []
+    for rb in paper_structure(n, m, faults):
+        cols = tuple((j, tuple(Literal(rb.pivots, e.minor, e.coef) for e in ents)) for j, ents in rb.columns)
+        out.append(FailureClause(rb.broken, rb.pivots, cols))
+    return out
+
+
+def paper_variables(n: int, m: int, faults: int = 1) -> list[tuple[int, ...]]:
+    """Sorted 0-based minors that the generated paper criterion involves (22 for (3, 7, 1))."""
+    vs = set()
+    for fc in paper_formula(n, m, faults):
+        vs.add(fc.pivot)
+        for _, lits in fc.columns:
+            vs.update(lit.minor for lit in lits)
+    return sorted(vs)
+
+
+def restrict_paper_formula(formula: list[FailureClause], drop) -> list[FailureClause]:
+    """The paper's (3, 7) search "disregarding" minors, made precise.
+
+    A column of N that contains a dropped minor is removed from its failure
+    clause: it can no longer certify the failure, since the sign of one of
+    its entries is unknown. Equivalently, the restricted formula holds iff the
+    full formula holds *for every* sign of the dropped minors (universal
+    quantification). Found by brute force over all 2²² assignments of the 22
+    minors of (16): with D127, D146, D237, D247, D345 dropped this reading
+    accepts exactly 4 of the 2¹⁷ combinations — (17), (18) and their
+    negations — while projecting the dropped minors out existentially
+    (accept if *some* signs of them work) or deleting their literals accept
+    many more (``tests/test_criteria.py`` recomputes all three). A failure
+    clause left without columns makes the formula false.
+    """
+    drop = {tuple(d) for d in drop}
+    out = []
+    for fc in formula:
+        cols = tuple((j, lits) for j, lits in fc.columns if not any(lit.minor in drop for lit in lits))
+        out.append(FailureClause(fc.broken, fc.pivot, cols))
+    return out
+
+
+def _d(S, m: int) -> str:
+    return "D" + label(S, m)
+
+
+def format_paper_criterion(n: int, m: int, faults: int = 1, drop=(), width: int = 0) -> str:
+    """The generated criterion in the paper's notation, one failure set per line.
+
+    Each literal reads ``D_P × D_A > 0`` (pivot minor first, as in (16));
+    a column of N is a parenthesised conjunction, a failure set a bracketed
+    disjunction, and the failure sets are joined by ``and``.
+
+    >>> print(format_paper_criterion(2, 5).splitlines()[1])
+    and [(D13 × D34 > 0 and D13 × D14 < 0) or (D13 × D35 > 0 and D13 × D15 < 0)]   # tendon 2 broken
+    """
+    formula = paper_formula(n, m, faults)
+    if drop:
+        formula = restrict_paper_formula(formula, drop)
+    lines = []
+    for i, fc in enumerate(formula):
+        cols = []
+        for _, lits in fc.columns:
+            cols.append("(" + " and ".join(f"{_d(l.pivot, m)} × {_d(l.minor, m)} {'>' if l.sign > 0 else '<'} 0"
+                                           for l in lits) + ")")
+        body = " or ".join(cols) if cols else "false"
+        who = ", ".join(str(t + 1) for t in fc.broken)
+        note = f"   # tendon{'s' if len(fc.broken) != 1 else ''} {who} broken" if fc.broken else ""
+        lines.append(("    " if i == 0 else "and ") + "[" + body + "]" + note)
+    return "\n".join(lines)
+
+
+def paper_formula_holds(formula: list[FailureClause], signs: dict[tuple[int, ...], int]) -> bool:
+    """Evaluate a (possibly restricted) paper formula on a sign assignment."""
+    return all(any(all(signs[l.pivot] * signs[l.minor] == l.sign for l in lits) for _, lits in fc.columns)
+               for fc in formula)
+
+
+def paper_formula_numpy(formula: list[FailureClause], variables: list[tuple[int, ...]], X: np.ndarray) -> np.ndarray:
+    """Vectorised evaluation: rows of ``X`` (shape (N, len(variables)), entries ±1) → bool (N,)."""
+    pos = {v: i for i, v in enumerate(variables)}
+    ok = np.ones(X.shape[0], dtype=bool)
+    for fc in formula:
+        anyc = np.zeros(X.shape[0], dtype=bool)
+        p = X[:, pos[fc.pivot]]
+        for _, lits in fc.columns:
+            allc = np.ones(X.shape[0], dtype=bool)
+            for l in lits:
+                allc &= (p * X[:, pos[l.minor]]) == l.sign
+            anyc |= allc
+        ok &= anyc
+    return ok
+
+
+# ---------------------------------------------------------------------------
+# The exact criterion: chirotope (three-term Grassmann–Plücker) + hyperplane counts
+# ---------------------------------------------------------------------------
+
+def _sort_sign(seq) -> tuple[tuple[int, ...], int]:
+    """(sorted tuple, sign of the sorting permutation); sign 0 on a repeat."""
+    s = list(seq)
+    inv = sum(1 for i in range(len(s)) for j in range(i + 1, len(s)) if s[i] > s[j])
+    t = tuple(sorted(s))
+    if len(set(t)) < len(t):
+        return t, 0
+    return t, (-1) ** inv
+
+
+@dataclass(frozen=True)
+class GPRelation:
+    """Three-term Grassmann–Plücker relation for (n−2)-set A and a<b<c<d outside A.
+
+    terms: three (coef, S, T) with sorted minors S, T; the relation says
+    Σ coef·χ(S)·χ(T) = 0, so for a uniform chirotope the three products
+    coef·χ(S)·χ(T) are not all of one sign.
+    """
+
+    A: tuple[int, ...]
+    abcd: tuple[int, int, int, int]
+    terms: tuple[tuple[int, tuple[int, ...], tuple[int, ...]], ...]
+
+
+def gp_relations(n: int, m: int) -> list[GPRelation]:
+    """All three-term GP relations of rank n on m elements (none when n < 2)."""
+    out = []
+    if n < 2:
+        return out
+    for A in combinations(range(m), n - 2):
+        rest = [e for e in range(m) if e not in A]
+        for a, b, c, d in combinations(rest, 4):
+            terms = []
+            for coef, (x, y), (z, w) in ((1, (a, b), (c, d)), (-1, (a, c), (b, d)), (1, (a, d), (b, c))):
+                S, s1 = _sort_sign(A + (x, y))
+                T, s2 = _sort_sign(A + (z, w))
+                terms.append((coef * s1 * s2, S, T))
+            out.append(GPRelation(A, (a, b, c, d), tuple(terms)))
+    return out
+
+
+@lru_cache(maxsize=32)
+def gp_arrays(n: int, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """(idx (R, 3, 2) minor positions, coef (R, 3)) of :func:`gp_relations`, for vectorised checks."""
+    mi = minor_index(n, m)
+    rels = gp_relations(n, m)
+    idx = np.array([[[mi.position(S), mi.position(T)] for _, S, T in r.terms] for r in rels],
+                   dtype=np.int64).reshape(-1, 3, 2)
+    coef = np.array([[c for c, _, _ in r.terms] for r in rels], dtype=np.int8).reshape(-1, 3)
+    return idx, coef
+
+
+def is_uniform_chirotope(signs: np.ndarray, n: int, m: int) -> bool:
+    """True iff the lexicographic sign vector (all ±1) satisfies every three-term GP relation."""
+    signs = np.asarray(signs)
+    if (signs == 0).any():
+        return False
+    idx, coef = gp_arrays(n, m)
+    if len(idx) == 0:
+        return True
+    t = coef * signs[idx[:, :, 0]] * signs[idx[:, :, 1]]
+    return bool(((t > 0).any(axis=1) & (t < 0).any(axis=1)).all())
+
+
+def chirotope_mask(X: np.ndarray, n: int, m: int) -> np.ndarray:
+    """Rows of ``X`` (N, C(m,n)) that are uniform chirotopes."""
+    idx, coef = gp_arrays(n, m)
+    ok = (X != 0).all(axis=1)
+    for r in range(len(idx)):
+        t = coef[r][None, :] * X[:, idx[r, :, 0]] * X[:, idx[r, :, 1]]
+        ok &= (t > 0).any(axis=1) & (t < 0).any(axis=1)
+    return ok
+
+
+@dataclass(frozen=True)
+class HyperplaneSides:
+    """For each (n−1)-set S (lexicographic): the tendons e ∉ S with (minor position, sign factor).
+
+    side of e w.r.t. S = factor · χ(S ∪ e), factor = (−1)^{#elements of S greater than e}.
+    """
+
+    hyper: tuple[tuple[int, ...], ...]
+    sides: tuple[tuple[tuple[int, int, int], ...], ...]   # per S: (e, position, factor)
+
+
+def hyperplane_sides(n: int, m: int) -> HyperplaneSides:
+    mi = minor_index(n, m)
+    sides = []
+    for s in range(len(mi.hyper)):
+        row = tuple((e, int(mi.ext_index[s, e]), int(mi.ext_sign[s, e])) for e in range(m) if mi.ext_index[s, e] >= 0)
+        sides.append(row)
+    return HyperplaneSides(tuple(map(tuple, mi.hyper.tolist())), tuple(sides))
+
+
+def exact_criterion_holds(signs: np.ndarray, n: int, m: int, faults: int = 1) -> bool:
+    """Uniform chirotope and every hyperplane has ≥ faults+1 tendons strictly on each side."""
+    from .analysis import fault_tolerance_from_signs
+    signs = np.asarray(signs)
+    return is_uniform_chirotope(signs, n, m) and fault_tolerance_from_signs(signs, n, m) >= faults
+
+
+def format_exact_criterion(n: int, m: int, faults: int = 1) -> str:
+    """Summary of the exact criterion's constraints (the full list is long)."""
+    hs = hyperplane_sides(n, m)
+    lines = [f"variables: all {comb(m, n)} minors D_S (uniform: every D_S ≠ 0)",
+             f"chirotope: {len(gp_relations(n, m))} three-term Grassmann–Plücker relations, e.g."]
+    for r in gp_relations(n, m)[:2]:
+        lines.append("    not all of one sign: " + ", ".join(
+            f"{'+' if c > 0 else '-'}{_d(S, m)}·{_d(T, m)}" for c, S, T in r.terms))
+    lines.append(f"hyperplanes: {len(hs.hyper)} sets of {n - 1} tendons, each with ≥ {faults + 1} of the other "
+                 f"{m - n + 1} tendons strictly on each side, e.g.")
+    for S, row in list(zip(hs.hyper, hs.sides))[:2]:
+        terms = ", ".join(f"{'+' if f > 0 else '-'}{_d(minor_index(n, m).sets[p].tolist(), m)}" for _, p, f in row)
+        lines.append(f"    span {{{label(S, m) or '∅'}}}: at least {faults + 1} of [{terms}] positive and "
+                     f"at least {faults + 1} negative")
+    return "\n".join(lines)
