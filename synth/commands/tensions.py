@@ -1,0 +1,83 @@
+"""``synth tensions``: tendon tensions that produce a joint torque, after failures."""
+from __future__ import annotations
+
+import math
+
+from ..errors import InputError
+from ..problem import Limits
+from ..tensions import distribute, tensions_text
+from .common import add_design_args, design_from_args, finite_float, print_json
+
+
+def parse_torque(text: str) -> list[float]:
+    """``"0.1,-0.2"`` or ``"0.1 -0.2"`` → [0.1, -0.2]; non-numbers and NaN are input errors."""
+    toks = text.replace(",", " ").split()
+    if not toks:
+        raise InputError("--torque: empty; give one number per joint, e.g. --torque=0.1,-0.2")
+    out = []
+    for t in toks:
+        try:
+            v = float(t)
+        except ValueError:
+            raise InputError(f"--torque: {t!r} is not a number; give one number per joint, e.g. --torque=0.1,-0.2") \
+                from None
+        if not math.isfinite(v):
+            raise InputError(f"--torque: {t!r} is not finite; every component must be a finite number")
+        out.append(v)
+    return out
+
+
+def parse_broken(text: str | None, m: int) -> list[int]:
+    """``"3,5"`` (1-based, as printed) → [2, 4]; range and repeats are checked."""
+    if text is None or not text.strip():
+        return []
+    out = []
+    for t in text.replace(",", " ").split():
+        try:
+            v = int(t)
+        except ValueError:
+            raise InputError(f"--broken: {t!r} is not a tendon number; give 1-based numbers, e.g. --broken 3,5") \
+                from None
+        if not 1 <= v <= m:
+            raise InputError(f"--broken: tendon {v} out of range; this design has tendons 1..{m}")
+        if v - 1 in out:
+            raise InputError(f"--broken: tendon {v} given twice")
+        out.append(v - 1)
+    return out
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "tensions", help="tendon tensions within limits that produce a joint torque (after failures)",
+        description="Minimum-norm (default) or minimum-peak tendon tensions within [tension-min, tension-max] "
+                    "producing a joint torque, with some tendons broken; or 'impossible' with an exactly "
+                    "checked witness direction. Negative first torque component: write --torque=-0.1,0.2.")
+    add_design_args(p)
+    p.add_argument("--torque", required=True, help="joint torques, one per joint, e.g. --torque=0.1,-0.2")
+    p.add_argument("--broken", help="broken tendons, 1-based, e.g. --broken 3,5")
+    p.add_argument("--peak", action="store_true", help="minimise the largest tension instead of the norm")
+    p.add_argument("--tension-min", type=finite_float("--tension-min"), default=None,
+                   help="smallest tension of a working tendon (default: the file's, else 0)")
+    p.add_argument("--tension-max", type=finite_float("--tension-max"), default=None,
+                   help="largest tension (default: the file's, else 1)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    d = design_from_args(args)
+    tau = parse_torque(args.torque)
+    if len(tau) != d.dof:
+        raise InputError(f"--torque: {len(tau)} value(s) given but the design has {d.dof} joints; "
+                         f"give one torque per joint")
+    broken = parse_broken(args.broken, d.tendons)
+    L = d.limits
+    limits = Limits(tension_min=L.tension_min if args.tension_min is None else args.tension_min,
+                    tension_max=L.tension_max if args.tension_max is None else args.tension_max,
+                    radius_min=L.radius_min, radius_max=L.radius_max).validate("--tension-min/--tension-max")
+    r = distribute(d, tau, broken=broken, limits=limits, mode="peak" if args.peak else "norm")
+    if args.json:
+        print_json(r.to_json())
+    else:
+        print(tensions_text(r, d))
+    return 0
