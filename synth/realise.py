@@ -1,0 +1,815 @@
+"""Numeric realisation of sign patterns, with margins (sequential LP, cvxpy + Clarabel).
+
+Given signs for some or all n×n minors of an n × m structure matrix, find a
+matrix B with exactly those signs, every constrained minor at least δ in
+magnitude, entries within the pulley-radius limits and an optional routing
+mask — and then, keeping all that, make B as strong as possible after
+failures.
+
+Method (sequential linear programming with a trust region):
+
+1. *Feasibility / margin.* Around the current B each minor is linearised,
+   D_S(B + Δ) ≈ D_S(B) + ⟨cof(B_S), Δ_S⟩ (the gradient of a determinant is
+   its cofactor matrix). An LP maximises the worst signed margin t subject to
+   σ_S·(D_S + ∇D_S·Δ) ≥ t, the entry bounds and ‖Δ‖∞ ≤ ρ. The trust radius ρ
+   grows when the true improvement matches the predicted one and shrinks
+   when it does not (steps are accepted only if the *true* worst margin
+   improves). Several seeded random starts are tried.
+2. *Design for margin.* With the pattern held (σ_S·D_S ≥ δ, linearised the
+   same way), maximise the fault-tolerant capacity of DESIGN.md: the
+   smallest, over hyperplanes S spanned by n−1 columns, sides ±, and failure
+   sets F with |F| ≤ f, of the support value
+   h = Σ_{j∉S∪F} c_j·σ_j·det[B_S, b_j] / ‖u_S‖ (c_j = t_max on the facing
+   side, t_min behind; u_S the cofactor normal). The worst F for a facet
+   removes its f largest contributions, so every facet term is a smooth
+   ratio between kinks; each LP maximises the minimum of the linearised
+   ratios over the nearly active facets (an SLP on the linearised ratio, a
+   bundle-like active set). ``objective="torque_box"`` replaces the norm
+   ‖u‖ by Σ_i τ_i |u_i|, which gives the largest scale s such that the box
+   |τ_i| ≤ s·τ_box_i is produced after any f failures.
+
+The LPs are cvxpy problems with Parameters (DPP): one compilation per
+problem shape, re-solved with new data at every iteration by Clarabel.
+
+The float result is rounded to short decimals (fewest digits that keep the
+pattern, the margin and the capacity), clipped exactly into the limits and
+the mask, and the pattern is then **re-checked exactly** with
+:func:`synth.verify.verify_signs`; a matrix that fails is never reported.
+A pattern that violates a three-term Grassmann–Plücker relation is not a
+chirotope and is reported as impossible without any numerics.
+"""
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from dataclasses import dataclass, field
+from fractions import Fraction
+from itertools import combinations
+from typing import Callable, Mapping, Sequence
+
+import numpy as np
+
+from .combinatorics import label, minor_index
+from .errors import InputError, SolverError
+from .exact import to_fraction
+from .problem import Limits
+from .verify import Verification, verify_signs
+
+# ---------------------------------------------------------------- tolerances
+#: Internally the matrix is scaled so that r_max = 1 and t_max = 1. The
+#: default minor margin δ (when none is asked) is this fraction of r_max^n:
+#: far enough from zero that rounding to 2–3 decimals cannot flip a sign.
+DEFAULT_MARGIN_FRACTION = 1e-2
+#: Entries a routing mask fixes to + or − are kept at least this fraction of
+#: r_max away from zero when no radius_min is given (a routed tendon has a
+#: pulley of nonzero radius).
+MASK_MIN_FRACTION = 1e-2
+#: Trust-region radius (entries, in units of r_max): start, floor.
+RHO_START, RHO_MIN = 0.3, 1e-5
+#: Step acceptance: true / predicted improvement at least ETA_ACCEPT; grow
+#: the region above ETA_GROW.
+ETA_ACCEPT, ETA_GROW = 0.05, 0.6
+#: Cap on the number of linearised rows per LP (the rows that could be
+#: active within the trust region are taken first; all rows are checked
+#: exactly at every trial point, so a capped row can only cause a rejection).
+MAX_OBJ_ROWS, MAX_CON_ROWS = 400, 2000
+#: Phase 2 stops when the relative improvement over the last few accepted
+#: steps falls below this.
+REL_STALL = 1e-4
+
+
+@dataclass(frozen=True)
+class Realisation:
+    """Result of :func:`realise`.
+
+    ``status`` is ``"realised"`` (``matrix`` holds, exactly, every sign of
+    ``pattern`` — checked by :func:`synth.verify.verify_signs`),
+    ``"not_realised"`` (no matrix found within the limits; says nothing about
+    existence) or ``"not_chirotope"`` (the pattern violates a three-term
+    Grassmann–Plücker relation: no real matrix can have it).
+    """
+
+    status: str
+    dof: int
+    tendons: int
+    pattern: dict[tuple[int, ...], int]
+    matrix: tuple[tuple[Fraction, ...], ...] | None
+    minor_margin: float | None            # min |D_S| over the pattern's minors (all minors if none)
+    capacity_radius: float | None         # tensions in [t_min, t_max], nothing broken
+    fault_tolerant_capacity: float | None  # min over ≤ f failures
+    torque_box_scale: float | None        # only for objective="torque_box"
+    objective: str
+    faults: int
+    limits: Limits
+    seed: int
+    starts_tried: int
+    iterations: int
+    seconds: float
+    message: str
+    verification: Verification | None = None
+    gp_violation: tuple | None = None     # (A, a, b, c, d) 0-based for "not_chirotope"
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "realised"
+
+    def matrix_float(self) -> np.ndarray | None:
+        return None if self.matrix is None else np.array([[float(x) for x in r] for r in self.matrix])
+
+
+# ------------------------------------------------------------------ routing
+def parse_routing(routing, n: int, m: int, where: str = "--routing") -> np.ndarray | None:
+    """A routing mask as an (n, m) array of '+', '-', '0', '*'.
+
+    Accepts ``"+0-;++0;..."`` (rows by ';', entries + - 0 *, spaces
+    ignored) or a nested list of such characters.
+
+    >>> parse_routing("+*;0-", 2, 2).tolist()
+    [['+', '*'], ['0', '-']]
+    """
+    if routing is None:
+        return None
+    if isinstance(routing, np.ndarray):
+        rows = [list(map(str, r)) for r in routing.tolist()]
+    elif isinstance(routing, str):
+        text = routing.strip()
+        if not text:
+            raise InputError(f"{where}: empty mask; give one row per joint separated by ';', e.g. \"+*-;0++\"")
+        rows = [list(r.replace(" ", "").replace(",", "")) for r in text.replace("\n", ";").split(";") if r.strip()]
+    else:
+        rows = [[str(c) for c in r] for r in routing]
+    if len(rows) != n:
+        raise InputError(f"{where}: the mask has {len(rows)} row(s) but there are {n} joints; "
+                         f"give one row per joint separated by ';'")
+    for i, r in enumerate(rows):
+        if len(r) != m:
+            raise InputError(f"{where}: row {i + 1} has {len(r)} entries but there are {m} tendons; "
+                             f"give one of + - 0 * per tendon")
+        bad = [c for c in r if c not in "+-0*"]
+        if bad:
+            raise InputError(f"{where}: row {i + 1} has {bad[0]!r}; entries must be + (tendon on the positive "
+                             f"side), - (negative side), 0 (does not cross the joint) or * (free)")
+    return np.array(rows, dtype="<U1")
+
+
+# ------------------------------------------------------- chirotope check
+def _perm_sign(seq) -> int:
+    s = 1
+    a = list(seq)
+    for i in range(len(a)):
+        for j in range(i + 1, len(a)):
+            if a[i] > a[j]:
+                s = -s
+            elif a[i] == a[j]:
+                return 0
+    return s
+
+
+def grassmann_plucker_violation(pattern: Mapping[tuple[int, ...], int], n: int, m: int):
+    """A three-term Grassmann–Plücker relation the signs violate, or None.
+
+    For an (n−2)-set A and a<b<c<d outside it,
+    [Aab][Acd] − [Aac][Abd] + [Aad][Abc] = 0 for every real matrix, so its
+    three terms cannot all be ≥ 0 with one > 0 (or all ≤ 0 with one < 0).
+    Only relations whose six minors are all in ``pattern`` are checked.
+    Returns ``(A, a, b, c, d)`` (0-based) for the first violation.
+    """
+    if n < 2 or m < n + 2:
+        return None
+    pat = dict(pattern)
+
+    def br(A, x, y):
+        key = tuple(sorted(A + (x, y)))
+        if key not in pat or len(set(key)) < n:
+            return None
+        return _perm_sign(A + (x, y)) * pat[key]
+
+    for A in combinations(range(m), n - 2):
+        rest = [e for e in range(m) if e not in A]
+        for a, b, c, d in combinations(rest, 4):
+            vals = (br(A, a, b), br(A, c, d), br(A, a, c), br(A, b, d), br(A, a, d), br(A, b, c))
+            if None in vals:
+                continue
+            t = (vals[0] * vals[1], -vals[2] * vals[3], vals[4] * vals[5])
+            if (min(t) >= 0 and max(t) > 0) or (max(t) <= 0 and min(t) < 0):
+                return (A, a, b, c, d)
+    return None
+
+
+# --------------------------------------------------------- differentials
+def _cofactors(M: np.ndarray) -> np.ndarray:
+    """Batched cofactor matrices: C[k, i, j] = (−1)^(i+j) det(M_k without row i, column j)."""
+    K, n, _ = M.shape
+    if n == 1:
+        return np.ones_like(M)
+    C = np.empty_like(M)
+    idx = np.arange(n)
+    for i in range(n):
+        ri = idx[idx != i]
+        for j in range(n):
+            cj = idx[idx != j]
+            C[:, i, j] = ((-1) ** (i + j)) * np.linalg.det(M[:, ri][:, :, cj])
+    return C
+
+
+def _minors_and_grads(B: np.ndarray, sets: np.ndarray, grads: bool = True):
+    """Values of the minors ``sets`` (K, n) and their gradients wrt vec(B) (row-major)."""
+    n, m = B.shape
+    sub = np.transpose(B[:, sets], (1, 0, 2))       # (K, n, n)
+    D = np.linalg.det(sub)
+    if not grads:
+        return D, None
+    C = _cofactors(sub)
+    K = len(sets)
+    G = np.zeros((K, n * m))
+    flat = np.arange(n)[None, :, None] * m + sets[:, None, :]   # (K, n, n): entry (i, S_j)
+    G[np.arange(K)[:, None, None], flat] = C
+    return D, G
+
+
+class _Facets:
+    """Facet support terms of the fault-tolerant zonotopes, value and gradient.
+
+    For every (n−1)-set S, with u_S the cofactor normal (u·x = det[B_S, x]),
+    side s = ±1 and φ(u) = ‖u‖ (capacity) or Σ τ_i|u_i| (torque box):
+    g = s·Σ_j a_j (u·b_j) / φ(u), a_j = t_max for tendons on the facing
+    side, t_min behind, 0 for the f largest facing contributions (the worst
+    failure set for this facet) and for j ∈ S.
+    """
+
+    def __init__(self, n: int, m: int, faults: int, t_min: float, t_max: float, box: np.ndarray | None):
+        self.n, self.m, self.f = n, m, faults
+        self.t_min, self.t_max = t_min, t_max
+        self.box = box
+        mi = minor_index(n, m)
+        self.hyper = mi.hyper                               # (H, n−1)
+        H = len(self.hyper)
+        self.inS = np.zeros((H, m), dtype=bool)
+        if n > 1:
+            self.inS[np.repeat(np.arange(H), n - 1), self.hyper.ravel()] = True
+
+    def normals(self, B: np.ndarray) -> np.ndarray:
+        n = self.n
+        H = len(self.hyper)
+        if n == 1:
+            return np.ones((H, 1))
+        sub = np.transpose(B[:, self.hyper], (1, 0, 2))     # (H, n, n−1)
+        u = np.empty((H, n))
+        idx = np.arange(n)
+        for i in range(n):
+            u[:, i] = ((-1) ** (i + n - 1)) * np.linalg.det(sub[:, idx != i, :])
+        return u
+
+    def evaluate(self, B: np.ndarray):
+        """Per-row values (2H,) and what is needed for gradients."""
+        u = self.normals(B)
+        if self.box is None:
+            phi = np.linalg.norm(u, axis=1)
+        else:
+            phi = np.abs(u) @ self.box
+        nu = np.linalg.norm(u, axis=1)
+        if self.box is not None:
+            phi = np.maximum(phi, 1e-9 * nu * self.box.max())
+        p = u @ B                                           # (H, m): det[B_S, b_j]
+        p[self.inS] = 0.0
+        scale = np.abs(B).max() if B.size else 1.0
+        ok = nu > 1e-12 * max(scale, 1e-300) ** (self.n - 1)   # S spans a hyperplane
+        q = np.zeros_like(p)
+        q[ok] = p[ok] / phi[ok, None]
+        vals, coefs = [], []
+        for s in (1.0, -1.0):
+            v = s * q
+            a = np.where(v > 0, self.t_max, self.t_min)
+            a[self.inS] = 0.0
+            if self.f > 0:
+                contrib = np.where(v > 0, v, -np.inf)
+                contrib[self.inS] = -np.inf
+                k = min(self.f, self.m)
+                top = np.argpartition(-contrib, k - 1, axis=1)[:, :k]
+                rows = np.arange(len(v))[:, None]
+                sel = np.isfinite(contrib[rows, top])
+                a[rows, top] = np.where(sel, 0.0, a[rows, top])
+            vals.append((a * v).sum(axis=1))
+            coefs.append(s * a)
+        vals = np.concatenate(vals)
+        coefs = np.concatenate(coefs)                       # (2H, m): g = Σ coef_j (u·b_j)/φ
+        okk = np.concatenate([ok, ok])
+        vals[~okk] = np.inf          # S does not span a hyperplane: no facet
+        return vals, (u, np.where(ok, phi, 1.0), coefs)
+
+    def gradients(self, B: np.ndarray, rows: np.ndarray, vals: np.ndarray, aux) -> np.ndarray:
+        u, phi, coefs = aux
+        n, m = self.n, self.m
+        H = len(self.hyper)
+        h = rows % H
+        c = coefs[rows]                                     # (K, m)
+        ph = phi[h]
+        fin = np.isfinite(vals[rows])
+        g = np.where(fin, vals[rows], 0.0)
+        K = len(rows)
+        G = np.zeros((K, n, m))
+        # columns outside S: coef_j · u / φ
+        G += (c[:, None, :] * u[h][:, :, None]) / ph[:, None, None]
+        if n > 1:
+            w = c @ B.T                                     # (K, n): Σ coef_j b_j
+            if self.box is None:
+                y = u[h] / ph[:, None]
+            else:
+                y = np.sign(u[h]) * self.box[None, :]
+            BS = np.transpose(B[:, self.hyper[h]], (1, 0, 2))   # (K, n, n−1)
+            Cw = _cofactors(np.concatenate([BS, w[:, :, None]], axis=2))[:, :, :n - 1]
+            Cy = _cofactors(np.concatenate([BS, y[:, :, None]], axis=2))[:, :, :n - 1]
+            dS = (Cw - g[:, None, None] * Cy) / ph[:, None, None]
+            cols = self.hyper[h]                            # (K, n−1)
+            kk = np.arange(K)[:, None, None]
+            ii = np.arange(n)[None, :, None]
+            np.add.at(G, (kk, ii, cols[:, None, :]), dS)
+        G = G.reshape(K, n * m)
+        G[~fin] = 0.0
+        return G
+
+
+def fault_tolerant_capacity_fast(B: np.ndarray, faults: int, t_min: float = 0.0, t_max: float = 1.0,
+                                 box=None) -> float:
+    """min over facets and failure sets |F| ≤ f of the support value (float).
+
+    Equals :func:`synth.capacity.capacity_profile`'s fault-tolerant capacity
+    for matrices whose remaining columns span Rⁿ after any f failures (the
+    tests compare the two); with ``box`` it is the torque-box scale.
+    """
+    B = np.asarray(B, dtype=float)
+    n, m = B.shape
+    fac = _Facets(n, m, faults, t_min, t_max, None if box is None else np.asarray(box, float))
+    vals, _ = fac.evaluate(B)
+    return float(vals.min())
+
+
+# ---------------------------------------------------------------- the LP
+class _LP:
+    """max t  s.t.  A Δ + c ≥ t,  E Δ + e ≥ 0,  L ≤ Δ ≤ U  (cvxpy Parameters, DPP)."""
+
+    def __init__(self, N: int, K: int, K1: int):
+        import cvxpy as cp
+
+        self.cp = cp
+        self.N, self.K, self.K1 = N, K, K1
+        self.d = cp.Variable(N)
+        self.t = cp.Variable()
+        self.A = cp.Parameter((K, N))
+        self.c = cp.Parameter(K)
+        self.L = cp.Parameter(N)
+        self.U = cp.Parameter(N)
+        cons = [self.A @ self.d + self.c >= self.t, self.d >= self.L, self.d <= self.U]
+        if K1:
+            self.E = cp.Parameter((K1, N))
+            self.e = cp.Parameter(K1)
+            cons.append(self.E @ self.d + self.e >= 0)
+        self.prob = cp.Problem(cp.Maximize(self.t), cons)
+
+    def solve(self, A, c, L, U, E=None, e=None):
+        cp = self.cp
+        K, K1 = self.K, self.K1
+        # pad with copies of the first row (harmless duplicates) to the compiled shape
+        if len(A) < K:
+            reps = K - len(A)
+            A = np.vstack([A, np.repeat(A[:1], reps, axis=0)])
+            c = np.concatenate([c, np.repeat(c[:1], reps)])
+        self.A.value, self.c.value = A, c
+        self.L.value, self.U.value = L, U
+        if K1:
+            if E is None or len(E) == 0:
+                E, e = np.zeros((K1, self.N)), np.ones(K1)
+            elif len(E) < K1:
+                reps = K1 - len(E)
+                E = np.vstack([E, np.repeat(E[:1], reps, axis=0)])
+                e = np.concatenate([e, np.repeat(e[:1], reps)])
+            self.E.value, self.e.value = E, e
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")   # "inaccurate" is handled by the step test
+                self.prob.solve(solver=cp.CLARABEL, ignore_dpp=False)
+        except cp.error.SolverError:
+            return None
+        st = self.prob.status
+        if st in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) and self.d.value is not None:
+            return np.asarray(self.d.value, float), float(self.t.value)
+        if st in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE, cp.UNBOUNDED, cp.UNBOUNDED_INACCURATE):
+            return None
+        raise SolverError(f"Clarabel returned status {st!r} for a trust-region LP")
+
+
+_LP_CACHE: dict[tuple[int, int, int], _LP] = {}
+
+
+def _lp(N: int, K: int, K1: int) -> _LP:
+    key = (N, K, K1)
+    if key not in _LP_CACHE:
+        if len(_LP_CACHE) > 24:
+            _LP_CACHE.pop(next(iter(_LP_CACHE)))
+        _LP_CACHE[key] = _LP(N, K, K1)
+    return _LP_CACHE[key]
+
+
+def _bucket(k: int) -> int:
+    """Round a row count up so that few problem shapes get compiled."""
+    if k <= 8:
+        return 8
+    b = 8
+    while b < k:
+        b = int(b * 1.5) + 1
+    return b
+
+
+# -------------------------------------------------------------- SLP core
+@dataclass
+class _Bounds:
+    lo: np.ndarray   # per entry (flat), in internal units
+    hi: np.ndarray
+    side_free: np.ndarray   # free entries that must keep |b| ≥ r_min (side fixed by the current sign)
+    r_min: float
+
+    def box(self, x: np.ndarray, rho: float):
+        lo, hi = self.lo.copy(), self.hi.copy()
+        if self.side_free.any():
+            sf = self.side_free
+            pos = x >= 0
+            lo[sf & pos] = np.maximum(lo[sf & pos], self.r_min)
+            hi[sf & ~pos] = np.minimum(hi[sf & ~pos], -self.r_min)
+        L = np.maximum(lo - x, -rho)
+        U = np.minimum(hi - x, rho)
+        U = np.maximum(U, L)
+        return L, U
+
+
+def _select(vals: np.ndarray, G: np.ndarray, width: np.ndarray, cap: int, mode: str) -> np.ndarray:
+    """Rows that can matter inside the box (width = per-entry max |Δ|)."""
+    spread = np.abs(G) @ width
+    if mode == "obj":
+        lower, upper = vals - spread, vals + spread
+        cand = np.flatnonzero(lower <= upper.min())
+        order = cand[np.argsort(lower[cand])]
+    else:
+        lower = vals - spread
+        cand = np.flatnonzero(lower < 0)
+        order = cand[np.argsort(lower[cand])]
+    if len(order) == 0:
+        order = np.array([int(np.argmin(vals))])
+    return order[:cap]
+
+
+def _slp(x: np.ndarray, obj: Callable, con: Callable | None, bounds: _Bounds, *, max_iter: int,
+         stop_at: float | None, deadline: float | None, rho: float = RHO_START, stall_iters: int = 6):
+    """Maximise min_k obj_k(x) s.t. con_k(x) ≥ 0 by trust-region SLP.
+
+    ``obj(x, grads)`` / ``con(x, grads)`` return (values, grad_fn) where
+    grad_fn(rows) gives the gradient rows. Returns (x, value, iterations).
+    """
+    fv, fgrad = obj(x)
+    f = float(fv.min())
+    hist = [f]
+    it = 0
+    while it < max_iter and rho > RHO_MIN:
+        if stop_at is not None and f >= stop_at:
+            break
+        if deadline is not None and time.monotonic() > deadline:
+            break
+        it += 1
+        L, U = bounds.box(x, rho)
+        width = np.maximum(np.abs(L), np.abs(U))
+        # objective rows: select with full gradients (cheap enough) when possible
+        Gall = fgrad(None)
+        rows = _select(fv, Gall, width, MAX_OBJ_ROWS, "obj")
+        A, c = Gall[rows], fv[rows]
+        E = e = None
+        if con is not None:
+            cv, cgrad = con(x)
+            Call = cgrad(None)
+            crow = _select(cv, Call, width, MAX_CON_ROWS, "con")
+            crow = crow[(cv[crow] - np.abs(Call[crow]) @ width) < 0]
+            if len(crow):
+                E, e = Call[crow], cv[crow]
+        K = _bucket(len(A))
+        K1 = 0 if con is None else _bucket(0 if E is None else len(E))
+        sol = _lp(len(x), K, K1).solve(A, c, L, U, E, e)
+        if sol is None:
+            rho *= 0.25
+            continue
+        d, t = sol
+        pred = t - f
+        if pred <= 1e-12 * max(1.0, abs(f)):
+            rho *= 0.25
+            if np.abs(d).max() < 0.5 * rho:   # interior optimum of the model: converged
+                break
+            continue
+        xn = x + d
+        # keep exactly inside the bounds (the LP solution may overshoot by ~1e-9)
+        xn = np.clip(xn, bounds.lo, bounds.hi)
+        fvn, fgradn = obj(xn)
+        fn = float(fvn.min())
+        feas = True
+        if con is not None:
+            cvn, _ = con(xn, want_grad=False)
+            feas = bool((cvn >= 0).all())
+        ratio = (fn - f) / pred
+        if feas and ratio >= ETA_ACCEPT:
+            x, fv, fgrad, f = xn, fvn, fgradn, fn
+            hist.append(f)
+            if ratio >= ETA_GROW and np.abs(d).max() >= 0.9 * rho:
+                rho = min(rho * 2.0, 1.0)
+            elif ratio < 0.25:
+                rho *= 0.5
+            if len(hist) > stall_iters:
+                old = hist[-stall_iters - 1]
+                if f - old <= REL_STALL * max(abs(f), 1e-9) and stop_at is None:
+                    break
+        else:
+            rho *= 0.25 if not feas else 0.35
+    return x, f, it
+
+
+# ------------------------------------------------------------------ API
+OBJECTIVES = ("capacity", "margin", "torque_box")
+
+
+def _norm_pattern(pattern, n: int, m: int) -> dict[tuple[int, ...], int]:
+    if pattern is None:
+        return {}
+    out = {}
+    for S, s in dict(pattern).items():
+        S = tuple(int(i) for i in S)
+        if len(S) != n or list(S) != sorted(set(S)) or S[0] < 0 or S[-1] >= m:
+            raise InputError(f"pattern: minor {S!r} must be {n} distinct increasing tendon indices in 0..{m - 1}")
+        if s not in (1, -1):
+            raise InputError(f"pattern: sign of D{label(S, m)} must be +1 or -1, got {s!r}")
+        out[S] = int(s)
+    return out
+
+
+def _round_matrix(Bf: np.ndarray, digits: int, r_max: Fraction, r_min: Fraction, mask: np.ndarray | None,
+                  fixed_min: Fraction) -> tuple[tuple[Fraction, ...], ...]:
+    """Round entries to ``digits`` decimals of r_max, then clip exactly into limits and mask."""
+    n, m = Bf.shape
+    unit = r_max / 10 ** digits
+    rows = []
+    for i in range(n):
+        row = []
+        for j in range(m):
+            ch = "*" if mask is None else mask[i, j]
+            x = Bf[i, j]
+            if ch == "0":
+                row.append(Fraction(0))
+                continue
+            q = Fraction(round(x / float(unit))) * unit
+            if q > r_max:
+                q = r_max
+            if q < -r_max:
+                q = -r_max
+            lo = max(r_min, fixed_min) if ch in "+-" else r_min
+            if ch == "+" and q < lo:
+                q = lo
+            elif ch == "-" and q > -lo:
+                q = -lo
+            elif ch == "*" and r_min > 0 and abs(q) < r_min:
+                q = r_min if x >= 0 else -r_min
+            row.append(q)
+        rows.append(tuple(row))
+    return tuple(rows)
+
+
+def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max: float = 1.0,
+            radius_min: float = 0.0, routing=None, limits: Limits = Limits(), faults: int = 1,
+            objective: str = "capacity", torque_box=None, seed: int = 0, starts: int = 8,
+            time_limit: float | None = None, max_iter: int = 200, initial=None,
+            progress: Callable[[str], None] | None = None) -> Realisation:
+    """Find a structure matrix with the given minor signs, margins and limits.
+
+    Parameters
+    ----------
+    pattern : dict mapping sorted 0-based column tuples to ±1 (some or all
+        n×n minors), or None/{} for no sign constraint (then the matrix is
+        optimised for ``objective`` alone, with its sign pattern re-read at
+        every step).
+    n, m : joints and tendons.
+    margin : δ, the smallest |D_S| required on the pattern's minors
+        (default 1 % of r_max^n).
+    radius_max, radius_min : |b_ij| ≤ r_max; nonzero entries |b_ij| ≥ r_min.
+    routing : mask, ``"+0-;++0;..."`` or an (n, m) array of + - 0 *.
+    limits : tension limits for the capacity figures.
+    faults : failures f for the fault-tolerant capacity.
+    objective : ``"capacity"`` (maximise the fault-tolerant capacity keeping
+        the pattern with margin δ), ``"margin"`` (maximise the minor margin),
+        ``"torque_box"`` (maximise the scale of the box |τ_i| ≤ s·torque_box_i).
+    seed, starts : random starts are reproducible for a seed.
+    time_limit : seconds; the best verified result so far is returned.
+    initial : optional float matrix to start from (tried first).
+
+    Returns
+    -------
+    Realisation (never raises for an unrealisable pattern: that is a status).
+
+    Examples
+    --------
+    >>> from synth.paper import NAMED_PATTERNS
+    >>> r = realise(NAMED_PATTERNS["(10)"][2], 2, 5, starts=2)
+    >>> r.status, r.verification.ok
+    ('realised', True)
+    """
+    t0 = time.monotonic()
+    deadline = None if time_limit is None else t0 + float(time_limit)
+    say = progress or (lambda s: None)
+    if not (isinstance(n, int) and isinstance(m, int)) or n < 1 or m < n:
+        raise InputError(f"realise: need whole numbers 1 <= n <= m, got n={n!r}, m={m!r}")
+    if objective not in OBJECTIVES:
+        raise InputError(f"realise: objective must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
+    if not (isinstance(radius_max, (int, float)) and math.isfinite(radius_max) and radius_max > 0):
+        raise InputError(f"--radius-max: must be a positive number, got {radius_max!r}")
+    if not (isinstance(radius_min, (int, float)) and math.isfinite(radius_min) and 0 <= radius_min <= radius_max):
+        raise InputError(f"--radius-min: must be between 0 and --radius-max ({radius_max}), got {radius_min!r}")
+    if margin is not None and not (isinstance(margin, (int, float)) and math.isfinite(margin) and margin >= 0):
+        raise InputError(f"--margin: must be a number >= 0, got {margin!r}")
+    if not isinstance(faults, int) or faults < 0 or faults > m - n:
+        raise InputError(f"--faults: must be a whole number in 0..{m - n} (m - n) for {n} joints and {m} tendons, "
+                         f"got {faults!r}")
+    limits = limits.validate("limits")
+    box = None
+    if objective == "torque_box":
+        if torque_box is None:
+            raise InputError("torque_box: objective 'torque_box' needs the required torque per joint, e.g. [1, 0.5, 0.2]")
+        box = np.asarray(torque_box, dtype=float).ravel()
+        if box.shape != (n,) or not np.all(np.isfinite(box)) or (box < 0).any() or not (box > 0).any():
+            raise InputError(f"torque_box: give {n} finite non-negative torques, not all zero; got {torque_box!r}")
+    pat = _norm_pattern(pattern, n, m)
+    mask = parse_routing(routing, n, m)
+    starts = max(1, int(starts))
+
+    def result(status, **kw):
+        base = dict(status=status, dof=n, tendons=m, pattern=pat, matrix=None, minor_margin=None,
+                    capacity_radius=None, fault_tolerant_capacity=None, torque_box_scale=None,
+                    objective=objective, faults=faults, limits=limits, seed=seed, starts_tried=0,
+                    iterations=0, seconds=time.monotonic() - t0, message="")
+        base.update(kw)
+        return Realisation(**base)
+
+    gp = grassmann_plucker_violation(pat, n, m) if pat else None
+    if gp is not None:
+        A, a, b, c, d = gp
+        Al = [i + 1 for i in A]
+        return result("not_chirotope", gp_violation=gp,
+                      message=f"not a chirotope: the Grassmann–Plücker relation for A={Al}, "
+                              f"(a,b,c,d)=({a + 1},{b + 1},{c + 1},{d + 1}) has three terms of one sign, "
+                              "so no real matrix has this sign pattern")
+
+    # ---------------- internal units: r_max = 1, t_max = 1
+    R = float(radius_max)
+    rmin = float(radius_min) / R
+    tmin, tmax = limits.tension_min / limits.tension_max, 1.0
+    delta_user = float(margin) if margin is not None else DEFAULT_MARGIN_FRACTION * R ** n
+    delta = delta_user / R ** n
+    fixed_min = max(rmin, MASK_MIN_FRACTION)
+    N = n * m
+    lo = -np.ones(N)
+    hi = np.ones(N)
+    side_free = np.zeros(N, dtype=bool)
+    if mask is not None:
+        fl = mask.ravel()
+        lo[fl == "0"] = hi[fl == "0"] = 0.0
+        lo[fl == "+"] = fixed_min
+        hi[fl == "-"] = -fixed_min
+        side_free = (fl == "*") & (rmin > 0)
+    else:
+        side_free[:] = rmin > 0
+    bounds = _Bounds(lo, hi, side_free, rmin)
+
+    sets = np.array(list(pat.keys()), dtype=np.int64).reshape(-1, n)
+    sig = np.array(list(pat.values()), dtype=float)
+    fac = _Facets(n, m, faults, tmin, tmax, box)
+
+    def sign_rows(x, want_grad=True, shift=0.0):
+        B = x.reshape(n, m)
+        D, G = _minors_and_grads(B, sets, grads=want_grad)
+        vals = sig * D - shift
+        if not want_grad:
+            return vals, None
+        SG = sig[:, None] * G
+        return vals, (lambda rows: SG if rows is None else SG[rows])
+
+    def cap_rows(x, want_grad=True):
+        B = x.reshape(n, m)
+        vals, aux = fac.evaluate(B)
+        cache = {}
+
+        def grad(rows):
+            if rows is None:
+                if "all" not in cache:
+                    cache["all"] = fac.gradients(B, np.arange(len(vals)), vals, aux)
+                return cache["all"]
+            return fac.gradients(B, np.asarray(rows), vals, aux)
+        return vals, grad
+
+    rng_master = np.random.SeedSequence(seed)
+
+    def start_point(k):
+        if k == 0 and initial is not None:
+            x = np.asarray(initial, float).reshape(N) / R
+            return np.clip(x, lo, hi)
+        rng = np.random.default_rng(rng_master.spawn(k + 1)[k])
+        mag = rng.uniform(max(rmin, 0.2), 1.0, N)
+        sgn = np.where(rng.random(N) < 0.5, -1.0, 1.0)
+        x = mag * sgn
+        if mask is not None:
+            fl = mask.ravel()
+            x[fl == "0"] = 0.0
+            x[fl == "+"] = np.maximum(np.abs(x[fl == "+"]), fixed_min)
+            x[fl == "-"] = -np.maximum(np.abs(x[fl == "-"]), fixed_min)
+        return x
+
+    best = None        # (score, x)
+    total_it = 0
+    tried = 0
+    phase1_best = -np.inf
+    for k in range(starts):
+        if deadline is not None and time.monotonic() > deadline and best is not None:
+            break
+        tried += 1
+        x = start_point(k)
+        if len(sets):
+            stop = None if objective == "margin" else delta * 1.5 + 1e-9
+            x, t, it = _slp(x, lambda z, want_grad=True: sign_rows(z, want_grad), None, bounds,
+                            max_iter=max_iter, stop_at=stop, deadline=deadline)
+            total_it += it
+            phase1_best = max(phase1_best, t)
+            say(f"start {k + 1}: minor margin {t * R ** n:.4g} after {it} LP(s)")
+            if t < delta * (1 + 1e-6):
+                continue
+        if objective == "margin":
+            score = sign_rows(x, False)[0].min() if len(sets) else 0.0
+        else:
+            con = (lambda z, want_grad=True: sign_rows(z, want_grad, shift=delta * 1.02)) if len(sets) else None
+            if con is not None and (con(x, False)[0] < 0).any():
+                # step back inside the strict margin region is not needed; tolerate the phase-1 point
+                con = (lambda z, want_grad=True: sign_rows(z, want_grad, shift=delta))
+            x, score, it = _slp(x, cap_rows, con, bounds, max_iter=max_iter, stop_at=None, deadline=deadline)
+            total_it += it
+            say(f"start {k + 1}: {'fault-tolerant capacity' if box is None else 'torque-box scale'} "
+                f"{score * R * limits.tension_max:.4g} after {it} LP(s)")
+        if best is None or score > best[0]:
+            best = (score, x)
+        if not len(sets) and objective == "margin":
+            break
+
+    if best is None:
+        msg = (f"no matrix found with the pattern's {len(pat)} minor signs at margin δ = {delta_user:.4g} "
+               f"within |b_ij| <= {R:g}" + (" and the routing mask" if mask is not None else "")
+               + f" from {tried} start(s); best worst signed minor {phase1_best * R ** n:.4g}")
+        if deadline is not None and time.monotonic() > deadline:
+            msg += " (time limit reached)"
+        return result("not_realised", starts_tried=tried, iterations=total_it, message=msg)
+
+    # ---------------- round to short decimals and re-check exactly
+    xf = best[1].reshape(n, m)
+    target = best[0]
+    Rf = to_fraction(float(radius_max))
+    rminf = to_fraction(float(radius_min))
+    fminf = max(rminf, Rf * to_fraction(MASK_MIN_FRACTION))
+    chosen = None
+    for digits in (1, 2, 3, 4, 5, 6, 8, 10, 12):
+        M = _round_matrix(xf * R, digits, Rf, rminf, mask, fminf)
+        Mf = np.array([[float(q) for q in r] for r in M]) / R
+        if len(sets):
+            D = _minors_and_grads(Mf, sets, grads=False)[0]
+            if (sig * D < delta * (1 - 1e-9) + 1e-15).any():
+                continue
+        if objective != "margin":
+            sc = fac.evaluate(Mf)[0].min()
+            if sc < target - 2e-3 * max(abs(target), 1e-6) - 1e-12:
+                continue
+        chosen = M
+        break
+    if chosen is None:
+        return result("not_realised", starts_tried=tried, iterations=total_it,
+                      message="the optimised matrix could not be rounded to 12 decimals without losing the pattern")
+    ver = verify_signs([list(r) for r in chosen], pat) if pat else Verification(True, ("no signs asked",))
+    if not ver.ok:
+        return result("not_realised", starts_tried=tried, iterations=total_it, verification=ver,
+                      message="rounded matrix failed the exact sign check: " + "; ".join(ver.problems))
+    from .capacity import capacity_profile
+    from .minors import compute_minors
+
+    Bx = [list(r) for r in chosen]
+    Bf = np.array([[float(q) for q in r] for r in chosen])
+    mn = compute_minors(Bx, Bf)
+    if pat:
+        pos = [mn.index.position(S) for S in pat]
+        margin_val = float(np.abs(mn.values[pos]).min())
+    else:
+        margin_val = float(np.abs(mn.values).min())
+    cap = capacity_profile(Bf, limits.tension_min, limits.tension_max, faults, mn.values, mn.signs)
+    boxscale = None
+    if box is not None:
+        boxscale = fault_tolerant_capacity_fast(Bf, faults, limits.tension_min, limits.tension_max, box)
+    msg = (f"realised with minor margin {margin_val:.4g} (asked {delta_user:.4g}); "
+           f"fault-tolerant capacity {cap.fault_tolerant_capacity:.4g} after {total_it} LP(s), {tried} start(s)")
+    return result("realised", matrix=chosen, minor_margin=margin_val, capacity_radius=cap.capacity_radius,
+                  fault_tolerant_capacity=cap.fault_tolerant_capacity, torque_box_scale=boxscale,
+                  starts_tried=tried, iterations=total_it, verification=ver, message=msg)
