@@ -3,14 +3,14 @@
 The decision procedure is the exact hyperplane test (oriented-matroid form):
 B is k-fault tolerant iff rank B = n and every hyperplane spanned by n−1
 columns has at least k+1 columns strictly on each side. It reads only the
-exact signs of the n×n minors. The sets of columns strictly on one side of
-such a hyperplane are exactly the failure sets that destroy controllability.
+exact signs of the n×n minors. A failure set destroys controllability iff
+it contains every column strictly on one side of such a hyperplane, so the
+minimal fatal failure sets are the minimal one-side sets.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from fractions import Fraction
-from itertools import combinations
 from typing import Any
 
 import numpy as np
@@ -18,10 +18,10 @@ import numpy as np
 from . import exact as X
 from .capacity import CapacityReport, capacity_profile
 from .certificates import check_positive_null_vector, check_witness, left_null_vector, positive_null_vector
-from .combinatorics import label, minor_index
+from .combinatorics import minor_index
 from .criteria import paper_structure
 from .minors import Minors, compute_minors
-from .paper import match_named
+from .paper import NAMED_PATTERNS, match_named
 from .problem import Design, Limits, as_exact_matrix
 
 
@@ -118,85 +118,171 @@ class Analysis:
 
 @dataclass(frozen=True)
 class HyperplaneCounts:
-    """Per (n−1)-set: columns strictly on the + and − side (exact)."""
+    """Per (n−1)-set S: the side of every column, and how many lie strictly on each side (exact).
 
-    sides: np.ndarray   # (H, m) int8: sign of det[B_S, b_e]
-    spans: np.ndarray   # (H,) bool: S spans a hyperplane
+    ``sides[s, e]`` is the sign of det[B_S, b_e] (0 when e ∈ S or b_e lies in
+    span B_S); ``spans[s]`` says whether S spans a hyperplane (some column is
+    off it, which needs rank B_S = n−1); ``pos``/``neg`` count the columns on
+    the + and − side.
+    """
+
+    sides: np.ndarray   # (H, m) int8
+    spans: np.ndarray   # (H,) bool
     pos: np.ndarray
     neg: np.ndarray
 
 
 def hyperplane_counts(signs: np.ndarray, n: int, m: int) -> HyperplaneCounts:
+    """Exact side counts of every hyperplane spanned by n−1 columns, from the minor signs.
+
+    >>> import numpy as np
+    >>> hc = hyperplane_counts(np.array([1, -1, -1], dtype=np.int8), 2, 3)  # D12+, D13-, D23-
+    >>> hc.pos.tolist(), hc.neg.tolist()        # tendon 2 alone on the − side of span{b1}, …
+    ([1, 0, 2], [1, 2, 0])
+    """
     mi = minor_index(n, m)
+    signs = np.asarray(signs, dtype=np.int8)
     safe = np.where(mi.ext_index >= 0, mi.ext_index, 0)
-    sides = np.where(mi.ext_index >= 0, signs[safe] * mi.ext_sign, 0).astype(np.int8)
+    sides = (signs[safe] * mi.ext_sign).astype(np.int8)   # ext_sign is 0 where e ∈ S
     pos = (sides > 0).sum(axis=1)
     neg = (sides < 0).sum(axis=1)
     return HyperplaneCounts(sides, (pos + neg) > 0, pos, neg)
 
 
+def _tolerance(hc: HyperplaneCounts) -> int:
+    if not hc.spans.any():
+        return -1          # rank B < n: every minor is zero
+    return int(np.minimum(hc.pos, hc.neg)[hc.spans].min()) - 1
+
+
 def fault_tolerance_from_signs(signs: np.ndarray, n: int, m: int) -> int:
-    """Fault-tolerance level from the exact minor signs (−1 if not controllable)."""
-    if not (signs != 0).any():
-        return -1
-    hc = hyperplane_counts(signs, n, m)
-    if n == 1:
-        return int(min(hc.pos[0], hc.neg[0])) - 1
-    c = np.minimum(hc.pos, hc.neg)[hc.spans]
-    return int(c.min()) - 1
+    """Fault-tolerance level from the exact minor signs (−1 if not controllable).
+
+    B is k-fault tolerant iff rank B = n and every hyperplane spanned by n−1
+    columns has at least k+1 columns strictly on each side.
+
+    >>> import numpy as np
+    >>> fault_tolerance_from_signs(np.array([1, 0, -1, 1, 0, 1], dtype=np.int8), 2, 4)  # ±e1, ±e2
+    0
+    """
+    return _tolerance(hyperplane_counts(signs, n, m))
+
+
+def _side_masks(hc: HyperplaneCounts, m: int) -> np.ndarray:
+    """Bit masks (int64, or Python ints in an object array when m ≥ 63) of the one-side sets."""
+    rows = np.flatnonzero(hc.spans)
+    plus, minus = hc.sides[rows] > 0, hc.sides[rows] < 0
+    both = np.concatenate([plus, minus])
+    if m < 63:
+        return np.unique(both.astype(np.int64) @ (np.int64(1) << np.arange(m, dtype=np.int64)))
+    keys = {sum(1 << int(i) for i in np.flatnonzero(r)) for r in both}
+    return np.array(sorted(keys), dtype=object)
+
+
+def _set_of(key: int, m: int) -> tuple[int, ...]:
+    return tuple(i for i in range(m) if (key >> i) & 1)
+
+
+def _fatal_from_counts(hc: HyperplaneCounts, m: int, all_minimal: bool, limit: int):
+    if not hc.spans.any():
+        return [], True
+    keys = [int(k) for k in _side_masks(hc, m).tolist()]
+    sizes = [k.bit_count() for k in keys]
+    if not all_minimal:
+        smallest = min(sizes)
+        sets = sorted(_set_of(k, m) for k, s in zip(keys, sizes) if s == smallest)
+        return sets[:limit], len(sets) <= limit
+    order = sorted(range(len(keys)), key=lambda i: (sizes[i], _set_of(keys[i], m)))
+    kept: list[int] = []
+    for i in order:      # by size: a set is minimal iff no kept (smaller or equal) set is inside it
+        k = keys[i]
+        if not any(t & k == t for t in kept):
+            kept.append(k)
+            if len(kept) > limit:
+                break
+    return [_set_of(k, m) for k in kept[:limit]], len(kept) <= limit
 
 
 def fatal_sets(signs: np.ndarray, n: int, m: int, all_minimal: bool = False,
                limit: int = 1000) -> tuple[list[tuple[int, ...]], bool]:
-    """Failure sets that destroy controllability.
+    """Failure sets that destroy controllability (0-based tendon tuples).
 
-    By default all failure sets of the smallest size (each is minimal). With
-    ``all_minimal`` every inclusion-minimal one, at most ``limit`` of them.
-    Returns (sets, complete).
+    A failure set kills controllability iff it contains all columns strictly
+    on one side of some hyperplane spanned by n−1 columns; so the minimal
+    fatal sets are the minimal such one-side sets. By default all fatal sets
+    of the smallest size (each is minimal; the size is the fault tolerance
+    plus one). With ``all_minimal`` every inclusion-minimal one, in order of
+    size, at most ``limit`` of them. Returns ``(sets, complete)``; nothing is
+    returned when B itself is not controllable (the empty set is fatal).
+
+    >>> import numpy as np
+    >>> fatal_sets(np.array([1, 0, -1, 1, 0, 1], dtype=np.int8), 2, 4)  # ±e1, ±e2
+    ([(0,), (1,), (2,), (3,)], True)
     """
-    if not (signs != 0).any():
+    hc = hyperplane_counts(signs, n, m)
+    if _tolerance(hc) < 0:
         return [], True
-    hc = hyperplane_counts(signs, n, m)
-    rows = np.flatnonzero(hc.spans)
-    masks = np.concatenate([(hc.sides[rows] > 0), (hc.sides[rows] < 0)])
-    sizes = masks.sum(axis=1)
-    if not all_minimal:
-        smallest = sizes.min()
-        masks = masks[sizes == smallest]
-    weights = (1 << np.arange(m, dtype=np.int64)) if m < 63 else None
-    if weights is not None:
-        keys = np.unique(masks.astype(np.int64) @ weights)
-        sets = sorted({tuple(i for i in range(m) if (int(k) >> i) & 1) for k in keys.tolist()},
-                      key=lambda s: (len(s), s))
-    else:
-        sets = sorted({tuple(np.flatnonzero(r).tolist()) for r in masks}, key=lambda s: (len(s), s))
-    if all_minimal:
-        minimal: list[tuple[int, ...]] = []
-        for s in sets:   # sorted by size: a set is minimal iff no kept set is inside it
-            ss = set(s)
-            if not any(set(t) <= ss for t in minimal):
-                minimal.append(s)
-        sets = minimal
-    complete = len(sets) <= limit
-    return sets[:limit], complete
+    return _fatal_from_counts(hc, m, all_minimal, limit)
 
 
-def _witness(B: X.Matrix, signs: np.ndarray, n: int, m: int) -> tuple[Fraction, ...] | None:
+def _witness(B: X.Matrix, hc: HyperplaneCounts, n: int, m: int) -> tuple[Fraction, ...] | None:
     """Exact d ≠ 0 with dᵀb_j ≤ 0 for all j, when B is not controllable."""
-    if not (signs != 0).any():
-        y = left_null_vector(B)
-        return tuple(y)
-    hc = hyperplane_counts(signs, n, m)
+    if not hc.spans.any():
+        return tuple(left_null_vector(B))
     mi = minor_index(n, m)
     bad = np.flatnonzero(hc.spans & ((hc.pos == 0) | (hc.neg == 0)))
     if len(bad) == 0:
         return None
     s = int(bad[0])
-    S = mi.hyper[s].tolist()
-    cols = [[B[i][j] for i in range(n)] for j in S]
+    cols = [[B[i][j] for i in range(n)] for j in mi.hyper[s].tolist()]
     u = X.cofactor_normal(cols)          # u·x = det[B_S, x]
-    d = u if hc.pos[s] == 0 else [-x for x in u]
-    return tuple(d)
+    return tuple(u if hc.pos[s] == 0 else [-x for x in u])
+
+
+def _survives(keys: np.ndarray, F: tuple[int, ...]) -> bool:
+    """Controllable after breaking F: F contains no one-side set."""
+    fm = sum(1 << i for i in F)
+    if keys.dtype == object:
+        return not any(int(k) & ~fm == 0 for k in keys)
+    return not bool(((keys & ~np.int64(fm)) == 0).any())
+
+
+def _paper_criterion(mn: Minors, n: int, m: int, faults: int, keys: np.ndarray | None) -> PaperCriterion:
+    """The paper's rational-basis test for every failure set of size ``faults``, vectorised."""
+    mi, signs, vals = mn.index, mn.signs, mn.values
+    structure = paper_structure(n, m, faults)
+    if not structure:
+        return PaperCriterion(faults, (), True)
+    w = m - n - faults                               # non-pivot columns per case
+    piv = mi.positions(np.array([rb.pivots for rb in structure], dtype=np.int64).reshape(-1, n))
+    if w:
+        ent = np.array([[[e.minor for e in ents] for _, ents in rb.columns] for rb in structure],
+                       dtype=np.int64).reshape(-1, n)
+        coef = np.array([[[e.coef for e in ents] for _, ents in rb.columns] for rb in structure],
+                        dtype=np.int64).reshape(len(structure), w, n)
+        epos = mi.positions(ent).reshape(len(structure), w, n)
+        sp = signs[piv].astype(np.int64)
+        ok_col = ((coef * signs[epos] * sp[:, None, None]) > 0).all(axis=2) & (sp != 0)[:, None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            N = np.where((sp != 0)[:, None, None], coef * vals[epos] / vals[piv][:, None, None], np.nan)
+    cases = []
+    for c, rb in enumerate(structure):
+        nonpiv = tuple(j for j, _ in rb.columns)
+        if w:
+            pos_cols = tuple(j for jj, j in enumerate(nonpiv) if ok_col[c, jj])
+            Nrows = tuple(tuple(float(x) for x in N[c, :, r]) for r in range(n))
+        else:
+            pos_cols, Nrows = (), tuple(() for _ in range(n))
+        ok = keys is not None and _survives(keys, rb.broken)
+        cases.append(PaperCase(rb.broken, rb.pivots, int(signs[piv[c]]), nonpiv, Nrows, pos_cols,
+                               bool(pos_cols), ok))
+    return PaperCriterion(faults, tuple(cases), all(c.passes for c in cases))
+
+
+def _named(signs: np.ndarray, mi, n: int, m: int) -> dict[str, str]:
+    if not any((pn, pm) == (n, m) for pn, pm, _ in NAMED_PATTERNS.values()):
+        return {}
+    return match_named(dict(zip(map(tuple, mi.sets.tolist()), signs.tolist())), n, m)
 
 
 def analyse(design_or_matrix, faults: int | None = None, limits: Limits | None = None,
@@ -206,17 +292,40 @@ def analyse(design_or_matrix, faults: int | None = None, limits: Limits | None =
     Parameters
     ----------
     design_or_matrix : Design, nested lists, or numpy array (n joints × m tendons).
+        Entries are read exactly (``1.4`` is 7/5; strings such as ``"1/3"`` work).
     faults : failures to tolerate for the paper criterion and the fault-tolerant
-        capacity (default: the design's ``faults``, else 1, capped at m−n).
+        capacity (default: the design's ``faults``, else 1; capped at m−n).
     limits : tension limits for capacity (default: the design's, else [0, 1]).
+    all_fatal : list every inclusion-minimal fatal failure set, not only the smallest.
+    fatal_limit : at most this many fatal sets (``fatal_complete`` says whether all fit).
+
+    Returns
+    -------
+    Analysis
+        Tendon numbers in it are 0-based; :meth:`Analysis.to_json` is 1-based.
+
+    Raises
+    ------
+    InputError
+        The matrix is empty, ragged, has a NaN/infinity, or more joints than tendons.
 
     Examples
     --------
     >>> a = analyse([[1, 1, 1.5, -1.4, -2], [-1, 1, 1, -1, -1]])
-    >>> a.controllable, a.fault_tolerance
-    (True, 1)
-    >>> a.named_patterns["(10)"]
-    'yes'
+    >>> a.controllable, a.fault_tolerance, a.rank
+    (True, 1, 2)
+    >>> a.named_patterns["(10)"], a.paper_criterion.passes
+    ('yes', True)
+    >>> [[i + 1 for i in F] for F in a.fatal_failures]
+    [[1, 3], [1, 4], [2, 3], [2, 5], [4, 5]]
+    >>> round(a.capacity_radius, 4), a.minor_signs["12"]
+    (0.5547, 1)
+
+    A routing that is not controllable gets a witness d: no tensions produce the torque d.
+
+    >>> b = analyse([[1, 0, -1], [0, 1, 0]])       # nothing pulls joint 2 the negative way
+    >>> b.controllable, b.fault_tolerance, [str(q) for q in b.witness]
+    (False, -1, ['0', '-1'])
     """
     if isinstance(design_or_matrix, Design):
         design = design_or_matrix
@@ -231,44 +340,24 @@ def analyse(design_or_matrix, faults: int | None = None, limits: Limits | None =
     limits = limits or design.limits
     mn = compute_minors(B, Bf)
     signs = mn.signs
-    rank_full = bool((signs != 0).any())
-    rank = n if rank_full else X.rank(B)
-    ft = fault_tolerance_from_signs(signs, n, m)
+    hc = hyperplane_counts(signs, n, m)
+    rank = n if hc.spans.any() else X.rank(B)
+    ft = _tolerance(hc)
     controllable = ft >= 0
-    fatal, fatal_complete = fatal_sets(signs, n, m, all_fatal, fatal_limit) if controllable else ([], True)
-    xi = positive_null_vector(B, Bf) if controllable else None
-    if controllable and xi is None:  # pragma: no cover - would mean the LP disagrees with the exact test
-        raise RuntimeError("internal: exact test says controllable but no positive null vector verified")
-    wit = None if controllable else _witness(B, signs, n, m)
-    assert xi is None or check_positive_null_vector(B, xi)
-    assert wit is None or check_witness(B, list(wit))
-
-    by_set = dict(zip(map(tuple, mn.index.sets.tolist()), signs.tolist()))
-    cases = []
-    for rb in paper_structure(n, m, faults):
-        sp = by_set[rb.pivots]
-        Ncols, pos_cols = [], []
-        Dp = mn.values[mn.index.position(rb.pivots)]
-        for j, ents in rb.columns:
-            col = [e.coef * mn.values[mn.index.position(e.minor)] / Dp if sp else float("nan") for e in ents]
-            Ncols.append(col)
-            if sp != 0 and all(e.coef * by_set[e.minor] * sp > 0 for e in ents):
-                pos_cols.append(j)
-        Nrows = tuple(tuple(float(Ncols[c][r]) for c in range(len(Ncols))) for r in range(n))
-        alive = [t for t in range(m) if t not in rb.broken]
-        sub_signs = _sub_signs(signs, n, m, alive)
-        ok = fault_tolerance_from_signs(sub_signs, n, len(alive)) >= 0
-        cases.append(PaperCase(rb.broken, rb.pivots, sp, tuple(j for j, _ in rb.columns), Nrows,
-                               tuple(pos_cols), bool(pos_cols), ok))
-    pc = PaperCriterion(faults, tuple(cases), all(c.passes for c in cases))
+    if controllable:
+        fatal, fatal_complete = _fatal_from_counts(hc, m, all_fatal, fatal_limit)
+        xi = positive_null_vector(B, Bf)
+        if xi is None or not check_positive_null_vector(B, xi):  # pragma: no cover - LP disagrees with exact test
+            raise RuntimeError("internal: exact test says controllable but no positive null vector verified")
+        wit = None
+    else:
+        fatal, fatal_complete, xi = [], True, None
+        wit = _witness(B, hc, n, m)
+        if wit is None or not check_witness(B, list(wit)):  # pragma: no cover
+            raise RuntimeError("internal: exact test says not controllable but no witness verified")
+    keys = _side_masks(hc, m) if controllable else None
+    pc = _paper_criterion(mn, n, m, faults, keys)
     cap = capacity_profile(Bf, limits.tension_min, limits.tension_max, faults, mn.values, signs)
     return Analysis(n, m, faults, rank, controllable, ft, tuple(fatal), fatal_complete,
-                    None if xi is None else tuple(xi), wit, mn, match_named(by_set, n, m), pc, cap,
+                    None if xi is None else tuple(xi), wit, mn, _named(signs, mn.index, n, m), pc, cap,
                     limits, design)
-
-
-def _sub_signs(signs: np.ndarray, n: int, m: int, alive: list[int]) -> np.ndarray:
-    """Minor signs of the column subset ``alive`` (lexicographic over it)."""
-    mi = minor_index(n, m)
-    sub = np.array(list(combinations(alive, n)), dtype=np.int64).reshape(-1, n)
-    return signs[mi.positions(sub)] if len(sub) else np.zeros(0, dtype=np.int8)

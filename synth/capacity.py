@@ -1,12 +1,25 @@
 """Torque capacity by hyperplane shifting.
 
 With tensions in [t_min, t_max] the producible torques form the zonotope
-Z = {Bξ}. Its facets are normal to the hyperplanes spanned by n−1
-independent columns, so the radius of the largest origin-centred ball in Z
-is min over those unit normals ±u of the support function
-h(u) = Σ_j max(t_max uᵀb_j, t_min uᵀb_j) (negative when 0 ∉ Z). A broken
-tendon carries no tension: its column is removed. The fault-tolerant
-capacity is the smallest radius over all failure sets of size ≤ k.
+Z = {Bξ : t_min ≤ ξ_j ≤ t_max}. Its facets are normal to the hyperplanes
+spanned by n−1 independent columns, so the radius of the largest
+origin-centred ball in Z is the minimum over those unit normals ±u of the
+support function h(u) = Σ_j max(t_max uᵀb_j, t_min uᵀb_j). When the origin is
+outside Z the same minimum is negative: minus the largest distance by which
+the origin lies beyond a facet plane.
+
+A broken tendon carries no tension at all, so its column is removed (with
+t_min > 0 this is not the same as setting its tension to t_min, and removing
+a tendon can even *raise* the radius; that is why the fault-tolerant capacity
+is the minimum over all failure sets of size ≤ k, not only of size k). When
+the remaining columns span less than Rⁿ, Z is flat: the radius is 0 if the
+origin lies in Z and negative otherwise (the same measure taken inside the
+span of the remaining columns).
+
+>>> import numpy as np
+>>> rep = capacity_profile(np.array([[1.0, -1.0, 0.0, 0.0], [0.0, 0.0, 1.0, -1.0]]), 0.0, 1.0, 1)
+>>> rep.capacity_radius, rep.fault_tolerant_capacity, rep.worst_failure
+(1.0, 0.0, (0,))
 """
 from __future__ import annotations
 
@@ -16,11 +29,13 @@ from itertools import combinations
 import numpy as np
 
 from .combinatorics import MinorIndex, minor_index
-from .minors import float_minors
+from .minors import float_minors, hadamard_bounds, sign_threshold
 
 
 @dataclass(frozen=True)
 class CapacityReport:
+    """Capacity radii (float margins): no failure, worst over failures, and per failure set."""
+
     capacity_radius: float             # no failure
     fault_tolerant_capacity: float     # min over |F| <= k
     worst_failure: tuple[int, ...]     # attaining F (0-based)
@@ -37,57 +52,74 @@ def _hyperplane_normals(Bf: np.ndarray, mi: MinorIndex) -> np.ndarray:
     return np.sqrt(np.clip(np.linalg.det(gram), 0.0, None))
 
 
+def _flat_radius(Bf: np.ndarray, alive: list[int], t_min: float, t_max: float) -> float:
+    """Radius for remaining columns that span less than Rⁿ: 0 if 0 ∈ Z, else negative."""
+    if t_min == 0 or not alive:
+        return 0.0                       # ξ = 0 is allowed (or Z = {0}): the origin is in Z
+    Ba = Bf[:, alive]
+    U, s, _ = np.linalg.svd(Ba, full_matrices=False)
+    d = int((s > s.max(initial=0.0) * max(Ba.shape) * np.finfo(float).eps).sum()) if s.size else 0
+    if d == 0:
+        return 0.0
+    inner = capacity_profile(U[:, :d].T @ Ba, t_min, t_max, 0).capacity_radius
+    return min(0.0, inner)
+
+
 def capacity_profile(Bf: np.ndarray, t_min: float, t_max: float, max_faults: int,
                      values: np.ndarray | None = None, signs: np.ndarray | None = None,
                      failure_sets=None) -> CapacityReport:
-    """Capacity radius for every failure set of size ≤ ``max_faults``.
+    """Capacity radius for every failure set of size ≤ ``max_faults`` (or for ``failure_sets``).
 
     ``values``/``signs`` are the minors (lexicographic) if already known; with
-    exact ``signs`` the rank and independence decisions are exact.
+    exact ``signs`` (from :func:`synth.minors.compute_minors`) the rank and
+    independence decisions are exact, otherwise they are made in floating
+    point with :func:`synth.minors.sign_threshold`.
     """
+    Bf = np.asarray(Bf, dtype=float)
     n, m = Bf.shape
     mi = minor_index(n, m)
     if values is None:
         values = float_minors(Bf, mi.sets)
     if signs is None:
-        had = np.prod(np.linalg.norm(Bf, axis=0)[mi.sets], axis=1)
-        signs = np.where(np.abs(values) > 1e-12 * np.maximum(had, 1e-300), np.sign(values), 0).astype(np.int8)
+        had = hadamard_bounds(Bf, mi.sets)
+        signs = np.where(np.abs(values) > sign_threshold(n) * had, np.sign(values), 0).astype(np.int8)
     vals = np.where(signs == 0, 0.0, values)
     safe = np.where(mi.ext_index >= 0, mi.ext_index, 0)
-    side = np.where(mi.ext_index >= 0, vals[safe] * mi.ext_sign, 0.0)      # (H, m) det[B_S, b_e]
-    sside = np.where(mi.ext_index >= 0, signs[safe] * mi.ext_sign, 0)
+    side = vals[safe] * mi.ext_sign                       # (H, m) det[B_S, b_e]  (0 for e ∈ S)
+    nz = (signs[safe] * mi.ext_sign) != 0                  # b_e strictly off span B_S (exact)
     cof = _hyperplane_normals(Bf, mi)
-    indep = (sside != 0).any(axis=1) & (cof > 0)
+    indep = nz.any(axis=1) & (cof > 0)                     # S spans a hyperplane
     v = np.zeros_like(side)
-    v[indep] = side[indep] / cof[indep, None]
+    v[indep] = side[indep] / cof[indep, None]              # uᵀb_e for the unit normal u of S
     Gp = t_max * np.maximum(v, 0) + t_min * np.minimum(v, 0)     # contributions to h(+u)
     Gn = t_max * np.maximum(-v, 0) + t_min * np.minimum(-v, 0)   # contributions to h(−u)
-    hp_all, hn_all = Gp.sum(axis=1), Gn.sum(axis=1)
+    hp_all, hn_all, nz_all = Gp.sum(axis=1), Gn.sum(axis=1), nz.sum(axis=1)
     if failure_sets is None:
         failure_sets = [F for k in range(max_faults + 1) for F in combinations(range(m), k)]
-    member = np.zeros((len(mi.hyper), m), dtype=bool)
-    if n > 1:
-        member[np.repeat(np.arange(len(mi.hyper)), n - 1), mi.hyper.ravel()] = True
-    minor_member = np.zeros((mi.size, m), dtype=bool)
-    minor_member[np.repeat(np.arange(mi.size), n), mi.sets.ravel()] = True
-    per = {}
+    failure_sets = [tuple(sorted(F)) for F in failure_sets]
+    asked = set(failure_sets)
+    if () not in asked:
+        failure_sets = [()] + failure_sets
+    member = mi.hyper_member
+    per: dict[tuple[int, ...], float] = {}
     for F in failure_sets:
-        F = tuple(F)
         Fl = list(F)
         if F:
-            alive_minor = ~minor_member[:, Fl].any(axis=1)
+            rows = indep & ~member[:, Fl].any(axis=1)
+            # S ∩ F = ∅ spans a hyperplane of the remaining columns iff one of them is off it
+            rows &= (nz_all - nz[:, Fl].sum(axis=1)) > 0
         else:
-            alive_minor = np.ones(mi.size, dtype=bool)
-        if not (signs[alive_minor] != 0).any():
-            per[F] = 0.0   # remaining tendons span less than Rⁿ: no ball of positive radius
+            rows = indep
+        if not rows.any():
+            per[F] = _flat_radius(Bf, [e for e in range(m) if e not in F], t_min, t_max)
             continue
-        rows = indep & (~member[:, Fl].any(axis=1) if F else True)
-        rows &= (sside[:, [e for e in range(m) if e not in F]] != 0).any(axis=1)
-        hp = hp_all[rows] - (Gp[rows][:, Fl].sum(axis=1) if F else 0.0)
-        hn = hn_all[rows] - (Gn[rows][:, Fl].sum(axis=1) if F else 0.0)
+        if F:
+            hp = hp_all[rows] - Gp[rows][:, Fl].sum(axis=1)
+            hn = hn_all[rows] - Gn[rows][:, Fl].sum(axis=1)
+        else:
+            hp, hn = hp_all[rows], hn_all[rows]
         per[F] = float(min(hp.min(), hn.min()))
-    r0 = per.get((), None)
-    if r0 is None:
-        r0 = capacity_profile(Bf, t_min, t_max, 0, values, signs).capacity_radius
+    r0 = per[()]
+    per = {F: r for F, r in per.items() if F in asked}
     worst = min(per, key=lambda F: (per[F], len(F), F))
     return CapacityReport(r0, per[worst], worst, per)

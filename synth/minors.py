@@ -1,13 +1,22 @@
 """Minors of a structure matrix: float values, exact signs.
 
-Every n×n minor is computed in floating point in one batched LU; a sign is
-trusted only when the value is far from zero relative to the Hadamard bound
-(:data:`synth.tolerances.SIGN_TRUST`). All other minors are recomputed
-exactly (fraction-free Bareiss on the row-scaled integer matrix), so a zero
-minor is a zero, not a tiny number.
+Every n×n minor is computed in floating point in one batched LU. Its sign is
+trusted only when the value is provably far from zero (:func:`sign_threshold`
+times the Hadamard bound, the product of the column norms); every other
+minor — in particular every minor that is exactly zero, e.g. from a zero or a
+repeated column — is decided again exactly, so a zero minor is a zero, not a
+tiny number. The exact decision is an integer determinant of the row-scaled
+integer matrix: by rounding a float determinant when its error bound is
+below 1/2, else by fraction-free Bareiss elimination.
+
+>>> from fractions import Fraction as F
+>>> mn = compute_minors([[F(1), F(2), F(1)], [F(1), F(2), F(-1)]])
+>>> mn.sign_dict()
+{'12': 0, '13': -1, '23': -1}
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -16,6 +25,31 @@ import numpy as np
 from .combinatorics import MinorIndex, minor_index
 from .exact import det_int, integer_rows
 from .tolerances import SIGN_TRUST
+
+_EPS = float(np.finfo(float).eps)
+
+
+def sign_threshold(n: int) -> float:
+    """Relative size above which the sign of a float n×n determinant is certain.
+
+    Gaussian elimination with partial pivoting (LAPACK ``getrf``, what
+    ``numpy.linalg.det`` calls) computes the exact determinant of ``A + E``
+    with each column ``‖e_j‖ ≤ δ‖a_j‖``, δ = γ_n·n^1.5·2^(n−1) (γ_n = n·eps/(1−n·eps);
+    2^(n−1) is the worst-case growth of a column; Higham, *Accuracy and
+    Stability*, Thm 9.3), plus ``eps`` for rounding the entries to floats. By
+    multilinearity and Hadamard's inequality ``|det(A+E) − det A| ≤ H·((1+δ)^n − 1)``
+    with ``H = Π‖a_j‖``. Twice that bound (for the final product and
+    ``exp(log|det|)``) is still far below :data:`~synth.tolerances.SIGN_TRUST`
+    for n ≤ 10; for larger n the bound itself is used.
+
+    >>> sign_threshold(3) == SIGN_TRUST
+    True
+    >>> sign_threshold(14) > SIGN_TRUST
+    True
+    """
+    g = n * _EPS / (1 - n * _EPS)
+    delta = g * n ** 1.5 * 2.0 ** (n - 1) + _EPS
+    return max(SIGN_TRUST, 2.0 * math.expm1(n * math.log1p(delta)))
 
 
 @dataclass(frozen=True)
@@ -33,10 +67,11 @@ class Minors:
     recomputed: int
 
     def sign_dict(self) -> dict[str, int]:
+        """Label ("123") → exact sign (1, −1 or 0)."""
         return dict(zip(self.index.labels, self.signs.tolist()))
 
 
-def float_minors(Bf: np.ndarray, idx: np.ndarray, chunk: int = 200_000) -> np.ndarray:
+def float_minors(Bf: np.ndarray, idx: np.ndarray, chunk: int = 100_000) -> np.ndarray:
     """Batched determinants of the column subsets ``idx`` of ``Bf``."""
     out = np.empty(len(idx))
     for a in range(0, len(idx), chunk):
@@ -45,25 +80,57 @@ def float_minors(Bf: np.ndarray, idx: np.ndarray, chunk: int = 200_000) -> np.nd
     return out
 
 
+def hadamard_bounds(Bf: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """Π_{j∈S} ‖b_j‖ for every row S of ``idx`` (an upper bound on |D_S|)."""
+    return np.prod(np.linalg.norm(Bf, axis=0)[idx], axis=1)
+
+
+def _exact_integer_dets(B: list[list[Fraction]], sets: np.ndarray, n: int) -> tuple[list[int], int]:
+    """Exact determinants of the row-scaled integer matrix on column sets ``sets``.
+
+    Returns the integer determinants and the product of the row scales (the
+    minors of B are these divided by it). When ``H·sign_threshold(n) < 1/4``
+    for the integer columns, the float determinant is within 1/4 of the
+    integer one and rounding it is exact; the rest go to Bareiss.
+    """
+    Bi, scales = integer_rows(B)
+    scale = math.prod(scales)
+    out: list[int] = [0] * len(sets)
+    big = max((abs(x) for r in Bi for x in r), default=0)
+    todo = np.arange(len(sets))
+    if len(sets) and big < 2 ** 52:
+        Bif = np.array(Bi, dtype=float)
+        had = hadamard_bounds(Bif, sets)
+        fast = np.flatnonzero(had * sign_threshold(n) < 0.25)
+        if len(fast):
+            d = np.rint(float_minors(Bif, sets[fast]))
+            for p, v in zip(fast.tolist(), d.tolist()):
+                out[p] = int(v)
+        todo = np.flatnonzero(~(had * sign_threshold(n) < 0.25))
+    if len(todo):
+        cols = list(zip(*Bi))
+        for p in todo.tolist():
+            S = sets[p]
+            out[p] = det_int([[cols[j][i] for j in S] for i in range(n)])
+    return out, scale
+
+
 def compute_minors(B: list[list[Fraction]], Bf: np.ndarray | None = None) -> Minors:
-    """All n×n minors of the exact matrix ``B`` (n rows, m columns)."""
+    """All n×n minors of the exact matrix ``B`` (n rows, m columns), signs exact."""
     n, m = len(B), len(B[0])
     if Bf is None:
         Bf = np.array([[float(x) for x in row] for row in B])
     mi = minor_index(n, m)
     vals = float_minors(Bf, mi.sets)
-    had = np.prod(np.linalg.norm(Bf, axis=0)[mi.sets], axis=1)
-    unsure = np.flatnonzero(~(np.abs(vals) > SIGN_TRUST * had))
+    had = hadamard_bounds(Bf, mi.sets)
+    sure = np.abs(vals) > sign_threshold(n) * had
+    unsure = np.flatnonzero(~sure)
     signs = np.sign(vals).astype(np.int8)
     if len(unsure):
-        Bi, scales = integer_rows(B)
-        cols = list(zip(*Bi))  # integer columns
-        scale = float(np.prod([float(s) for s in scales]))
-        for p in unsure.tolist():
-            S = mi.sets[p]
-            d = det_int([[cols[j][i] for j in S] for i in range(n)])
-            signs[p] = (d > 0) - (d < 0)
-            vals[p] = 0.0 if d == 0 else d / scale
+        dets, scale = _exact_integer_dets(B, mi.sets[unsure], n)
+        d = np.array([(x > 0) - (x < 0) for x in dets], dtype=np.int8)
+        signs[unsure] = d
+        vals[unsure] = [0.0 if x == 0 else float(Fraction(x, scale)) for x in dets]
     return Minors(mi, vals, signs, len(unsure))
 
 
@@ -72,7 +139,4 @@ def exact_minor(B: list[list[Fraction]], S) -> Fraction:
     Bi, scales = integer_rows(B)
     n = len(B)
     d = det_int([[Bi[i][j] for j in S] for i in range(n)])
-    s = 1
-    for x in scales:
-        s *= x
-    return Fraction(d, s)
+    return Fraction(d, math.prod(scales))
