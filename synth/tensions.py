@@ -247,6 +247,32 @@ def witness_gap_exact(B_exact, alive: Sequence[int], tau: Sequence[float], d: Se
     return dt - h
 
 
+def _polish(Bf: np.ndarray, tau: np.ndarray, x: np.ndarray, alive: Sequence[int], lo: float, hi: float,
+            resid) -> np.ndarray:
+    """Remove the solver's residual (≈1e-9) by a least-norm correction of the tendons not at a limit.
+
+    Interior-point solutions satisfy B'ξ = τ only to the solver tolerance; a
+    simulator amplifies that error (an unstable equilibrium held open loop).
+    Solve B_F δ = τ − Bξ for the free tendons F in least squares and keep the
+    correction only if the tensions stay within the limits and the residual
+    drops. The caller re-checks everything anyway.
+    """
+    span = hi - lo
+    free = [j for j in alive if lo + SNAP_REL * span < x[j] < hi - SNAP_REL * span]
+    if not free:
+        return x
+    best = x
+    for _ in range(2):
+        r = tau - Bf @ best
+        delta, *_ = np.linalg.lstsq(Bf[:, free], r, rcond=None)
+        y = best.copy()
+        y[free] = y[free] + delta
+        if (y[free] < lo).any() or (y[free] > hi).any() or resid(y) >= resid(best):
+            break
+        best = y
+    return best
+
+
 def _scale(Bf: np.ndarray, tau: np.ndarray, hi: float) -> float:
     """Size of the torques in play: a residual is judged relative to it."""
     colmax = float(np.abs(Bf).max()) if Bf.size else 0.0
@@ -304,6 +330,8 @@ def distribute(design_or_matrix, tau, broken: Sequence[int] = (), limits: Limits
     cand = _min_norm(Bw, t, lo, hi) if mode == "norm" else _min_peak(Bw, t, lo, hi)
     how = "minimum-norm (QP, Clarabel)" if mode == "norm" else "minimum-peak (LP, HiGHS)"
     x = full(cand) if cand is not None else None
+    if x is not None:
+        x = _polish(Bf, t, x, alive, lo, hi, resid)
     if x is not None and resid(x) <= tol:
         r = resid(x)
         return TensionResult(True, mode, tuple(t.tolist()), br, tuple(x.tolist()), tuple((Bf @ x).tolist()), r,
