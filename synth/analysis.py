@@ -103,7 +103,7 @@ class Analysis:
                 "passes": pc.passes,
                 "cases": [{
                     "broken": one(c.broken), "pivots": one(c.pivots),
-                    "nonpivots": one(c.nonpivots), "N": [list(r) for r in c.N],
+                    "nonpivots": one(c.nonpivots), "N": [[float(f"{x:.12g}") for x in r] for r in c.N],
                     "positive_columns": one(c.positive_columns), "passes": c.passes,
                     "controllable_exact": c.exact_ok,
                 } for c in pc.cases],

@@ -242,6 +242,8 @@ def load_design(path: str | Path) -> Design:
         raise InputError(f"{p}: not valid TOML ({e})") from None
     except UnicodeDecodeError:
         raise InputError(f"{p}: not a text file; a design file is TOML") from None
+    except OSError as e:
+        raise InputError(f"{p}: cannot read the design file ({e.strerror}); give the path of a TOML file") from None
     return design_from_dict(data, where=str(p))
 
 

@@ -1,4 +1,18 @@
-"""Text reports for people: short, aligned, the verdict first."""
+"""Text reports for people: short, aligned, the verdict first.
+
+>>> from synth import analyse
+>>> print(check_text(analyse([[1, 0, -1], [0, 1, 0]]), show_minors=False))
+2 joints, 3 tendons
+  verdict          NOT controllable
+  rank             2 of 2
+  witness          torque d = (0, -1) is never produced: dᵀb_j ≤ 0 for every tendon  [checked exactly]
+  capacity         radius 0 with tensions in [0, 1]
+  paper criterion  fails for 3 of 3 single failures (the paper's test is sufficient only)
+    broken  pivots  why it fails                    exact test
+    {1}     {2,3}   no column of N is all positive  NOT controllable
+    {2}     {1,3}   pivot minor D13 is zero         NOT controllable
+    {3}     {1,2}   no column of N is all positive  NOT controllable
+"""
 from __future__ import annotations
 
 from .analysis import Analysis
@@ -14,60 +28,89 @@ def _vec(v) -> str:
     return "(" + ", ".join(fmt(q) for q in v) + ")"
 
 
+def _plural(k: int, word: str) -> str:
+    return f"{k} {word}" + ("" if k == 1 else "s")
+
+
 def verdict(a: Analysis) -> str:
+    """One line: controllable or not, and the fault-tolerance level."""
     if not a.controllable:
         return "NOT controllable"
     k = a.fault_tolerance
     if k == 0:
         return "controllable, not fault tolerant (some single broken tendon is fatal)"
-    return f"controllable, {k}-fault tolerant (survives any {k} broken tendon{'s' if k > 1 else ''})"
+    return f"controllable, {k}-fault tolerant (survives any {_plural(k, 'broken tendon')})"
 
 
-def check_text(a: Analysis, show_minors: bool = True, max_fatal: int = 12) -> str:
+def _failures(f: int) -> str:
+    return {0: "no failure", 1: "single failures"}.get(f, f"failures of {f} tendons")
+
+
+def check_text(a: Analysis, show_minors: bool = True, max_fatal: int = 12, max_cases: int = 8) -> str:
+    """The ``synth check`` report: verdict, certificate, fatal sets, capacity, paper criterion, minors."""
     n, m = a.dof, a.tendons
     L = []
-    title = a.design.name if a.design is not None and a.design.name else f"{n} joints, {m} tendons"
-    L.append(f"{title}")
-    row = lambda k, v: L.append(f"  {k:<18} {v}")  # noqa: E731
+    title = a.design.name if a.design is not None and a.design.name else \
+        f"{_plural(n, 'joint')}, {_plural(m, 'tendon')}"
+    L.append(title)
+    row = lambda k, v: L.append(f"  {k:<16} {v}")  # noqa: E731
     row("verdict", verdict(a))
     row("rank", f"{a.rank} of {n}")
     if a.positive_null_vector is not None:
-        row("certificate", f"Bξ = 0 with ξ > 0: ξ = {_vec(a.positive_null_vector)}  [checked exactly]")
+        row("certificate", f"ξ = {_vec(a.positive_null_vector)} > 0 with Bξ = 0  [checked exactly]")
     elif a.witness is not None:
-        row("certificate", f"torque d = {_vec(a.witness)} is never produced: dᵀb_j ≤ 0 for every tendon  "
-                           "[checked exactly]")
+        row("witness", f"torque d = {_vec(a.witness)} is never produced: dᵀb_j ≤ 0 for every tendon  "
+                       "[checked exactly]")
     if a.controllable:
         fs = a.fatal_failures
-        size = len(fs[0]) if fs else 0
-        shown = " ".join(_set(S) for S in fs[:max_fatal]) + (" …" if len(fs) > max_fatal else "")
-        what = "minimal fatal sets" if fs and len({len(S) for S in fs}) > 1 else f"{len(fs)} fatal set(s) of size {size}"
-        row("fatal failures", f"{what}: {shown}" + ("" if a.fatal_complete else " (bounded by --limit)"))
+        if fs:
+            sizes = sorted({len(S) for S in fs})
+            shown = " ".join(_set(S) for S in fs[:max_fatal])
+            if len(fs) > max_fatal:
+                shown += f" … ({len(fs)} in all; --json lists them)"
+            if len(sizes) > 1:
+                what = f"{len(fs)} minimal sets of {sizes[0]}–{sizes[-1]} tendons"
+            else:
+                what = f"{len(fs)} set{'s' if len(fs) != 1 else ''} of {_plural(sizes[0], 'tendon')}"
+            row("fatal failures", f"{what}: {shown}" + ("" if a.fatal_complete else "  (stopped at --limit)"))
     lim = a.limits
     row("capacity", f"radius {a.capacity_radius:.4g} with tensions in [{lim.tension_min:g}, {lim.tension_max:g}]")
-    wf = a.capacity.worst_failure
-    row("", f"after any {a.faults} failure(s): {a.fault_tolerant_capacity:.4g}"
-            + (f" (worst: tendon(s) {_set(wf)} broken)" if wf else ""))
+    if a.faults and a.controllable:
+        wf = a.capacity.worst_failure
+        row("", f"after any {_plural(a.faults, 'failure')}: {a.fault_tolerant_capacity:.4g}"
+                + (f" (worst: {_set(wf)} broken)" if wf else ""))
     if a.named_patterns:
         row("paper patterns", "   ".join(f"{k} {v}" for k, v in a.named_patterns.items()))
     pc = a.paper_criterion
-    row("paper criterion", ("passes" if pc.passes else "fails") + f" ({pc.faults} failure(s); sufficient only)")
-    L.append(f"    {'broken':<8} {'pivots':<10} {'positive N columns':<20} exact test")
-    for c in pc.cases:
-        pos = ",".join(str(j + 1) for j in c.positive_columns) or ("pivots singular" if c.pivot_sign == 0 else "none")
-        ex = "controllable" if c.exact_ok else "NOT controllable"
-        flag = "   <- paper more conservative" if (c.exact_ok and not c.passes) else ""
-        L.append(f"    {_set(c.broken):<8} {_set(c.pivots):<10} {pos:<20} {ex}{flag}")
+    bad = [c for c in pc.cases if not c.passes]
+    what = _failures(pc.faults)
+    if pc.passes:
+        row("paper criterion", f"passes for all {len(pc.cases)} {what} (sufficient only)")
+    else:
+        row("paper criterion", f"fails for {len(bad)} of {len(pc.cases)} {what} "
+                               "(the paper's test is sufficient only)")
+        w = max(len("broken"), *(len(_set(c.broken)) for c in bad[:max_cases]))
+        wp = max(len("pivots"), *(len(_set(c.pivots)) for c in bad[:max_cases]))
+        L.append(f"    {'broken':<{w}}  {'pivots':<{wp}}  {'why it fails':<30}  exact test")
+        for c in bad[:max_cases]:
+            why = (f"pivot minor D{label(c.pivots, m)} is zero" if c.pivot_sign == 0
+                   else "no column of N is all positive")
+            ex = "controllable  <- paper more conservative" if c.exact_ok else "NOT controllable"
+            L.append(f"    {_set(c.broken):<{w}}  {_set(c.pivots):<{wp}}  {why:<30}  {ex}")
+        if len(bad) > max_cases:
+            L.append(f"    … {len(bad) - max_cases} more (all cases with N in --json)")
     if show_minors:
-        sg = {1: "+", -1: "-", 0: "0"}
+        sg = {1: ">0", -1: "<0", 0: "=0"}
         items = [f"D{lab}{sg[s]}" for lab, s in a.minor_signs.items()]
         if len(items) <= 60:
-            L.append("  minor signs")
-            for i in range(0, len(items), 10):
-                L.append("    " + " ".join(f"{t:<7}" for t in items[i:i + 10]).rstrip())
+            width = max(len(t) for t in items) + 1
+            per = max(1, (100 - 19) // width)
+            for i in range(0, len(items), per):
+                row("minor signs" if i == 0 else "", " ".join(f"{t:<{width}}" for t in items[i:i + per]).rstrip())
         else:
-            vals = list(a.minor_signs.values())
-            L.append(f"  minor signs        {len(items)} minors: {vals.count(1)} +, {vals.count(-1)} -, "
-                     f"{vals.count(0)} zero (all of them with --json)")
-    if a.minors.recomputed:
-        L.append(f"  ({a.minors.recomputed} minor(s) near zero decided again in exact arithmetic)")
+            vals = a.minors.signs
+            row("minor signs", f"{len(items)} minors: {int((vals > 0).sum())} +, {int((vals < 0).sum())} -, "
+                               f"{int((vals == 0).sum())} zero (each one with --json)")
+        if a.minors.recomputed:
+            row("", f"({a.minors.recomputed} near or at zero, decided again in exact arithmetic)")
     return "\n".join(L)

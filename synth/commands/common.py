@@ -43,8 +43,30 @@ def _clean(o):
     return o
 
 
+def _has_dict(o) -> bool:
+    return isinstance(o, dict) or (isinstance(o, list) and any(_has_dict(v) for v in o))
+
+
+def _dumps(o, indent: int) -> str:
+    """Objects one key a line; lists without objects inside on one line (short, greppable)."""
+    pad = " " * (indent + 2)
+    if isinstance(o, dict):
+        if not o:
+            return "{}"
+        items = [f"{json.dumps(str(k))}: {_dumps(v, indent + 2)}" for k, v in o.items()]
+        return "{\n" + pad + (",\n" + pad).join(items) + "\n" + " " * indent + "}"
+    if isinstance(o, list) and _has_dict(o):
+        return "[\n" + pad + (",\n" + pad).join(_dumps(v, indent + 2) for v in o) + "\n" + " " * indent + "]"
+    return json.dumps(o, default=_default, separators=(", ", ": "), allow_nan=False)
+
+
+def json_text(obj) -> str:
+    """The JSON every ``--json`` prints: valid JSON (non-finite floats become null)."""
+    return _dumps(_clean(json.loads(json.dumps(_clean(obj), default=_default))), 0)
+
+
 def print_json(obj) -> None:
-    sys.stdout.write(json.dumps(_clean(obj), default=_default, indent=2) + "\n")
+    sys.stdout.write(json_text(obj) + "\n")
 
 
 def nonneg_int(name: str):
