@@ -42,13 +42,26 @@ def _columns(B: X.Matrix, keep: list[int]) -> X.Matrix:
     return [[row[j] for j in keep] for row in B]
 
 
+def _normal_if_witness(B: X.Matrix, cols: list[int]) -> list[Fraction] | None:
+    """± the normal of span of the n−1 columns ``cols``, if it is a witness (exact)."""
+    n = len(B)
+    normal = X.cofactor_normal([[B[i][j] for i in range(n)] for j in cols]) if n > 1 else [Fraction(1)]
+    if all(v == 0 for v in normal):          # the columns are dependent
+        return None
+    for cand in (normal, [-v for v in normal]):
+        if check_witness(B, cand):
+            return cand
+    return None
+
+
 def exact_witness(B: X.Matrix) -> list[Fraction] | None:
     """An exactly verified d ≠ 0 with dᵀb_j ≤ 0 ∀j, or None if B positively spans.
 
-    Rank-deficient B: an exact left null vector. Otherwise the LP
-    {d : Bᵀd ≤ 0, −1ᵀBᵀd = 1} (a bounded section of the pointed cone) is solved
-    by dual simplex; its vertex has n−1 independent tight columns whose exact
-    normal is the witness.
+    Rank-deficient B: an exact left null vector. Otherwise a vertex of the
+    LP {d : Bᵀd ≤ 0, −1ᵀBᵀd = 1} (a bounded section of the pointed cone, with
+    a generic objective so that the simplex answer is a vertex) has n−1
+    independent tight columns whose exact normal is the witness. Should the
+    float vertex mislead, every (n−1)-set of columns is tried exactly.
     """
     n = len(B)
     if X.rank(B) < n:
@@ -56,26 +69,30 @@ def exact_witness(B: X.Matrix) -> list[Fraction] | None:
         return y if check_witness(B, y) else [-v for v in y]
     Bf = np.array([[float(x) for x in r] for r in B])
     m = Bf.shape[1]
-    res = linprog(np.zeros(n), A_ub=Bf.T, b_ub=np.zeros(m), A_eq=-(Bf @ np.ones(m))[None, :], b_eq=[1.0],
-                  bounds=[(None, None)] * n, method="highs-ds")
-    if res.status != 0:
-        return None
-    d = res.x
-    act = np.argsort(np.abs(Bf.T @ d))
-    # take the n−1 most nearly tight columns that are independent (exactly)
-    chosen: list[int] = []
-    for j in act.tolist():
-        trial = chosen + [j]
-        if X.rank(X.transpose(_columns(B, trial))) == len(trial):
-            chosen = trial
+    if n == 1:
+        return _normal_if_witness(B, [])
+    obj = np.random.default_rng(12345).normal(size=n)
+    res = linprog(obj, A_ub=Bf.T, b_ub=np.zeros(m), A_eq=-(Bf @ np.ones(m))[None, :], b_eq=[1.0],
+                  bounds=[(None, None)] * n, method="highs-ds", options={"presolve": False})
+    if res.status == 0:
+        d = res.x
+        act = np.argsort(np.abs(Bf.T @ d) / np.maximum(np.linalg.norm(Bf, axis=0), 1e-300))
+        chosen: list[int] = []      # the n−1 most nearly tight columns that are independent (exactly)
+        for j in act.tolist():
+            trial = chosen + [j]
+            if X.rank(X.transpose(_columns(B, trial))) == len(trial):
+                chosen = trial
+            if len(chosen) == n - 1:
+                break
         if len(chosen) == n - 1:
-            break
-    if len(chosen) < n - 1:
-        return None
-    normal = X.cofactor_normal([[B[i][j] for i in range(n)] for j in chosen])
-    if sum(float(a) * b for a, b in zip(normal, d)) < 0:
-        normal = [-v for v in normal]
-    return normal if check_witness(B, normal) else None
+            w = _normal_if_witness(B, chosen)
+            if w is not None:
+                return w
+    for S in combinations(range(m), n - 1):     # exhaustive exact fallback
+        w = _normal_if_witness(B, list(S))
+        if w is not None:
+            return w
+    return None
 
 
 def controllable_exact(B: X.Matrix) -> tuple[bool, list[Fraction] | None]:
