@@ -1,0 +1,234 @@
+"""Property tests on random matrices: the exact test against independent computations.
+
+Every property here compares synth's exact hyperplane test with something
+computed another way: one LP per failure set (written here, not taken from
+synth), brute force over all failure sets, exact Bareiss determinants, the
+geometry of the transformed matrix. Matrices include small integers with
+zeros and repeated or parallel columns, where floating point is least
+trustworthy.
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+from itertools import combinations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+from scipy.optimize import linprog
+
+from synth import analyse, compute_minors
+from synth.analysis import fatal_sets, fault_tolerance_from_signs
+from synth.verify import controllable_exact, exact_minor_signs, verify_fault_tolerance
+
+SETTINGS = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+# ----------------------------------------------------------------------------- strategies
+
+@st.composite
+def int_matrices(draw, max_n=3, max_m=7, lo=-2, hi=2):
+    """Small-integer matrices; some columns repeated, scaled or negated copies of others, some zero."""
+    n = draw(st.integers(1, max_n))
+    m = draw(st.integers(n, max_m))
+    cols = []
+    for _ in range(m):
+        kind = draw(st.sampled_from(["fresh", "fresh", "fresh", "copy", "zero"])) if cols else "fresh"
+        if kind == "fresh":
+            cols.append([draw(st.integers(lo, hi)) for _ in range(n)])
+        elif kind == "copy":
+            src = draw(st.sampled_from(cols))
+            f = draw(st.sampled_from([1, 1, 2, -1]))
+            cols.append([f * x for x in src])
+        else:
+            cols.append([0] * n)
+    return [[cols[j][i] for j in range(m)] for i in range(n)]
+
+
+@st.composite
+def decimal_matrices(draw, max_n=3, max_m=7):
+    """Entries with one decimal (read exactly: 1.4 is 7/5), as the paper writes them."""
+    n = draw(st.integers(1, max_n))
+    m = draw(st.integers(n + 1, max_m))
+    return [[draw(st.integers(-30, 30)) / 10 for _ in range(m)] for _ in range(n)]
+
+
+matrices = st.one_of(int_matrices(), decimal_matrices())
+
+
+# ----------------------------------------------------------------------------- independent oracles
+
+def lp_controllable(B: np.ndarray) -> bool:
+    """Direct test, independent of synth: rank n and an LP finds ξ ≥ 1 with Bξ = 0."""
+    n, m = B.shape
+    if m == 0 or np.linalg.matrix_rank(B) < n:
+        return False
+    res = linprog(np.zeros(m), A_eq=B, b_eq=np.zeros(n), bounds=[(1, None)] * m, method="highs")
+    return res.status == 0
+
+
+def killing_table(B: np.ndarray) -> dict[tuple[int, ...], bool]:
+    """For every failure set F (all subsets): does breaking F destroy controllability? One LP each."""
+    m = B.shape[1]
+    return {F: not lp_controllable(np.delete(B, list(F), axis=1))
+            for k in range(m + 1) for F in combinations(range(m), k)}
+
+
+def brute_tolerance(kills: dict, n: int, m: int) -> int:
+    k = -1
+    while k + 1 <= m and not any(kills[F] for F in combinations(range(m), k + 1)):
+        k += 1
+    return k
+
+
+def fr(B) -> list[list[Fraction]]:
+    return [[Fraction(x).limit_denominator(1000) if isinstance(x, float) else Fraction(x) for x in r] for r in B]
+
+
+# ----------------------------------------------------------------------------- properties
+
+@SETTINGS
+@given(matrices)
+def test_exact_test_fatal_sets_and_lp_agree(B):
+    """Fault tolerance, all minimal fatal sets and the paper cases' exact verdicts equal brute-force LPs."""
+    A = np.array(B, dtype=float)
+    n, m = A.shape
+    a = analyse(B, faults=1 if m - n >= 1 else 0, all_fatal=True, fatal_limit=10**6)
+    kills = killing_table(A)
+    assert a.fault_tolerance == brute_tolerance(kills, n, m)
+    assert a.controllable == (not kills[()])
+    if a.controllable:
+        fatal = {F for F, k in kills.items() if k}
+        minimal = {F for F in fatal if not any(set(G) < set(F) for G in fatal)}
+        assert set(a.fatal_failures) == minimal
+        assert a.fatal_complete
+        assert all(len(F) >= a.fault_tolerance + 1 for F in a.fatal_failures)
+        small, complete = fatal_sets(a.minors.signs, n, m)
+        assert complete and set(small) == {F for F in minimal if len(F) == a.fault_tolerance + 1}
+    for case in a.paper_criterion.cases:
+        assert case.exact_ok == (not kills[case.broken])
+
+
+@SETTINGS
+@given(matrices)
+def test_exact_minor_signs_match_bareiss(B):
+    """Signs from the float+exact pipeline equal exact integer determinants; zero minors are 0."""
+    Bx = fr(B)
+    mn = compute_minors(Bx)
+    exact = exact_minor_signs(Bx)
+    assert [exact[tuple(S)] for S in mn.index.sets.tolist()] == mn.signs.tolist()
+    assert all((v == 0) == (s == 0) for v, s in zip(mn.values.tolist(), mn.signs.tolist()))
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(2, 4), st.data())
+def test_near_singular_minors_are_decided_exactly(n, data):
+    """A column that is an exact rational combination of others: float says ~1e-17, exact says 0."""
+    m = n + 2
+    B = [[Fraction(data.draw(st.integers(-9, 9)), 10) for _ in range(n + 1)] for _ in range(n)]
+    c = [Fraction(data.draw(st.integers(1, 9)), 10) for _ in range(n - 1)]
+    for r in B:   # last column: 0.1-ish combination of the first n−1 (a zero minor in floats' worst case)
+        r.append(sum((ci * r[i] for i, ci in enumerate(c)), Fraction(0)))
+    mn = compute_minors(B)
+    exact = exact_minor_signs(B)
+    assert [exact[tuple(S)] for S in mn.index.sets.tolist()] == mn.signs.tolist()
+    dep = tuple(range(n - 1)) + (m - 1,)
+    assert mn.signs[mn.index.position(dep)] == 0
+
+
+@SETTINGS
+@given(matrices)
+def test_certificates_verify_exactly(B):
+    """The printed certificate, checked here with plain Fractions: ξ > 0 and Bξ = 0, or dᵀb_j ≤ 0, d ≠ 0."""
+    a = analyse(B)
+    Bx = a.design.exact()
+    n, m = len(Bx), len(Bx[0])
+    if a.controllable:
+        xi = a.positive_null_vector
+        assert a.witness is None and all(x > 0 for x in xi)
+        assert all(sum(Bx[i][j] * xi[j] for j in range(m)) == 0 for i in range(n))
+    else:
+        d = a.witness
+        assert a.positive_null_vector is None and any(x != 0 for x in d)
+        assert all(sum(d[i] * Bx[i][j] for i in range(n)) <= 0 for j in range(m))
+        # the torque d is really out of reach: the LP min ‖Bξ − d‖ stays positive
+        A = np.array(Bx, dtype=float)
+        res = linprog(np.zeros(m), A_eq=A, b_eq=np.array(d, dtype=float), bounds=[(0, None)] * m, method="highs")
+        assert res.status == 2
+
+
+@SETTINGS
+@given(matrices)
+def test_independent_verifier_confirms(B):
+    """synth.verify (one exact-certified LP per failure set) agrees with the exact test."""
+    a = analyse(B, all_fatal=False)
+    v = verify_fault_tolerance(B, a.fault_tolerance, list(a.fatal_failures[:1]) or None)
+    assert v.ok, v.problems
+
+
+def _perm_parity(seq) -> int:
+    s, seq = 1, list(seq)
+    for i in range(len(seq)):
+        for j in range(i + 1, len(seq)):
+            if seq[i] > seq[j]:
+                s = -s
+    return s
+
+
+@SETTINGS
+@given(matrices, st.randoms(use_true_random=False))
+def test_invariant_under_renumbering_tendons(B, rnd):
+    m = len(B[0])
+    perm = list(range(m))
+    rnd.shuffle(perm)                       # new tendon q is old tendon perm[q]
+    a = analyse(B, all_fatal=True, fatal_limit=10**6)
+    b = analyse([[r[p] for p in perm] for r in B], all_fatal=True, fatal_limit=10**6)
+    assert (a.fault_tolerance, a.controllable, a.rank) == (b.fault_tolerance, b.controllable, b.rank)
+    assert {tuple(sorted(perm[q] for q in F)) for F in b.fatal_failures} == set(a.fatal_failures)
+    # D'_S = det[b_perm(s1) … b_perm(sn)] = parity(sorting perm(S)) · D_sorted
+    sa = dict(zip(map(tuple, a.minors.index.sets.tolist()), a.minors.signs.tolist()))
+    for S, s in zip(b.minors.index.sets.tolist(), b.minors.signs.tolist()):
+        img = [perm[q] for q in S]
+        assert s == _perm_parity(img) * sa[tuple(sorted(img))]
+    assert b.capacity_radius == pytest.approx(a.capacity_radius, abs=1e-9)
+    assert b.fault_tolerant_capacity == pytest.approx(a.fault_tolerant_capacity, abs=1e-9)
+
+
+@SETTINGS
+@given(matrices, st.data())
+def test_invariant_under_positive_tendon_scaling(B, data):
+    m = len(B[0])
+    f = [Fraction(data.draw(st.integers(1, 40)), data.draw(st.integers(1, 7))) for _ in range(m)]
+    C = [[Fraction(x).limit_denominator(1000) * f[j] if isinstance(x, float) else Fraction(x) * f[j]
+          for j, x in enumerate(r)] for r in B]
+    a, b = analyse(fr(B), all_fatal=True, fatal_limit=10**6), analyse(C, all_fatal=True, fatal_limit=10**6)
+    assert a.minors.signs.tolist() == b.minors.signs.tolist()
+    assert (a.fault_tolerance, a.fatal_failures, a.rank) == (b.fault_tolerance, b.fatal_failures, b.rank)
+    assert [c.passes for c in a.paper_criterion.cases] == [c.passes for c in b.paper_criterion.cases]
+
+
+@SETTINGS
+@given(matrices, st.data())
+def test_joint_coordinate_change(B, data):
+    """T with det T > 0 keeps every minor sign; negating one row flips all and keeps the tolerance."""
+    Bx = fr(B)
+    n = len(Bx)
+    T = [[Fraction(data.draw(st.integers(-3, 3))) for _ in range(n)] for _ in range(n)]
+    from synth.exact import det
+    d = det(T)
+    assume(d != 0)
+    if d < 0:
+        T[0] = [-x for x in T[0]]
+    TB = [[sum((T[i][k] * Bx[k][j] for k in range(n)), Fraction(0)) for j in range(len(Bx[0]))] for i in range(n)]
+    a, b = analyse(Bx, all_fatal=True, fatal_limit=10**6), analyse(TB, all_fatal=True, fatal_limit=10**6)
+    assert a.minors.signs.tolist() == b.minors.signs.tolist()
+    assert (a.fault_tolerance, a.fatal_failures, a.controllable) == (b.fault_tolerance, b.fatal_failures,
+                                                                     b.controllable)
+    row = data.draw(st.integers(0, n - 1))
+    NB = [[-x for x in r] if i == row else list(r) for i, r in enumerate(Bx)]
+    c = analyse(NB, all_fatal=True, fatal_limit=10**6)
+    assert (-a.minors.signs).tolist() == c.minors.signs.tolist()
+    assert (a.fault_tolerance, a.fatal_failures) == (c.fault_tolerance, c.fatal_failures)
+    assert fault_tolerance_from_signs(-a.minors.signs, n, len(Bx[0])) == a.fault_tolerance
+
