@@ -18,7 +18,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import linprog
 
-from synth import analyse, compute_minors
+from synth import Limits, analyse, compute_minors
 from synth.analysis import fatal_sets, fault_tolerance_from_signs
 from synth.verify import controllable_exact, exact_minor_signs, verify_fault_tolerance
 
@@ -232,3 +232,53 @@ def test_joint_coordinate_change(B, data):
     assert (a.fault_tolerance, a.fatal_failures) == (c.fault_tolerance, c.fatal_failures)
     assert fault_tolerance_from_signs(-a.minors.signs, n, len(Bx[0])) == a.fault_tolerance
 
+
+
+# ----------------------------------------------------------------------------- capacity
+
+def hull_radius(A: np.ndarray, t_min: float, t_max: float) -> float:
+    """Independent: vertices B·ξ, ξ ∈ {t_min, t_max}^m, convex hull, min distance to facet planes."""
+    from scipy.spatial import ConvexHull
+    m = A.shape[1]
+    xi = np.array(np.meshgrid(*[[t_min, t_max]] * m)).reshape(m, -1)
+    hull = ConvexHull((A @ xi).T)
+    return float((-hull.equations[:, -1]).min())   # equations: unit normal · x + offset ≤ 0
+
+
+def ray_distance(A: np.ndarray, u: np.ndarray, t_min: float, t_max: float) -> float:
+    """Independent LP: the largest t with t·u ∈ Z (how far the boundary is in direction u)."""
+    n, m = A.shape
+    c = np.zeros(m + 1)
+    c[-1] = -1.0
+    res = linprog(c, A_eq=np.hstack([A, -u[:, None]]), b_eq=np.zeros(n),
+                  bounds=[(t_min, t_max)] * m + [(None, None)], method="highs")
+    assert res.status == 0
+    return float(res.x[-1])
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(2, 3), st.data(), st.sampled_from([0.0, 0.1, 0.3]))
+def test_capacity_radius_against_hull_and_lp(n, data, t_min):
+    m = data.draw(st.integers(n + 1, 6))
+    B = [[data.draw(st.integers(-20, 20)) / 10 for _ in range(m)] for _ in range(n)]
+    A = np.array(B)
+    assume(np.linalg.matrix_rank(A) == n)
+    a = analyse(B, faults=1, limits=Limits(t_min, 1.0))
+    assert a.capacity_radius == pytest.approx(hull_radius(A, t_min, 1.0), abs=1e-7)
+    for F, r in a.capacity.per_failure.items():
+        rest = np.delete(A, list(F), axis=1)
+        if np.linalg.matrix_rank(rest) == n:
+            assert r == pytest.approx(hull_radius(rest, t_min, 1.0), abs=1e-7), F
+        else:
+            assert r <= 1e-12          # flat: no ball of positive radius
+    assert a.fault_tolerant_capacity == pytest.approx(min(a.capacity.per_failure.values()))
+    if a.capacity_radius > 1e-6:      # origin inside: the ball fits under every ray, and touches one
+        rng = np.random.default_rng(0)
+        for u in rng.normal(size=(8, n)):
+            u /= np.linalg.norm(u)
+            assert ray_distance(A, u, t_min, 1.0) >= a.capacity_radius - 1e-7
+        from scipy.spatial import ConvexHull
+        xi = np.array(np.meshgrid(*[[t_min, 1.0]] * m)).reshape(m, -1)
+        eq = ConvexHull((A @ xi).T).equations
+        u = eq[np.argmin(-eq[:, -1]), :-1]
+        assert ray_distance(A, u, t_min, 1.0) == pytest.approx(a.capacity_radius, abs=1e-7)
