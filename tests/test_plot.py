@@ -42,7 +42,7 @@ def test_two_joint_figures(tmp_path, kind):
 @pytest.mark.parametrize("kind", ["routing", "all"])   # "all" holds the sections and polytopes
 def test_three_joint_figures(tmp_path, kind):
     r = plot(P3, tmp_path / f"{kind}.png", kind=kind, dpi=90)
-    assert_real_image(r.path)
+    assert_real_image(r.path, min_h=150 if kind == "routing" else 800)
     if kind != "routing":
         assert {"capacity-3d", "capacity-sections", "capacity-bars"} <= set(r.panels)
 
