@@ -32,6 +32,13 @@ from .combinatorics import MinorIndex, minor_index
 from .minors import float_minors, hadamard_bounds, sign_threshold
 
 
+#: A radius within this fraction of t_max·Σ‖b_j‖ (the largest a support value can be) is
+#: reported as exactly 0: the sums of about m float terms carry errors of a few ulps of
+#: that scale, and an origin exactly on a facet (which happens with round numbers, e.g.
+#: the paper's Fig. 2 with t_min = 0.1 after tendon 1 breaks) would otherwise print 2e-16.
+RADIUS_ZERO = 1e-12
+
+
 @dataclass(frozen=True)
 class CapacityReport:
     """Capacity radii (float margins): no failure, worst over failures, and per failure set."""
@@ -119,6 +126,8 @@ def capacity_profile(Bf: np.ndarray, t_min: float, t_max: float, max_faults: int
         else:
             hp, hn = hp_all[rows], hn_all[rows]
         per[F] = float(min(hp.min(), hn.min()))
+    scale = max(abs(t_max), abs(t_min)) * float(np.linalg.norm(Bf, axis=0).sum())
+    per = {F: (0.0 if abs(r) <= RADIUS_ZERO * scale else r) for F, r in per.items()}
     r0 = per[()]
     per = {F: r for F, r in per.items() if F in asked}
     worst = min(per, key=lambda F: (per[F], len(F), F))

@@ -1,6 +1,7 @@
 """Helpers shared by the CLI commands."""
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import sys
@@ -69,14 +70,18 @@ def print_json(obj) -> None:
     sys.stdout.write(json_text(obj) + "\n")
 
 
+class ArgumentError(argparse.ArgumentTypeError, InputError):
+    """A bad option value: argparse prints its message on one line (exit 2)."""
+
+
 def nonneg_int(name: str):
     def conv(s: str) -> int:
         try:
             v = int(s)
         except ValueError:
-            raise InputError(f"{name}: expected a whole number, got {s!r}") from None
+            raise ArgumentError(f"expected a whole number, got {s!r}") from None
         if v < 0:
-            raise InputError(f"{name}: expected a number >= 0, got {v}")
+            raise ArgumentError(f"expected a whole number >= 0, got {v}")
         return v
     return conv
 
@@ -86,8 +91,8 @@ def finite_float(name: str):
         try:
             v = float(s)
         except ValueError:
-            raise InputError(f"{name}: expected a number, got {s!r}") from None
+            raise ArgumentError(f"expected a number, got {s!r}") from None
         if not math.isfinite(v):
-            raise InputError(f"{name}: expected a finite number, got {s!r}")
+            raise ArgumentError(f"expected a finite number, got {s!r}")
         return v
     return conv
