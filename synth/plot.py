@@ -364,12 +364,15 @@ def draw_capacity_bars(ax, design, limits: Limits | None = None, faults: int | N
     ax.set_ylim(min(0.0, min(vals) * 1.1), 1.12 * top)
     ax.axhline(0, color="k", lw=0.8)
     r = cap.fault_tolerant_capacity
-    ax.axhline(r, color="crimson", ls="--", lw=1.2, label=f"fault-tolerant capacity {r:.3g}")
+    ax.axhline(r, color="crimson", ls="--", lw=1.2)
+    ax.text(len(vals) - 0.5, r, f"fault-tolerant capacity {r:.3g} ", color="crimson", fontsize=7.5,
+            ha="right", va="bottom", bbox=dict(fc="white", ec="none", alpha=0.8, pad=1))
     ax.set_xticks(range(len(vals)), labels, fontsize=8, rotation=0 if len(vals) <= 12 else 90)
     ax.set_xlabel("broken tendon(s)")
     ax.set_ylabel("capacity radius")
-    ax.set_title("capacity radius: largest torque sure in every direction", fontsize=9)
-    ax.legend(fontsize=7, loc="best")
+    ax.set_title("capacity radius (largest torque sure in every direction), intact and after each failure",
+                 fontsize=9)
+    ax.set_xlim(-0.5, len(vals) - 0.5)
 
 
 def draw_capacity_sections(axes, design, limits: Limits | None = None, faults: int | None = None) -> None:
@@ -638,14 +641,14 @@ def figure(design, kind: str = "all", limits: Limits | None = None, faults: int 
             panels.append("capacity-bars")
     else:  # all
         if n == 2:
-            fig = plt.figure(figsize=(12, 10.5))
-            sf = fig.subfigures(2, 1, height_ratios=[1.45, 1])
+            fig = plt.figure(figsize=(12, 7.2 + 2.4 + 2.9))
+            sf = fig.subfigures(3, 1, height_ratios=[7.2, 2.4, 2.9])
             a1, a2 = sf[0].subplots(1, 2)
+            sf[0].subplots_adjust(bottom=0.2, top=0.88)
             draw_vectors(a1, d)
             draw_capacity_2d(a2, d, limits, faults)
-            b1, b2 = sf[1].subplots(1, 2, gridspec_kw=dict(width_ratios=[1.5, 1]))
-            draw_routing(b1, d)
-            draw_capacity_bars(b2, d, limits, faults)
+            draw_routing(sf[1].subplots(), d)
+            draw_capacity_bars(sf[2].subplots(), d, limits, faults)
             panels += ["vectors", "capacity-2d", "routing", "capacity-bars"]
         else:
             if n == 3:
