@@ -65,14 +65,23 @@ def check_text(a: Analysis, show_minors: bool = True, max_fatal: int = 12, max_c
         fs = a.fatal_failures
         if fs:
             sizes = sorted({len(S) for S in fs})
-            shown = " ".join(_set(S) for S in fs[:max_fatal])
+            shown = [_set(S) for S in fs[:max_fatal]]
             if len(fs) > max_fatal:
-                shown += f" … ({len(fs)} in all; --json lists them)"
+                shown.append(f"… ({len(fs)} in all; --json lists them)")
+            if not a.fatal_complete:
+                shown.append("(stopped at --limit)")
             if len(sizes) > 1:
-                what = f"{len(fs)} minimal sets of {sizes[0]}–{sizes[-1]} tendons"
+                what = f"{len(fs)} minimal sets of {sizes[0]}–{sizes[-1]} tendons:"
             else:
-                what = f"{len(fs)} set{'s' if len(fs) != 1 else ''} of {_plural(sizes[0], 'tendon')}"
-            row("fatal failures", f"{what}: {shown}" + ("" if a.fatal_complete else "  (stopped at --limit)"))
+                what = f"{len(fs)} set{'s' if len(fs) != 1 else ''} of {_plural(sizes[0], 'tendon')}:"
+            line, first = what, True
+            for t in shown:
+                if len(line) + 1 + len(t) > 80:
+                    row("fatal failures" if first else "", line)
+                    line, first = " " * 2 + t, False
+                else:
+                    line += " " + t
+            row("fatal failures" if first else "", line)
     lim = a.limits
     row("capacity", f"radius {a.capacity_radius:.4g} with tensions in [{lim.tension_min:g}, {lim.tension_max:g}]")
     if a.faults and a.controllable:
