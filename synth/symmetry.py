@@ -1,0 +1,199 @@
+"""Symmetries of minor-sign patterns: tendon renumbering and global sign.
+
+Renumbering the tendons by a permutation π (tendon j becomes π(j)) maps the
+structure matrix B to B' with b'_{π(j)} = b_j, so for a sorted n-set T
+
+    χ'(T) = sign(π⁻¹(t_1), …, π⁻¹(t_n)) · χ(sorted π⁻¹(T)),
+
+a left action of the symmetric group S_m on sign vectors. Negating one row of
+B (one joint axis) negates every minor: the global sign −χ. Both keep the
+fault-tolerance level and the chirotope axioms, so the exact criterion is
+invariant under the group G = S_m × {±1} of order 2·m!.
+
+Patterns are compared by a *key*: the bits "minor is negative" in
+lexicographic minor order, most significant first. The canonical form of a
+pattern is the image with the smallest key (so it starts with D_{1…n} > 0).
+Everything is vectorised over the whole group; tables are cached for m ≤ 9
+(9! = 362 880 permutations).
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+from itertools import combinations, permutations
+from math import factorial
+
+import numpy as np
+
+from .combinatorics import minor_index
+
+#: Largest m for which the whole group is tabulated (tables of 9!·C(9,4) entries, ~140 MB at worst).
+MAX_TABULATED_TENDONS = 9
+
+
+def perm_rank(P: np.ndarray) -> np.ndarray:
+    """Lexicographic rank of each row of ``P`` (permutations of 0..m−1), the order of itertools.permutations."""
+    P = np.asarray(P)
+    K, m = P.shape
+    r = np.zeros(K, dtype=np.int64)
+    for i in range(m):
+        smaller_after = (P[:, i + 1:] < P[:, i:i + 1]).sum(axis=1)
+        r += smaller_after * factorial(m - 1 - i)
+    return r
+
+
+def action_tables(n: int, m: int, perms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(src, sgn) with (π·x)[T] = sgn[k, T] · x[src[k, T]] for each permutation row π = perms[k]."""
+    mi = minor_index(n, m)
+    Q = np.argsort(perms, axis=1)                # inverse permutations
+    K, N = len(perms), mi.size
+    src = np.empty((K, N), dtype=np.int32)
+    sgn = np.empty((K, N), dtype=np.int8)
+    step = max(1, 2_000_000 // max(N * n, 1))
+    for a in range(0, K, step):
+        q = Q[a:a + step]
+        img = q[:, mi.sets]                       # (k, N, n): π⁻¹(t_i)
+        inv = np.zeros(img.shape[:2], dtype=np.int64)
+        for i in range(n):
+            for j in range(i + 1, n):
+                inv += img[:, :, i] > img[:, :, j]
+        sgn[a:a + step] = np.where(inv % 2 == 0, 1, -1)
+        flat = np.sort(img.reshape(-1, n), axis=1)
+        src[a:a + step] = mi.positions(flat).reshape(len(q), N)
+    return src, sgn
+
+
+class SymmetryGroup:
+    """S_m × {±1} acting on sign vectors of the n×n minors of n × m matrices."""
+
+    def __init__(self, n: int, m: int):
+        self.n, self.m = n, m
+        self.N = minor_index(n, m).size
+        self.perms = np.array(list(permutations(range(m))), dtype=np.int8)
+        self.order = 2 * len(self.perms)
+        self.src, self.sgn = action_tables(n, m, self.perms.astype(np.int64))
+        self.words = (self.N + 63) // 64
+        self._mask = self._pack(np.full((1, self.N), -1, dtype=np.int8))[0]
+        # transposition generators and the composition map k -> index of τ∘perms[k]
+        self.transpositions = list(combinations(range(m), 2))
+        comp = []
+        P = self.perms.astype(np.int64)
+        for a, b in self.transpositions:
+            tau = np.arange(m)
+            tau[a], tau[b] = b, a
+            comp.append(perm_rank(tau[P]).astype(np.int32))
+        self.compose = np.array(comp, dtype=np.int32).reshape(len(comp), len(P))
+
+    # -- keys -------------------------------------------------------------
+    def _pack(self, Y: np.ndarray) -> np.ndarray:
+        bits = np.packbits((Y < 0).astype(np.uint8), axis=1)
+        pad = self.words * 8 - bits.shape[1]
+        if pad:
+            bits = np.concatenate([bits, np.zeros((len(bits), pad), dtype=np.uint8)], axis=1)
+        return bits.view(">u8").astype(np.uint64)
+
+    def images(self, x: np.ndarray) -> np.ndarray:
+        """(m!, N) int8: π·x for every permutation (identity first)."""
+        return (self.sgn * np.asarray(x, dtype=np.int8)[self.src]).astype(np.int8)
+
+    def keys(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Keys of π·x and of −π·x for every π: two (m!, words) uint64 arrays."""
+        k = self._pack(self.images(x))
+        return k, k ^ self._mask
+
+    # -- what the search needs -------------------------------------------
+    def analyse(self, x: np.ndarray):
+        """(canonical sign vector, stabiliser order, images that satisfy the lex-leader constraints).
+
+        The lex-leader constraints used by the search are: x[0] = +1, and
+        key(x) ≤ key(τ·x), key(x) ≤ key(−τ·x) for every transposition τ.
+        Images are returned without repeats.
+        """
+        Y = self.images(x)
+        kp = self._pack(Y)
+        allk = np.concatenate([kp, kp ^ self._mask])
+        K = len(kp)
+        order = np.lexsort(allk.T[::-1])
+        srt = allk[order]
+        new = np.ones(len(srt), dtype=bool)
+        new[1:] = (srt[1:] != srt[:-1]).any(axis=1)
+        rank = np.empty(len(srt), dtype=np.int64)
+        rank[order] = np.cumsum(new) - 1          # dense rank: equal keys, equal rank
+        canon_i = int(order[0])
+        stab = int((rank == rank[0]).sum())
+        r_p, r_n = rank[:K], rank[K:]
+        ok_p = Y[:, 0] > 0
+        ok_n = Y[:, 0] < 0
+        for c in self.compose:
+            ok_p &= (r_p <= r_p[c]) & (r_p <= r_n[c])
+            ok_n &= (r_n <= r_n[c]) & (r_n <= r_p[c])
+        idx = np.concatenate([np.flatnonzero(ok_p), K + np.flatnonzero(ok_n)])
+        _, first = np.unique(rank[idx], return_index=True)
+        idx = idx[np.sort(first)]
+        members = np.where((idx < K)[:, None], Y[idx % K], -Y[idx % K]).astype(np.int8)
+        canon = Y[canon_i] if canon_i < K else -Y[canon_i - K]
+        return canon.astype(np.int8), stab, members
+
+    def orbit(self, x: np.ndarray, limit: int | None = None) -> np.ndarray:
+        """Distinct images of x under the whole group (at most ``limit``)."""
+        Y = self.images(x)
+        Y = np.concatenate([Y, -Y])
+        kp, kn = self.keys(x)
+        _, first = np.unique(np.concatenate([kp, kn]), axis=0, return_index=True)
+        first = np.sort(first)
+        if limit is not None:
+            first = first[:limit]
+        return Y[first]
+
+    def canonical(self, x: np.ndarray) -> np.ndarray:
+        kp, kn = self.keys(x)
+        allk = np.concatenate([kp, kn])
+        i = int(np.lexsort(allk.T[::-1])[0])
+        Y = self.images(x)
+        return Y[i] if i < len(Y) else -Y[i - len(Y)]
+
+
+def lex_le(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """Row-wise A ≤ B in lexicographic order of uint64 words (most significant first)."""
+    res = np.ones(len(A), dtype=bool)
+    undecided = np.ones(len(A), dtype=bool)
+    for w in range(A.shape[1]):
+        a, b = A[:, w], B[:, w]
+        res = np.where(undecided & (a != b), a < b, res)
+        undecided &= a == b
+    return res
+
+
+@lru_cache(maxsize=4)
+def symmetry_group(n: int, m: int) -> SymmetryGroup:
+    """Cached :class:`SymmetryGroup` (m ≤ MAX_TABULATED_TENDONS)."""
+    if m > MAX_TABULATED_TENDONS:
+        raise ValueError(f"the symmetry group is tabulated for at most {MAX_TABULATED_TENDONS} tendons")
+    return SymmetryGroup(n, m)
+
+
+def act(n: int, m: int, perm, x: np.ndarray, sign: int = 1) -> np.ndarray:
+    """sign · (π·x) for one permutation π (tendon j → perm[j]); reference implementation."""
+    mi = minor_index(n, m)
+    inv = [0] * m
+    for j, p in enumerate(perm):
+        inv[p] = j
+    out = np.empty(mi.size, dtype=np.int8)
+    for t, T in enumerate(mi.sets.tolist()):
+        pre = [inv[i] for i in T]
+        s = 1
+        for i in range(n):
+            for j in range(i + 1, n):
+                if pre[i] > pre[j]:
+                    s = -s
+        out[t] = sign * s * x[mi.position(pre)]
+    return out
+
+
+def subgroup_preserving(n: int, m: int, variables: list[tuple[int, ...]]) -> list[tuple[int, ...]]:
+    """Permutations π with π(V) = V for the set V of minors (as sets of tendons)."""
+    V = {tuple(v) for v in variables}
+    out = []
+    for p in permutations(range(m)):
+        if all(tuple(sorted(p[i] for i in v)) in V for v in V):
+            out.append(p)
+    return out
