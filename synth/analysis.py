@@ -183,10 +183,10 @@ def _set_of(key: int, m: int) -> tuple[int, ...]:
     return tuple(i for i in range(m) if (key >> i) & 1)
 
 
-def _fatal_from_counts(hc: HyperplaneCounts, m: int, all_minimal: bool, limit: int):
+def _fatal_from_counts(hc: HyperplaneCounts, m: int, all_minimal: bool, limit: int, masks=None):
     if not hc.spans.any():
         return [], True
-    keys = [int(k) for k in _side_masks(hc, m).tolist()]
+    keys = [int(k) for k in (_side_masks(hc, m) if masks is None else masks).tolist()]
     sizes = [k.bit_count() for k in keys]
     if not all_minimal:
         smallest = min(sizes)
@@ -344,8 +344,9 @@ def analyse(design_or_matrix, faults: int | None = None, limits: Limits | None =
     rank = n if hc.spans.any() else X.rank(B)
     ft = _tolerance(hc)
     controllable = ft >= 0
+    keys = _side_masks(hc, m) if controllable else None
     if controllable:
-        fatal, fatal_complete = _fatal_from_counts(hc, m, all_fatal, fatal_limit)
+        fatal, fatal_complete = _fatal_from_counts(hc, m, all_fatal, fatal_limit, keys)
         xi = positive_null_vector(B, Bf)
         if xi is None or not check_positive_null_vector(B, xi):  # pragma: no cover - LP disagrees with exact test
             raise RuntimeError("internal: exact test says controllable but no positive null vector verified")
@@ -355,7 +356,6 @@ def analyse(design_or_matrix, faults: int | None = None, limits: Limits | None =
         wit = _witness(B, hc, n, m)
         if wit is None or not check_witness(B, list(wit)):  # pragma: no cover
             raise RuntimeError("internal: exact test says not controllable but no witness verified")
-    keys = _side_masks(hc, m) if controllable else None
     pc = _paper_criterion(mn, n, m, faults, keys)
     cap = capacity_profile(Bf, limits.tension_min, limits.tension_max, faults, mn.values, signs)
     return Analysis(n, m, faults, rank, controllable, ft, tuple(fatal), fatal_complete,

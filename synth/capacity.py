@@ -54,8 +54,8 @@ def _hyperplane_normals(Bf: np.ndarray, mi: MinorIndex) -> np.ndarray:
     n = Bf.shape[0]
     if n == 1:
         return np.ones(len(mi.hyper))
-    sub = np.transpose(Bf[:, mi.hyper], (1, 0, 2))  # (H, n, n-1)
-    gram = np.einsum("hik,hil->hkl", sub, sub)
+    sub = Bf.T[mi.hyper]                              # (H, n−1, n): the columns of each S
+    gram = sub @ sub.transpose(0, 2, 1)
     return np.sqrt(np.clip(np.linalg.det(gram), 0.0, None))
 
 
@@ -120,9 +120,9 @@ def capacity_profile(Bf: np.ndarray, t_min: float, t_max: float, max_faults: int
         if not rows.any():
             per[F] = _flat_radius(Bf, [e for e in range(m) if e not in F], t_min, t_max)
             continue
-        if F:
-            hp = hp_all[rows] - Gp[rows][:, Fl].sum(axis=1)
-            hn = hn_all[rows] - Gn[rows][:, Fl].sum(axis=1)
+        if F:   # h after removing the broken columns: subtract their terms (only k columns are touched)
+            hp = (hp_all - Gp[:, Fl].sum(axis=1))[rows]
+            hn = (hn_all - Gn[:, Fl].sum(axis=1))[rows]
         else:
             hp, hn = hp_all[rows], hn_all[rows]
         per[F] = float(min(hp.min(), hn.min()))

@@ -114,18 +114,21 @@ class MinorIndex:
             low[:, i + 1] = low[:, i] + tab[self.hyper[:, i], i + 1]
         for i in range(k - 1, -1, -1):
             high[:, i] = high[:, i + 1] + tab[self.hyper[:, i], i + 2]
-        e = np.arange(m)
-        pos = np.zeros((H, m), dtype=np.int64)
+        lh = low + high
+        # pos[s, e] = #{i : s_i < e}: a 1 at column s_i + 1 for each element, then a running sum
+        rows = np.repeat(np.arange(H), k)
+        cnt = np.zeros((H, m + 1), dtype=np.int8)
+        cnt[rows, self.hyper.ravel() + 1] = 1
+        pos = np.cumsum(cnt[:, :m], axis=1, dtype=np.int8).astype(np.intp)
         inS = np.zeros((H, m), dtype=bool)
-        for i in range(k):
-            col = self.hyper[:, i, None]
-            pos += col < e
-            inS |= col == e
-        rows = np.arange(H)[:, None]
-        r = low[rows, pos] + high[rows, pos] + tab[e[None, :], pos + 1]
-        self.ext_index = np.where(inS, -1, self._lex_of_colex[np.where(inS, 0, r)])
+        inS[rows, self.hyper.ravel()] = True
+        r = np.take_along_axis(lh, pos, axis=1) + tab[np.arange(m)[None, :], pos + 1]
+        r[inS] = 0
+        self.ext_index = self._lex_of_colex[r]
+        self.ext_index[inS] = -1
         # det[B_S, b_e] = D_{S∪e} after moving b_e from the last place to place p: (n−1−p) swaps
-        self.ext_sign = np.where(inS, 0, np.where((k - pos) % 2 == 0, 1, -1)).astype(np.int8)
+        self.ext_sign = np.where((k - pos) % 2 == 0, 1, -1).astype(np.int8)
+        self.ext_sign[inS] = 0
 
     @cached_property
     def labels(self) -> list[str]:
