@@ -62,8 +62,9 @@ class PatternSearch:
     (minor → ±1), at most ``limit`` (or PATTERN_LIST_CAP); ``count``: labelled
     patterns found (a pattern and its negation counted apart, as the paper
     counts); ``classes``: classes up to symmetry among them;
-    ``representatives``: one per class (the lexicographically smallest image,
-    D_{1…n} > 0 first); ``complete``: the solver proved there are no more.
+    ``representatives``: one per class (exact criterion: the lexicographically
+    smallest image, D_{1…n} > 0 first; paper criterion, which is not symmetric:
+    the class's first pattern found); ``complete``: the solver proved there are no more.
     """
 
     criterion: str
@@ -230,7 +231,7 @@ def add_symmetry_breaking(enc: Encoding, n: int, m: int) -> None:
 class _SatBackend:
     name = "sat"
 
-    def __init__(self, enc: Encoding, solver: str = "cadical153"):
+    def __init__(self, enc: Encoding, solver: str = "glucose4"):
         from pysat.card import CardEnc, EncType
         from pysat.solvers import Solver
         self.nv = len(enc.variables)
@@ -417,9 +418,11 @@ def _paper_classes(n, m, variables, found):
                 first = np.where(diff.any(axis=1), diff.argmax(axis=1), 0)
                 smaller = diff.any(axis=1) & ~zb[np.arange(len(Z)), first]
                 best = np.where(smaller[:, None], Z, best)
-    keys, inv, cnt = np.unique(best, axis=0, return_inverse=True, return_counts=True)
-    order = np.argsort([int(np.flatnonzero(inv.ravel() == i)[0]) for i in range(len(keys))])
-    return [keys[i] for i in order], [int(cnt[i]) for i in order]
+    # representative of a class: its first pattern found (the criterion is not symmetric, so an
+    # arbitrary image need not satisfy it); classes in order of discovery
+    _, first, inv, cnt = np.unique(best, axis=0, return_index=True, return_inverse=True, return_counts=True)
+    order = np.argsort(first)
+    return [X[first[i]] for i in order], [int(cnt[i]) for i in order]
 
 
 def enumerate_patterns(n: int, m: int, faults: int = 1, criterion: str = "paper", drop=(), backend: str = "auto",
@@ -432,7 +435,7 @@ def enumerate_patterns(n: int, m: int, faults: int = 1, criterion: str = "paper"
     n, m, faults : joints, tendons, failures to tolerate.
     criterion : ``"paper"`` (the generated rational-basis criterion) or ``"exact"``.
     drop : minors the paper's criterion disregards (labels like ``"127"`` or 0-based tuples).
-    backend : ``"sat"`` (python-sat, CaDiCaL), ``"z3"``, or ``"auto"`` (= sat).
+    backend : ``"sat"`` (python-sat, Glucose 4), ``"z3"``, or ``"auto"`` (= sat).
     limit : stop once this many labelled patterns are found (``complete`` False unless the
         solver has also proved there are no more).
     time_limit : seconds; on expiry returns what was found with ``complete`` False.
