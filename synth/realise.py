@@ -73,7 +73,15 @@ ETA_ACCEPT, ETA_GROW = 0.05, 0.6
 #: Cap on the number of linearised rows per LP (the rows that could be
 #: active within the trust region are taken first; all rows are checked
 #: exactly at every trial point, so a capped row can only cause a rejection).
-MAX_OBJ_ROWS, MAX_CON_ROWS = 400, 2000
+MAX_OBJ_ROWS, MAX_CON_ROWS = 80, 400
+#: Gradients are computed for this many times the cap of lowest-valued rows.
+PRESELECT = 4
+#: While a matrix is not yet f-fault tolerant, the capacity is optimised with
+#: t_min raised to this fraction of t_max (see :func:`realise`), until the
+#: fault-tolerant capacity exceeds REACH_FT (internal units, r_max = t_max = 1).
+SURROGATE_TMIN, REACH_FT = 0.1, 1e-3
+#: The surrogate (a ratio in [-1, 1]) must exceed this before phase 2 starts.
+REACH_RATIO = 1e-3
 #: Phase 2 stops when the relative improvement over the last few accepted
 #: steps falls below this.
 REL_STALL = 1e-4
@@ -199,17 +207,31 @@ def grassmann_plucker_violation(pattern: Mapping[tuple[int, ...], int], n: int, 
 
 # --------------------------------------------------------- differentials
 def _cofactors(M: np.ndarray) -> np.ndarray:
-    """Batched cofactor matrices: C[k, i, j] = (−1)^(i+j) det(M_k without row i, column j)."""
+    """Batched cofactor matrices: C[k, i, j] = (−1)^(i+j) det(M_k without row i, column j).
+
+    Well-conditioned matrices use C = det(M)·M⁻ᵀ; the rest (|det| tiny against
+    the product of column norms) are expanded minor by minor.
+    """
     K, n, _ = M.shape
     if n == 1:
         return np.ones_like(M)
+    if K == 0:
+        return np.zeros_like(M)
+    d = np.linalg.det(M)
+    had = np.prod(np.linalg.norm(M, axis=1), axis=1)
+    good = np.abs(d) > 1e-6 * had
     C = np.empty_like(M)
-    idx = np.arange(n)
-    for i in range(n):
-        ri = idx[idx != i]
-        for j in range(n):
-            cj = idx[idx != j]
-            C[:, i, j] = ((-1) ** (i + j)) * np.linalg.det(M[:, ri][:, :, cj])
+    if good.any():
+        C[good] = d[good, None, None] * np.transpose(np.linalg.inv(M[good]), (0, 2, 1))
+    bad = np.flatnonzero(~good)
+    if len(bad):
+        Mb = M[bad]
+        idx = np.arange(n)
+        for i in range(n):
+            ri = idx[idx != i]
+            for j in range(n):
+                cj = idx[idx != j]
+                C[bad, i, j] = ((-1) ** (i + j)) * np.linalg.det(Mb[:, ri][:, :, cj])
     return C
 
 
@@ -298,8 +320,9 @@ class _Facets:
         vals[~okk] = np.inf          # S does not span a hyperplane: no facet
         return vals, (u, np.where(ok, phi, 1.0), coefs)
 
-    def gradients(self, B: np.ndarray, rows: np.ndarray, vals: np.ndarray, aux) -> np.ndarray:
-        u, phi, coefs = aux
+    def gradients(self, B: np.ndarray, rows: np.ndarray, vals: np.ndarray, aux, coefs=None) -> np.ndarray:
+        u, phi, coefs0 = aux
+        coefs = coefs0 if coefs is None else coefs
         n, m = self.n, self.m
         H = len(self.hyper)
         h = rows % H
@@ -343,6 +366,28 @@ def fault_tolerant_capacity_fast(B: np.ndarray, faults: int, t_min: float = 0.0,
     fac = _Facets(n, m, faults, t_min, t_max, None if box is None else np.asarray(box, float))
     vals, _ = fac.evaluate(B)
     return float(vals.min())
+
+
+def cyclic_start(n: int, m: int, r_min: float = 0.0) -> np.ndarray:
+    """A maximally fault-tolerant start: the reoriented alternating matroid.
+
+    Columns (−1)^j·(1, cos θ_j, cos 2θ_j, …, cos (n−1)θ_j) with θ_j decreasing
+    in (0, π): the Chebyshev basis of points on the moment curve (a triangular
+    change of basis with positive diagonal from Vandermonde columns, so the
+    minor signs are those of the alternating Vandermonde matrix, every minor
+    nonzero). With every other column negated, each hyperplane has at least
+    ⌊(m−n−1)/2⌋+1 columns strictly on each side — the most any n × m matrix can
+    have — so the start is already as fault tolerant as possible; the tests
+    check this exactly. Scaled to max |b_ij| = 1 (entries below r_min are
+    pushed out to ±r_min).
+    """
+    theta = np.pi * (m - np.arange(m) - 0.5) / m
+    B = np.cos(np.outer(np.arange(n), theta)) * ((-1.0) ** np.arange(m))[None, :]
+    B /= np.abs(B).max()
+    if r_min > 0:
+        small = np.abs(B) < r_min
+        B[small] = np.where(B[small] >= 0, r_min, -r_min)
+    return B
 
 
 # ---------------------------------------------------------------- the LP
@@ -442,6 +487,14 @@ class _Bounds:
         return L, U
 
 
+def _lowest(vals: np.ndarray, k: int) -> np.ndarray:
+    """Indices of the k smallest finite values (all when fewer)."""
+    idx = np.flatnonzero(np.isfinite(vals))
+    if len(idx) <= k:
+        return idx
+    return idx[np.argpartition(vals[idx], k - 1)[:k]]
+
+
 def _select(vals: np.ndarray, G: np.ndarray, width: np.ndarray, cap: int, mode: str) -> np.ndarray:
     """Rows that can matter inside the box (width = per-entry max |Δ|)."""
     spread = np.abs(G) @ width
@@ -477,18 +530,20 @@ def _slp(x: np.ndarray, obj: Callable, con: Callable | None, bounds: _Bounds, *,
         it += 1
         L, U = bounds.box(x, rho)
         width = np.maximum(np.abs(L), np.abs(U))
-        # objective rows: select with full gradients (cheap enough) when possible
-        Gall = fgrad(None)
-        rows = _select(fv, Gall, width, MAX_OBJ_ROWS, "obj")
-        A, c = Gall[rows], fv[rows]
+        # objective rows: gradients only for the lowest values, then keep those that can matter
+        pre = _lowest(fv, PRESELECT * MAX_OBJ_ROWS)
+        Gp = fgrad(pre)
+        sel = _select(fv[pre], Gp, width, MAX_OBJ_ROWS, "obj")
+        A, c = Gp[sel], fv[pre][sel]
         E = e = None
         if con is not None:
             cv, cgrad = con(x)
-            Call = cgrad(None)
-            crow = _select(cv, Call, width, MAX_CON_ROWS, "con")
-            crow = crow[(cv[crow] - np.abs(Call[crow]) @ width) < 0]
-            if len(crow):
-                E, e = Call[crow], cv[crow]
+            cpre = _lowest(cv, PRESELECT * MAX_CON_ROWS)
+            Cp = cgrad(cpre)
+            csel = _select(cv[cpre], Cp, width, MAX_CON_ROWS, "con")
+            csel = csel[(cv[cpre][csel] - np.abs(Cp[csel]) @ width) < 0]
+            if len(csel):
+                E, e = Cp[csel], cv[cpre][csel]
         K = _bucket(len(A))
         K1 = 0 if con is None else _bucket(0 if E is None else len(E))
         sol = _lp(len(x), K, K1).solve(A, c, L, U, E, e)
@@ -687,14 +742,19 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
 
     def sign_rows(x, want_grad=True, shift=0.0):
         B = x.reshape(n, m)
-        D, G = _minors_and_grads(B, sets, grads=want_grad)
+        D = _minors_and_grads(B, sets, grads=False)[0]
         vals = sig * D - shift
         if not want_grad:
             return vals, None
-        SG = sig[:, None] * G
-        return vals, (lambda rows: SG if rows is None else SG[rows])
 
-    def cap_rows(x, want_grad=True):
+        def grad(rows):
+            rows = np.arange(len(sets)) if rows is None else np.asarray(rows)
+            return sig[rows, None] * _minors_and_grads(B, sets[rows])[1]
+        return vals, grad
+
+    fac_reach = _Facets(n, m, faults, max(tmin, SURROGATE_TMIN), tmax, box)
+
+    def cap_rows(x, want_grad=True, fac=fac):
         B = x.reshape(n, m)
         vals, aux = fac.evaluate(B)
         cache = {}
@@ -707,12 +767,68 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
             return fac.gradients(B, np.asarray(rows), vals, aux)
         return vals, grad
 
+    def reach_rows(x, want_grad=True):
+        # Surrogate while B is not yet f-fault tolerant. For a facet (hyperplane S, side s) let
+        # v_j be the signed distances of the other tendons (facing side > 0), sorted v_(1) ≥ v_(2)
+        # ≥ …, and P the number facing. The value Σ_{i = f+1}^{max(P, f+1)} v_(i) is the facing
+        # distance left after the worst f failures, or (minus) the distance the nearest tendons
+        # behind must still travel to cross; it is continuous, > 0 exactly when this facet
+        # survives every f failures, and never flat where it is negative. Divided by Σ_j |v_j|
+        # it is unchanged by scaling B or flattening its columns, which would otherwise pull
+        # negative values towards 0.
+        B = x.reshape(n, m)
+        u = fac_reach.normals(B)
+        nu = np.linalg.norm(u, axis=1)
+        Hn = len(u)
+        ok = nu > 1e-12 * max(float(np.abs(B).max()), 1e-300) ** (n - 1)
+        ph = np.where(ok, nu, 1.0)
+        q = (u @ B) / ph[:, None]
+        q[fac_reach.inS] = 0.0
+        A1 = np.abs(q).sum(axis=1)
+        vals, coefs = [], []
+        for sd in (1.0, -1.0):
+            v = sd * q
+            vv = np.where(fac_reach.inS, -np.inf, v)
+            order = np.argsort(-vv, axis=1)
+            P = (vv > 0).sum(axis=1)
+            hi_rank = np.maximum(P, faults + 1)
+            ranks = np.empty_like(order)
+            np.put_along_axis(ranks, order, np.arange(m)[None, :].repeat(Hn, 0), axis=1)
+            a = ((ranks >= faults) & (ranks < hi_rank[:, None]) & ~fac_reach.inS).astype(float)
+            vals.append((a * v).sum(axis=1))
+            coefs.append(sd * a)
+        g = np.concatenate(vals)
+        co = np.concatenate(coefs)
+        A = np.concatenate([A1, A1])
+        fin = np.concatenate([ok, ok]) & (A > 1e-300)
+        r = np.where(fin, g / np.where(fin, A, 1.0), np.inf)
+        aux = (u, ph, co)
+        sgc = np.concatenate([np.sign(q), np.sign(q)])
+
+        def g2(rows):
+            rows = np.arange(len(r)) if rows is None else np.asarray(rows)
+            gv = np.where(fin, g, np.inf)
+            Gg = fac_reach.gradients(B, rows, gv, aux)
+            GA = fac_reach.gradients(B, rows, np.where(fin, A, np.inf), aux, coefs=sgc)
+            okr = fin[rows]
+            rr = np.where(okr, r[rows], 0.0)
+            Aa = np.where(okr, A[rows], 1.0)
+            G = (Gg - rr[:, None] * GA) / Aa[:, None]
+            G[~okr] = 0.0
+            return G
+        return r, g2
+
     rng_master = np.random.SeedSequence(seed)
+
+    free_layout = mask is None or bool((mask == "*").all())
+    use_cyclic = not pat and free_layout and objective != "margin"
 
     def start_point(k):
         if k == 0 and initial is not None:
             x = np.asarray(initial, float).reshape(N) / R
             return np.clip(x, lo, hi)
+        if use_cyclic and k == (0 if initial is None else 1):
+            return cyclic_start(n, m, max(rmin, 0.0)).ravel()
         rng = np.random.default_rng(rng_master.spawn(k + 1)[k])
         mag = rng.uniform(max(rmin, 0.2), 1.0, N)
         sgn = np.where(rng.random(N) < 0.5, -1.0, 1.0)
@@ -749,6 +865,13 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
             if con is not None and (con(x, False)[0] < 0).any():
                 # step back inside the strict margin region is not needed; tolerate the phase-1 point
                 con = (lambda z, want_grad=True: sign_rows(z, want_grad, shift=delta))
+            if fac.evaluate(x.reshape(n, m))[0].min() <= REACH_FT:
+                # not yet f-fault tolerant: with t_min = 0 a facet with no tendon left on its far
+                # side has value 0 and no gradient; a positive t_min makes the far-side tendons
+                # count (value < 0, slope towards crossing) and only lowers every value.
+                x, _, it = _slp(x, reach_rows, con, bounds, max_iter=max_iter, stop_at=REACH_RATIO,
+                                deadline=deadline)
+                total_it += it
             x, score, it = _slp(x, cap_rows, con, bounds, max_iter=max_iter, stop_at=None, deadline=deadline)
             total_it += it
             say(f"start {k + 1}: {'fault-tolerant capacity' if box is None else 'torque-box scale'} "
