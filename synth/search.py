@@ -612,9 +612,6 @@ def labelled_upper_bound(n: int, m: int) -> int:
     return 2 ** comb(m, n)
 
 
-__all__ = ["PatternSearch", "enumerate_patterns", "find_pattern", "encode_exact", "encode_paper",
-           "add_symmetry_breaking", "Encoding", "PATTERN_LIST_CAP", "factorial"]
-
 
 # ---------------------------------------------------------------------------
 # The fewest tendons: synth bound
@@ -772,3 +769,87 @@ def minimum_tendons(n: int, faults: int = 1, max_tendons: int | None = None, bac
         steps.append(BoundStep(m, "infeasible", time.monotonic() - ts))
         infeasible = m
     return BoundResult(n, faults, None, None, None, None, infeasible, False, tuple(steps), (), time.monotonic() - t0)
+
+
+# ---------------------------------------------------------------------------
+# The paper's criterion against the exact one
+# ---------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class PaperVsExact:
+    """How the paper's (sufficient) criterion sits inside the exact one, over uniform chirotopes.
+
+    ``exact_count``: labelled f-FT uniform chirotopes; ``paper_count``: those
+    the paper's criterion also accepts; ``exact_only``: the difference;
+    ``paper_chirotope_not_tolerant``: whether some uniform chirotope passes
+    the paper's criterion but is not f-fault tolerant (the solver's answer;
+    False confirms that the paper's criterion is sound on chirotopes).
+    """
+
+    dof: int
+    tendons: int
+    faults: int
+    exact_count: int
+    paper_count: int
+    exact_only: int
+    paper_chirotope_not_tolerant: bool | None
+    complete: bool
+
+    def to_json(self) -> dict[str, Any]:
+        return {k: getattr(self, k) for k in ("dof", "tendons", "faults", "exact_count", "paper_count",
+                                               "exact_only", "paper_chirotope_not_tolerant", "complete")}
+
+
+def paper_chirotope_not_tolerant(n: int, m: int, faults: int = 1, time_limit: float | None = None) -> bool | None:
+    """z3: is there a uniform chirotope that passes the paper's criterion but is not f-fault tolerant?"""
+    import z3
+    check_sizes(n, m, faults)
+    mi = minor_index(n, m)
+    allv = [tuple(S) for S in mi.sets.tolist()]
+    enc = Encoding(allv)
+    pe = encode_paper(n, m, faults)
+    # paper clauses re-indexed onto all minors
+    remap = {i + 1: enc.var(v) for i, v in enumerate(pe.variables)}
+    off = enc.top
+    def rl(l):
+        a = abs(l)
+        v = remap[a] if a in remap else off + a
+        return v if l > 0 else -v
+    enc.clauses += [[rl(l) for l in c] for c in pe.clauses]
+    enc.top = off + pe.top
+    for r in gp_relations(n, m):
+        ts = []
+        for coef, S, T in r.terms:
+            q = enc.equiv(enc.var(S), enc.var(T))
+            ts.append(q if coef > 0 else -q)
+        enc.clauses += [[-t for t in ts], list(ts)]
+    be = _Z3Backend(enc)
+    bad = []
+    for row in hyperplane_sides(n, m).sides:
+        lits = [be.lit((p + 1) if f > 0 else -(p + 1)) for _, p, f in row]
+        bad.append(z3.AtMost(*lits, faults))
+        bad.append(z3.AtMost(*[z3.Not(x) for x in lits], faults))
+    be.s.add(z3.Or(bad))
+    r = be.solve(None if time_limit is None else time.monotonic() + time_limit)
+    return None if r is None else r is not False
+
+
+def compare_with_paper(n: int, m: int, faults: int = 1, exact: PatternSearch | None = None,
+                       time_limit: float | None = None) -> PaperVsExact:
+    """Count, class by class, the exact patterns that the paper's criterion accepts (m ≤ 9)."""
+    from .criteria import paper_formula_numpy
+    from .symmetry import symmetry_group
+    if exact is None:
+        exact = enumerate_patterns(n, m, faults, criterion="exact", time_limit=time_limit)
+    if exact.method != "orbits":
+        raise InputError("compare_with_paper: needs the orbit enumeration (at most 9 tendons)")
+    G = symmetry_group(n, m)
+    formula = paper_formula(n, m, faults)
+    allv = exact.variables
+    paper = 0
+    for rep in exact.representatives:
+        x = np.array([rep[S] for S in allv], dtype=np.int8)
+        Y = G.orbit(x)
+        paper += int(paper_formula_numpy(formula, allv, Y).sum())
+    bad = paper_chirotope_not_tolerant(n, m, faults, time_limit)
+    return PaperVsExact(n, m, faults, exact.count, paper, exact.count - paper, bad, exact.complete)
