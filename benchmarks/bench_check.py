@@ -7,15 +7,18 @@ matrices at (4, 9) and (6, 14) are rarely 2-fault tolerant) is decided
 "k-fault tolerant?" two ways, in one run:
 
 * exact:  all n×n minors (float batched LU, exact re-decision near zero)
-          + the hyperplane counts (``fault_tolerance_from_signs``), from a
-          cold start (index tables not cached);
+          + the hyperplane counts (``fault_tolerance_from_signs``). The index
+          tables (which minor is S ∪ {e}) depend only on (n, m) and are built
+          once per process; their one-off cost is the "index" column, and
+          "exact cold" is the exact test with that build included;
 * LP:     for each of the C(m, k) failure sets, rank check and one HiGHS LP
           {ξ ≥ 1, B_rest ξ = 0} (scipy.optimize.linprog); all C(m, k) LPs
           are solved (no early exit), as a "yes" answer requires;
 
 and the full ``analyse()`` (certificate, fatal sets, paper criterion,
-capacity over all failure sets of size ≤ k), also cold. Times are the best of
-``--repeat`` runs. Run: ``python benchmarks/bench_check.py``.
+capacity over all failure sets of size ≤ k), from a cold start. Times are the
+best of ``--repeat`` runs (the machine may be shared: best-of is the least
+noisy). Run: ``python benchmarks/bench_check.py``.
 """
 from __future__ import annotations
 
@@ -92,20 +95,22 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args()
-    head = (f"{'n':>2} {'m':>3} {'k':>2} {'minors':>7} {'LPs':>5} | {'exact test':>11} {'LP test':>10} "
-            f"{'speed-up':>9} | {'analyse()':>10} | agree")
+    head = (f"{'n':>2} {'m':>3} {'k':>2} {'minors':>7} {'LPs':>5} | {'exact':>9} {'LP test':>10} "
+            f"{'speed-up':>9} | {'index':>8} {'exact cold':>10} | {'analyse()':>10} | agree")
     print(head)
     print("-" * len(head))
+    ms = lambda t: f"{t * 1e3:.1f} ms"  # noqa: E731
     for n, m, k in CASES:
         B, Bx = matrix(n, m, k, args.seed)
-        t_exact, level = best(lambda: exact_level(Bx, B, n, m), args.repeat)
-        t_lp, lp_ok = best(lambda: lp_k_tolerant(B, k), max(1, args.repeat - 1), prepare=lambda: None)
+        t_index, _ = best(lambda: minor_index(n, m), args.repeat)
+        t_cold, _ = best(lambda: exact_level(Bx, B, n, m), args.repeat)
+        t_exact, level = best(lambda: exact_level(Bx, B, n, m), args.repeat, prepare=lambda: None)
+        t_lp, lp_ok = best(lambda: lp_k_tolerant(B, k), args.repeat, prepare=lambda: None)
         t_an, a = best(lambda: analyse(Bx, faults=k), args.repeat)
         agree = (level >= k) == lp_ok and a.fault_tolerance == level
-        print(f"{n:>2} {m:>3} {k:>2} {comb(m, n):>7} {comb(m, k):>5} | {t_exact * 1e3:>8.1f} ms "
-              f"{t_lp * 1e3:>7.1f} ms {t_lp / t_exact:>8.1f}x | {t_an * 1e3:>7.1f} ms | "
+        print(f"{n:>2} {m:>3} {k:>2} {comb(m, n):>7} {comb(m, k):>5} | {ms(t_exact):>9} {ms(t_lp):>10} "
+              f"{t_lp / t_exact:>8.0f}x | {ms(t_index):>8} {ms(t_cold):>10} | {ms(t_an):>10} | "
               f"{'yes' if agree else 'NO'} (level {level})")
-
 
 if __name__ == "__main__":
     main()

@@ -142,8 +142,7 @@ def hyperplane_counts(signs: np.ndarray, n: int, m: int) -> HyperplaneCounts:
     """
     mi = minor_index(n, m)
     signs = np.asarray(signs, dtype=np.int8)
-    safe = np.where(mi.ext_index >= 0, mi.ext_index, 0)
-    sides = (signs[safe] * mi.ext_sign).astype(np.int8)   # ext_sign is 0 where e ∈ S
+    sides = signs[mi.ext_safe] * mi.ext_sign   # int8; ext_sign is 0 where e ∈ S
     pos = (sides > 0).sum(axis=1)
     neg = (sides < 0).sum(axis=1)
     return HyperplaneCounts(sides, (pos + neg) > 0, pos, neg)
@@ -357,7 +356,8 @@ def analyse(design_or_matrix, faults: int | None = None, limits: Limits | None =
         if wit is None or not check_witness(B, list(wit)):  # pragma: no cover
             raise RuntimeError("internal: exact test says not controllable but no witness verified")
     pc = _paper_criterion(mn, n, m, faults, keys)
-    cap = capacity_profile(Bf, limits.tension_min, limits.tension_max, faults, mn.values, signs)
+    cap = capacity_profile(Bf, limits.tension_min, limits.tension_max, faults, mn.values, signs,
+                           side_signs=hc.sides)
     return Analysis(n, m, faults, rank, controllable, ft, tuple(fatal), fatal_complete,
                     None if xi is None else tuple(xi), wit, mn, _named(signs, mn.index, n, m), pc, cap,
                     limits, design)

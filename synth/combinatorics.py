@@ -136,6 +136,11 @@ class MinorIndex:
         return [sep.join(c) for c in combinations([str(i + 1) for i in range(self.m)], self.n)]
 
     @cached_property
+    def ext_safe(self) -> np.ndarray:
+        """``ext_index`` with −1 replaced by 0 (for gathers; ``ext_sign`` is 0 there)."""
+        return np.where(self.ext_index >= 0, self.ext_index, 0)
+
+    @cached_property
     def member(self) -> np.ndarray:
         """(C(m,n), m) bool: tendon e is a column of minor s."""
         out = np.zeros((self.size, self.m), dtype=bool)

@@ -174,7 +174,7 @@ def test_paper_criterion_cases_follow_faults():
 
 def test_capacity_of_unit_pairs():
     rep = capacity_profile(np.array([[1.0, -1.0, 0, 0], [0, 0, 1.0, -1.0]]), 0.0, 1.0, 1)
-    assert rep.capacity_radius == 1.0 and rep.fault_tolerant_capacity == 0.0
+    assert rep.capacity_radius == pytest.approx(1.0) and rep.fault_tolerant_capacity == 0.0
 
 
 def test_capacity_with_pretension_removes_the_broken_column():
@@ -198,7 +198,8 @@ def test_capacity_of_flat_remaining_set():
 def test_capacity_with_failure_sets_given():
     rep = capacity_profile(np.array([[1.0, -1.0, 1.0, -1.0]]), 0.0, 1.0, 0, failure_sets=[(0,), (0, 2)])
     assert set(rep.per_failure) == {(0,), (0, 2)}
-    assert rep.capacity_radius == 2.0 and rep.fault_tolerant_capacity == 0.0 and rep.worst_failure == (0, 2)
+    assert rep.capacity_radius == pytest.approx(2.0) and rep.fault_tolerant_capacity == 0.0
+    assert rep.worst_failure == (0, 2)
 
 
 # ----------------------------------------------------------------------------- minors
@@ -228,4 +229,4 @@ def test_bad_matrices_raise_input_error():
 
 def test_limits_are_used():
     a = analyse([[1, -1]], limits=Limits(0.0, 2.0), faults=0)
-    assert a.capacity_radius == 2.0
+    assert a.capacity_radius == pytest.approx(2.0)
