@@ -110,6 +110,9 @@ class Analysis:
             },
             "tension_min": self.limits.tension_min,
             "tension_max": self.limits.tension_max,
+            "radius_min": self.limits.radius_min,
+            "radius_max": self.limits.radius_max,
+            "radius_violations": [[i + 1, j + 1, X.fmt(x)] for i, j, x in self.extra.get("radius_violations", [])],
             "capacity_radius": self.capacity_radius,
             "fault_tolerant_capacity": self.fault_tolerant_capacity,
             "capacity_worst_failure": one(self.capacity.worst_failure),
@@ -360,4 +363,19 @@ def analyse(design_or_matrix, faults: int | None = None, limits: Limits | None =
                            side_signs=hc.sides)
     return Analysis(n, m, faults, rank, controllable, ft, tuple(fatal), fatal_complete,
                     None if xi is None else tuple(xi), wit, mn, _named(signs, mn.index, n, m), pc, cap,
-                    limits, design)
+                    limits, design, {"radius_violations": radius_violations(B, limits)})
+
+
+def radius_violations(B: X.Matrix, limits: Limits) -> list[tuple[int, int, Fraction]]:
+    """Entries (joint, tendon, b_ij), 0-based, whose moment arm breaks the pulley-radius limits.
+
+    A nonzero entry needs radius_min ≤ |b_ij| ≤ radius_max; a zero entry means the
+    tendon does not cross the joint and is always allowed.
+
+    >>> radius_violations([[Fraction(1), Fraction(-4)], [Fraction(0), Fraction(1, 10)]], Limits(radius_min=0.5, radius_max=3))
+    [(0, 1, Fraction(-4, 1)), (1, 1, Fraction(1, 10))]
+    """
+    lo = X.to_fraction(limits.radius_min)
+    hi = None if limits.radius_max is None else X.to_fraction(limits.radius_max)
+    return [(i, j, x) for i, row in enumerate(B) for j, x in enumerate(row)
+            if x != 0 and (abs(x) < lo or (hi is not None and abs(x) > hi))]

@@ -7,11 +7,17 @@
   rank             2 of 2
   witness          torque d = (0, -1) is never produced: dᵀb_j ≤ 0 for every tendon  [checked exactly]
   capacity         radius 0 with tensions in [0, 1]
-  paper criterion  fails for 3 of 3 single failures (the paper's test is sufficient only)
-    broken  pivots  why it fails                    exact test
-    {1}     {2,3}   no column of N is all positive  NOT controllable
-    {2}     {1,3}   pivot minor D13 is zero         NOT controllable
-    {3}     {1,2}   no column of N is all positive  NOT controllable
+  paper criterion  fails for 3 of 3 single failures (the matrix itself is not controllable)
+>>> print(check_text(analyse([[1, 1, 1.5, -1.4, -2], [-1, 1, 1, -1, -1]]), show_minors=False))
+2 joints, 5 tendons
+  verdict          controllable, 1-fault tolerant (survives any 1 broken tendon)
+  rank             2 of 2
+  certificate      ξ = (1, 31/10, 1, 1, 21/10) > 0 with Bξ = 0  [checked exactly]
+  fatal failures   5 sets of 2 tendons: {1,3} {1,4} {2,3} {2,5} {4,5}
+  capacity         radius 0.5547 with tensions in [0, 1]
+                   after any 1 failure: 0.05547 (worst: {1} broken)
+  paper patterns   (10) yes   (11) no
+  paper criterion  passes for all 5 single failures (sufficient only)
 """
 from __future__ import annotations
 
@@ -88,6 +94,14 @@ def check_text(a: Analysis, show_minors: bool = True, max_fatal: int = 12, max_c
         wf = a.capacity.worst_failure
         row("", f"after any {_plural(a.faults, 'failure')}: {a.fault_tolerant_capacity:.4g}"
                 + (f" (worst: {_set(wf)} broken)" if wf else ""))
+    if lim.radius_min > 0 or lim.radius_max is not None:
+        bad = a.extra.get("radius_violations", [])
+        rng = f"[{lim.radius_min:g}, {'∞' if lim.radius_max is None else f'{lim.radius_max:g}'}]"
+        if not bad:
+            row("moment arms", f"every nonzero |b_ij| within {rng}")
+        else:
+            shown = " ".join(f"b{i + 1},{j + 1} = {fmt(x)}" for i, j, x in bad[:6]) + (" …" if len(bad) > 6 else "")
+            row("moment arms", f"{_plural(len(bad), 'entry')} outside {rng}: {shown}".replace("entrys", "entries"))
     if a.named_patterns:
         row("paper patterns", "   ".join(f"{k} {v}" for k, v in a.named_patterns.items()))
     pc = a.paper_criterion
@@ -95,6 +109,9 @@ def check_text(a: Analysis, show_minors: bool = True, max_fatal: int = 12, max_c
     what = _failures(pc.faults)
     if pc.passes:
         row("paper criterion", f"passes for all {len(pc.cases)} {what} (sufficient only)")
+    elif not a.controllable:
+        row("paper criterion", f"fails for {len(bad)} of {len(pc.cases)} {what} (the matrix itself is "
+                               "not controllable)")
     else:
         row("paper criterion", f"fails for {len(bad)} of {len(pc.cases)} {what} "
                                "(the paper's test is sufficient only)")

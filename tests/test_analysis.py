@@ -230,3 +230,14 @@ def test_bad_matrices_raise_input_error():
 def test_limits_are_used():
     a = analyse([[1, -1]], limits=Limits(0.0, 2.0), faults=0)
     assert a.capacity_radius == pytest.approx(2.0)
+
+
+def test_radius_limits_are_checked_entry_by_entry():
+    from synth.problem import design_from_dict
+    d = design_from_dict({"structure_matrix": [[1, 1, 1.5, -1.4, -2], [-1, 1, 1, -1, -1]],
+                          "limits": {"radius_min": 1.0, "radius_max": 1.5}})
+    a = analyse(d)
+    assert [(i + 1, j + 1, x) for i, j, x in a.extra["radius_violations"]] == [(1, 5, Fraction(-2))]
+    assert a.to_json()["radius_violations"] == [[1, 5, "-2"]]
+    zero_ok = analyse(design_from_dict({"structure_matrix": [[1, 0, -1]], "limits": {"radius_min": 0.5}}))
+    assert zero_ok.extra["radius_violations"] == []        # 0 = the tendon does not cross the joint
