@@ -229,10 +229,10 @@ def tolerance_arcs(Bf: np.ndarray, j: int, level: int | None = None, samples: in
 
 # ---------------------------------------------------------------- panels
 
-def _arrow(ax, v, color, label, lw=2.2, alpha=1.0, z=5, R=None):
+def _arrow(ax, v, color, label, lw=2.2, alpha=1.0, z=5, R=None, ls="-"):
     ax.annotate("", xy=v, xytext=(0, 0), zorder=z,
                 arrowprops=dict(arrowstyle="-|>", color=color, lw=lw, alpha=alpha, shrinkA=0, shrinkB=0,
-                                mutation_scale=14))
+                                mutation_scale=14, linestyle=ls))
     if label:
         r = float(np.linalg.norm(v)) or 1.0
         off = 0.09 * (R if R else 1.4 * r)
@@ -581,20 +581,18 @@ def draw_geometric_method(ax, placed: dict[int, Sequence[float]], signs: dict[tu
         a, b = (math.degrees(x) for x in arc)
         hatch = "////" if idx == 0 else None
         ax.add_patch(Wedge((0, 0), R * (0.95 - 0.08 * idx), a, b, facecolor=col[k] if idx else "none",
-                           alpha=0.22 if idx else 0.9, edgecolor=col[k], hatch=hatch, lw=1.0, zorder=1))
-        mid = math.radians(0.5 * (a + b))
-        rr = R * (0.72 - 0.1 * idx)
-        ax.text(rr * math.cos(mid), rr * math.sin(mid), f"v{k + 1} here", color=col[k], fontsize=9,
-                ha="center", va="center", fontweight="bold",
-                bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8), zorder=8)
+                           alpha=0.22 if idx else 0.9, edgecolor=col[k], hatch=hatch, lw=1.0, zorder=1,
+                           label=f"admissible region of v{k + 1}"))
     for i, v in placed.items():
         # the line through v_i: each D_ik sign picks one side of it
         u = np.asarray(v, dtype=float) / np.linalg.norm(v)
         ax.plot([-R * u[0], R * u[0]], [-R * u[1], R * u[1]], color=col[i], lw=0.6, ls=":", zorder=0)
         _arrow(ax, v, col[i], f"v{i + 1}", R=R)
     for k, v in (chosen or {}).items():
-        _arrow(ax, v, col[k], f"v{k + 1}", lw=1.6, alpha=0.9, R=R)
+        _arrow(ax, v, col[k], f"v{k + 1}", lw=1.6, alpha=0.9, R=R, ls="--")
     ax.set_title(title, fontsize=9)
+    if any(a is not None for a in arcs.values()):
+        ax.legend(fontsize=8, loc="upper left")
     return arcs
 
 
