@@ -179,3 +179,38 @@ def test_cli_export_writes_a_loadable_model(tmp_path, capsys):
     assert main(["export", str(ROOT / "problems" / "fig2.toml"), "--mjcf", str(out),
                  "--link-mass", "-1"]) == 2
     assert "link-mass" in capsys.readouterr().err
+
+
+def full_inertia(model, data, M):
+    try:                                   # MuJoCo ≥ 3.3: mj_fullM(m, d, dst)
+        mujoco.mj_fullM(model, data, M)
+    except TypeError:                      # older: mj_fullM(m, dst, qM)
+        mujoco.mj_fullM(model, M, data.qM)
+
+
+def test_chain_moves_to_a_new_pose_under_tension_control_after_a_break():
+    # computed-torque control through the tendons, with the worst tendon of the 3-joint design cut:
+    # every 5 ms τ = M(q)(Kp e − Kd q̇) + bias is distributed into tensions within [0, 1]
+    d = load_design(ROOT / "problems" / "paper_3dof.toml")
+    q0 = np.array(CASES["paper_3dof"])
+    q1 = q0 + np.array([0.15, -0.1, 0.2])
+    xml, _ = _gravity_setup(d, q0)
+    model, data = load(xml)
+    j = 1                                        # tendon 2: the smallest capacity after its break
+    break_tendons(model, [j])
+    data.qpos[:] = q0
+    kp, kd = 60.0, 2 * np.sqrt(60.0)
+    M = np.zeros((model.nv, model.nv))
+    steps_per_update = int(0.005 / model.opt.timestep)
+    for step in range(int(1.5 / model.opt.timestep)):
+        if step % steps_per_update == 0:
+            mujoco.mj_forward(model, data)
+            full_inertia(model, data, M)
+            tau = M @ (kp * (q1 - data.qpos) - kd * data.qvel) + data.qfrc_bias
+            r = distribute(d, tau, broken=[j], mode="peak")
+            assert r.feasible, (step, tau, r.message)
+            assert r.tensions[j] == 0.0
+            data.ctrl[:] = r.tensions
+        mujoco.mj_step(model, data)
+    assert np.abs(data.qpos - q1).max() < 1e-3
+    assert np.abs(data.qvel).max() < 1e-2
