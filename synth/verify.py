@@ -117,7 +117,7 @@ def verify_fault_tolerance(B, claimed: int, fatal: list[tuple[int, ...]] | None 
             keep = [j for j in range(m) if j not in F]
             ok, cert = controllable_exact(_columns(B, keep))
             if not ok:
-                problems.append(f"after breaking {[i + 1 for i in F]} not controllable (witness {cert})")
+                problems.append(f"after breaking {[i + 1 for i in F]} not controllable (witness {[X.fmt(q) for q in cert]})")
                 break
         else:
             checked.append(f"all {len(list(combinations(range(m), claimed)))} failure sets of size {claimed} "
