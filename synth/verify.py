@@ -38,6 +38,10 @@ class Verification:
         return self.ok
 
 
+def _vec(v) -> str:
+    return "(" + ", ".join(X.fmt(q) for q in v) + ")"
+
+
 def _columns(B: X.Matrix, keep: list[int]) -> X.Matrix:
     return [[row[j] for j in keep] for row in B]
 
@@ -117,7 +121,7 @@ def verify_fault_tolerance(B, claimed: int, fatal: list[tuple[int, ...]] | None 
             keep = [j for j in range(m) if j not in F]
             ok, cert = controllable_exact(_columns(B, keep))
             if not ok:
-                problems.append(f"after breaking {[i + 1 for i in F]} not controllable (witness {[X.fmt(q) for q in cert]})")
+                problems.append(f"after breaking {[i + 1 for i in F]} not controllable (witness {_vec(cert)})")
                 break
         else:
             checked.append(f"all {len(list(combinations(range(m), claimed)))} failure sets of size {claimed} "
@@ -131,7 +135,7 @@ def verify_fault_tolerance(B, claimed: int, fatal: list[tuple[int, ...]] | None 
             keep = [j for j in range(m) if j not in F]
             ok, cert = controllable_exact(_columns(B, keep))
             if not ok:
-                checked.append(f"breaking {[i + 1 for i in F]} is fatal: exact witness {[X.fmt(q) for q in cert]}")
+                checked.append(f"breaking {[i + 1 for i in F]} is fatal: exact witness {_vec(cert)}")
                 break
             if fatal:
                 problems.append(f"claimed fatal set {[i + 1 for i in F]} leaves the manipulator controllable")
