@@ -54,9 +54,9 @@ class ChainGeometry:
         for k in ("link_length", "link_mass", "link_radius", "timestep"):
             v = getattr(self, k)
             if not (isinstance(v, (int, float)) and v > 0 and v < float("inf")):
-                raise InputError(f"{k.replace('_', '-')}: expected a positive finite number, got {v!r}")
+                raise InputError(f"--{k.replace('_', '-')}: expected a positive finite number, got {v!r}")
         if not (0 <= self.damping < float("inf")):
-            raise InputError(f"damping: expected a finite number >= 0, got {self.damping!r}")
+            raise InputError(f"--damping: expected a finite number >= 0, got {self.damping!r}")
         return self
 
 
