@@ -99,7 +99,8 @@ def main() -> None:
             f"{'speed-up':>9} | {'index':>8} {'exact cold':>10} | {'analyse()':>10} | agree")
     print(head)
     print("-" * len(head))
-    ms = lambda t: f"{t * 1e3:.1f} ms"  # noqa: E731
+    ms = lambda t: f"{t * 1e3:.2f} ms" if t < 0.01 else f"{t * 1e3:.1f} ms"  # noqa: E731
+    times = lambda r: f"{r:.1f}x" if r < 10 else f"{r:.0f}x"  # noqa: E731
     for n, m, k in CASES:
         B, Bx = matrix(n, m, k, args.seed)
         t_index, _ = best(lambda: minor_index(n, m), args.repeat)
@@ -109,7 +110,7 @@ def main() -> None:
         t_an, a = best(lambda: analyse(Bx, faults=k), args.repeat)
         agree = (level >= k) == lp_ok and a.fault_tolerance == level
         print(f"{n:>2} {m:>3} {k:>2} {comb(m, n):>7} {comb(m, k):>5} | {ms(t_exact):>9} {ms(t_lp):>10} "
-              f"{t_lp / t_exact:>8.0f}x | {ms(t_index):>8} {ms(t_cold):>10} | {ms(t_an):>10} | "
+              f"{times(t_lp / t_exact):>9} | {ms(t_index):>8} {ms(t_cold):>10} | {ms(t_an):>10} | "
               f"{'yes' if agree else 'NO'} (level {level})")
 
 if __name__ == "__main__":
