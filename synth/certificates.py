@@ -39,31 +39,49 @@ def lp_positive_null(Bf: np.ndarray) -> np.ndarray | None:
     return res.x if res.status == 0 else None
 
 
+def _pivot_columns(B: X.Matrix, order: list[int]) -> list[int] | None:
+    """The first n independent columns of B taken in ``order`` (exact), sorted."""
+    n = len(B)
+    _, piv = X.rref([[B[i][j] for j in order] for i in range(n)])
+    return sorted(order[p] for p in piv) if len(piv) == n else None
+
+
 def positive_null_vector(B: X.Matrix, Bf: np.ndarray | None = None) -> list[Fraction] | None:
     """An exactly verified ξ > 0 with Bξ = 0, or None if the LP finds none.
 
-    The LP's float answer is projected exactly onto the null space of B
-    (ξ − Bᵀ(BBᵀ)⁻¹Bξ in rationals) and checked; requires rank B = n.
+    The LP proposes a float vertex ξ ≥ 1. A null vector is fixed by its
+    entries off n independent pivot columns P: ξ_P = −B_P⁻¹ B_N ξ_N. P is taken
+    among the largest entries (the LP's basic columns, so the others sit at
+    their bound 1); the off-pivot entries are rounded to integers (after
+    scaling the guess by 1, 10, 100, … if needed) and the pivot entries solved
+    for exactly. The first ξ that is positive is returned, scaled so that its
+    smallest entry is 1: the LP's vertex in exact rationals, with the shortest
+    numbers it allows. Requires rank B = n.
     """
     if Bf is None:
         Bf = np.array([[float(x) for x in r] for r in B])
+    n, m = Bf.shape
     guess = lp_positive_null(Bf)
     if guess is None:
         return None
-    xi = [Fraction(float(x)).limit_denominator(10**12) for x in guess]
-    Bt = X.transpose(B)
-    BBt = [[sum((a * b for a, b in zip(r1, r2)), Fraction(0)) for r2 in B] for r1 in B]
-    try:
-        lam = X.solve(BBt, X.matvec(B, xi))
-    except ZeroDivisionError:
+    P = _pivot_columns(B, sorted(range(m), key=lambda j: -float(guess[j])))
+    if P is None:
         return None
-    corr = X.matvec(Bt, lam)
-    xi = [a - b for a, b in zip(xi, corr)]
-    if not check_positive_null_vector(B, xi):
-        return None
-    # make it readable: scale so that the smallest entry is 1
-    s = min(xi)
-    return [x / s for x in xi]
+    Nc = [j for j in range(m) if j not in P]
+    BP = [[B[i][j] for j in P] for i in range(n)]
+    for e in range(13):
+        xN = [Fraction(round(float(guess[j]) * 10 ** e)) for j in Nc]
+        rhs = [-sum((B[i][j] * x for j, x in zip(Nc, xN)), Fraction(0)) for i in range(n)]
+        xP = X.solve(BP, rhs)
+        xi = [Fraction(0)] * m
+        for j, x in zip(P, xP):
+            xi[j] = x
+        for j, x in zip(Nc, xN):
+            xi[j] = x
+        if check_positive_null_vector(B, xi):
+            s = min(xi)
+            return [x / s for x in xi]
+    return None
 
 
 def left_null_vector(B: X.Matrix) -> list[Fraction] | None:

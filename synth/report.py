@@ -34,6 +34,13 @@ def _vec(v) -> str:
     return "(" + ", ".join(fmt(q) for q in v) + ")"
 
 
+def _cert(v) -> tuple[str, str]:
+    """An exact vector for the report: ("= (…)", "") or, when its rationals are long, ("≈ (…)", note)."""
+    if max(len(fmt(q)) for q in v) <= 12:
+        return f"= {_vec(v)}", "[checked exactly]"
+    return "≈ (" + ", ".join(f"{float(q):.4g}" for q in v) + ")", "[exact rationals checked; in --json]"
+
+
 def _plural(k: int, word: str) -> str:
     return f"{k} {word}" + ("" if k == 1 else "s")
 
@@ -63,10 +70,11 @@ def check_text(a: Analysis, show_minors: bool = True, max_fatal: int = 12, max_c
     row("verdict", verdict(a))
     row("rank", f"{a.rank} of {n}")
     if a.positive_null_vector is not None:
-        row("certificate", f"ξ = {_vec(a.positive_null_vector)} > 0 with Bξ = 0  [checked exactly]")
+        val, note = _cert(a.positive_null_vector)
+        row("certificate", f"ξ {val} > 0 with Bξ = 0  {note}")
     elif a.witness is not None:
-        row("witness", f"torque d = {_vec(a.witness)} is never produced: dᵀb_j ≤ 0 for every tendon  "
-                       "[checked exactly]")
+        val, note = _cert(a.witness)
+        row("witness", f"torque d {val} is never produced: dᵀb_j ≤ 0 for every tendon  {note}")
     if a.controllable:
         fs = a.fatal_failures
         if fs:

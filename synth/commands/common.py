@@ -45,25 +45,40 @@ def _clean(o):
 
 
 def _has_dict(o) -> bool:
-    return isinstance(o, dict) or (isinstance(o, list) and any(_has_dict(v) for v in o))
+    return isinstance(o, dict) or (isinstance(o, (list, tuple)) and any(_has_dict(v) for v in o))
 
 
 def _dumps(o, indent: int) -> str:
     """Objects one key a line; lists without objects inside on one line (short, greppable)."""
     pad = " " * (indent + 2)
+    if hasattr(o, "tolist") and not isinstance(o, (int, float)):
+        o = o.tolist()
     if isinstance(o, dict):
         if not o:
             return "{}"
-        items = [f"{json.dumps(str(k))}: {_dumps(v, indent + 2)}" for k, v in o.items()]
+        if all(type(v) is int for v in o.values()):       # e.g. 125 970 minor signs: one pass
+            items = [f"{json.dumps(str(k))}: {v}" for k, v in o.items()]
+        else:
+            items = [f"{json.dumps(str(k))}: {_dumps(v, indent + 2)}" for k, v in o.items()]
         return "{\n" + pad + (",\n" + pad).join(items) + "\n" + " " * indent + "}"
-    if isinstance(o, list) and _has_dict(o):
+    if isinstance(o, (list, tuple)) and _has_dict(o):
         return "[\n" + pad + (",\n" + pad).join(_dumps(v, indent + 2) for v in o) + "\n" + " " * indent + "]"
-    return json.dumps(o, default=_default, separators=(", ", ": "), allow_nan=False)
+    return json.dumps(_clean(o), default=_default, separators=(", ", ": "), allow_nan=False)
 
 
 def json_text(obj) -> str:
-    """The JSON every ``--json`` prints: valid JSON (non-finite floats become null)."""
-    return _dumps(_clean(json.loads(json.dumps(_clean(obj), default=_default))), 0)
+    """The JSON every ``--json`` prints: valid JSON (non-finite floats become null).
+
+    >>> print(json_text({"a": [1, 2], "b": {"12": 1}, "c": float("nan")}))
+    {
+      "a": [1, 2],
+      "b": {
+        "12": 1
+      },
+      "c": null
+    }
+    """
+    return _dumps(obj, 0)
 
 
 def print_json(obj) -> None:
