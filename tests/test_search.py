@@ -1,5 +1,6 @@
 """Pattern search: counts against brute force, backends against each other, symmetry reduction."""
-from itertools import combinations, permutations, product
+from functools import lru_cache
+from itertools import combinations, permutations
 
 import numpy as np
 import pytest
@@ -10,7 +11,7 @@ from synth.criteria import paper_criterion_holds, paper_formula, paper_formula_n
 from synth.errors import InputError
 from synth.minors import float_minors
 from synth.paper import NAMED_PATTERNS, PAPER_DROPPED_3_7
-from synth.search import compare_with_paper, enumerate_patterns
+from synth.search import PATTERN_LIST_CAP, compare_with_paper, enumerate_patterns
 from synth.symmetry import act, symmetry_group
 
 
@@ -24,6 +25,7 @@ def as_set(patterns, variables):
 
 # ------------------------------------------------------------------ independent exact brute force
 
+@lru_cache(maxsize=None)
 def brute_chirotopes(n, m):
     """All uniform chirotopes by the definition: three-term GP written out here, vectorised."""
     mi = minor_index(n, m)
@@ -51,18 +53,21 @@ def brute_chirotopes(n, m):
     return X[ok]
 
 
+@lru_cache(maxsize=None)
 def brute_exact(n, m, f):
     C = brute_chirotopes(n, m)
     return C[[fault_tolerance_from_signs(x, n, m) >= f for x in C]]
 
 
-@pytest.mark.parametrize("n,m,f", [(2, 5, 1), (2, 6, 1), (3, 6, 1), (2, 7, 2)])
+@pytest.mark.parametrize("n,m,f", [(2, 5, 1), (2, 6, 1), (3, 6, 1), (3, 6, 0)])
 @pytest.mark.parametrize("backend", ["sat", "z3"])
 def test_exact_counts_equal_brute_force(n, m, f, backend):
     truth = brute_exact(n, m, f)
     r = enumerate_patterns(n, m, f, criterion="exact", backend=backend)
     assert r.complete and r.count == len(truth)
-    assert as_set(r.patterns, r.variables) == {tuple(x.tolist()) for x in truth}
+    listed, want = as_set(r.patterns, r.variables), {tuple(x.tolist()) for x in truth}
+    assert len(listed) == min(r.count, PATTERN_LIST_CAP)
+    assert listed <= want and (r.count > PATTERN_LIST_CAP or listed == want)
     # classes: orbits of the brute-force set under S_m × {±1}, computed here from the reference action
     seen, classes = set(), 0
     for x in truth:
@@ -109,9 +114,8 @@ def test_exact_3_7_orbits_backends_agree_and_patterns_are_fault_tolerant_chiroto
 
 # ------------------------------------------------------------------ the paper's criterion
 
-@pytest.mark.parametrize("n,m", [(2, 5), (2, 6), (3, 6)])
-@pytest.mark.parametrize("backend", ["sat", "z3"])
-def test_paper_counts_equal_brute_force(n, m, backend):
+@lru_cache(maxsize=None)
+def brute_paper(n, m):
     V = paper_variables(n, m)
     X = all_signs(len(V))
     full = minor_index(n, m)
@@ -120,7 +124,14 @@ def test_paper_counts_equal_brute_force(n, m, backend):
         d = {tuple(S): 1 for S in full.sets.tolist()}
         d.update(zip(V, x.tolist()))
         ok.append(paper_criterion_holds(d, n, m))
-    truth = {tuple(x.tolist()) for x, o in zip(X, ok) if o}
+    return frozenset(tuple(x.tolist()) for x, o in zip(X, ok) if o)
+
+
+@pytest.mark.parametrize("n,m", [(2, 5), (2, 6), (3, 6)])
+@pytest.mark.parametrize("backend", ["sat", "z3"])
+def test_paper_counts_equal_brute_force(n, m, backend):
+    V = paper_variables(n, m)
+    truth = brute_paper(n, m)
     r = enumerate_patterns(n, m, criterion="paper", backend=backend)
     assert r.complete and r.variables == V
     assert as_set(r.patterns, V) == truth and r.count == len(truth)
