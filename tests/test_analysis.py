@@ -241,3 +241,11 @@ def test_radius_limits_are_checked_entry_by_entry():
     assert a.to_json()["radius_violations"] == [[1, 5, "-2"]]
     zero_ok = analyse(design_from_dict({"structure_matrix": [[1, 0, -1]], "limits": {"radius_min": 0.5}}))
     assert zero_ok.extra["radius_violations"] == []        # 0 = the tendon does not cross the joint
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 6).flatmap(lambda n: st.lists(st.lists(st.integers(-9, 9), min_size=n, max_size=n),
+                                                     min_size=n, max_size=n)))
+def test_bareiss_equals_fraction_elimination(M):
+    from synth.exact import det, det_int
+    assert det_int(M) == det([[Fraction(x) for x in r] for r in M])

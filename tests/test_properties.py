@@ -28,9 +28,9 @@ SETTINGS = settings(max_examples=40, deadline=None, suppress_health_check=[Healt
 # ----------------------------------------------------------------------------- strategies
 
 @st.composite
-def int_matrices(draw, max_n=3, max_m=7, lo=-2, hi=2):
+def int_matrices(draw, max_n=3, max_m=7, lo=-2, hi=2, min_n=1):
     """Small-integer matrices; some columns repeated, scaled or negated copies of others, some zero."""
-    n = draw(st.integers(1, max_n))
+    n = draw(st.integers(min_n, max_n))
     m = draw(st.integers(n, max_m))
     cols = []
     for _ in range(m):
@@ -108,6 +108,19 @@ def test_exact_test_fatal_sets_and_lp_agree(B):
         assert complete and set(small) == {F for F in minimal if len(F) == a.fault_tolerance + 1}
     for case in a.paper_criterion.cases:
         assert case.exact_ok == (not kills[case.broken])
+
+
+@settings(max_examples=8, deadline=None)
+@given(int_matrices(min_n=4, max_n=4, max_m=8))
+def test_exact_test_agrees_with_lp_for_four_joints(B):
+    A = np.array(B, dtype=float)
+    n, m = A.shape
+    a = analyse(B, all_fatal=True, fatal_limit=10**6)
+    kills = killing_table(A)
+    assert a.fault_tolerance == brute_tolerance(kills, n, m)
+    if a.controllable:
+        fatal = {F for F, k in kills.items() if k}
+        assert set(a.fatal_failures) == {F for F in fatal if not any(set(G) < set(F) for G in fatal)}
 
 
 @SETTINGS
