@@ -6,6 +6,13 @@ strictly positive null vector ξ > 0, Bξ = 0, together with rank B = n.
 for every column: then dᵀ(Bξ) ≤ 0 < dᵀd for all ξ ≥ 0, so the torque d is
 never produced. Both are rational vectors checked here in exact arithmetic;
 the floating-point LP that proposes a null vector is only a guess.
+
+>>> from fractions import Fraction as F
+>>> B = [[F(1), F(-1), F(0)], [F(0), F(1), F(-1)]]       # b1 + b2 + b3 = 0
+>>> positive_null_vector(B)
+[Fraction(1, 1), Fraction(1, 1), Fraction(1, 1)]
+>>> check_witness([[F(1), F(1)], [F(0), F(1)]], [F(-1), F(0)])   # nothing pulls joint 1 backwards
+True
 """
 from __future__ import annotations
 

@@ -2,6 +2,13 @@
 
 Small and dependable: used to decide signs that floating point cannot, and
 to verify every certificate synth prints. Nothing here rounds.
+
+>>> to_fraction(1.4), to_fraction("1/3"), to_fraction(0.1) + to_fraction(0.2) == to_fraction(0.3)
+(Fraction(7, 5), Fraction(1, 3), True)
+>>> det_int([[2, 1], [4, 2]]), fmt(det([[Fraction(1, 2), 1], [1, 3]]))
+(0, '1/2')
+>>> cofactor_normal([[Fraction(1), Fraction(0)]])      # u·x = det[(1, 0), x] = x₂
+[Fraction(0, 1), Fraction(1, 1)]
 """
 from __future__ import annotations
 

@@ -11,6 +11,12 @@ LP per failure set whose answer is turned into an exact certificate:
   found by LP) leaves a matrix with an exactly verified witness direction.
 
 Claimed minor signs are checked by exact integer determinants (Bareiss).
+
+>>> B = [[1, 1, 1.5, -1.4, -2], [-1, 1, 1, -1, -1]]      # the paper's Fig. 2
+>>> verify_fault_tolerance(B, 1).ok, verify_fault_tolerance(B, 2).ok
+(True, False)
+>>> exact_minor_signs(B)[(0, 3)], verify_signs(B, {(0, 1): 1, (1, 2): 1}).problems
+(-1, ('minor signs differ from the pattern at D23',))
 """
 from __future__ import annotations
 
