@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from fractions import Fraction
+from math import comb
 from typing import Any
 
 import numpy as np
@@ -22,7 +23,13 @@ from .combinatorics import minor_index
 from .criteria import paper_structure
 from .minors import Minors, compute_minors
 from .paper import NAMED_PATTERNS, match_named
+from .errors import InputError
 from .problem import Design, Limits, as_exact_matrix
+
+
+#: Largest C(m, n−1)·m (hyperplane × tendon table) analysed: the tables take ~20 bytes per
+#: entry, so this keeps memory near 250 MB; (8, 20) needs 1.6 million, (8, 24) 8.1 million.
+MAX_HYPERPLANE_ENTRIES = 12_000_000
 
 
 @dataclass(frozen=True)
@@ -335,6 +342,11 @@ def analyse(design_or_matrix, faults: int | None = None, limits: Limits | None =
         design = Design(matrix=as_exact_matrix(design_or_matrix))
     B = design.exact()
     n, m = design.dof, design.tendons
+    work = comb(m, n - 1) * m
+    if work > MAX_HYPERPLANE_ENTRIES:
+        raise InputError(f"{design.source or 'structure_matrix'}: {n} joints × {m} tendons has {comb(m, n):,} "
+                         f"minors and {comb(m, n - 1):,} hyperplanes; the exact analysis handles up to "
+                         f"{MAX_HYPERPLANE_ENTRIES:,} hyperplane-tendon pairs (e.g. 8 × 24); use fewer tendons")
     Bf = design.as_array()
     if faults is None:
         faults = design.faults

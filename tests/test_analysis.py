@@ -249,3 +249,8 @@ def test_radius_limits_are_checked_entry_by_entry():
 def test_bareiss_equals_fraction_elimination(M):
     from synth.exact import det, det_int
     assert det_int(M) == det([[Fraction(x) for x in r] for r in M])
+
+
+def test_too_large_is_an_input_error_not_a_memory_error():
+    with pytest.raises(InputError, match="hyperplane"):
+        analyse(np.ones((12, 30)))
