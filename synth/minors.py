@@ -115,6 +115,13 @@ def _exact_integer_dets(B: list[list[Fraction]], sets: np.ndarray, n: int) -> tu
     return out, scale
 
 
+def _float(q: Fraction) -> float:
+    try:
+        return float(q)
+    except OverflowError:
+        return math.copysign(math.inf, q)
+
+
 def compute_minors(B: list[list[Fraction]], Bf: np.ndarray | None = None) -> Minors:
     """All n×n minors of the exact matrix ``B`` (n rows, m columns), signs exact."""
     n, m = len(B), len(B[0])
@@ -123,14 +130,16 @@ def compute_minors(B: list[list[Fraction]], Bf: np.ndarray | None = None) -> Min
     mi = minor_index(n, m)
     vals = float_minors(Bf, mi.sets)
     had = hadamard_bounds(Bf, mi.sets)
-    sure = np.abs(vals) > sign_threshold(n) * had
+    # trusted only with a usable bound: an under- or overflowed Hadamard bound (entries
+    # near 1e±300) says nothing, and those minors are decided exactly too
+    sure = (np.abs(vals) > sign_threshold(n) * had) & (had > 1e-290) & np.isfinite(had)
     unsure = np.flatnonzero(~sure)
     signs = np.sign(vals).astype(np.int8)
     if len(unsure):
         dets, scale = _exact_integer_dets(B, mi.sets[unsure], n)
         d = np.array([(x > 0) - (x < 0) for x in dets], dtype=np.int8)
         signs[unsure] = d
-        vals[unsure] = [0.0 if x == 0 else float(Fraction(x, scale)) for x in dets]
+        vals[unsure] = [_float(Fraction(x, scale)) for x in dets]
     return Minors(mi, vals, signs, len(unsure))
 
 

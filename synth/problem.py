@@ -102,6 +102,12 @@ class Design:
         return Design(matrix=as_exact_matrix(B), faults=self.faults, limits=self.limits, name=self.name)
 
 
+#: Nonzero entries are limited to 1e-15 ≤ |b_ij| ≤ 1e15 (any physical moment arm in any
+#: length unit): signs are exact at any size, but the float margins (minor values,
+#: capacity) would overflow or underflow beyond, e.g. 8×8 minors of 1e40 entries.
+MIN_ENTRY, MAX_ENTRY = 1e-15, 1e15
+
+
 def as_exact_matrix(B, where: str = "structure_matrix") -> tuple[tuple[Fraction, ...], ...]:
     """Validate and read a matrix exactly: rows of equal length, finite numbers."""
     if isinstance(B, np.ndarray):
@@ -123,6 +129,9 @@ def as_exact_matrix(B, where: str = "structure_matrix") -> tuple[tuple[Fraction,
             except (TypeError, ValueError, ZeroDivisionError):
                 raise InputError(
                     f"{where}: entry ({i + 1}, {j + 1}) is {x!r}; expected a number such as 1.5 or \"3/2\"") from None
+            if out[-1] and not (MIN_ENTRY <= abs(out[-1]) <= MAX_ENTRY):
+                raise InputError(f"{where}: entry ({i + 1}, {j + 1}) is {float(out[-1]):g}; nonzero moment arms must lie between "
+                                 f"{MIN_ENTRY:g} and {MAX_ENTRY:g} in size (change the length unit)")
         rows.append(tuple(out))
     widths = {len(r) for r in rows}
     if len(widths) != 1:

@@ -74,3 +74,10 @@ def test_write_into_missing_directory_is_an_input_error(tmp_path):
     d = design_from_dict({"structure_matrix": [[1, -1]]})
     with pytest.raises(InputError):
         write_design(d, tmp_path / "no" / "such" / "dir.toml")
+
+
+def test_absurd_magnitudes_are_rejected():
+    for x in (1e20, -1e-20):
+        with pytest.raises(InputError, match="moment arms"):
+            design_from_dict({"structure_matrix": [[1, x, -1]]}, where="my.toml")
+    assert design_from_dict({"structure_matrix": [[1e-14, 1e14, 0]]}).matrix[0][2] == 0
