@@ -27,7 +27,7 @@ from .exact import fmt
 
 
 def _set(S) -> str:
-    return "{" + ",".join(str(i + 1) for i in S) + "}"
+    return "{" + ",".join(str(i + 1) for i in S) + "}" if len(S) else "none"
 
 
 def _vec(v) -> str:
@@ -115,14 +115,18 @@ def check_text(a: Analysis, show_minors: bool = True, max_fatal: int = 12, max_c
     pc = a.paper_criterion
     bad = [c for c in pc.cases if not c.passes]
     what = _failures(pc.faults)
+    scope = "the intact matrix" if pc.faults == 0 else f"all {len(pc.cases)} {what}"
     if pc.passes:
-        row("paper criterion", f"passes for all {len(pc.cases)} {what} (sufficient only)")
+        row("paper criterion", f"passes for {scope} (sufficient only)")
     elif not a.controllable:
         row("paper criterion", f"fails for {len(bad)} of {len(pc.cases)} {what} (the matrix itself is "
-                               "not controllable)")
+                               "not controllable)" if pc.faults else "fails (the matrix is not controllable)")
+    elif pc.faults == 0:
+        row("paper criterion", "fails for the intact matrix (the paper's test is sufficient only)")
     else:
         row("paper criterion", f"fails for {len(bad)} of {len(pc.cases)} {what} "
                                "(the paper's test is sufficient only)")
+    if bad and a.controllable:
         w = max(len("broken"), *(len(_set(c.broken)) for c in bad[:max_cases]))
         wp = max(len("pivots"), *(len(_set(c.pivots)) for c in bad[:max_cases]))
         L.append(f"    {'broken':<{w}}  {'pivots':<{wp}}  {'why it fails':<30}  exact test")
