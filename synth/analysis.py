@@ -75,6 +75,11 @@ class Analysis:
     design: Design | None = None
     extra: dict = field(default_factory=dict)
 
+    def __repr__(self) -> str:
+        return (f"Analysis(dof={self.dof}, tendons={self.tendons}, rank={self.rank}, "
+                f"controllable={self.controllable}, fault_tolerance={self.fault_tolerance}, "
+                f"fatal_failures={len(self.fatal_failures)} sets, capacity_radius={self.capacity_radius:.4g})")
+
     @property
     def minor_signs(self) -> dict[str, int]:
         return self.minors.sign_dict()
@@ -321,6 +326,8 @@ def analyse(design_or_matrix, faults: int | None = None, limits: Limits | None =
     Examples
     --------
     >>> a = analyse([[1, 1, 1.5, -1.4, -2], [-1, 1, 1, -1, -1]])
+    >>> a
+    Analysis(dof=2, tendons=5, rank=2, controllable=True, fault_tolerance=1, fatal_failures=5 sets, capacity_radius=0.5547)
     >>> a.controllable, a.fault_tolerance, a.rank
     (True, 1, 2)
     >>> a.named_patterns["(10)"], a.paper_criterion.passes
