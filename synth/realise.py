@@ -82,6 +82,8 @@ PRESELECT = 4
 SURROGATE_TMIN, REACH_FT = 0.1, 1e-3
 #: The surrogate (a ratio in [-1, 1]) must exceed this before phase 2 starts.
 REACH_RATIO = 1e-3
+#: A start whose signs cannot be reached is replaced by a new one, up to this many times ``starts``.
+PHASE1_TRIES = 4
 #: Phase 2 stops when the relative improvement over the last few accepted
 #: steps falls below this.
 REL_STALL = 1e-4
@@ -444,7 +446,88 @@ class _LP:
         raise SolverError(f"Clarabel returned status {st!r} for a trust-region LP")
 
 
-_LP_CACHE: dict[tuple[int, int, int], _LP] = {}
+class _LPSum:
+    """max Σ s  s.t.  s ≤ A Δ + c,  s ≤ cap,  L ≤ Δ ≤ U  (the exact-penalty feasibility LP)."""
+
+    def __init__(self, N: int, K: int):
+        import cvxpy as cp
+
+        self.cp = cp
+        self.d = cp.Variable(N)
+        self.s = cp.Variable(K)
+        self.A = cp.Parameter((K, N))
+        self.c = cp.Parameter(K)
+        self.cap = cp.Parameter(K)
+        self.L = cp.Parameter(N)
+        self.U = cp.Parameter(N)
+        self.prob = cp.Problem(cp.Maximize(cp.sum(self.s)),
+                               [self.s <= self.A @ self.d + self.c, self.s <= self.cap,
+                                self.d >= self.L, self.d <= self.U])
+
+    def solve(self, A, c, cap, L, U):
+        cp = self.cp
+        self.A.value, self.c.value, self.cap.value = A, c, cap
+        self.L.value, self.U.value = L, U
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                self.prob.solve(solver=cp.CLARABEL, ignore_dpp=False)
+        except cp.error.SolverError:
+            return None
+        if self.prob.status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) and self.d.value is not None:
+            return np.asarray(self.d.value, float), float(self.prob.value)
+        if self.prob.status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE, cp.UNBOUNDED, cp.UNBOUNDED_INACCURATE):
+            return None
+        raise SolverError(f"Clarabel returned status {self.prob.status!r} for a feasibility LP")
+
+
+def _feasibility(x: np.ndarray, rows: Callable, bounds: "_Bounds", cap: float, *, max_iter: int,
+                 deadline: float | None, rho: float = RHO_START):
+    """Trust-region SLP on the exact penalty Σ_k min(σ_k D_k, cap): every wrong sign counts.
+
+    Better than max-min from a random start, where half the signs are wrong
+    and only the worst one would move. Stops when every σD ≥ cap.
+    """
+    def merit(v):
+        return float(np.minimum(v, cap).sum())
+
+    v, grad = rows(x)
+    f = merit(v)
+    it = 0
+    while it < max_iter and rho > RHO_MIN and v.min() < cap:
+        if deadline is not None and time.monotonic() > deadline:
+            break
+        it += 1
+        L, U = bounds.box(x, rho)
+        G = grad(None)
+        K = len(v)
+        key = ("sum", len(x), K)
+        if key not in _LP_CACHE:
+            _LP_CACHE[key] = _LPSum(len(x), K)
+        sol = _LP_CACHE[key].solve(G, v, np.full(K, cap), L, U)
+        if sol is None:
+            rho *= 0.25
+            continue
+        d, val = sol
+        pred = val - f
+        if pred <= 1e-12 * max(1.0, abs(f)):
+            break
+        xn = np.clip(x + d, bounds.lo, bounds.hi)
+        vn, gn = rows(xn)
+        fn = merit(vn)
+        ratio = (fn - f) / pred
+        if ratio >= ETA_ACCEPT:
+            x, v, grad, f = xn, vn, gn, fn
+            if ratio >= ETA_GROW and np.abs(d).max() >= 0.9 * rho:
+                rho = min(2 * rho, 1.0)
+            elif ratio < 0.25:
+                rho *= 0.5
+        else:
+            rho *= 0.35
+    return x, float(v.min()), it
+
+
+_LP_CACHE: dict[tuple, object] = {}
 
 
 def _lp(N: int, K: int, K1: int) -> _LP:
@@ -844,20 +927,28 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
     total_it = 0
     tried = 0
     phase1_best = -np.inf
-    for k in range(starts):
-        if deadline is not None and time.monotonic() > deadline and best is not None:
+    successes = 0
+    for k in range(PHASE1_TRIES * starts):
+        if successes >= starts:
+            break
+        if deadline is not None and time.monotonic() > deadline and (best is not None or k > 0):
             break
         tried += 1
         x = start_point(k)
         if len(sets):
             stop = None if objective == "margin" else delta * 1.5 + 1e-9
-            x, t, it = _slp(x, lambda z, want_grad=True: sign_rows(z, want_grad), None, bounds,
-                            max_iter=max_iter, stop_at=stop, deadline=deadline)
+            x, t, it = _feasibility(x, lambda z: sign_rows(z), bounds, delta * 1.5 + 1e-9, max_iter=max_iter,
+                                    deadline=deadline)
             total_it += it
+            if t < delta * 1.5 or objective == "margin":
+                x, t, it = _slp(x, lambda z, want_grad=True: sign_rows(z, want_grad), None, bounds,
+                                max_iter=max_iter, stop_at=stop, deadline=deadline)
+                total_it += it
             phase1_best = max(phase1_best, t)
             say(f"start {k + 1}: minor margin {t * R ** n:.4g} after {it} LP(s)")
             if t < delta * (1 + 1e-6):
                 continue
+        successes += 1
         if objective == "margin":
             score = sign_rows(x, False)[0].min() if len(sets) else 0.0
         else:
