@@ -4,6 +4,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 from ..analysis import analyse
+from ..errors import InputError
 from ..report import check_text
 from .common import add_design_args, design_from_args, finite_float, nonneg_int, print_json
 
@@ -30,6 +31,9 @@ def register(sub) -> None:
 
 def run(args) -> int:
     d = design_from_args(args)
+    if args.faults is not None and args.faults > d.tendons - d.dof:
+        raise InputError(f"--faults {args.faults}: with {d.tendons} tendons and {d.dof} joints at most "
+                         f"m - n = {d.tendons - d.dof} tendons can be lost")
     lim = d.limits
     if args.tension_min is not None:
         lim = replace(lim, tension_min=args.tension_min)
