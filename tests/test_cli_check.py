@@ -147,7 +147,7 @@ def test_bad_design_file(case, tmp_path, capsys):
     (["check"], "no design given"),
     (["check", "--faults", "-1", "--matrix", "1 -1"], "--faults"),
     (["check", "--tension-min", "2", "--matrix", "1 -1"], "tension_max"),
-    (["check", "--faults", "2", "--matrix", "1 -1 2"], "--faults 2"),
+    (["check", "--faults", "3", "--matrix", "1 -1 2"], "--faults 3"),
 ])
 def test_bad_command_line(argv, needle, capsys):
     code, out, err = run(argv, capsys)
