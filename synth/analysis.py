@@ -358,7 +358,7 @@ def analyse(design_or_matrix, faults: int | None = None, limits: Limits | None =
     if faults is None:
         faults = design.faults
     faults = max(0, min(faults, m - n))
-    limits = limits or design.limits
+    limits = (limits or design.limits).validate("limits")
     mn = compute_minors(B, Bf)
     signs = mn.signs
     hc = hyperplane_counts(signs, n, m)

@@ -254,3 +254,8 @@ def test_bareiss_equals_fraction_elimination(M):
 def test_too_large_is_an_input_error_not_a_memory_error():
     with pytest.raises(InputError, match="hyperplane"):
         analyse(np.ones((12, 30)))
+
+
+def test_contradictory_limits_in_the_api():
+    with pytest.raises(InputError, match="tension_max"):
+        analyse([[1, -1]], limits=Limits(1.0, 0.5))
