@@ -386,6 +386,7 @@ def cyclic_start(n: int, m: int, r_min: float = 0.0) -> np.ndarray:
     theta = np.pi * (m - np.arange(m) - 0.5) / m
     B = np.cos(np.outer(np.arange(n), theta)) * ((-1.0) ** np.arange(m))[None, :]
     B /= np.abs(B).max()
+    B[np.abs(B) < 1e-12] = 0.0      # cos(kθ) that are exactly 0 in exact arithmetic
     if r_min > 0:
         small = np.abs(B) < r_min
         B[small] = np.where(B[small] >= 0, r_min, -r_min)

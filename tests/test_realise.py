@@ -1,0 +1,214 @@
+"""Realisation of sign patterns: exact signs, margins, limits, masks, seeds, impossibility."""
+from fractions import Fraction
+from itertools import combinations
+
+import numpy as np
+import pytest
+from scipy.optimize import linprog
+
+from synth import Limits, analyse
+from synth.capacity import capacity_profile
+from synth.errors import InputError
+from synth.minors import exact_minor
+from synth.paper import NAMED_PATTERNS
+from synth.realise import (_Facets, cyclic_start, fault_tolerant_capacity_fast, grassmann_plucker_violation,
+                           parse_routing, realise)
+from synth.verify import exact_minor_signs, verify_fault_tolerance
+
+
+def exact_B(r):
+    return [list(row) for row in r.matrix]
+
+
+def assert_pattern_exact(r, pattern, delta):
+    """Every sign of the pattern holds exactly, with |D_S| >= δ (exact rationals)."""
+    B = exact_B(r)
+    signs = exact_minor_signs(B)
+    for S, s in pattern.items():
+        assert signs[S] == s, S
+        assert abs(exact_minor(B, S)) >= Fraction(repr(delta)) * Fraction(1 - 10 ** -9), S
+
+
+@pytest.mark.parametrize("name", ["(10)", "(11)", "(17)", "(18)"])
+def test_paper_patterns_realised_exactly(name):
+    n, m, pat = NAMED_PATTERNS[name]
+    r = realise(pat, n, m, starts=3, seed=1)
+    assert r.status == "realised" and r.verification.ok
+    assert_pattern_exact(r, pat, 1e-2)
+    # the paper's criterion is sufficient, so the design survives any single failure
+    a = analyse(exact_B(r), faults=1)
+    assert a.fault_tolerance >= 1
+    assert a.named_patterns[name] == "yes"
+    assert verify_fault_tolerance(exact_B(r), a.fault_tolerance, list(a.fatal_failures[:1])).ok
+    # reported figures are those of the exact matrix
+    assert r.fault_tolerant_capacity == pytest.approx(a.fault_tolerant_capacity, rel=1e-12)
+    assert r.fault_tolerant_capacity > 0
+
+
+def test_radius_limits_and_margin_hold_exactly():
+    n, m, pat = NAMED_PATTERNS["(17)"]
+    r = realise(pat, n, m, radius_max=0.5, radius_min=0.1, margin=2e-3, starts=2, seed=3)
+    assert r.ok
+    for row in r.matrix:
+        for q in row:
+            assert abs(q) <= Fraction(1, 2)
+            assert q == 0 or abs(q) >= Fraction(1, 10)
+    assert_pattern_exact(r, pat, 2e-3)
+
+
+def test_routing_mask_respected_exactly():
+    # the sign layout of the paper's own (17) matrix: zeros where its tendons skip a joint
+    mask = "-+0-+0+;-++-+++;-++00--"
+    n, m, pat = NAMED_PATTERNS["(17)"]
+    r = realise(pat, n, m, routing=mask, starts=3, seed=0)
+    assert r.ok, r.message
+    M = parse_routing(mask, n, m)
+    for i in range(n):
+        for j in range(m):
+            q = r.matrix[i][j]
+            assert {"0": q == 0, "+": q > 0, "-": q < 0, "*": True}[M[i, j]]
+    assert_pattern_exact(r, pat, 1e-2)
+
+
+def test_mask_that_forces_a_pattern_minor_to_zero_is_not_realised():
+    n, m, pat = NAMED_PATTERNS["(10)"]
+    # tendons 1 and 2 only cross joint 1: D12 = 0 for every matrix with this mask, but (10) asks D12 > 0
+    r = realise(pat, n, m, routing="++***;00***", starts=2)
+    assert r.status == "not_realised" and r.matrix is None
+
+
+def test_seed_reproduces():
+    n, m, pat = NAMED_PATTERNS["(18)"]
+    a = realise(pat, n, m, starts=2, seed=7)
+    b = realise(pat, n, m, starts=2, seed=7)
+    assert a.matrix == b.matrix
+
+
+def test_margin_beyond_hadamard_bound_is_not_realised():
+    # |D| <= prod of column norms <= (sqrt(2) r_max)^2 = 2 for 2x2 minors with |b_ij| <= 1
+    n, m, pat = NAMED_PATTERNS["(10)"]
+    r = realise(pat, n, m, margin=2.5, starts=2)
+    assert r.status == "not_realised" and r.matrix is None
+
+
+def gp_terms(pattern, A, a, b, c, d):
+    def br(x, y):
+        seq = A + (x, y)
+        key = tuple(sorted(seq))
+        inv = sum(1 for i in range(len(seq)) for j in range(i + 1, len(seq)) if seq[i] > seq[j])
+        return (-1) ** inv * pattern[key]
+    return br(a, b) * br(c, d), -br(a, c) * br(b, d), br(a, d) * br(b, c)
+
+
+def test_not_a_chirotope_is_reported_impossible():
+    # D12 D34 - D13 D24 + D14 D23 = 0 for every real 2x4 matrix; these signs make all three terms +
+    pat = {(0, 1): 1, (2, 3): 1, (0, 2): -1, (1, 3): 1, (0, 3): 1, (1, 2): 1}
+    r = realise(pat, 2, 4)
+    assert r.status == "not_chirotope" and r.matrix is None
+    A, a, b, c, d = r.gp_violation
+    t = gp_terms(pat, A, a, b, c, d)
+    assert len(set(t)) == 1 and t[0] != 0
+    # and random matrices never show it (the identity holds for all of them)
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        B = rng.normal(size=(2, 4))
+        s = {S: int(np.sign(np.linalg.det(B[:, list(S)]))) for S in combinations(range(4), 2)}
+        assert s != pat
+
+
+def test_gp_check_accepts_realisable_patterns():
+    rng = np.random.default_rng(1)
+    for n, m in [(2, 5), (3, 6), (3, 7)]:
+        for _ in range(5):
+            B = rng.normal(size=(n, m))
+            pat = {S: int(np.sign(np.linalg.det(B[:, list(S)]))) for S in combinations(range(m), n)}
+            assert grassmann_plucker_violation(pat, n, m) is None
+
+
+@pytest.mark.parametrize("n,m,f,tmin", [(2, 5, 1, 0.0), (3, 7, 1, 0.2), (3, 7, 2, 0.0), (4, 9, 1, 0.1)])
+def test_fast_capacity_equals_capacity_profile(n, m, f, tmin):
+    rng = np.random.default_rng(n * 100 + m)
+    for _ in range(5):
+        B = rng.uniform(-1, 1, (n, m))
+        fast = fault_tolerant_capacity_fast(B, f, tmin, 1.0)
+        ref = capacity_profile(B, tmin, 1.0, f).fault_tolerant_capacity
+        assert fast == pytest.approx(ref, rel=1e-9, abs=1e-12)
+
+
+@pytest.mark.parametrize("box", [None, np.array([1.0, 0.5, 0.25])])
+def test_facet_gradients_match_finite_differences(box):
+    rng = np.random.default_rng(5)
+    n, m, f = 3, 7, 1
+    B = rng.uniform(-1, 1, (n, m))
+    fac = _Facets(n, m, f, 0.1, 1.0, box)
+    v, aux = fac.evaluate(B)
+    G = fac.gradients(B, np.arange(len(v)), v, aux)
+    eps = 1e-6
+    x = B.ravel()
+    for k in range(n * m):
+        xp, xm = x.copy(), x.copy()
+        xp[k] += eps
+        xm[k] -= eps
+        num = (fac.evaluate(xp.reshape(n, m))[0] - fac.evaluate(xm.reshape(n, m))[0]) / (2 * eps)
+        assert np.allclose(num, G[:, k], atol=1e-6)
+
+
+@pytest.mark.parametrize("n,m", [(2, 5), (3, 6), (3, 7), (4, 9), (5, 12)])
+def test_cyclic_start_is_maximally_fault_tolerant(n, m):
+    # every hyperplane spanned by n-1 columns leaves m-n+1 columns, so one side has at most
+    # floor((m-n+1)/2): no n x m matrix is more than floor((m-n-1)/2)-fault tolerant
+    bound = (m - n - 1) // 2
+    B = cyclic_start(n, m)
+    a = analyse(B.tolist(), faults=1)
+    assert a.fault_tolerance == bound
+    assert verify_fault_tolerance(a.design.exact(), bound, list(a.fatal_failures[:1])).ok
+
+
+def test_direct_optimisation_without_pattern_is_fault_tolerant():
+    r = realise({}, 3, 6, faults=1, starts=3, seed=0)
+    assert r.ok
+    a = analyse(exact_B(r), faults=1)
+    assert a.fault_tolerance >= 1 and a.fault_tolerant_capacity > 0
+    assert verify_fault_tolerance(exact_B(r), a.fault_tolerance, list(a.fatal_failures[:1])).ok
+
+
+def test_torque_box_scale_is_producible_after_any_failure():
+    n, m, pat = NAMED_PATTERNS["(17)"]
+    box = np.array([0.5, 1.0, 0.25])
+    r = realise(pat, n, m, objective="torque_box", torque_box=box, starts=2, seed=0)
+    assert r.ok and r.torque_box_scale > 0
+    B = r.matrix_float()
+    s = r.torque_box_scale * (1 - 1e-6)
+    corners = [np.array(c) * box * s for c in np.ndindex(*(2,) * n)]
+    corners = [np.where(np.array(c) == 1, 1, -1) * box * s for c in np.ndindex(*(2,) * n)]
+    for F in [()] + [(j,) for j in range(m)]:
+        alive = [j for j in range(m) if j not in F]
+        for tau in corners:  # an independent feasibility LP for each corner of the box
+            res = linprog(np.zeros(len(alive)), A_eq=B[:, alive], b_eq=tau, bounds=[(0, 1)] * len(alive),
+                          method="highs")
+            assert res.status == 0, (F, tau)
+    # and a slightly larger box is not producible after some failure (the scale is tight)
+    s2 = r.torque_box_scale * 1.02
+    bad = False
+    for F in [()] + [(j,) for j in range(m)]:
+        alive = [j for j in range(m) if j not in F]
+        for c in np.ndindex(*(2,) * n):
+            tau = np.where(np.array(c) == 1, 1, -1) * box * s2
+            res = linprog(np.zeros(len(alive)), A_eq=B[:, alive], b_eq=tau, bounds=[(0, 1)] * len(alive),
+                          method="highs")
+            bad |= res.status != 0
+    assert bad
+
+
+def test_bad_input_names_the_option():
+    n, m, pat = NAMED_PATTERNS["(10)"]
+    with pytest.raises(InputError, match="--routing"):
+        realise(pat, n, m, routing="+x;++")
+    with pytest.raises(InputError, match="--radius-min"):
+        realise(pat, n, m, radius_min=2.0, radius_max=1.0)
+    with pytest.raises(InputError, match="--faults"):
+        realise(pat, n, m, faults=4)
+    with pytest.raises(InputError, match="pattern"):
+        realise({(0, 0): 1}, n, m)
+    with pytest.raises(InputError):
+        realise(pat, n, m, limits=Limits(tension_min=1.0, tension_max=0.5))
