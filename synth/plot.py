@@ -367,13 +367,11 @@ def draw_capacity_bars(ax, design, limits: Limits | None = None, faults: int | N
     ax.axhline(0, color="k", lw=0.8)
     r = cap.fault_tolerant_capacity
     ax.axhline(r, color="crimson", ls="--", lw=1.2)
-    ax.text(len(vals) - 0.5, r, f"fault-tolerant capacity {r:.3g} ", color="crimson", fontsize=7.5,
-            ha="right", va="bottom", bbox=dict(fc="white", ec="none", alpha=0.8, pad=1))
     ax.set_xticks(range(len(vals)), labels, fontsize=8, rotation=0 if len(vals) <= 12 else 90)
     ax.set_xlabel("broken tendon(s)")
     ax.set_ylabel("capacity radius")
-    ax.set_title("capacity radius (largest torque sure in every direction), intact and after each failure",
-                 fontsize=9)
+    ax.set_title("capacity radius (largest torque sure in every direction), intact and after each failure;\n"
+                 f"dashed: the fault-tolerant capacity {r:.3g}", fontsize=9)
     ax.set_xlim(-0.5, len(vals) - 0.5)
 
 

@@ -1,0 +1,31 @@
+"""Every notebook in notebooks/ runs from a clean kernel, without errors, so none can rot."""
+from pathlib import Path
+
+import pytest
+
+nbformat = pytest.importorskip("nbformat")
+nbclient = pytest.importorskip("nbclient")
+pytest.importorskip("ipykernel")
+
+NOTEBOOKS = sorted((Path(__file__).parent.parent / "notebooks").glob("*.ipynb"))
+
+
+def test_there_is_a_notebook():
+    assert NOTEBOOKS, "notebooks/ should hold at least the paper walkthrough"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_notebook_executes(path):
+    nb = nbformat.read(path, as_version=4)
+    # the kernel is the interpreter running the tests (jupyter_client maps "python3" to sys.executable)
+    client = nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
+                                     resources={"metadata": {"path": str(path.parent)}})
+    client.execute()                 # raises CellExecutionError on the first failing cell
+    errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])
+              if o.get("output_type") == "error"]
+    assert not errors
+    # the committed copy carries its outputs (figures show without running it)
+    committed = nbformat.read(path, as_version=4)
+    images = sum("image/png" in o.get("data", {}) for c in committed.cells if c.cell_type == "code"
+                 for o in c.get("outputs", []))
+    assert images >= 3, f"{path.name} should be committed with its figures ({images} found)"
