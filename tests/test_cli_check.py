@@ -5,11 +5,16 @@ import json
 import subprocess
 import sys
 from fractions import Fraction
+from itertools import combinations
 from pathlib import Path
 
+import numpy as np
 import pytest
+from scipy.optimize import linprog
 
 from synth.cli import main
+from synth.combinatorics import label
+from synth.paper import NAMED_PATTERNS
 
 ROOT = Path(__file__).parent.parent
 FIG2 = str(ROOT / "problems" / "fig2.toml")
@@ -38,11 +43,17 @@ def test_json_keys_and_types(capsys):
                 "positive_null_vector", "witness", "minor_signs", "paper_criterion", "capacity_radius",
                 "fault_tolerant_capacity"):
         assert key in j, key
+    # the paper's facts: Fig. 2 is 1-fault tolerant and has the signs of pattern (10)
     assert (j["dof"], j["tendons"], j["rank"], j["controllable"], j["fault_tolerance"]) == (2, 5, 2, True, 1)
-    assert j["fatal_failures"] == [[1, 3], [1, 4], [2, 3], [2, 5], [4, 5]]
+    assert j["minor_signs"] == {label(S, 5): s for S, s in NAMED_PATTERNS["(10)"][2].items()} | \
+        {"45": j["minor_signs"]["45"]}                                   # (10) leaves D45 free
     assert j["witness"] is None
-    assert j["minor_signs"] == {"12": 1, "13": 1, "14": -1, "15": -1, "23": -1, "24": 1, "25": 1,
-                                "34": -1, "35": 1, "45": -1}            # pattern (10), the paper's answer
+    # the fatal sets, 1-based: exactly the pairs after whose loss an LP finds no ξ ≥ 1 with Bξ = 0
+    B = np.array([[1, 1, 1.5, -1.4, -2], [-1, 1, 1, -1, -1]])
+    killing = [[a + 1, b + 1] for a, b in combinations(range(5), 2)
+               if linprog(np.zeros(3), A_eq=np.delete(B, [a, b], axis=1), b_eq=[0, 0], bounds=[(1, None)] * 3,
+                          method="highs").status == 2]
+    assert j["fatal_failures"] == killing and len(killing) > 0
     assert j["paper_criterion"]["passes"] is True
     assert all(isinstance(c["passes"], bool) for c in j["paper_criterion"]["cases"])
     assert isinstance(j["capacity_radius"], float) and j["fault_tolerant_capacity"] <= j["capacity_radius"]
