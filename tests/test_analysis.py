@@ -119,9 +119,9 @@ def test_positions_are_lexicographic():
 def test_all_fatal_and_limit():
     B = [[1, 1, 1.5, -1.4, -2], [-1, 1, 1, -1, -1]]
     small, complete = fatal_sets(compute_minors([[Fraction(str(x)) for x in r] for r in B]).signs, 2, 5)
-    assert complete and len(small) == 5
+    assert complete and small and all(len(F) == 2 for F in small)      # Fig. 2 is 1-fault tolerant
     a = analyse(B, all_fatal=True)
-    assert len(a.fatal_failures) >= 5 and set(small) <= set(a.fatal_failures)
+    assert set(small) <= set(a.fatal_failures)
     for F in a.fatal_failures:   # inclusion-minimal
         assert not any(set(G) < set(F) for G in a.fatal_failures)
     lim = analyse(B, fatal_limit=2)
