@@ -20,7 +20,6 @@ from fractions import Fraction
 from typing import Sequence
 
 import numpy as np
-from scipy.optimize import linprog
 
 from . import exact as X
 from .tolerances import LP_TOL
@@ -40,6 +39,8 @@ def check_witness(B: X.Matrix, d: Sequence[Fraction]) -> bool:
 
 def lp_positive_null(Bf: np.ndarray) -> np.ndarray | None:
     """Float guess: ξ ≥ 1 with Bξ = 0 minimising Σξ (HiGHS), or None."""
+    from scipy.optimize import linprog   # imported on first use: keeps `synth` quick to start
+
     n, m = Bf.shape
     res = linprog(np.ones(m), A_eq=Bf, b_eq=np.zeros(n), bounds=[(1.0, None)] * m, method="highs",
                   options={"primal_feasibility_tolerance": LP_TOL})
