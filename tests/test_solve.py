@@ -1,0 +1,152 @@
+"""End-to-end synthesis: every printed design passes the independent checker."""
+import json
+from fractions import Fraction
+from itertools import product
+
+import pytest
+
+from synth import InputError, analyse, load_design
+from synth.cli import main
+from synth.combinatorics import parse_label
+from synth.criteria import paper_criterion_holds, paper_variables
+from synth.realise import parse_routing
+from synth.solve import parse_pattern, solve
+from synth.verify import exact_minor_signs, verify_fault_tolerance, verify_signs
+
+JSON_KEYS = {"dof", "tendons", "faults", "criterion", "pattern", "matrix", "minor_signs", "minor_margin",
+             "fault_tolerance", "capacity_radius", "fault_tolerant_capacity", "verified"}
+
+
+def independently_checked(r, faults):
+    """The solve result, re-checked from scratch by synth.verify (LPs + exact certificates)."""
+    assert r.status == "solved" and r.verified
+    B = [list(row) for row in r.matrix]
+    a = analyse(B, faults=faults, limits=r.limits)
+    assert a.fault_tolerance == r.fault_tolerance >= faults
+    v = verify_fault_tolerance(B, a.fault_tolerance, list(a.fatal_failures[:1]))
+    assert v.ok, v.problems
+    if r.pattern:
+        assert verify_signs(B, r.pattern).ok
+    signs = exact_minor_signs(B)
+    assert {k: v for k, v in r.minor_signs.items()} == {
+        "".join(str(i + 1) for i in S) if r.tendons < 10 else ",".join(str(i + 1) for i in S): s
+        for S, s in signs.items()}
+    assert r.fault_tolerant_capacity == pytest.approx(a.fault_tolerant_capacity, rel=1e-12)
+    return a
+
+
+def test_paper_criterion_2_5_gives_10_or_11():
+    r = solve(2, 5, seed=0)
+    a = independently_checked(r, 1)
+    assert "yes" in (a.named_patterns["(10)"], a.named_patterns["(11)"])
+
+
+def test_paper_criterion_3_7_gives_17_or_18():
+    r = solve(3, 7, seed=0)
+    a = independently_checked(r, 1)
+    assert "yes" in (a.named_patterns["(17)"], a.named_patterns["(18)"])
+    assert a.paper_criterion.passes
+    # both printed classes were tried, and the best fault-tolerant capacity was kept
+    assert {c.name for c in r.classes} == {"(17)", "(18)"}
+    assert r.fault_tolerant_capacity == pytest.approx(max(c.fault_tolerant_capacity for c in r.classes), rel=1e-12)
+
+
+def test_seed_reproduces_and_limits_hold_exactly():
+    kw = dict(radius_max=0.8, radius_min=0.05, tension_min=0.1, tension_max=2.0, seed=4, starts=2)
+    r1, r2 = solve(3, 7, **kw), solve(3, 7, **kw)
+    assert r1.matrix == r2.matrix
+    independently_checked(r1, 1)
+    for row in r1.matrix:
+        for q in row:
+            assert abs(q) <= Fraction(4, 5) and (q == 0 or abs(q) >= Fraction(1, 20))
+    # capacity is computed with the tension limits asked for
+    a = analyse([list(x) for x in r1.matrix], faults=1)
+    from synth.capacity import capacity_profile
+    cp = capacity_profile(a.design.as_array(), 0.1, 2.0, 1)
+    assert r1.fault_tolerant_capacity == pytest.approx(cp.fault_tolerant_capacity, rel=1e-12)
+
+
+def test_routing_mask_is_respected_exactly():
+    mask = "-+0-+0*;*++-+++;-+*00--"     # the sign layout of the paper's own (17) matrix, a few entries free
+    r = solve(3, 7, routing=mask, seed=1, starts=2)
+    independently_checked(r, 1)
+    M = parse_routing(mask, 3, 7)
+    for i in range(3):
+        for j in range(7):
+            q = r.matrix[i][j]
+            assert {"0": q == 0, "+": q > 0, "-": q < 0, "*": True}[M[i, j]]
+
+
+def test_exact_criterion_3_6_is_fault_tolerant():
+    r = solve(3, 6, criterion="exact", seed=0)
+    independently_checked(r, 1)
+
+
+def test_paper_criterion_has_no_pattern_for_3_6():
+    r = solve(3, 6, criterion="paper")
+    assert r.status == "no_pattern" and r.matrix is None
+    # brute force over every sign combination of the criterion's minors (independent of the SAT search)
+    vs = paper_variables(3, 6, 1)
+    assert not any(paper_criterion_holds(dict(zip(vs, sg)), 3, 6, 1) for sg in product((1, -1), repeat=len(vs)))
+
+
+def test_given_pattern_is_realised():
+    text = "12+ 13+ 14- 15- 23- 24+ 25+ 34- 35+"      # (10)
+    r = solve(2, 5, pattern=text, margin=0.05)
+    a = independently_checked(r, 1)
+    assert a.named_patterns["(10)"] == "yes"
+    B = [list(row) for row in r.matrix]
+    from synth.minors import exact_minor
+    assert all(abs(exact_minor(B, S)) >= Fraction(1, 20) for S in r.pattern)
+
+
+def test_given_non_chirotope_is_reported():
+    r = solve(2, 4, faults=0, pattern="12+,34+,13-,24+,14+,23+")
+    assert r.status == "not_realised" and r.matrix is None and "chirotope" in r.message
+
+
+def test_direct_mode_for_many_minors():
+    r = solve(4, 9, faults=1, seed=0, starts=2)
+    assert r.method == "direct" and "directly" in r.search
+    independently_checked(r, 1)
+
+
+def test_cli_json_and_design_file_round_trip(tmp_path, capsys):
+    out = tmp_path / "design.toml"
+    assert main(["solve", "--dof", "2", "--tendons", "5", "--json", "--quiet", "-o", str(out)]) == 0
+    js = json.loads(capsys.readouterr().out)
+    assert JSON_KEYS <= set(js)
+    assert js["verified"] is True and js["fault_tolerance"] >= 1
+    d = load_design(out)
+    assert [[float(q) for q in row] for row in d.matrix] == js["matrix"]
+    a = analyse(d)
+    assert a.fault_tolerance == js["fault_tolerance"]
+    assert a.fault_tolerant_capacity == pytest.approx(js["fault_tolerant_capacity"], rel=1e-12)
+    assert main(["check", str(out), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["fault_tolerance"] == js["fault_tolerance"]
+
+
+@pytest.mark.parametrize("argv,word", [
+    (["--routing", "++;+-"], "--routing"),
+    (["--radius-min", "2"], "radius_min"),
+    (["--faults", "9"], "--faults"),
+    (["--pattern", "12"], "--pattern"),
+    (["--tension-max", "-1"], "tension_max"),
+])
+def test_cli_bad_input_is_one_line(argv, word, capsys):
+    assert main(["solve", "--dof", "2", "--tendons", "5", "--quiet"] + argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("synth: error:") and word in err and "\n" not in err
+
+
+def test_no_file_written_without_a_design(tmp_path, capsys):
+    out = tmp_path / "none.toml"
+    assert main(["solve", "--dof", "3", "--tendons", "6", "--quiet", "-o", str(out)]) == 1
+    assert not out.exists() and not (tmp_path / "none.toml.tmp").exists()
+
+
+def test_parse_pattern_formats():
+    p = parse_pattern("D12>0 D13<0\n# comment\n14+", 2, 5)
+    assert p == {parse_label("12", 5): 1, parse_label("13", 5): -1, parse_label("14", 5): 1}
+    with pytest.raises(InputError, match="both signs"):
+        parse_pattern("12+,12-", 2, 5)
