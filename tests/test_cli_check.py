@@ -174,3 +174,43 @@ def test_subprocess_error_has_no_traceback(tmp_path):
     assert len(r.stderr.splitlines()) == 1
     r = subprocess.run([sys.executable, "-m", "synth.cli", "check", "--json", FIG2], capture_output=True, text=True)
     assert r.returncode == 0 and json.loads(r.stdout)["fault_tolerance"] == 1
+
+
+# ----------------------------------------------------------------------------- README examples
+
+README = (ROOT / "README.md").read_text()
+
+
+def _section(name: str) -> str:
+    return README[README.index(f"<!-- SECTION:{name} -->"):README.index(f"<!-- /SECTION:{name} -->")]
+
+
+@pytest.mark.parametrize("name", ["api", "verify"])
+def test_readme_python_examples_run(name, monkeypatch):
+    import doctest
+    import re
+    monkeypatch.chdir(ROOT)
+    code = "\n".join(re.findall(r"```python\n(.*?)```", _section(name), re.S))
+    test = doctest.DocTestParser().get_doctest(code, {}, f"README:{name}", "README.md", 0)
+    runner = doctest.DocTestRunner()
+    runner.run(test)
+    assert test.examples and runner.failures == 0
+
+
+def test_readme_check_outputs_are_real(capsys, monkeypatch):
+    """Every complete `$ synth check …` example in the README prints exactly what is shown."""
+    import re
+    import shlex
+    monkeypatch.chdir(ROOT)
+    shown = 0
+    for block in re.findall(r"```console\n(.*?)```", _section("check"), re.S):
+        for cmd in re.split(r"^\$ ", block, flags=re.M)[1:]:
+            line, _, expected = cmd.partition("\n")
+            if "..." in expected or "|" in line or "bad.toml" in line:
+                continue                        # excerpts
+            argv = shlex.split(line)
+            assert argv[0] == "synth"
+            code, out, _ = run(argv[1:], capsys)
+            assert code == 0 and out == expected, line
+            shown += 1
+    assert shown >= 3
