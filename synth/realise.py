@@ -84,6 +84,9 @@ SURROGATE_TMIN, REACH_FT = 0.1, 1e-3
 REACH_RATIO = 1e-3
 #: A start whose signs cannot be reached is replaced by a new one, up to this many times ``starts``.
 PHASE1_TRIES = 4
+#: The feasibility phase gives up when its merit has gained less than 0.1 % of the cap (per minor)
+#: over this many iterations.
+FEAS_STALL = 12
 #: Phase 2 stops when the relative improvement over the last few accepted
 #: steps falls below this.
 REL_STALL = 1e-4
@@ -495,17 +498,17 @@ def _feasibility(x: np.ndarray, rows: Callable, bounds: "_Bounds", cap: float, *
     v, grad = rows(x)
     f = merit(v)
     it = 0
+    hist = [f]
     while it < max_iter and rho > RHO_MIN and v.min() < cap:
         if deadline is not None and time.monotonic() > deadline:
             break
+        if len(hist) > FEAS_STALL and hist[-1] - hist[-1 - FEAS_STALL] < 1e-3 * cap * len(v):
+            break      # stuck at a point where the wrong signs cannot be moved: a new start is cheaper
         it += 1
+        hist.append(f)
         L, U = bounds.box(x, rho)
         G = grad(None)
-        K = len(v)
-        key = ("sum", len(x), K)
-        if key not in _LP_CACHE:
-            _LP_CACHE[key] = _LPSum(len(x), K)
-        sol = _LP_CACHE[key].solve(G, v, np.full(K, cap), L, U)
+        sol = _solve_sum(G, v, np.full(len(v), cap), L, U)
         if sol is None:
             rho *= 0.25
             continue
@@ -529,6 +532,101 @@ def _feasibility(x: np.ndarray, rows: Callable, bounds: "_Bounds", cap: float, *
 
 
 _LP_CACHE: dict[tuple, object] = {}
+
+#: Which LP path the SLP uses: ``"clarabel"`` (default) hands the small dense LPs straight to
+#: Clarabel; ``"cvxpy"`` goes through the DPP-compiled cvxpy problems above (same LPs, same
+#: solver — the tests check that both agree). cvxpy's per-solve canonicalisation costs more
+#: than the ~1 ms interior-point solve of these LPs, so the direct path is several times faster.
+LP_BACKEND = "clarabel"
+
+_CLARABEL_STATUS = {   # explicit table; anything else is an error, never a silent guess
+    "Solved": "optimal", "AlmostSolved": "optimal",
+    "PrimalInfeasible": "infeasible", "AlmostPrimalInfeasible": "infeasible",
+    "DualInfeasible": "unbounded", "AlmostDualInfeasible": "unbounded",
+    "MaxIterations": "stalled", "MaxTime": "stalled", "InsufficientProgress": "stalled",
+    "NumericalError": "stalled",
+}
+
+
+def _clarabel_min(q: np.ndarray, G: np.ndarray, h: np.ndarray):
+    """min qᵀz s.t. G z ≤ h with Clarabel; (z, value) or None when not solved."""
+    import clarabel
+    import scipy.sparse as sps
+
+    st = clarabel.DefaultSettings()
+    st.verbose = False
+    st.max_iter = 100
+    nz = len(q)
+    P = sps.csc_matrix((nz, nz))
+    solver = clarabel.DefaultSolver(P, q, sps.csc_matrix(G), h, [clarabel.NonnegativeConeT(len(h))], st)
+    sol = solver.solve()
+    status = _CLARABEL_STATUS.get(str(sol.status).split(".")[-1])
+    if status is None:
+        raise SolverError(f"Clarabel returned status {sol.status} for a trust-region LP")
+    if status != "optimal":
+        return None
+    z = np.asarray(sol.x, float)
+    return z, float(q @ z)
+
+
+def _free(L, U):
+    return np.flatnonzero(U - L > 1e-15)
+
+
+def _solve_maxmin(A, c, L, U, E=None, e=None):
+    """max t s.t. A Δ + c ≥ t, E Δ + e ≥ 0, L ≤ Δ ≤ U → (Δ, t) or None."""
+    if LP_BACKEND == "cvxpy":
+        K = _bucket(len(A))
+        K1 = 0 if E is None else _bucket(len(E))
+        return _lp(len(L), K, K1).solve(A, c, L, U, E, e)
+    fr = _free(L, U)
+    base = L.copy()
+    base[fr] = 0.0
+    nf = len(fr)
+    cA = c + A @ base
+    rows = [np.hstack([-A[:, fr], np.ones((len(A), 1))])]
+    rhs = [cA]
+    if E is not None and len(E):
+        rows.append(np.hstack([-E[:, fr], np.zeros((len(E), 1))]))
+        rhs.append(e + E @ base)
+    I = np.eye(nf)
+    rows += [np.hstack([I, np.zeros((nf, 1))]), np.hstack([-I, np.zeros((nf, 1))])]
+    rhs += [U[fr], -L[fr]]
+    q = np.zeros(nf + 1)
+    q[-1] = -1.0
+    out = _clarabel_min(q, np.vstack(rows), np.concatenate(rhs))
+    if out is None:
+        return None
+    z, _ = out
+    d = base.copy()
+    d[fr] = np.clip(z[:nf], L[fr], U[fr])
+    return d, float(z[-1])
+
+
+def _solve_sum(A, c, cap, L, U):
+    """max Σ s s.t. s ≤ A Δ + c, s ≤ cap, L ≤ Δ ≤ U → (Δ, Σ s) or None."""
+    if LP_BACKEND == "cvxpy":
+        key = ("sum", len(L), len(A))
+        if key not in _LP_CACHE:
+            _LP_CACHE[key] = _LPSum(len(L), len(A))
+        return _LP_CACHE[key].solve(A, c, cap, L, U)
+    fr = _free(L, U)
+    base = L.copy()
+    base[fr] = 0.0
+    nf, K = len(fr), len(A)
+    IK = np.eye(K)
+    I = np.eye(nf)
+    G = np.vstack([np.hstack([-A[:, fr], IK]), np.hstack([np.zeros((K, nf)), IK]),
+                   np.hstack([I, np.zeros((nf, K))]), np.hstack([-I, np.zeros((nf, K))])])
+    h = np.concatenate([c + A @ base, cap, U[fr], -L[fr]])
+    q = np.concatenate([np.zeros(nf), -np.ones(K)])
+    out = _clarabel_min(q, G, h)
+    if out is None:
+        return None
+    z, val = out
+    d = base.copy()
+    d[fr] = np.clip(z[:nf], L[fr], U[fr])
+    return d, -val
 
 
 def _lp(N: int, K: int, K1: int) -> _LP:
@@ -628,9 +726,7 @@ def _slp(x: np.ndarray, obj: Callable, con: Callable | None, bounds: _Bounds, *,
             csel = csel[(cv[cpre][csel] - np.abs(Cp[csel]) @ width) < 0]
             if len(csel):
                 E, e = Cp[csel], cv[cpre][csel]
-        K = _bucket(len(A))
-        K1 = 0 if con is None else _bucket(0 if E is None else len(E))
-        sol = _lp(len(x), K, K1).solve(A, c, L, U, E, e)
+        sol = _solve_maxmin(A, c, L, U, E, e)
         if sol is None:
             rho *= 0.25
             continue
