@@ -55,7 +55,23 @@ class PaperCriterion:
 
 @dataclass(frozen=True)
 class Analysis:
-    """Everything ``synth check`` reports. Tendon numbers are 0-based here, 1-based in JSON/text."""
+    """Everything ``synth check`` reports. Tendon numbers are 0-based here, 1-based in JSON/text.
+
+    Attributes
+    ----------
+    dof, tendons, rank : n, m and the exact rank of B.
+    faults : failures used for the paper criterion and the fault-tolerant capacity.
+    controllable, fault_tolerance : the exact verdict (level −1 when not controllable).
+    fatal_failures : the smallest fatal failure sets (every minimal one with ``all_fatal``);
+        ``fatal_complete`` is False when ``fatal_limit`` cut the list.
+    positive_null_vector, witness : the exactly verified certificate (one of them is None):
+        ξ > 0 with Bξ = 0, or d ≠ 0 with dᵀb_j ≤ 0 for all j (the torque d is never produced).
+    minors : all n×n minors (float values, exact signs); ``minor_signs`` maps "123" → ±1/0.
+    named_patterns : for the paper's patterns of this shape, "yes", "negated" or "no".
+    paper_criterion : the rational-basis test per failure set (:class:`PaperCriterion`).
+    capacity : capacity radii (:class:`synth.capacity.CapacityReport`).
+    extra : ``radius_violations``, entries outside the pulley-radius limits.
+    """
 
     dof: int
     tendons: int
