@@ -407,7 +407,8 @@ def radius_violations(B: X.Matrix, limits: Limits) -> list[tuple[int, int, Fract
     A nonzero entry needs radius_min ≤ |b_ij| ≤ radius_max; a zero entry means the
     tendon does not cross the joint and is always allowed.
 
-    >>> radius_violations([[Fraction(1), Fraction(-4)], [Fraction(0), Fraction(1, 10)]], Limits(radius_min=0.5, radius_max=3))
+    >>> B = [[Fraction(1), Fraction(-4)], [Fraction(0), Fraction(1, 10)]]
+    >>> radius_violations(B, Limits(radius_min=0.5, radius_max=3))
     [(0, 1, Fraction(-4, 1)), (1, 1, Fraction(1, 10))]
     """
     lo = X.to_fraction(limits.radius_min)

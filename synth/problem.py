@@ -130,8 +130,8 @@ def as_exact_matrix(B, where: str = "structure_matrix") -> tuple[tuple[Fraction,
                 raise InputError(
                     f"{where}: entry ({i + 1}, {j + 1}) is {x!r}; expected a number such as 1.5 or \"3/2\"") from None
             if out[-1] and not (MIN_ENTRY <= abs(out[-1]) <= MAX_ENTRY):
-                raise InputError(f"{where}: entry ({i + 1}, {j + 1}) is {float(out[-1]):g}; nonzero moment arms must lie between "
-                                 f"{MIN_ENTRY:g} and {MAX_ENTRY:g} in size (change the length unit)")
+                raise InputError(f"{where}: entry ({i + 1}, {j + 1}) is {float(out[-1]):g}; nonzero moment arms "
+                                 f"must lie between {MIN_ENTRY:g} and {MAX_ENTRY:g} in size (change the length unit)")
         rows.append(tuple(out))
     widths = {len(r) for r in rows}
     if len(widths) != 1:
@@ -140,7 +140,8 @@ def as_exact_matrix(B, where: str = "structure_matrix") -> tuple[tuple[Fraction,
     n, m = len(rows), len(rows[0])
     if n > m:
         raise InputError(
-            f"{where}: {n} joints but only {m} tendons; a controllable manipulator needs at least n+1 = {n + 1} tendons")
+            f"{where}: {n} joints but only {m} tendons; a controllable manipulator needs at least "
+            f"n+1 = {n + 1} tendons")
     return tuple(rows)
 
 

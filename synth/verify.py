@@ -20,7 +20,7 @@ Claimed minor signs are checked by exact integer determinants (Bareiss).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from fractions import Fraction
 from itertools import combinations
 
@@ -28,8 +28,7 @@ import numpy as np
 from scipy.optimize import linprog
 
 from . import exact as X
-from .certificates import check_positive_null_vector, check_witness, positive_null_vector
-from .tolerances import LP_TOL
+from .certificates import check_witness, positive_null_vector
 
 
 @dataclass(frozen=True)

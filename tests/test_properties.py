@@ -20,7 +20,7 @@ from scipy.optimize import linprog
 
 from synth import Limits, analyse, compute_minors
 from synth.analysis import fatal_sets, fault_tolerance_from_signs
-from synth.verify import controllable_exact, exact_minor_signs, verify_fault_tolerance
+from synth.verify import exact_minor_signs, verify_fault_tolerance
 
 SETTINGS = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
