@@ -259,3 +259,18 @@ def test_too_large_is_an_input_error_not_a_memory_error():
 def test_contradictory_limits_in_the_api():
     with pytest.raises(InputError, match="tension_max"):
         analyse([[1, -1]], limits=Limits(1.0, 0.5))
+
+
+@pytest.mark.parametrize("n, m", [(1, 4), (2, 5), (3, 7), (4, 9), (5, 8)])
+def test_minor_index_side_convention(n, m):
+    """ext_sign · D[ext_index] is det[B_S, b_e] (columns of S in order, b_e last), for every S and e."""
+    B = np.random.default_rng(n * m).normal(size=(n, m))
+    mi = minor_index(n, m)
+    D = np.linalg.det(np.transpose(B[:, mi.sets], (1, 0, 2)))
+    for s, S in enumerate(mi.hyper.tolist()):
+        for e in range(m):
+            if e in S:
+                assert mi.ext_index[s, e] == -1 and mi.ext_sign[s, e] == 0
+            else:
+                direct = np.linalg.det(B[:, S + [e]])
+                assert direct == pytest.approx(mi.ext_sign[s, e] * D[mi.ext_index[s, e]], abs=1e-12)
