@@ -150,6 +150,20 @@ def test_near_singular_minors_are_decided_exactly(n, data):
     assert mn.signs[mn.index.position(dep)] == 0
 
 
+@settings(max_examples=30, deadline=None)
+@given(st.integers(2, 5), st.integers(9, 14), st.data())
+def test_tiny_nonzero_minors_get_their_exact_sign(n, k, data):
+    """A singular integer matrix with one entry moved by ±10^-k: |D| ~ 1e-12, float noise ~ 1e-15."""
+    cols = [[Fraction(data.draw(st.integers(-5, 5))) for _ in range(n)] for _ in range(n - 1)]
+    comb_ = [Fraction(data.draw(st.integers(-3, 3))) for _ in range(n - 1)]
+    last = [sum((c * col[i] for c, col in zip(comb_, cols)), Fraction(0)) for i in range(n)]
+    i = data.draw(st.integers(0, n - 1))
+    last[i] += Fraction(data.draw(st.sampled_from([-1, 1])), 10 ** k)
+    B = [[col[r] for col in cols] + [last[r]] for r in range(n)]
+    mn = compute_minors(B)
+    assert mn.signs.tolist() == [exact_minor_signs(B)[tuple(range(n))]]
+
+
 @SETTINGS
 @given(matrices)
 def test_certificates_verify_exactly(B):
