@@ -143,3 +143,59 @@ def test_zonotope_points_handle_flat_input():
     P = polygon_2d(np.array([[1.0, 2.0], [1.0, 2.0]]), 0.0, 1.0)
     assert len(pts) >= 2 and len(P) == 2
     assert np.allclose(sorted(np.linalg.norm(P, axis=1)), [0.0, 3 * math.sqrt(2)])
+
+
+def test_tolerance_arcs_agree_with_the_exact_analysis():
+    # a direction inside an arc keeps 1-fault tolerance, one outside loses it (exact analysis decides)
+    from synth import analyse
+
+    B = FIG2.as_array()
+    rng = np.random.default_rng(5)
+    for j in range(5):
+        arcs = tolerance_arcs(B, j, 1, samples=720)
+        r = np.linalg.norm(B[:, j])
+        for t in rng.uniform(0, 2 * math.pi, 12):
+            inside = any(a < t < b or a < t + 2 * math.pi < b for a, b in arcs)
+            near = min(min(abs(t - a), abs(t - b), abs(t + 2 * math.pi - a), abs(t + 2 * math.pi - b))
+                       for a, b in arcs)
+            if near < 2 * 2 * math.pi / 720:          # within the grid resolution of an edge
+                continue
+            M = B.copy()
+            M[:, j] = np.round(r * np.array([math.cos(t), math.sin(t)]), 6)
+            assert (analyse(M.tolist()).fault_tolerance >= 1) == inside, (j, t)
+
+
+def test_routing_passes_above_for_positive_and_below_for_negative_arms():
+    import matplotlib.pyplot as plt
+    from synth.plot import draw_routing, tendon_colors
+
+    B = P3.as_array()
+    fig, ax = plt.subplots()
+    draw_routing(ax, P3, table=False)
+    cols = tendon_colors(7)
+    paths = {}
+    for line in ax.lines:
+        x, y = line.get_data()
+        if len(x) > 3:                                   # tendon paths (markers are single points)
+            j = next(k for k, c in enumerate(cols) if np.allclose(matplotlib_rgba(line.get_color()), c))
+            paths[j] = (np.asarray(x), np.asarray(y))
+    plt.close(fig)
+    assert sorted(paths) == list(range(7))
+    for j, (x, y) in paths.items():
+        last = max(i for i in range(3) if B[i, j] != 0)
+        for i in range(3):
+            at = np.abs(x - (i + 1)) < 0.5 * (2 * abs(0.36 / 3 * B[i, j]) * 0.35 + 0.05) + 1e-9
+            if i > last:
+                assert not at.any()                      # anchored before this joint
+            elif B[i, j] == 0:
+                assert np.allclose(y[at], 0.0)           # through the joint centre
+            else:
+                assert at.any() and np.all(np.sign(y[at]) == np.sign(B[i, j]))
+                extra = np.abs(y[at]) - 0.36 / 3 * abs(B[i, j])   # height |b_ij|·s plus a hair per twin
+                assert np.all(extra >= -1e-12) and np.all(extra <= 0.018 * 6 + 1e-12)
+
+
+def matplotlib_rgba(c):
+    import matplotlib.colors as mc
+
+    return mc.to_rgba(c)
