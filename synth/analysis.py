@@ -213,6 +213,21 @@ def _set_of(key: int, m: int) -> tuple[int, ...]:
     return tuple(i for i in range(m) if (key >> i) & 1)
 
 
+def _lex_sorted(keys: list[int], m: int) -> list[int]:
+    """Bit masks of equal-size sets in the lexicographic order of their sorted tuples.
+
+    For sets of one size, A comes first iff the smallest element of A △ B is in A, i.e.
+    iff A's mask is larger with the bit order reversed.
+    """
+    if m >= 63 or len(keys) < 2:
+        return sorted(keys, key=lambda k: _set_of(k, m))
+    K = np.array(keys, dtype=np.int64)
+    rev = np.zeros_like(K)
+    for i in range(m):
+        rev |= ((K >> i) & 1) << (m - 1 - i)
+    return K[np.argsort(-rev, kind="stable")].tolist()
+
+
 def _fatal_from_counts(hc: HyperplaneCounts, m: int, all_minimal: bool, limit: int, masks=None):
     if not hc.spans.any():
         return [], True
@@ -220,16 +235,30 @@ def _fatal_from_counts(hc: HyperplaneCounts, m: int, all_minimal: bool, limit: i
     sizes = [k.bit_count() for k in keys]
     if not all_minimal:
         smallest = min(sizes)
-        sets = sorted(_set_of(k, m) for k, s in zip(keys, sizes) if s == smallest)
-        return sets[:limit], len(sets) <= limit
-    order = sorted(range(len(keys)), key=lambda i: (sizes[i], _set_of(keys[i], m)))
+        sets = _lex_sorted([k for k, s in zip(keys, sizes) if s == smallest], m)
+        return [_set_of(k, m) for k in sets[:limit]], len(sets) <= limit
+    # Size by size: two distinct sets of one size are never nested, so a set is minimal iff
+    # no minimal set found among the smaller sizes lies inside it (tested in numpy blocks).
+    by_size: dict[int, list[int]] = {}
+    for k, sz in zip(keys, sizes):
+        by_size.setdefault(sz, []).append(k)
     kept: list[int] = []
-    for i in order:      # by size: a set is minimal iff no kept (smaller or equal) set is inside it
-        k = keys[i]
-        if not any(t & k == t for t in kept):
-            kept.append(k)
-            if len(kept) > limit:
-                break
+    for sz in sorted(by_size):
+        group = _lex_sorted(by_size[sz], m)
+        if kept and m < 63:
+            K = np.array(kept, dtype=np.int64)
+            G = np.array(group, dtype=np.int64)
+            covered = np.zeros(len(G), dtype=bool)
+            step = max(1, 2_000_000 // len(K))
+            for a in range(0, len(G), step):
+                g = G[a:a + step, None]
+                covered[a:a + step] = ((g & K[None, :]) == K[None, :]).any(axis=1)
+            new = [k for k, c in zip(group, covered.tolist()) if not c]
+        else:
+            new = [k for k in group if not any(t & k == t for t in kept)]
+        kept.extend(new)
+        if len(kept) > limit:
+            break
     return [_set_of(k, m) for k in kept[:limit]], len(kept) <= limit
 
 

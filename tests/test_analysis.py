@@ -274,3 +274,13 @@ def test_minor_index_side_convention(n, m):
             else:
                 direct = np.linalg.det(B[:, S + [e]])
                 assert direct == pytest.approx(mi.ext_sign[s, e] * D[mi.ext_index[s, e]], abs=1e-12)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(2, 62).flatmap(lambda m: st.tuples(st.just(m), st.integers(1, min(m, 5)))), st.data())
+def test_fatal_set_order_is_lexicographic(msz, data):
+    from synth.analysis import _lex_sorted, _set_of
+    m, sz = msz
+    sets = data.draw(st.lists(st.sets(st.integers(0, m - 1), min_size=sz, max_size=sz), min_size=1, max_size=30))
+    keys = list({sum(1 << i for i in S) for S in sets})
+    assert [_set_of(k, m) for k in _lex_sorted(keys, m)] == sorted(_set_of(k, m) for k in keys)
