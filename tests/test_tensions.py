@@ -186,6 +186,9 @@ def test_cli_text_json_and_errors(capsys):
     assert np.abs(FIG2.as_array() @ x - [0.1, -0.2]).max() == pytest.approx(out["residual"], abs=1e-15)
     assert out["residual"] < 1e-7
 
+    assert main(["tensions", path, "--torque", "-0.1,0.2", "--json"]) == 0     # negative first component
+    assert json.loads(capsys.readouterr().out)["torque"] == [-0.1, 0.2]
+
     assert main(["tensions", path, "--torque=3,0", "--broken", "3,5", "--peak"]) == 0
     text = capsys.readouterr().out
     assert "IMPOSSIBLE" in text and "witness" in text and "checked exactly" in text

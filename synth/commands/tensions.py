@@ -2,11 +2,16 @@
 from __future__ import annotations
 
 import math
+import re
 
 from ..errors import InputError
 from ..problem import Limits
 from ..tensions import distribute, tensions_text
 from .common import add_design_args, design_from_args, finite_float, print_json
+
+
+_NUM = r"-?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+_NEGATIVE_LIST = re.compile(rf"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?(?:\s*,\s*{_NUM})*$")
 
 
 def parse_torque(text: str) -> list[float]:
@@ -51,7 +56,7 @@ def register(sub) -> None:
         "tensions", help="tendon tensions within limits that produce a joint torque (after failures)",
         description="Minimum-norm (default) or minimum-peak tendon tensions within [tension-min, tension-max] "
                     "producing a joint torque, with some tendons broken; or 'impossible' with an exactly "
-                    "checked witness direction. Negative first torque component: write --torque=-0.1,0.2.")
+                    "checked witness direction.")
     add_design_args(p)
     p.add_argument("--torque", required=True, help="joint torques, one per joint, e.g. --torque=0.1,-0.2")
     p.add_argument("--broken", help="broken tendons, 1-based, e.g. --broken 3,5")
@@ -61,6 +66,8 @@ def register(sub) -> None:
     p.add_argument("--tension-max", type=finite_float("--tension-max"), default=None,
                    help="largest tension (default: the file's, else 1)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    # let "--torque -0.1,0.2" through: argparse takes "-0.1,0.2" for an option unless it looks like a number
+    p._negative_number_matcher = _NEGATIVE_LIST
     p.set_defaults(func=run)
 
 
