@@ -70,7 +70,10 @@ class SymmetryGroup:
         self.N = minor_index(n, m).size
         self.perms = np.array(list(permutations(range(m))), dtype=np.int8)
         self.order = 2 * len(self.perms)
-        self.src, self.sgn = action_tables(n, m, self.perms.astype(np.int64))
+        src, sgn = action_tables(n, m, self.perms.astype(np.int64))
+        # one gather per image: index into [x, −x] (int64 indices take the fast path of np.take)
+        self.table = src.astype(np.int64) + np.where(sgn < 0, self.N, 0)
+        del src, sgn
         self.words = (self.N + 63) // 64
         self._mask = self._pack(np.full((1, self.N), -1, dtype=np.int8))[0]
         # transposition generators and the composition map k -> index of τ∘perms[k]
@@ -93,7 +96,8 @@ class SymmetryGroup:
 
     def images(self, x: np.ndarray) -> np.ndarray:
         """(m!, N) int8: π·x for every permutation (identity first)."""
-        return (self.sgn * np.asarray(x, dtype=np.int8)[self.src]).astype(np.int8)
+        x = np.asarray(x, dtype=np.int8)
+        return np.take(np.concatenate([x, -x]), self.table)
 
     def keys(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Keys of π·x and of −π·x for every π: two (m!, words) uint64 arrays."""
@@ -101,37 +105,62 @@ class SymmetryGroup:
         return k, k ^ self._mask
 
     # -- what the search needs -------------------------------------------
+    def image_keys(self, x: np.ndarray) -> np.ndarray:
+        """Keys of π·x for every π, straight from the bits of x (one gather, one packbits)."""
+        x = np.asarray(x)
+        bits = np.concatenate([x < 0, x > 0]).astype(np.uint8)   # bit of D<0 for x and for −x
+        B = np.take(bits, self.table)
+        packed = np.packbits(B, axis=1)
+        pad = self.words * 8 - packed.shape[1]
+        if pad:
+            packed = np.concatenate([packed, np.zeros((len(packed), pad), dtype=np.uint8)], axis=1)
+        return packed.view(">u8").astype(np.uint64)
+
     def analyse(self, x: np.ndarray):
         """(canonical sign vector, stabiliser order, images that satisfy the lex-leader constraints).
 
         The lex-leader constraints used by the search are: x[0] = +1, and
         key(x) ≤ key(τ·x), key(x) ≤ key(−τ·x) for every transposition τ.
-        Images are returned without repeats.
+        Images are returned without repeats. Cost: one gather over the
+        group, then comparisons on a candidate set that shrinks fast.
         """
-        Y = self.images(x)
-        kp = self._pack(Y)
-        allk = np.concatenate([kp, kp ^ self._mask])
+        kp = self.image_keys(x)
+        kn = kp ^ self._mask
         K = len(kp)
-        order = np.lexsort(allk.T[::-1])
-        srt = allk[order]
-        new = np.ones(len(srt), dtype=bool)
-        new[1:] = (srt[1:] != srt[:-1]).any(axis=1)
-        rank = np.empty(len(srt), dtype=np.int64)
-        rank[order] = np.cumsum(new) - 1          # dense rank: equal keys, equal rank
-        canon_i = int(order[0])
-        stab = int((rank == rank[0]).sum())
-        r_p, r_n = rank[:K], rank[K:]
-        ok_p = Y[:, 0] > 0
-        ok_n = Y[:, 0] < 0
+        top = np.uint64(1) << np.uint64(63)
+        pos_first = (kp[:, 0] & top) == 0              # image has D_{1…n} > 0
+        # canonical: the smallest key; it has D_{1…n} > 0, so it is +π·x or −π·x by that bit
+        ck = np.where(pos_first[:, None], kp, kn)
+        cand = np.arange(K)
+        for w in range(self.words):
+            col = ck[cand, w]
+            cand = cand[col == col.min()]
+        g0 = int(cand[0])
+        canon_sign = 1 if pos_first[g0] else -1
+        ident = kp[0]
+        stab = int((kp == ident).all(axis=1).sum() + (kn == ident).all(axis=1).sum())
+        # lex-leader members: y = s·g·x with y[0] = +1, i.e. key ck[g]; τ·y = s·(τg)·x
+        idx = np.arange(K)
+        sgn = pos_first.copy()                          # True: y = +g·x
         for c in self.compose:
-            ok_p &= (r_p <= r_p[c]) & (r_p <= r_n[c])
-            ok_n &= (r_n <= r_n[c]) & (r_n <= r_p[c])
-        idx = np.concatenate([np.flatnonzero(ok_p), K + np.flatnonzero(ok_n)])
-        _, first = np.unique(rank[idx], return_index=True)
-        idx = idx[np.sort(first)]
-        members = np.where((idx < K)[:, None], Y[idx % K], -Y[idx % K]).astype(np.int8)
-        canon = Y[canon_i] if canon_i < K else -Y[canon_i - K]
-        return canon.astype(np.int8), stab, members
+            if len(idx) == 0:
+                break
+            own = ck[idx]
+            tg = c[idx]
+            a, b = kp[tg], kn[tg]
+            same = np.where(sgn[idx, None], a, b)
+            other = np.where(sgn[idx, None], b, a)
+            keep = lex_le(own, same) & lex_le(own, other)
+            idx = idx[keep]
+        if len(idx):
+            _, first = np.unique(ck[idx], axis=0, return_index=True)
+            idx = idx[np.sort(first)]
+        x = np.asarray(x, dtype=np.int8)
+        xx = np.concatenate([x, -x])
+        Y = np.take(xx, self.table[idx]) if len(idx) else np.zeros((0, self.N), dtype=np.int8)
+        members = np.where(sgn[idx, None], Y, -Y).astype(np.int8)
+        canon = (canon_sign * np.take(xx, self.table[g0])).astype(np.int8)
+        return canon, stab, members
 
     def orbit(self, x: np.ndarray, limit: int | None = None) -> np.ndarray:
         """Distinct images of x under the whole group (at most ``limit``)."""
