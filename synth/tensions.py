@@ -136,6 +136,12 @@ def _check_torque(tau, n: int) -> np.ndarray:
 
 
 def _check_broken(broken, m: int) -> tuple[int, ...]:
+    if isinstance(broken, (int, np.integer)) and not isinstance(broken, bool):
+        broken = (broken,)
+    try:
+        broken = list(broken)
+    except TypeError:
+        raise InputError(f"broken: expected a list of tendon indices, got {broken!r}") from None
     out = []
     for b in broken:
         if isinstance(b, bool) or not isinstance(b, (int, np.integer)):
