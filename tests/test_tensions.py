@@ -218,3 +218,18 @@ def test_cli_matrix_not_controllable_witness(capsys):
     assert not out["feasible"] and out["witness_verified"]
     d = np.array(out["witness"])
     assert (d @ np.array([[1, 1, 0], [0, 1, 1]]) <= 1e-12).all()   # dᵀb_j ≤ 0: a cone witness
+
+
+def test_cli_each_break_table_agrees_with_single_calls(capsys):
+    path = str(ROOT / "problems" / "fig2.toml")
+    assert main(["tensions", path, "--torque", "0.3,0", "--each-break", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    res = out["results"]
+    assert [r["broken"] for r in res] == [[]] + [[j] for j in range(1, 6)]
+    for r in res:
+        single = distribute(FIG2, [0.3, 0.0], broken=[j - 1 for j in r["broken"]])
+        assert r["feasible"] == single.feasible
+    assert [r["feasible"] for r in res] == [True, False, True, True, True, True]
+    assert main(["tensions", path, "--torque", "0.3,0", "--each-break"]) == 0
+    assert "produced after 4 of 5 single breaks" in capsys.readouterr().out
+    assert main(["tensions", path, "--torque", "0.3,0", "--each-break", "--broken", "1"]) == 2

@@ -61,6 +61,8 @@ def register(sub) -> None:
     p.add_argument("--torque", required=True, help="joint torques, one per joint, e.g. --torque=0.1,-0.2")
     p.add_argument("--broken", help="broken tendons, 1-based, e.g. --broken 3,5")
     p.add_argument("--peak", action="store_true", help="minimise the largest tension instead of the norm")
+    p.add_argument("--each-break", action="store_true",
+                   help="one line per single broken tendon (plus none broken): can the torque still be produced?")
     p.add_argument("--tension-min", type=finite_float("--tension-min"), default=None,
                    help="smallest tension of a working tendon (default: the file's, else 0)")
     p.add_argument("--tension-max", type=finite_float("--tension-max"), default=None,
@@ -82,9 +84,41 @@ def run(args) -> int:
     limits = Limits(tension_min=L.tension_min if args.tension_min is None else args.tension_min,
                     tension_max=L.tension_max if args.tension_max is None else args.tension_max,
                     radius_min=L.radius_min, radius_max=L.radius_max).validate("--tension-min/--tension-max")
-    r = distribute(d, tau, broken=broken, limits=limits, mode="peak" if args.peak else "norm")
+    mode = "peak" if args.peak else "norm"
+    if args.each_break:
+        if broken:
+            raise InputError("--each-break tries every single broken tendon itself; drop --broken")
+        results = [distribute(d, tau, broken=b, limits=limits, mode=mode) for b in [()] + [(j,) for j in range(d.tendons)]]
+        if args.json:
+            print_json({"torque": tau, "mode": mode, "results": [r.to_json() for r in results]})
+        else:
+            print(each_break_text(d, tau, results))
+        return 0
+    r = distribute(d, tau, broken=broken, limits=limits, mode=mode)
     if args.json:
         print_json(r.to_json())
     else:
         print(tensions_text(r, d))
     return 0
+
+
+def each_break_text(d, tau, results) -> str:
+    """A table: for no break and each single break, feasible or not, peak tension or witness gap."""
+    L = []
+    if d.name:
+        L.append(d.name)
+    lo, hi = results[0].tension_min, results[0].tension_max
+    L.append(f"  torque ({', '.join(f'{x:g}' for x in tau)}), tensions in [{lo:g}, {hi:g}], "
+             f"{'minimum-peak' if results[0].mode == 'peak' else 'minimum-norm'}")
+    L.append(f"    {'broken':<8} {'status':<11} {'peak':>9} {'residual':>10}   witness (impossible)")
+    for r in results:
+        who = ",".join(str(j + 1) for j in r.broken) or "none"
+        if r.feasible:
+            L.append(f"    {who:<8} {'feasible':<11} {r.peak:9.4g} {r.residual:10.2e}")
+        else:
+            w = "" if r.witness is None else (f"d = ({', '.join(f'{x:.3f}' for x in r.witness)}), "
+                                              f"gap {r.witness_gap:.3g}, checked exactly")
+            L.append(f"    {who:<8} {'IMPOSSIBLE':<11} {'':>9} {'':>10}   {w}")
+    ok = sum(r.feasible for r in results[1:])
+    L.append(f"  produced after {ok} of {len(results) - 1} single breaks")
+    return "\n".join(L)
