@@ -73,7 +73,7 @@ ETA_ACCEPT, ETA_GROW = 0.05, 0.6
 #: Cap on the number of linearised rows per LP (the rows that could be
 #: active within the trust region are taken first; all rows are checked
 #: exactly at every trial point, so a capped row can only cause a rejection).
-MAX_OBJ_ROWS, MAX_CON_ROWS = 80, 400
+MAX_OBJ_ROWS, MAX_CON_ROWS = 120, 400
 #: Gradients are computed for this many times the cap of lowest-valued rows.
 PRESELECT = 4
 #: While a matrix is not yet f-fault tolerant, the capacity is optimised with

@@ -1,0 +1,202 @@
+"""Benchmark: synth solve against trial and error and differential evolution.
+
+For (n, m, f) = (2, 5, 1), (3, 6, 1), (3, 7, 1), entries |b_ij| ≤ 1 and
+tensions in [0, 1], every method maximises the same number — the
+fault-tolerant capacity (the smallest capacity radius after any f broken
+tendons) — and every reported figure is recomputed by
+:func:`synth.capacity.capacity_profile` on the method's final matrix:
+
+* **synth**: ``solve(n, m, faults=f, criterion=...)`` (pattern search →
+  sequential-LP realisation → independent exact verification), timed end to
+  end;
+* **trial and error**, as the paper did it: uniform random matrices; the
+  number of samples until the first one satisfies the paper's printed
+  pattern ((10)/(11), (17)/(18) or a negation), until the first one is
+  f-fault tolerant, and the best fault-tolerant capacity among N samples;
+* **differential evolution** (scipy.optimize.differential_evolution, the
+  population evaluated in one vectorised call) maximising the same capacity
+  over the box [−1, 1]^{n×m} with a generous budget.
+
+Then (6, 13, 1) and (7, 16, 2): synth's verified designs and their times.
+
+Run: ``python benchmarks/bench_solve.py`` (``--quick`` for a smaller budget).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from itertools import combinations
+
+import numpy as np
+from scipy.optimize import differential_evolution
+
+from synth.capacity import capacity_profile
+from synth.combinatorics import minor_index
+from synth.paper import NAMED_PATTERNS
+from synth.solve import solve
+
+
+# ------------------------------------------------------------------ batched figures
+def batched_ftc(Bs: np.ndarray, f: int, t_min: float = 0.0, t_max: float = 1.0) -> np.ndarray:
+    """Fault-tolerant capacity of many matrices at once (P, n, m) — same formula as synth.capacity."""
+    P, n, m = Bs.shape
+    mi = minor_index(n, m)
+    hyper = mi.hyper
+    H = len(hyper)
+    sub = Bs[:, :, hyper]                                   # (P, n, H, n-1)
+    sub = np.transpose(sub, (0, 2, 1, 3))                   # (P, H, n, n-1)
+    u = np.empty((P, H, n))
+    idx = np.arange(n)
+    for i in range(n):
+        u[:, :, i] = ((-1) ** (i + n - 1)) * (np.linalg.det(sub[:, :, idx != i, :]) if n > 1 else 1.0)
+    nu = np.linalg.norm(u, axis=2)
+    p = np.einsum("phi,pim->phm", u, Bs)                    # det[B_S, b_j]
+    inS = np.zeros((H, m), dtype=bool)
+    inS[np.repeat(np.arange(H), n - 1), hyper.ravel()] = True
+    ok = nu > 1e-12
+    q = np.where(ok[:, :, None], p / np.where(ok, nu, 1.0)[:, :, None], 0.0)
+    q[:, inS] = 0.0
+    best = np.full(P, np.inf)
+    for s in (1.0, -1.0):
+        v = s * q
+        contrib = np.where(v > 0, t_max * v, t_min * v)
+        contrib[:, inS] = 0.0
+        h = contrib.sum(axis=2)
+        if f:
+            pos = np.where((v > 0) & ~inS[None], t_max * v, 0.0)
+            top = -np.sort(-pos, axis=2)[:, :, :f].sum(axis=2)
+            h = h - top
+        h = np.where(ok, h, np.inf)
+        best = np.minimum(best, h.min(axis=1))
+    return best
+
+
+def batched_ft_level(Bs: np.ndarray) -> np.ndarray:
+    """Fault-tolerance level of many matrices from float minor signs (−1: not controllable)."""
+    P, n, m = Bs.shape
+    mi = minor_index(n, m)
+    D = np.linalg.det(np.transpose(Bs[:, :, mi.sets], (0, 2, 1, 3)))      # (P, C)
+    sg = np.sign(D).astype(np.int8)
+    safe = np.where(mi.ext_index >= 0, mi.ext_index, 0)
+    sides = np.where(mi.ext_index[None] >= 0, sg[:, safe] * mi.ext_sign[None], 0)   # (P, H, m)
+    pos, neg = (sides > 0).sum(axis=2), (sides < 0).sum(axis=2)
+    return np.minimum(pos, neg).min(axis=1) - 1, sg
+
+
+def exact_ftc(B: np.ndarray, f: int) -> float:
+    return capacity_profile(np.asarray(B, float), 0.0, 1.0, f).fault_tolerant_capacity
+
+
+# ------------------------------------------------------------------ methods
+def trial_and_error(n, m, f, N, seed):
+    """Random matrices: samples to the first paper-pattern hit, to the first f-FT one, best FT capacity."""
+    rng = np.random.default_rng(seed)
+    mi = minor_index(n, m)
+    pats = [(nm, pat) for nm, (pn, pm, pat) in NAMED_PATTERNS.items() if (pn, pm) == (n, m)]
+    pos = {S: k for k, S in enumerate(map(tuple, mi.sets.tolist()))}
+    first_pat = first_ft = None
+    best, bestB = -np.inf, None
+    done, chunk = 0, 20_000
+    t0 = time.perf_counter()
+    while done < N:
+        k = min(chunk, N - done)
+        Bs = rng.uniform(-1, 1, (k, n, m))
+        lev, sg = batched_ft_level(Bs)
+        if pats and first_pat is None:
+            hit = np.zeros(k, dtype=bool)
+            for _, pat in pats:
+                cols = [pos[S] for S in pat]
+                want = np.array([pat[S] for S in pat])
+                hit |= (sg[:, cols] == want).all(axis=1) | (sg[:, cols] == -want).all(axis=1)
+            if hit.any():
+                first_pat = done + int(np.argmax(hit)) + 1
+        ft = lev >= f
+        if first_ft is None and ft.any():
+            first_ft = done + int(np.argmax(ft)) + 1
+        if ft.any():
+            c = batched_ftc(Bs[ft], f)
+            j = int(np.argmax(c))
+            if c[j] > best:
+                best, bestB = float(c[j]), Bs[ft][j]
+        done += k
+    secs = time.perf_counter() - t0
+    return dict(first_pattern=first_pat, has_pattern=bool(pats), first_ft=first_ft,
+                best=exact_ftc(bestB, f) if bestB is not None else None, seconds=secs, N=N)
+
+
+def diff_evolution(n, m, f, maxiter, seed):
+    count = [0]
+
+    def obj(X):                       # X: (n*m, S) for vectorized=True
+        Bs = np.transpose(X).reshape(-1, n, m)
+        count[0] += len(Bs)
+        return -batched_ftc(Bs, f)
+    t0 = time.perf_counter()
+    res = differential_evolution(obj, [(-1.0, 1.0)] * (n * m), maxiter=maxiter, popsize=20, tol=0.0, atol=0.0,
+                                 seed=seed, polish=False, vectorized=True, updating="deferred",
+                                 mutation=(0.5, 1.0), recombination=0.9)
+    secs = time.perf_counter() - t0
+    B = res.x.reshape(n, m)
+    return dict(best=exact_ftc(B, f), seconds=secs, evals=count[0])
+
+
+def synth_solve(n, m, f, criterion):
+    t0 = time.perf_counter()
+    r = solve(n, m, faults=f, criterion=criterion, seed=0)
+    secs = time.perf_counter() - t0
+    if r.status == "no_pattern":
+        return None
+    assert r.verified, r.message
+    B = np.array([[float(q) for q in row] for row in r.matrix])
+    cap = exact_ftc(B, f)
+    assert abs(cap - r.fault_tolerant_capacity) < 1e-12
+    return dict(best=cap, seconds=secs, ft=r.fault_tolerance, method=r.method, criterion=criterion)
+
+
+# ------------------------------------------------------------------ table
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="smaller budgets (a smoke run)")
+    ap.add_argument("--samples", type=int, default=200_000, help="trial-and-error samples N")
+    ap.add_argument("--de-iter", type=int, default=1500, help="differential-evolution generations")
+    args = ap.parse_args(argv)
+    N = 20_000 if args.quick else args.samples
+    G = 100 if args.quick else args.de_iter
+    print(f"fault-tolerant capacity, |b_ij| <= 1, tensions in [0, 1]; trial and error N = {N:,}; "
+          f"DE {G} generations x popsize 20·nm (vectorised)", flush=True)
+    hdr = (f"{'n,m,f':<8} {'synth (crit.)':<15} {'cap':>7} {'time':>7} | {'T&E: 1st pattern':>16} {'1st FT':>7} "
+           f"{'best cap':>8} {'time':>6} | {'DE cap':>7} {'time':>7} {'evals':>9} | {'synth/DE time':>13}")
+    print(hdr)
+    print("-" * len(hdr))
+    for n, m, f in [(2, 5, 1), (3, 6, 1), (3, 7, 1)]:
+        te = trial_and_error(n, m, f, N, seed=1)
+        de = diff_evolution(n, m, f, G, seed=1)
+        for crit in ("paper", "exact"):
+            s = synth_solve(n, m, f, crit)
+            if s is None:
+                print(f"{n},{m},{f:<4} {crit:<15} {'-':>7} {'':>7} | (the paper's criterion accepts no pattern "
+                      f"for this size)")
+                continue
+            fp = (f"{te['first_pattern']:,}" if te["first_pattern"] else f"> {N:,}") if te["has_pattern"] else "n/a"
+            ff = f"{te['first_ft']:,}" if te["first_ft"] else f"> {N:,}"
+            bc = f"{te['best']:.4f}" if te["best"] is not None else "-"
+            ratio = s["seconds"] / de["seconds"]
+            print(f"{n},{m},{f:<4} {crit:<15} {s['best']:7.4f} {s['seconds']:6.2f}s | {fp:>16} {ff:>7} {bc:>8} "
+                  f"{te['seconds']:5.1f}s | {de['best']:7.4f} {de['seconds']:6.1f}s {de['evals']:9,} | "
+                  f"1/{1 / ratio:,.0f}" + ("" if s["best"] >= de["best"] - 1e-9 else "  (DE higher)"), flush=True)
+    print()
+    print(f"{'n,m,f':<8} {'synth':<8} {'verified FT':>11} {'FT capacity':>11} {'time':>8} | "
+          f"{'T&E samples':>11} {'f-FT found':>10} {'best cap':>8} {'time':>6}")
+    for n, m, f, NT in [(6, 13, 1, 5_000 if args.quick else 20_000), (7, 16, 2, 1_000 if args.quick else 5_000)]:
+        s = synth_solve(n, m, f, "paper")
+        te = trial_and_error(n, m, f, NT, seed=1)
+        found = "none" if te["first_ft"] is None else f"#{te['first_ft']:,}"
+        bc = "-" if te["best"] is None else f"{te['best']:.4f}"
+        print(f"{n},{m},{f:<4} {s['method']:<8} {s['ft']:>11} {s['best']:11.4f} {s['seconds']:7.1f}s | "
+              f"{NT:>11,} {found:>10} {bc:>8} {te['seconds']:5.1f}s", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
