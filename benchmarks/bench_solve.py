@@ -89,6 +89,25 @@ def exact_ftc(B: np.ndarray, f: int) -> float:
 
 
 # ------------------------------------------------------------------ methods
+def samples_until_pattern(n, m, pattern, N, seed):
+    """Uniform random matrices until ``pattern`` (or its negation) holds; None if not within N."""
+    rng = np.random.default_rng(seed)
+    mi = minor_index(n, m)
+    pos = {S: k for k, S in enumerate(map(tuple, mi.sets.tolist()))}
+    cols = [pos[S] for S in pattern]
+    want = np.array([pattern[S] for S in pattern])
+    done, chunk = 0, 20_000
+    while done < N:
+        k = min(chunk, N - done)
+        Bs = rng.uniform(-1, 1, (k, n, m))
+        sg = np.sign(np.linalg.det(np.transpose(Bs[:, :, mi.sets[cols]], (0, 2, 1, 3))))
+        hit = (sg == want).all(axis=1) | (sg == -want).all(axis=1)
+        if hit.any():
+            return done + int(np.argmax(hit)) + 1
+        done += k
+    return None
+
+
 def trial_and_error(n, m, f, N, seed):
     """Random matrices: samples to the first paper-pattern hit, to the first f-FT one, best FT capacity."""
     rng = np.random.default_rng(seed)
@@ -132,13 +151,26 @@ def diff_evolution(n, m, f, maxiter, seed):
         Bs = np.transpose(X).reshape(-1, n, m)
         count[0] += len(Bs)
         return -batched_ftc(Bs, f)
+    trace = []                        # (seconds, evaluations, best so far)
+
+    def cb(intermediate_result):
+        trace.append((time.perf_counter() - t0, count[0], -float(intermediate_result.fun)))
+
     t0 = time.perf_counter()
     res = differential_evolution(obj, [(-1.0, 1.0)] * (n * m), maxiter=maxiter, popsize=20, tol=0.0, atol=0.0,
                                  seed=seed, polish=False, vectorized=True, updating="deferred",
-                                 mutation=(0.5, 1.0), recombination=0.9)
+                                 mutation=(0.5, 1.0), recombination=0.9, callback=cb)
     secs = time.perf_counter() - t0
     B = res.x.reshape(n, m)
-    return dict(best=exact_ftc(B, f), seconds=secs, evals=count[0])
+    return dict(best=exact_ftc(B, f), seconds=secs, evals=count[0], trace=trace)
+
+
+def de_time_to(de, target):
+    """Seconds DE needed to first reach ``target`` (None: never within its budget)."""
+    for t, _, v in de["trace"]:
+        if v >= target - 1e-12:
+            return t
+    return None
 
 
 def synth_solve(n, m, f, criterion):
@@ -147,11 +179,13 @@ def synth_solve(n, m, f, criterion):
     secs = time.perf_counter() - t0
     if r.status == "no_pattern":
         return None
+    full = {tuple(int(c) - 1 for c in lab): s for lab, s in r.minor_signs.items()} if m < 10 else {}
     assert r.verified, r.message
     B = np.array([[float(q) for q in row] for row in r.matrix])
     cap = exact_ftc(B, f)
     assert abs(cap - r.fault_tolerant_capacity) < 1e-12
-    return dict(best=cap, seconds=secs, ft=r.fault_tolerance, method=r.method, criterion=criterion)
+    return dict(best=cap, seconds=secs, ft=r.fault_tolerance, method=r.method, criterion=criterion,
+                pattern=r.pattern, full_pattern=full)
 
 
 # ------------------------------------------------------------------ table
@@ -159,14 +193,15 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="smaller budgets (a smoke run)")
     ap.add_argument("--samples", type=int, default=200_000, help="trial-and-error samples N")
-    ap.add_argument("--de-iter", type=int, default=1500, help="differential-evolution generations")
+    ap.add_argument("--de-iter", type=int, default=3000, help="differential-evolution generations")
     args = ap.parse_args(argv)
     N = 20_000 if args.quick else args.samples
     G = 100 if args.quick else args.de_iter
     print(f"fault-tolerant capacity, |b_ij| <= 1, tensions in [0, 1]; trial and error N = {N:,}; "
           f"DE {G} generations x popsize 20·nm (vectorised)", flush=True)
     hdr = (f"{'n,m,f':<8} {'synth (crit.)':<15} {'cap':>7} {'time':>7} | {'T&E: 1st pattern':>16} {'1st FT':>7} "
-           f"{'best cap':>8} {'time':>6} | {'DE cap':>7} {'time':>7} {'evals':>9} | {'synth/DE time':>13}")
+           f"{'best cap':>8} {'time':>6} | {'DE cap':>7} {'time':>7} {'evals':>9} {'to synth cap':>12} | "
+           f"{'synth/DE':>8}")
     print(hdr)
     print("-" * len(hdr))
     for n, m, f in [(2, 5, 1), (3, 6, 1), (3, 7, 1)]:
@@ -182,9 +217,21 @@ def main(argv=None) -> int:
             ff = f"{te['first_ft']:,}" if te["first_ft"] else f"> {N:,}"
             bc = f"{te['best']:.4f}" if te["best"] is not None else "-"
             ratio = s["seconds"] / de["seconds"]
+            tt = de_time_to(de, s["best"])
+            tts = "never" if tt is None else f"{tt:.1f}s"
             print(f"{n},{m},{f:<4} {crit:<15} {s['best']:7.4f} {s['seconds']:6.2f}s | {fp:>16} {ff:>7} {bc:>8} "
-                  f"{te['seconds']:5.1f}s | {de['best']:7.4f} {de['seconds']:6.1f}s {de['evals']:9,} | "
-                  f"1/{1 / ratio:,.0f}" + ("" if s["best"] >= de["best"] - 1e-9 else "  (DE higher)"), flush=True)
+                  f"{te['seconds']:5.1f}s | {de['best']:7.4f} {de['seconds']:6.1f}s {de['evals']:9,} {tts:>12} | "
+                  f"{'1/' + format(1 / ratio, ',.0f'):>8}"
+                  + ("" if s["best"] >= de["best"] - 1e-12 else f"  (DE higher by {de['best'] - s['best']:.1e})"),
+                  flush=True)
+    print()
+    print("trial and error against the patterns synth realised (random matrices until every sign holds, "
+          "up to global sign):")
+    for n, m, f in [(3, 7, 1), (3, 6, 1)]:
+        s = synth_solve(n, m, f, "exact")
+        k = samples_until_pattern(n, m, s["full_pattern"], N, seed=2)
+        print(f"  {n},{m},{f}: all {len(s['full_pattern'])} minor signs of synth's exact-criterion design: "
+              + (f"first hit after {k:,} samples" if k else f"no hit in {N:,} samples"), flush=True)
     print()
     print(f"{'n,m,f':<8} {'synth':<8} {'verified FT':>11} {'FT capacity':>11} {'time':>8} | "
           f"{'T&E samples':>11} {'f-FT found':>10} {'best cap':>8} {'time':>6}")

@@ -82,6 +82,9 @@ PRESELECT = 4
 SURROGATE_TMIN, REACH_FT = 0.1, 1e-3
 #: The surrogate (a ratio in [-1, 1]) must exceed this before phase 2 starts.
 REACH_RATIO = 1e-3
+#: Rounding to short decimals may cost at most this fraction of the optimised objective (the
+#: fewest decimals within it are used; the exact matrix's figures are the ones reported).
+ROUND_LOSS = 3e-5
 #: A start whose signs cannot be reached is replaced by a new one, up to this many times ``starts``.
 PHASE1_TRIES = 4
 #: The feasibility phase gives up when its merit has gained less than 0.1 % of the cap (per minor)
@@ -1093,7 +1096,7 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
                 continue
         if objective != "margin":
             sc = fac.evaluate(Mf)[0].min()
-            if sc < target - 2e-3 * max(abs(target), 1e-6) - 1e-12:
+            if sc < target - ROUND_LOSS * max(abs(target), 1e-6) - 1e-12:
                 continue
         chosen = M
         break

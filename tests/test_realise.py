@@ -212,3 +212,29 @@ def test_bad_input_names_the_option():
         realise({(0, 0): 1}, n, m)
     with pytest.raises(InputError):
         realise(pat, n, m, limits=Limits(tension_min=1.0, tension_max=0.5))
+
+
+def test_lp_backends_agree():
+    """The direct Clarabel LPs and the DPP-compiled cvxpy LPs have the same optimum."""
+    import synth.realise as R
+
+    rng = np.random.default_rng(3)
+    N, K = 12, 30
+    A, c = rng.normal(size=(K, N)), rng.normal(size=K)
+    E, e = rng.normal(size=(5, N)), np.abs(rng.normal(size=5))
+    L, U = -0.3 * np.ones(N), 0.3 * np.ones(N)
+    L[0] = U[0] = 0.1                      # a fixed entry
+    old = R.LP_BACKEND
+    try:
+        out = {}
+        for b in ("clarabel", "cvxpy"):
+            R.LP_BACKEND = b
+            out[b] = (R._solve_maxmin(A, c, L, U, E, e), R._solve_sum(A, c, np.full(K, 0.2), L, U))
+    finally:
+        R.LP_BACKEND = old
+    for k in range(2):
+        (d1, v1), (d2, v2) = out["clarabel"][k], out["cvxpy"][k]
+        assert v1 == pytest.approx(v2, abs=1e-6)
+        assert d1[0] == pytest.approx(0.1) and (d1 >= L - 1e-9).all() and (d1 <= U + 1e-9).all()
+    d, t = out["clarabel"][0]
+    assert (A @ d + c).min() == pytest.approx(t, abs=1e-6) and (E @ d + e).min() >= -1e-7
