@@ -116,51 +116,90 @@ class SymmetryGroup:
             packed = np.concatenate([packed, np.zeros((len(packed), pad), dtype=np.uint8)], axis=1)
         return packed.view(">u8").astype(np.uint64)
 
+    def _keys_rows(self, xx_bits: np.ndarray, rows: np.ndarray, cols=None) -> np.ndarray:
+        """Packed keys of the images ``rows`` (all minors, or the first ``cols``)."""
+        T = self.table[rows] if cols is None else self.table[rows, :cols]
+        packed = np.packbits(np.take(xx_bits, T), axis=1)
+        words = self.words if cols is None else 1
+        pad = words * 8 - packed.shape[1]
+        if pad:
+            packed = np.concatenate([packed, np.zeros((len(packed), pad), dtype=np.uint8)], axis=1)
+        return packed.view(">u8").astype(np.uint64)
+
     def analyse(self, x: np.ndarray):
         """(canonical sign vector, stabiliser order, images that satisfy the lex-leader constraints).
 
         The lex-leader constraints used by the search are: x[0] = +1, and
         key(x) ≤ key(τ·x), key(x) ≤ key(−τ·x) for every transposition τ.
-        Images are returned without repeats. Cost: one gather over the
-        group, then comparisons on a candidate set that shrinks fast.
+        Images are returned without repeats.
+
+        Two passes: keys of the first ≤ 24 minors for the whole group decide
+        almost every comparison (a strictly larger prefix fails, whatever
+        follows); full keys are computed only for the few survivors and
+        their transposition neighbours.
         """
-        kp = self.image_keys(x)
-        kn = kp ^ self._mask
-        K = len(kp)
-        top = np.uint64(1) << np.uint64(63)
-        pos_first = (kp[:, 0] & top) == 0              # image has D_{1…n} > 0
-        # canonical: the smallest key; it has D_{1…n} > 0, so it is +π·x or −π·x by that bit
-        ck = np.where(pos_first[:, None], kp, kn)
-        cand = np.arange(K)
-        for w in range(self.words):
-            col = ck[cand, w]
-            cand = cand[col == col.min()]
-        g0 = int(cand[0])
-        canon_sign = 1 if pos_first[g0] else -1
-        ident = kp[0]
-        stab = int((kp == ident).all(axis=1).sum() + (kn == ident).all(axis=1).sum())
-        # lex-leader members: y = s·g·x with y[0] = +1, i.e. key ck[g]; τ·y = s·(τg)·x
-        idx = np.arange(K)
-        sgn = pos_first.copy()                          # True: y = +g·x
-        for c in self.compose:
-            if len(idx) == 0:
-                break
-            own = ck[idx]
-            tg = c[idx]
-            a, b = kp[tg], kn[tg]
-            same = np.where(sgn[idx, None], a, b)
-            other = np.where(sgn[idx, None], b, a)
-            keep = lex_le(own, same) & lex_le(own, other)
-            idx = idx[keep]
-        if len(idx):
-            _, first = np.unique(ck[idx], axis=0, return_index=True)
-            idx = idx[np.sort(first)]
         x = np.asarray(x, dtype=np.int8)
         xx = np.concatenate([x, -x])
+        bits = (xx < 0).astype(np.uint8)
+        K = len(self.table)
+        L = min(self.N, 24)                                   # ≤ 24 bits: three bytes
+        top = np.uint64(1) << np.uint64(63)
+        lmask = self._prefix_mask(L)
+        pp = self._prefix_keys(bits, L)                        # prefix keys of +g·x
+        pos_first = (pp & top) == 0
+        cp = np.where(pos_first, pp, pp ^ lmask)              # prefix of the normalised image s·g·x
+        # pass 1: the normalised image of τg is the smaller of ±(τg)·x, so y ≤ τy and y ≤ −τy
+        # read cp[g] ≤ cp[τg] on prefixes; a strictly larger prefix fails for good
+        alive = np.ones(K, dtype=bool)
+        for c in self.compose:
+            alive &= cp <= cp[c]
+        # canonical: among the smallest prefixes (always alive: the minimum is lex-leader)
+        mn = cp.min()
+        cand = np.flatnonzero(cp == mn)
+        ck = self._keys_rows(bits, cand)
+        ck = np.where(pos_first[cand][:, None], ck, ck ^ self._mask)
+        best = cand[0]
+        bk = ck[0]
+        for i in range(1, len(cand)):
+            if tuple(ck[i]) < tuple(bk):
+                best, bk = cand[i], ck[i]
+        canon_sign = 1 if pos_first[best] else -1
+        # stabiliser: images equal to x (as + or −)
+        x_full = self._keys_rows(bits, np.array([0]))[0]
+        eq = np.flatnonzero((pp == pp[0]) | ((pp ^ lmask) == pp[0]))
+        ek = self._keys_rows(bits, eq)
+        stab = int((ek == x_full).all(axis=1).sum() + ((ek ^ self._mask) == x_full).all(axis=1).sum())
+        # pass 2: exact lex-leader check for the survivors
+        idx = np.flatnonzero(alive)
+        if len(idx):
+            need = np.unique(np.concatenate([idx] + [c[idx] for c in self.compose]))
+            full = self._keys_rows(bits, need)
+            full = np.where(pos_first[need][:, None], full, full ^ self._mask)
+            loc = lambda rows: np.searchsorted(need, rows)  # noqa: E731  (need is sorted)
+            own = full[loc(idx)]
+            keep = np.ones(len(idx), dtype=bool)
+            for c in self.compose:
+                keep &= lex_le(own, full[loc(c[idx])])
+            idx, own = idx[keep], own[keep]
+            _, first = np.unique(own, axis=0, return_index=True)
+            idx = idx[np.sort(first)]
         Y = np.take(xx, self.table[idx]) if len(idx) else np.zeros((0, self.N), dtype=np.int8)
-        members = np.where(sgn[idx, None], Y, -Y).astype(np.int8)
-        canon = (canon_sign * np.take(xx, self.table[g0])).astype(np.int8)
+        members = np.where(pos_first[idx][:, None], Y, -Y).astype(np.int8)
+        canon = (canon_sign * np.take(xx, self.table[best])).astype(np.int8)
         return canon, stab, members
+
+    def _prefix_keys(self, bits: np.ndarray, L: int) -> np.ndarray:
+        """uint64 keys (top L bits) of the first L minors of every image."""
+        if getattr(self, "_pre", None) is None or self._pre.shape[1] != L:
+            self._pre = np.ascontiguousarray(self.table[:, :L])
+        P = np.packbits(np.take(bits, self._pre), axis=1)       # (K, ceil(L/8)) bytes, MSB first
+        out = np.zeros(len(P), dtype=np.uint64)
+        for i in range(P.shape[1]):
+            out |= P[:, i].astype(np.uint64) << np.uint64(56 - 8 * i)
+        return out
+
+    def _prefix_mask(self, L: int) -> np.uint64:
+        return np.uint64(((1 << L) - 1) << (64 - L))
 
     def orbit(self, x: np.ndarray, limit: int | None = None) -> np.ndarray:
         """Distinct images of x under the whole group (at most ``limit``)."""
