@@ -853,3 +853,15 @@ def compare_with_paper(n: int, m: int, faults: int = 1, exact: PatternSearch | N
         paper += int(paper_formula_numpy(formula, allv, Y).sum())
     bad = paper_chirotope_not_tolerant(n, m, faults, time_limit)
     return PaperVsExact(n, m, faults, exact.count, paper, exact.count - paper, bad, exact.complete)
+
+
+def exact_extension_exists(n: int, m: int, faults: int, partial: dict) -> bool:
+    """Is some f-fault-tolerant uniform chirotope equal to ``partial`` (sorted tuple → ±1) on its minors?"""
+    enc = encode_exact(n, m, faults)
+    for S, s in partial.items():
+        enc.clauses.append([enc.var(tuple(S)) if s > 0 else -enc.var(tuple(S))])
+    be = make_backend(enc, "sat")
+    try:
+        return be.solve(None) is not False
+    finally:
+        be.close()

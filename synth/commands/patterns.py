@@ -32,6 +32,9 @@ def register(sub) -> None:
     p.add_argument("--print-criterion", action="store_true", help="print the generated criterion first")
     p.add_argument("--show", type=nonneg_int("--show"), default=4,
                    help="representatives to print in text mode (default 4)")
+    p.add_argument("--compare-paper", action="store_true",
+                   help="exact criterion: count the patterns the paper's criterion also accepts, and ask z3 "
+                        "whether any chirotope passes the paper's test without being fault tolerant")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
@@ -47,8 +50,14 @@ def _named(r) -> dict[str, str]:
     for name, (pn, pm, pat) in NAMED_PATTERNS.items():
         if (pn, pm) != (r.dof, r.tendons) or not set(pat) <= set(r.variables):
             continue
-        hit = lambda s: any(all(p.get(S) == s * v for S, v in pat.items()) for p in r.patterns)  # noqa: E731
-        out[name] = {(True, True): "found, and its negation", (True, False): "found (negation not)",
+        if r.criterion == "exact":   # the listed patterns may be a sample: ask the solver
+            from ..search import exact_extension_exists
+            hit = lambda s: exact_extension_exists(r.dof, r.tendons, r.faults,  # noqa: E731
+                                                   {S: s * v for S, v in pat.items()})
+        else:
+            hit = lambda s: any(all(p.get(S) == s * v for S, v in pat.items()) for p in r.patterns)  # noqa: E731
+        out[name] = {(True, True): "found, and its negation" if r.criterion == "paper" or r.complete
+                     else "extends to accepted patterns, and its negation", (True, False): "found (negation not)",
                      (False, True): "only its negation found", (False, False): "not found"}[(hit(1), hit(-1))]
     return out
 
@@ -72,8 +81,17 @@ def run(args) -> int:
             print()
     r = enumerate_patterns(n, m, f, criterion=args.criterion, drop=args.drop, backend=args.backend,
                            limit=args.limit, time_limit=args.time_limit, progress=progress, method=args.method)
+    cmp = None
+    if args.compare_paper:
+        if args.criterion != "exact":
+            raise InputError("--compare-paper: compares the exact criterion with the paper's; add --criterion exact")
+        from ..search import compare_with_paper
+        cmp = compare_with_paper(n, m, f, exact=r)
     if args.json:
-        print_json(r.to_json())
+        j = r.to_json()
+        if cmp is not None:
+            j["paper_comparison"] = cmp.to_json()
+        print_json(j)
         return 0
     verdict = "complete" if r.complete else f"INCOMPLETE (stopped by {r.stopped_by})"
     print(f"{r.count} patterns, {r.classes} classes up to symmetry — {verdict}")
@@ -86,6 +104,12 @@ def run(args) -> int:
         ("symmetry", r.symmetry),
         ("solver", f"{r.backend}, {r.method}, {r.solver_calls} calls, {r.elapsed:.2f} s"),
     ]
+    if cmp is not None:
+        sound = {False: "none (z3: unsat)", True: "SOME (z3: sat)", None: "unknown (time limit)"}
+        rows.append(("paper's test", f"accepts {cmp.paper_count} of these {cmp.exact_count}; "
+                                     f"exact adds {cmp.exact_only}"))
+        rows.append(("unsound cases", "chirotopes passing the paper's test but not fault tolerant: "
+                                      + sound[cmp.paper_chirotope_not_tolerant]))
     named = _named(r)
     if named:
         rows.append(("paper's", "; ".join(f"{k} {v}" for k, v in named.items())))
