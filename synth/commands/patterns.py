@@ -94,7 +94,7 @@ def run(args) -> int:
         print_json(j)
         return 0
     verdict = "complete" if r.complete else f"INCOMPLETE (stopped by {r.stopped_by})"
-    print(f"{r.count} patterns, {r.classes} classes up to symmetry — {verdict}")
+    print(f"{r.count} patterns, {r.classes} class{'' if r.classes == 1 else 'es'} up to symmetry — {verdict}")
     rows = [
         ("criterion", f"{r.criterion}" + (" (uniform chirotopes, hyperplane counts)" if r.criterion == "exact"
                                           else " (generated rational-basis criterion)")),
@@ -116,7 +116,7 @@ def run(args) -> int:
     w = max(len(k) for k, _ in rows)
     for k, v in rows:
         print(f"  {k:<{w}}  {v}")
-    if r.representatives:
+    if r.representatives and args.show:
         shown = r.representatives[:args.show]
         print(f"representatives ({len(shown)} of {r.classes}; class size in brackets):")
         for i, p in enumerate(shown):
