@@ -21,7 +21,7 @@ from synth.symmetry import symmetry_group
 def row(label, r, seconds, note=""):
     done = "yes" if r.complete else "no"
     rate = r.count / seconds if seconds > 0 else 0.0
-    return (label, r.method + "/" + r.backend, done, f"{r.count:,}", f"{r.classes:,}" if r.classes else "-",
+    return (label, r.method + "/" + r.backend, done, f"{r.count:,}", f"{r.classes:,}" if r.classes is not None and r.method == "orbits" else "-",
             f"{r.solver_calls:,}", f"{seconds:.2f}", f"{rate:,.0f}", note)
 
 

@@ -62,6 +62,7 @@ class PatternSearch:
     (minor → ±1), at most ``limit`` (or PATTERN_LIST_CAP); ``count``: labelled
     patterns found (a pattern and its negation counted apart, as the paper
     counts); ``classes``: classes up to symmetry among them;
+    (None when not computed: exact criterion above 9 tendons);
     ``representatives``: one per class (exact criterion: the lexicographically
     smallest image, D_{1…n} > 0 first; paper criterion, which is not symmetric:
     the class's first pattern found); ``complete``: the solver proved there are no more.
@@ -518,7 +519,9 @@ def enumerate_patterns(n: int, m: int, faults: int = 1, criterion: str = "paper"
                 symmetry = "global sign and the tendon renumberings that map the criterion's minors to themselves"
             else:
                 reps, sizes = _exact_classes(n, m, found)
-                symmetry = "tendon renumbering and global sign"
+                from .symmetry import MAX_TABULATED_TENDONS
+                symmetry = ("tendon renumbering and global sign" if m <= MAX_TABULATED_TENDONS
+                            else "none (classes not computed above 9 tendons)")
         else:
             from .symmetry import symmetry_group
             G = symmetry_group(n, m)
@@ -560,7 +563,8 @@ def enumerate_patterns(n: int, m: int, faults: int = 1, criterion: str = "paper"
     as_dict = lambda x: {S: int(s) for S, s in zip(variables, x.tolist())}  # noqa: E731
     return PatternSearch(
         criterion=criterion, dof=n, tendons=m, faults=faults, variables=variables,
-        patterns=[as_dict(x) for x in listed[:cap]], count=count, classes=len(reps),
+        patterns=[as_dict(x) for x in listed[:cap]], count=count,
+        classes=None if (criterion == "exact" and method == "plain" and m > 9) else len(reps),
         representatives=[as_dict(x) for x in reps], complete=complete, drop=drop,
         backend="sat" if backend == "auto" else backend, method=method, symmetry=symmetry,
         orbit_sizes=sizes, elapsed=time.monotonic() - t0, solver_calls=calls, stopped_by=stopped)

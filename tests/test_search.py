@@ -258,3 +258,24 @@ def test_cli_patterns(capsys):
     assert main(["patterns", "--dof", "2", "--tendons", "5", "--print-criterion"]) == 0
     out = capsys.readouterr().out
     assert "D23 × D34 > 0" in out and out.index("patterns") > out.index("broken")
+
+
+@pytest.mark.parametrize("n,m,f", [(2, 6, 1), (3, 6, 1), (4, 7, 1), (2, 7, 2), (3, 7, 1)])
+def test_every_representative_realised_is_verified(n, m, f):
+    """Realise each class representative; every matrix found has exactly the pattern's signs and the
+    pattern's fault tolerance by the independent checker (unrealised ones are only counted)."""
+    from synth.realise import realise
+    from synth.verify import verify_fault_tolerance, verify_signs
+    r = enumerate_patterns(n, m, f, criterion="exact")
+    realised = 0
+    for rep in r.representatives:
+        z = realise(rep, n, m, faults=f, objective="margin", starts=4, seed=1)
+        if not z.ok:
+            continue
+        realised += 1
+        B = [list(row) for row in z.matrix]
+        assert verify_signs(B, rep).ok
+        x = np.array([rep[v] for v in r.variables], dtype=np.int8)
+        level = fault_tolerance_from_signs(x, n, m)
+        assert level >= f and verify_fault_tolerance(B, level).ok
+    assert realised >= 1

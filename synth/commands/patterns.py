@@ -94,7 +94,9 @@ def run(args) -> int:
         print_json(j)
         return 0
     verdict = "complete" if r.complete else f"INCOMPLETE (stopped by {r.stopped_by})"
-    print(f"{r.count} patterns, {r.classes} class{'' if r.classes == 1 else 'es'} up to symmetry — {verdict}")
+    cls = "classes not computed" if r.classes is None else \
+        f"{r.classes} class{'' if r.classes == 1 else 'es'} up to symmetry"
+    print(f"{r.count} patterns, {cls} — {verdict}")
     rows = [
         ("criterion", f"{r.criterion}" + (" (uniform chirotopes, hyperplane counts)" if r.criterion == "exact"
                                           else " (generated rational-basis criterion)")),
