@@ -43,6 +43,11 @@ CRITERIA = ("paper", "exact")
 SEARCH_MAX_MINORS = 56
 #: At most this many classes are realised one by one; with more, direct optimisation.
 MAX_CLASSES = 60
+#: With more classes than this, each is first screened by one short run (one start, at most
+#: SCREEN_ITERS LPs per phase) and only the SCREEN_KEEP best are optimised in full.
+SCREEN_ABOVE, SCREEN_ITERS, SCREEN_KEEP = 6, 25, 3
+#: Starts for each class optimised in full after screening.
+REFINE_STARTS = 3
 #: Seconds given to the pattern search (it returns what it has found by then).
 SEARCH_TIME = 20.0
 
@@ -58,6 +63,8 @@ class ClassTried:
     fault_tolerant_capacity: float | None
     minor_margin: float | None
     seconds: float
+    screen_capacity: float | None = None   # from the short screening run (many classes)
+    refined: bool = False                  # optimised in full after screening
 
 
 @dataclass(frozen=True)
@@ -126,6 +133,7 @@ class SolveResult:
             "paper_criterion": self.paper_criterion,
             "classes": [{"index": c.index, "name": c.name, "minors": c.minors, "status": c.status,
                          "fault_tolerant_capacity": c.fault_tolerant_capacity, "minor_margin": c.minor_margin,
+                         "screening_capacity": c.screen_capacity, "refined": c.refined,
                          "seconds": round(c.seconds, 3)} for c in self.classes],
             "search": self.search,
             "tension_min": self.limits.tension_min,
@@ -337,23 +345,53 @@ def solve(n: int, m: int, *, faults: int = 1, criterion: str = "paper", pattern=
             best = (r.fault_tolerant_capacity, r, {})
         last_msg = r.message
     else:
-        per = max(1, starts if len(candidates) <= 4 else max(2, starts // 3))
+        screen = len(candidates) > SCREEN_ABOVE
         last_msg = ""
+        rows: dict[int, ClassTried] = {}
+        results: dict[int, Realisation] = {}
         for i, p in enumerate(candidates):
-            if deadline is not None and time.monotonic() > deadline and best is not None:
+            if deadline is not None and time.monotonic() > deadline and results:
                 break
             t1 = time.monotonic()
             left = remaining()
-            tl = None if left is None else left / max(1, len(candidates) - i)
-            r = realise(p, n, m, starts=per, time_limit=tl, **common)
+            tl = None if left is None else left / max(1, len(candidates) - i + (SCREEN_KEEP if screen else 0))
+            if screen:      # successive halving: one short run per class, then the best few in full
+                r = realise(p, n, m, starts=1, max_iter=SCREEN_ITERS, time_limit=tl, **common)
+            else:
+                r = realise(p, n, m, starts=starts, time_limit=tl, **common)
             name = _named(p, n, m)
-            tried.append(ClassTried(i + 1, name, len(p), r.status, r.fault_tolerant_capacity, r.minor_margin,
-                                    time.monotonic() - t1))
+            rows[i] = ClassTried(i + 1, name, len(p), r.status, r.fault_tolerant_capacity, r.minor_margin,
+                                 time.monotonic() - t1, r.fault_tolerant_capacity if screen else None)
             say(f"class {i + 1}/{len(candidates)}{' ' + name if name else ''}: {r.status}"
-                + (f", fault-tolerant capacity {r.fault_tolerant_capacity:.4g}" if r.ok else ""))
+                + (f", fault-tolerant capacity {r.fault_tolerant_capacity:.4g}" if r.ok else "")
+                + (" (screening run)" if screen else ""))
             last_msg = r.message
-            if r.ok and (best is None or r.fault_tolerant_capacity > best[0]):
-                best = (r.fault_tolerant_capacity, r, p)
+            if r.ok:
+                results[i] = r
+        if screen and results:
+            top = sorted(results, key=lambda i: -results[i].fault_tolerant_capacity)[:SCREEN_KEEP]
+            for rank, i in enumerate(top):
+                if deadline is not None and time.monotonic() > deadline:
+                    break
+                t1 = time.monotonic()
+                left = remaining()
+                tl = None if left is None else left / max(1, len(top) - rank)
+                r = realise(candidates[i], n, m, starts=min(starts, REFINE_STARTS), time_limit=tl, **common)
+                old = rows[i]
+                if r.ok and r.fault_tolerant_capacity >= results[i].fault_tolerant_capacity:
+                    results[i] = r
+                rr = results[i]
+                rows[i] = ClassTried(old.index, old.name, old.minors, rr.status, rr.fault_tolerant_capacity,
+                                     rr.minor_margin, old.seconds + time.monotonic() - t1, old.screen_capacity,
+                                     refined=True)
+                say(f"class {i + 1} refined: fault-tolerant capacity {rr.fault_tolerant_capacity:.4g}")
+        tried = [rows[i] for i in sorted(rows)]
+        for i, r in results.items():
+            if best is None or r.fault_tolerant_capacity > best[0]:
+                best = (r.fault_tolerant_capacity, r, candidates[i])
+        if screen:
+            search_note += (f"; every class screened by one short run, the best {SCREEN_KEEP} optimised in full "
+                            f"({min(starts, REFINE_STARTS)} starts)")
 
     if best is None:
         msg = ("no matrix found: " + last_msg) if last_msg else "no matrix found"
@@ -481,15 +519,19 @@ def solve_text(r: SolveResult, written: str | None = None) -> str:
 
 
 def _class_table(r: SolveResult, L: list) -> None:
-    L.append(f"  classes tried      {'#':>3}  {'pattern':<8} {'minors':>6}  {'status':<13} {'FT capacity':>11}  "
-             f"{'margin':>8}  {'time':>6}")
+    screened = any(c.screen_capacity is not None for c in r.classes)
+    L.append(f"  classes tried      {'#':>3}  {'pattern':<8} {'minors':>6}  {'status':<13} "
+             + (f"{'screening':>9}  " if screened else "") + f"{'FT capacity':>11}  {'margin':>8}  {'time':>6}")
     best = max((c.fault_tolerant_capacity for c in r.classes if c.fault_tolerant_capacity is not None), default=None)
     for c in r.classes:
         cap = "" if c.fault_tolerant_capacity is None else f"{c.fault_tolerant_capacity:.4g}"
         mg = "" if c.minor_margin is None else f"{c.minor_margin:.3g}"
         mark = "  <- best" if best is not None and c.fault_tolerant_capacity == best else ""
-        L.append(f"                     {c.index:>3}  {c.name or '-':<8} {c.minors:>6}  {c.status:<13} {cap:>11}  "
-                 f"{mg:>8}  {c.seconds:>5.2f}s{mark}")
+        sc = "" if c.screen_capacity is None else f"{c.screen_capacity:.4g}"
+        if screened and not c.refined:
+            cap = ""       # only screened: its short-run figure is in the screening column
+        L.append(f"                     {c.index:>3}  {c.name or '-':<8} {c.minors:>6}  {c.status:<13} "
+                 + (f"{sc:>9}  " if screened else "") + f"{cap:>11}  {mg:>8}  {c.seconds:>5.2f}s{mark}")
 
 
 def _short(q: Fraction) -> str:
