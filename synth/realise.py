@@ -84,7 +84,10 @@ SURROGATE_TMIN, REACH_FT = 0.1, 1e-3
 REACH_RATIO = 1e-3
 #: Rounding to short decimals may cost at most this fraction of the optimised objective (the
 #: fewest decimals within it are used; the exact matrix's figures are the ones reported).
-ROUND_LOSS = 3e-5
+ROUND_LOSS = 1e-6
+#: Iterations of the final polish of the best start; entries below SNAP_ZERO (units of r_max)
+#: are tried as exact zeros when rounding.
+POLISH_ITERS, SNAP_ZERO = 60, 2e-3
 #: A start whose signs cannot be reached is replaced by a new one, up to this many times ``starts``.
 PHASE1_TRIES = 4
 #: The feasibility phase gives up when its merit has gained less than 0.1 % of the cap (per minor)
@@ -697,7 +700,8 @@ def _select(vals: np.ndarray, G: np.ndarray, width: np.ndarray, cap: int, mode: 
 
 
 def _slp(x: np.ndarray, obj: Callable, con: Callable | None, bounds: _Bounds, *, max_iter: int,
-         stop_at: float | None, deadline: float | None, rho: float = RHO_START, stall_iters: int = 6):
+         stop_at: float | None, deadline: float | None, rho: float = RHO_START, stall_iters: int = 6,
+         rel_stall: float = None):
     """Maximise min_k obj_k(x) s.t. con_k(x) ≥ 0 by trust-region SLP.
 
     ``obj(x, grads)`` / ``con(x, grads)`` return (values, grad_fn) where
@@ -759,7 +763,8 @@ def _slp(x: np.ndarray, obj: Callable, con: Callable | None, bounds: _Bounds, *,
                 rho *= 0.5
             if len(hist) > stall_iters:
                 old = hist[-stall_iters - 1]
-                if f - old <= REL_STALL * max(abs(f), 1e-9) and stop_at is None:
+                if f - old <= (REL_STALL if rel_stall is None else rel_stall) * max(abs(f), 1e-9) \
+                        and stop_at is None:
                     break
         else:
             rho *= 0.25 if not feas else 0.35
@@ -1081,14 +1086,29 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
         return result("not_realised", starts_tried=tried, iterations=total_it, message=msg)
 
     # ---------------- round to short decimals and re-check exactly
+    if objective != "margin" and (deadline is None or time.monotonic() < deadline):
+        # polish the winner with a tighter stall test, so that rounding, not the SLP, sets the last digits
+        con = (lambda z, want_grad=True: sign_rows(z, want_grad, shift=delta * 1.02)) if len(sets) else None
+        if con is None or (con(best[1], False)[0] >= 0).all():
+            xp, sp, it = _slp(best[1], cap_rows, con, bounds, max_iter=POLISH_ITERS, stop_at=None,
+                              deadline=deadline, rho=0.01, rel_stall=1e-9)
+            total_it += it
+            if sp > best[0]:
+                best = (sp, xp)
     xf = best[1].reshape(n, m)
     target = best[0]
+    # entries that are nearly 0 are tried as exact zeros first (a tendon that skips the joint)
+    snap = np.abs(xf) < SNAP_ZERO
+    if mask is not None:
+        snap &= (mask == "*")
+    snap &= rmin == 0
+    variants = [np.where(snap, 0.0, xf), xf] if snap.any() else [xf]
     Rf = to_fraction(float(radius_max))
     rminf = to_fraction(float(radius_min))
     fminf = max(rminf, Rf * to_fraction(MASK_MIN_FRACTION))
     chosen = None
-    for digits in (1, 2, 3, 4, 5, 6, 8, 10, 12):
-        M = _round_matrix(xf * R, digits, Rf, rminf, mask, fminf)
+    for digits, xv in ((d, v) for d in (1, 2, 3, 4, 5, 6, 8, 10, 12) for v in variants):
+        M = _round_matrix(xv * R, digits, Rf, rminf, mask, fminf)
         Mf = np.array([[float(q) for q in r] for r in M]) / R
         if len(sets):
             D = _minors_and_grads(Mf, sets, grads=False)[0]

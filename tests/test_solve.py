@@ -150,3 +150,18 @@ def test_parse_pattern_formats():
     assert p == {parse_label("12", 5): 1, parse_label("13", 5): -1, parse_label("14", 5): 1}
     with pytest.raises(InputError, match="both signs"):
         parse_pattern("12+,12-", 2, 5)
+
+
+def test_exact_criterion_tries_every_class_and_keeps_the_best():
+    from synth.search import enumerate_patterns
+
+    r = solve(3, 7, criterion="exact", seed=0)
+    a = independently_checked(r, 1)
+    classes = enumerate_patterns(3, 7, 1, criterion="exact").classes
+    assert len(r.classes) == classes
+    # every uniform rank-3 oriented matroid on 7 elements is realisable (Goodman-Pollack)
+    assert all(c.status == "realised" for c in r.classes)
+    assert r.fault_tolerant_capacity == pytest.approx(max(c.fault_tolerant_capacity for c in r.classes), rel=1e-12)
+    # the design's full sign pattern is the class it came from
+    assert all(a.minor_signs[k] == s for k, s in
+               {"".join(str(i + 1) for i in S): s for S, s in r.pattern.items()}.items())
