@@ -137,12 +137,16 @@ Are those 4 wrong ones fault tolerant anyway? The exact criterion answers for an
 code(r"""
 from synth.criteria import exact_criterion_holds
 
+never = 0
 for row in X[printed & ~generated]:
     verdicts = [exact_criterion_holds(np.array(list(row) + [s45]), 2, 5, faults=1) for s45 in (1, -1)]
+    never += not any(verdicts)
     print(show(row), "-> 1-fault tolerant for D45>0 / D45<0:", verdicts)
 for row in X[generated]:
     verdicts = [exact_criterion_holds(np.array(list(row) + [s45]), 2, 5, faults=1) for s45 in (1, -1)]
+    assert any(verdicts)
     print(show(row), "-> 1-fault tolerant for D45>0 / D45<0:", verdicts)
+assert generated.sum() == 4 and printed.sum() == 6 and never == 2
 """)
 
 md(r"""
@@ -220,6 +224,7 @@ v37 = [v for v in paper_variables(3, 7) if label(v, 7) not in drop]
 X = np.array(list(product([1, -1], repeat=len(v37))), dtype=np.int8)
 ok = paper_formula_numpy(f37, v37, X)
 print(f"brute force over 2^{len(v37)} = {len(X)} combinations: {ok.sum()} accepted")
+assert ok.sum() == p37.count == 4
 for row in X[ok]:
     if row[v37.index((0, 1, 2))] > 0:
         print("  ", "  ".join(f"D{label(v, 7)}{'>' if s > 0 else '<'}0" for v, s in zip(v37, row)))
@@ -265,6 +270,7 @@ print(f"{'(n, m)':8s} {'exact':>8s} {'paper':>7s} {'exact only':>11s}  paper eve
 for n, m in ((2, 5), (3, 6), (3, 7)):
     c = compare_with_paper(n, m)
     print(f"({n}, {m})   {c.exact_count:8d} {c.paper_count:7d} {c.exact_only:11d}  {c.paper_chirotope_not_tolerant}")
+    assert c.paper_chirotope_not_tolerant is False and (c.paper_count == 0) == ((n, m) == (3, 6))
 """)
 
 md(r"""
@@ -314,6 +320,7 @@ arcs10 = splot.draw_geometric_method(axes[0], placed, P10, free=[3, 4], chosen={
 arcs11 = splot.draw_geometric_method(axes[1], placed, P11, free=[3, 4],
                                      title="Fig. 5: pattern (11), same v1, v2, v3")
 plt.tight_layout()
+assert all(a is not None for a in list(arcs10.values()) + list(arcs11.values()))
 for name, arcs in (("(10)", arcs10), ("(11)", arcs11)):
     for k, (lo, hi) in arcs.items():
         print(f"{name}: v{k + 1} admissible between {np.degrees(lo):.1f}° and {np.degrees(hi):.1f}°")
@@ -338,6 +345,7 @@ for name, B in (("Fig. 4 (paper)", fig4), ("from the (11) regions", fig5)):
     yes = [k for k, v in r.named_patterns.items() if v == "yes"]
     print(f"{name:24s} B = {np.array(B, dtype=float).tolist()}\n{'':24s} fault tolerance {r.fault_tolerance}, "
           f"satisfies {yes}, capacity after any break {r.fault_tolerant_capacity:.3g}")
+    assert r.fault_tolerance == 1
 """)
 
 md(r"""
@@ -374,6 +382,7 @@ for n, m, crit in ((2, 5, "paper"), (3, 7, "paper"), (3, 6, "exact")):
     designs[(n, m, crit)] = B
     chk = analyse(res.matrix)                     # re-checked here, independently of solve's own verification
     yes = [k for k, v in chk.named_patterns.items() if v == "yes"]
+    assert res.verified and chk.fault_tolerance >= 1
     print(f"solve({n}, {m}, criterion={crit!r}): {res.status}, verified={res.verified}, {res.seconds:.1f} s")
     print("  " + np.array2string(B, precision=3).replace("\n", "\n  "))
     print(f"  check: fault tolerance {chk.fault_tolerance}, satisfies {yes or 'no named pattern'}, minor margin "
@@ -404,11 +413,18 @@ for name, B in rows.items():
     c = capacity_profile(B, 0.0, 1.0, 1)
     per = "".join(f"{c.per_failure[(j,)]:7.3f}" for j in range(B.shape[1])) + " " * 7 * (7 - B.shape[1])
     print(f"{name:20s} {c.capacity_radius:7.3f} {per}    {c.fault_tolerant_capacity:.3f}")
+
+worst = {name: capacity_profile(B, 0.0, 1.0, 1).fault_tolerant_capacity for name, B in rows.items()}
+for a, b in (("solve (2, 5)", "paper Fig. 2 (2, 5)"), ("solve (3, 7)", "paper III-B (3, 7)"),
+             ("solve exact (3, 6)", "paper III-B (3, 7)")):
+    print(f"{a} keeps {worst[a] / worst[b]:.0f}x what {b} keeps after its worst break")
+    assert worst[a] > 5 * worst[b]
 """)
 
 md(r"""
-With the same pulley-radius bound, the solved designs keep 20–30 times the paper's trial-and-error capacity after
-the worst break, and the 6-tendon design the exact criterion allows still beats both paper matrices.
+With the same pulley-radius bound, the solved designs keep many times the paper's trial-and-error capacity after
+the worst break (ratios above), and even the 6-tendon design that only the exact criterion allows beats the paper's
+7-tendon matrix.
 """)
 
 md(r"""
@@ -439,12 +455,16 @@ in turn:
 code(r"""
 B = designs[(3, 7, "paper")]
 tau = [1.0, -0.5, 0.5]
+assert np.linalg.norm(tau) > capacity_profile(B, 0.0, 1.0, 1).fault_tolerant_capacity
+impossible = 0
 for j in range(B.shape[1]):
     r = distribute(B.tolist(), tau, broken=[j])
+    impossible += not r.feasible
     if r.feasible:
         print(f"tendon {j + 1} broken: ξ = {np.array(r.tensions).round(3)}  residual {r.residual:.1e}")
     else:
         print(f"tendon {j + 1} broken: impossible — witness d = {np.round(r.witness, 3)}, gap {r.witness_gap:.3g}")
+print(f"{B.shape[1] - impossible} of {B.shape[1]} single breaks still produce this torque")
 """)
 
 md(r"""
@@ -478,6 +498,7 @@ for j in range(d.tendons):
         mujoco.mj_step(model, data)
         drift = max(drift, np.abs(data.qpos - q0).max())
     print(f"tendon {j + 1} broken: |qfrc_actuator − τ_g| = {err:.1e}, largest drift in 0.5 s = {drift:.1e} rad")
+    assert err < 1e-9 and drift < 1e-6
 print(f"\nnotebook ran in {time.time() - T0:.1f} s")
 """)
 
@@ -491,8 +512,8 @@ md(r"""
   patterns it accepts 4 and 2 208, and for (3, 6) none, although 6 tendons suffice for 3 joints.
 * Section IV's geometric method is reproduced exactly (admissible cones for v4, v5); the printed Fig. 6 matrix is
   not fault tolerant, and the vector plot shows how to repair it.
-* `synth solve` designs keep 20–30× the fault-tolerant capacity of the paper's trial-and-error matrices at the same
-  pulley-radius bound, and MuJoCo holds the chain after every single break with the distributed tensions.
+* `synth solve` designs keep many times the fault-tolerant capacity of the paper's trial-and-error matrices at the
+  same pulley-radius bound, and MuJoCo holds the chain after every single break with the distributed tensions.
 """)
 
 
