@@ -284,6 +284,17 @@ def draw_vectors(ax, design, level: int | None = None, cones: bool = True) -> No
     ax.set_ylabel("joint 2 torque")
 
 
+def _breaks(f: int) -> str:
+    return "break" if f == 1 else f"{f} breaks"
+
+
+def _set_color(F, sets, col):
+    """A single broken tendon in its own colour; larger failure sets in distinct colours by position."""
+    if len(F) == 1:
+        return col[F[0]]
+    return plt.get_cmap("Dark2")(list(sets).index(F) % 8)
+
+
 def _failure_sets(m: int, faults: int, limit: int = 12) -> list[tuple[int, ...]]:
     f = max(1, faults)
     sets = list(combinations(range(m), f))
@@ -310,18 +321,20 @@ def draw_capacity_2d(ax, design, limits: Limits | None = None, faults: int | Non
     for F in sets:
         keep = [j for j in range(m) if j not in F]
         P = polygon_2d(Bf[:, keep], lo, hi)
-        c = col[F[0]] if len(F) == 1 else None
+        c = _set_color(F, sets, col)
         name = ",".join(str(i + 1) for i in F)
         ax.add_patch(Polygon(P, closed=True, fill=False, edgecolor=c, lw=1.6, zorder=3,
                              label=f"tendon {name} broken ({cap.per_failure[F]:.3g})"))
     r = cap.fault_tolerant_capacity
     if r > 0:
         ax.add_patch(Circle((0, 0), r, fill=True, fc="crimson", alpha=0.25, ec="crimson", ls="--", lw=1.6,
-                            zorder=4, label=f"ball kept after any {f} break: radius {r:.3g}"))
+                            zorder=4, label=f"ball kept after any {_breaks(f)}: radius {r:.3g}"))
     ax.plot([0], [0], "k+", ms=8, zorder=5)
     R = 1.1 * float(np.abs(P0).max())
     _square(ax, R)
-    ax.set_title(f"torque capacity, tensions in [{lo:g}, {hi:g}]\nbefore and after each failure", fontsize=9)
+    total = math.comb(m, f)
+    which = "each failure" if len(sets) == total else f"the {len(sets)} worst of {total} failure sets of {f}"
+    ax.set_title(f"torque capacity, tensions in [{lo:g}, {hi:g}]\nbefore and after {which}", fontsize=9)
     ax.set_xlabel("τ$_1$")
     ax.set_ylabel("τ$_2$")
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, framealpha=0.9)
@@ -332,7 +345,7 @@ def draw_capacity_2d(ax, design, limits: Limits | None = None, faults: int | Non
         for F in sets:
             keep = [j for j in range(m) if j not in F]
             ins.add_patch(Polygon(polygon_2d(Bf[:, keep], lo, hi), closed=True, fill=False,
-                                  edgecolor=col[F[0]] if len(F) == 1 else None, lw=1.4))
+                                  edgecolor=_set_color(F, sets, col), lw=1.4))
         ins.add_patch(Circle((0, 0), r, fc="crimson", alpha=0.25, ec="crimson", ls="--", lw=1.2))
         ins.plot([0], [0], "k+", ms=6)
         ins.set_xlim(-z, z)
@@ -407,11 +420,11 @@ def draw_capacity_sections(axes, design, limits: Limits | None = None, faults: i
             S = section_polygon(polys[F], axis)
             if S is not None:
                 ax.add_patch(Polygon(S, closed=True, fill=False, lw=1.4,
-                                     edgecolor=col[F[0]] if len(F) == 1 else None,
+                                     edgecolor=_set_color(F, sets, col),
                                      label="tendon " + ",".join(str(i + 1) for i in F) + " broken"))
         if r > 0:
             ax.add_patch(Circle((0, 0), r, fc="crimson", alpha=0.3, ec="crimson", ls="--", lw=1.2,
-                                label=f"ball after any {f} break ({r:.3g})"))
+                                label=f"ball after any {_breaks(f)} ({r:.3g})"))
         ax.plot([0], [0], "k+", ms=6)
         _square(ax, R)
         ax.set_xlabel(f"τ$_{other[0] + 1}$", fontsize=8)
@@ -478,7 +491,7 @@ def draw_capacity_3d(fig, design, limits: Limits | None = None, faults: int | No
         ax.view_init(elev=22, azim=-58)
         axes.append(ax)
     fig.suptitle(f"torque capacity polytopes, tensions in [{lo:g}, {hi:g}]; red: the largest ball inside "
-                 f"(after any {f} break: radius {cap.fault_tolerant_capacity:.3g})", fontsize=9)
+                 f"(after any {_breaks(f)}: radius {cap.fault_tolerant_capacity:.3g})", fontsize=9)
     return axes
 
 
