@@ -1,4 +1,6 @@
 """Every notebook in notebooks/ runs from a clean kernel, without errors, so none can rot."""
+import json
+import sys
 from pathlib import Path
 
 import pytest
@@ -14,11 +16,23 @@ def test_there_is_a_notebook():
     assert NOTEBOOKS, "notebooks/ should hold at least the paper walkthrough"
 
 
+@pytest.fixture
+def this_python_kernel(tmp_path, monkeypatch):
+    """A kernel spec for the interpreter running the tests, found first (JUPYTER_PATH precedes the user's
+    own kernels, which may point at another Python without synth)."""
+    spec = tmp_path / "kernels" / "synth-tests"
+    spec.mkdir(parents=True)
+    (spec / "kernel.json").write_text(json.dumps({
+        "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
+        "display_name": "synth tests", "language": "python"}))
+    monkeypatch.setenv("JUPYTER_PATH", str(tmp_path))
+    return "synth-tests"
+
+
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_notebook_executes(path):
+def test_notebook_executes(path, this_python_kernel):
     nb = nbformat.read(path, as_version=4)
-    # the kernel is the interpreter running the tests (jupyter_client maps "python3" to sys.executable)
-    client = nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
+    client = nbclient.NotebookClient(nb, timeout=300, kernel_name=this_python_kernel,
                                      resources={"metadata": {"path": str(path.parent)}})
     client.execute()                 # raises CellExecutionError on the first failing cell
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])
