@@ -150,9 +150,9 @@ class SymmetryGroup:
         cp = np.where(pos_first, pp, pp ^ lmask)              # prefix of the normalised image s·g·x
         # pass 1: the normalised image of τg is the smaller of ±(τg)·x, so y ≤ τy and y ≤ −τy
         # read cp[g] ≤ cp[τg] on prefixes; a strictly larger prefix fails for good
-        alive = np.ones(K, dtype=bool)
-        for c in self.compose:
-            alive &= cp <= cp[c]
+        alive_idx = np.arange(K)
+        for c in self.compose:             # shrinking candidate set: most images fail early
+            alive_idx = alive_idx[cp[alive_idx] <= cp[c[alive_idx]]]
         # canonical: among the smallest prefixes (always alive: the minimum is lex-leader)
         mn = cp.min()
         cand = np.flatnonzero(cp == mn)
@@ -170,7 +170,7 @@ class SymmetryGroup:
         ek = self._keys_rows(bits, eq)
         stab = int((ek == x_full).all(axis=1).sum() + ((ek ^ self._mask) == x_full).all(axis=1).sum())
         # pass 2: exact lex-leader check for the survivors
-        idx = np.flatnonzero(alive)
+        idx = alive_idx
         if len(idx):
             need = np.unique(np.concatenate([idx] + [c[idx] for c in self.compose]))
             full = self._keys_rows(bits, need)
