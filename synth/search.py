@@ -49,6 +49,9 @@ from .errors import InputError, SolverError
 #: Patterns kept in ``PatternSearch.patterns`` when no ``limit`` is given (the count is always complete).
 PATTERN_LIST_CAP = 10_000
 
+#: Above this many tendons the paper criterion's classes use the global sign only (m! renumberings to test).
+PAPER_SUBGROUP_MAX = 8
+
 CRITERIA = ("paper", "exact")
 BACKENDS = ("auto", "z3", "sat")
 METHODS = ("auto", "plain", "orbits")
@@ -402,7 +405,9 @@ def _paper_classes(n, m, variables, found):
     pos = np.array([mi.position(v) for v in variables], dtype=np.int64)
     where = np.full(mi.size, -1, dtype=np.int64)
     where[pos] = np.arange(len(pos))
-    perms = np.array(subgroup_preserving(n, m, variables), dtype=np.int64).reshape(-1, m)
+    # renumberings that keep the variable set (m! candidates: only tried up to PAPER_SUBGROUP_MAX tendons)
+    perms = np.array(subgroup_preserving(n, m, variables) if m <= PAPER_SUBGROUP_MAX else [tuple(range(m))],
+                     dtype=np.int64).reshape(-1, m)
     src, sgn = action_tables(n, m, perms)
     X = np.array(found, dtype=np.int8)
     best = None
@@ -516,7 +521,8 @@ def enumerate_patterns(n: int, m: int, faults: int = 1, criterion: str = "paper"
                 prog(count, 0)
             if criterion == "paper":
                 reps, sizes = _paper_classes(n, m, variables, found)
-                symmetry = "global sign and the tendon renumberings that map the criterion's minors to themselves"
+                symmetry = ("global sign and the tendon renumberings that map the criterion's minors to themselves"
+                            if m <= PAPER_SUBGROUP_MAX else "global sign only")
             else:
                 reps, sizes = _exact_classes(n, m, found)
                 from .symmetry import MAX_TABULATED_TENDONS
