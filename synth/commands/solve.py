@@ -35,7 +35,8 @@ def register(sub) -> None:
     p.add_argument("--tension-max", type=finite_float("--tension-max"), default=1.0,
                    help="largest tendon tension for the capacity (default 1)")
     p.add_argument("--routing", default=None,
-                   help='routing mask, rows (joints) by ";", one of + - 0 * per tendon, e.g. "+++*;0+-*;00+-"')
+                   help='routing mask, rows (joints) by ";", one of + - 0 * per tendon, e.g. "+++*;0+-*;00+-" '
+                        '(a mask that starts with "-" needs the form --routing="-+0;...")')
     p.add_argument("--seed", type=nonneg_int("--seed"), default=0, help="seed of the random starts (default 0)")
     p.add_argument("--starts", type=nonneg_int("--starts"), default=None,
                    help="random starts per pattern class (default: by size)")
