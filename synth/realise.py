@@ -1086,7 +1086,7 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
         return result("not_realised", starts_tried=tried, iterations=total_it, message=msg)
 
     # ---------------- round to short decimals and re-check exactly
-    if objective != "margin" and (deadline is None or time.monotonic() < deadline):
+    if objective != "margin" and max_iter >= 100 and (deadline is None or time.monotonic() < deadline):
         # polish the winner with a tighter stall test, so that rounding, not the SLP, sets the last digits
         con = (lambda z, want_grad=True: sign_rows(z, want_grad, shift=delta * 1.02)) if len(sets) else None
         if con is None or (con(best[1], False)[0] >= 0).all():

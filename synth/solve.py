@@ -274,7 +274,7 @@ def solve(n: int, m: int, *, faults: int = 1, criterion: str = "paper", pattern=
     delta = float(margin) if margin is not None else 1e-2 * float(radius_max) ** n
     deadline = None if time_limit is None else t0 + float(time_limit)
     if starts is None:
-        starts = 8 if n * m <= 40 else (3 if n * m <= 80 else 2)
+        starts = 4 if n * m <= 40 else (3 if n * m <= 80 else 2)
 
     def remaining():
         return None if deadline is None else max(0.05, deadline - time.monotonic())
