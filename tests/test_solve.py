@@ -165,3 +165,10 @@ def test_exact_criterion_tries_every_class_and_keeps_the_best():
     # the design's full sign pattern is the class it came from
     assert all(a.minor_signs[k] == s for k, s in
                {"".join(str(i + 1) for i in S): s for S, s in r.pattern.items()}.items())
+
+
+def test_cli_routing_mask_may_start_with_minus(capsys):
+    mask = "-+0-+0*;*++-+++;-+*00--"
+    assert main(["solve", "--dof", "3", "--tendons", "7", "--routing", mask, "--json", "--quiet"]) == 0
+    js = json.loads(capsys.readouterr().out)
+    assert js["verified"] and js["routing"] == mask

@@ -1,12 +1,16 @@
 """``synth solve``: design a fault-tolerant manipulator end to end."""
 from __future__ import annotations
 
+import re
 import sys
 
 from ..errors import InputError
 from ..problem import write_design
 from ..solve import solve, solve_text
 from .common import finite_float, nonneg_int, print_json
+
+
+_NEGATIVE_OR_MASK = re.compile(r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$|^-[-+0*;,\s]+$")
 
 
 def register(sub) -> None:
@@ -35,8 +39,7 @@ def register(sub) -> None:
     p.add_argument("--tension-max", type=finite_float("--tension-max"), default=1.0,
                    help="largest tendon tension for the capacity (default 1)")
     p.add_argument("--routing", default=None,
-                   help='routing mask, rows (joints) by ";", one of + - 0 * per tendon, e.g. "+++*;0+-*;00+-" '
-                        '(a mask that starts with "-" needs the form --routing="-+0;...")')
+                   help='routing mask, rows (joints) by ";", one of + - 0 * per tendon, e.g. "+++*;0+-*;00+-"')
     p.add_argument("--seed", type=nonneg_int("--seed"), default=0, help="seed of the random starts (default 0)")
     p.add_argument("--starts", type=nonneg_int("--starts"), default=None,
                    help="random starts per pattern class (default: by size)")
@@ -45,6 +48,9 @@ def register(sub) -> None:
     p.add_argument("-o", "--output", default=None, help="write the design file (TOML) that synth check reads")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    # let "--routing -+0;..." through: argparse takes any "-..." for an option unless it looks like a
+    # negative number, so masks (only + - 0 * ; , and spaces) are treated like one
+    p._negative_number_matcher = _NEGATIVE_OR_MASK
     p.set_defaults(func=run)
 
 
