@@ -33,7 +33,7 @@ def to_fraction(x) -> Fraction:
     if isinstance(x, int):
         return Fraction(x)
     if isinstance(x, float):
-        return Fraction(repr(x))
+        return Fraction(repr(float(x)))  # float(): numpy 2 scalars repr as np.float64(...)
     if isinstance(x, str):
         return Fraction(x.strip())
     # numpy scalars and the like

@@ -81,3 +81,15 @@ def test_absurd_magnitudes_are_rejected():
         with pytest.raises(InputError, match="moment arms"):
             design_from_dict({"structure_matrix": [[1, x, -1]]}, where="my.toml")
     assert design_from_dict({"structure_matrix": [[1e-14, 1e14, 0]]}).matrix[0][2] == 0
+
+
+def test_numpy_scalars_read_exactly():
+    """numpy 2 floats (repr 'np.float64(...)') are read by their decimal value."""
+    import numpy as np
+
+    from synth.problem import as_exact_matrix
+
+    M = as_exact_matrix([[1, 0, np.float64(-1.99)], [0, np.int64(1), 1]])
+    assert M[0][2] == Fraction(-199, 100) and M[1][1] == 1
+    M2 = as_exact_matrix(np.array([[0.7, -1.0], [0.1, 2.0]]))
+    assert M2[0][0] == Fraction(7, 10) and M2[1][0] == Fraction(1, 10)
