@@ -37,7 +37,7 @@ from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 from .errors import InputError
-from .problem import Design, Limits, as_exact_matrix
+from .problem import Design, Limits, as_exact_matrix, atomic_write_text
 
 
 @dataclass(frozen=True)
@@ -134,16 +134,7 @@ def to_mjcf(design_or_matrix, limits: Limits | None = None, geometry: ChainGeome
 
 def write_mjcf(design, path: str | Path, **kw) -> Path:
     """Write :func:`to_mjcf` atomically to ``path``."""
-    p = Path(path)
-    text = to_mjcf(design, **kw)
-    tmp = p.with_name(p.name + ".tmp")
-    try:
-        tmp.write_text(text)
-        tmp.replace(p)
-    except OSError as e:
-        tmp.unlink(missing_ok=True)
-        raise InputError(f"{p}: cannot write the MJCF file ({e.strerror})") from None
-    return p
+    return atomic_write_text(path, to_mjcf(design, **kw), "MJCF file")
 
 
 def break_tendons(model, broken) -> None:

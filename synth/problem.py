@@ -293,14 +293,23 @@ def design_to_toml(d: Design, comment: str = "") -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_design(d: Design, path: str | Path, comment: str = "") -> None:
-    """Write atomically (temp file, then rename): nothing is left half-written."""
+def atomic_write_text(path: str | Path, text: str, what: str = "file") -> Path:
+    """Write ``text`` to ``path`` atomically (temp file, then rename).
+
+    Nothing is left half-written: on error the temp file is removed and an
+    :class:`InputError` names the path.
+    """
     p = Path(path)
-    text = design_to_toml(d, comment)
     tmp = p.with_name(p.name + ".tmp")
     try:
         tmp.write_text(text)
         tmp.replace(p)
     except OSError as e:
         tmp.unlink(missing_ok=True)
-        raise InputError(f"{p}: cannot write the design file ({e.strerror})") from None
+        raise InputError(f"{p}: cannot write the {what} ({e.strerror})") from None
+    return p
+
+
+def write_design(d: Design, path: str | Path, comment: str = "") -> None:
+    """Write atomically (temp file, then rename): nothing is left half-written."""
+    atomic_write_text(path, design_to_toml(d, comment), "design file")
