@@ -46,6 +46,7 @@ import warnings
 from dataclasses import dataclass, field
 from fractions import Fraction
 from itertools import combinations
+from math import comb
 from typing import Callable, Mapping, Sequence
 
 import numpy as np
@@ -82,12 +83,19 @@ PRESELECT = 4
 SURROGATE_TMIN, REACH_FT = 0.1, 1e-3
 #: The surrogate (a ratio in [-1, 1]) must exceed this before phase 2 starts.
 REACH_RATIO = 1e-3
-#: Rounding to short decimals may cost at most this fraction of the optimised objective (the
-#: fewest decimals within it are used; the exact matrix's figures are the ones reported).
-ROUND_LOSS = 1e-6
-#: Iterations of the final polish of the best start; entries below SNAP_ZERO (units of r_max)
-#: are tried as exact zeros when rounding.
-POLISH_ITERS, SNAP_ZERO = 60, 2e-3
+#: Rounding to short decimals may cost at most this fraction of the optimised objective: the
+#: fewest decimals (of ROUND_DIGITS, else each float's own shortest decimal, which loses
+#: nothing) within it are used, so the reported design is as strong as the optimised float
+#: matrix up to double-precision noise. The exact matrix's figures are the ones reported.
+ROUND_LOSS = 0.0
+ROUND_DIGITS = (1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15)
+#: Second-order polish (:func:`_sqp_polish`, SLSQP): rounds (the frozen rows are re-read after
+#: each) and iterations per round, for every start (SQP_ITERS is realise's default ``sqp_iters``)
+#: and for the final polish of the best start.
+SQP_ROUNDS, SQP_ITERS = 2, 100
+POLISH_ROUNDS, POLISH_ITERS = 3, 200
+#: Entries below SNAP_ZERO (units of r_max) are tried as exact zeros when rounding.
+SNAP_ZERO = 2e-3
 #: A start whose signs cannot be reached is replaced by a new one, up to this many times ``starts``.
 PHASE1_TRIES = 4
 #: The feasibility phase gives up when its merit has gained less than 0.1 % of the cap (per minor)
@@ -96,6 +104,12 @@ FEAS_STALL = 12
 #: Phase 2 stops when the relative improvement over the last few accepted
 #: steps falls below this.
 REL_STALL = 1e-4
+#: In the SLP, facet rows are split by failure set over the f + SPLIT_EXTRA largest facing
+#: contributions (see :meth:`_Facets.evaluate_split`); 0 keeps one row per facet.
+SPLIT_EXTRA = 2
+#: The second-order polish keeps at most this many of the lowest facet rows; with every minor's
+#: sign fixed it takes every failure set of every facet when there are at most SQP_ALL_ROWS.
+SQP_ROWS, SQP_ALL_ROWS = 600, 20_000
 
 
 @dataclass(frozen=True)
@@ -185,6 +199,31 @@ def _perm_sign(seq) -> int:
     return s
 
 
+_GP_TABLES: dict[tuple[int, int], tuple] = {}
+
+
+def _gp_tables(n: int, m: int):
+    """Every three-term relation (A, a, b, c, d) as positions of its six minors and their
+    permutation signs, in the order :func:`grassmann_plucker_violation` scans them (cached)."""
+    key = (n, m)
+    if key not in _GP_TABLES:
+        pos = {S: k for k, S in enumerate(combinations(range(m), n))}
+        rels, idx, sg = [], [], []
+        for A in combinations(range(m), n - 2):
+            rest = [e for e in range(m) if e not in A]
+            for a, b, c, d in combinations(rest, 4):
+                rels.append((A, a, b, c, d))
+                row_i, row_s = [], []
+                for x, y in ((a, b), (c, d), (a, c), (b, d), (a, d), (b, c)):
+                    row_i.append(pos[tuple(sorted(A + (x, y)))])
+                    row_s.append(_perm_sign(A + (x, y)))
+                idx.append(row_i)
+                sg.append(row_s)
+        _GP_TABLES[key] = (rels, np.array(idx, dtype=np.int64).reshape(-1, 6),
+                           np.array(sg, dtype=np.int64).reshape(-1, 6), pos)
+    return _GP_TABLES[key]
+
+
 def grassmann_plucker_violation(pattern: Mapping[tuple[int, ...], int], n: int, m: int):
     """A three-term Grassmann–Plücker relation the signs violate, or None.
 
@@ -197,6 +236,19 @@ def grassmann_plucker_violation(pattern: Mapping[tuple[int, ...], int], n: int, 
     if n < 2 or m < n + 2:
         return None
     pat = dict(pattern)
+    if comb(m, n) <= 5000:          # vectorised over every relation (same order, same answer)
+        rels, idx, sg, pos = _gp_tables(n, m)
+        if not len(rels):
+            return None
+        x = np.zeros(comb(m, n), dtype=np.int64)
+        for S, s in pat.items():
+            x[pos[S]] = s
+        v = x[idx] * sg                                       # (R, 6); 0 where a minor is not given
+        have = (x[idx] != 0).all(axis=1)
+        t = np.stack([v[:, 0] * v[:, 1], -v[:, 2] * v[:, 3], v[:, 4] * v[:, 5]], axis=1)
+        bad = have & (((t.min(axis=1) >= 0) & (t.max(axis=1) > 0)) | ((t.max(axis=1) <= 0) & (t.min(axis=1) < 0)))
+        hit = np.flatnonzero(bad)
+        return rels[int(hit[0])] if len(hit) else None
 
     def br(A, x, y):
         key = tuple(sorted(A + (x, y)))
@@ -228,6 +280,17 @@ def _cofactors(M: np.ndarray) -> np.ndarray:
         return np.ones_like(M)
     if K == 0:
         return np.zeros_like(M)
+    if n == 2:          # polynomial formulas: exact for any conditioning, and no LAPACK call
+        C = np.empty_like(M)
+        C[:, 0, 0], C[:, 0, 1], C[:, 1, 0], C[:, 1, 1] = M[:, 1, 1], -M[:, 1, 0], -M[:, 0, 1], M[:, 0, 0]
+        return C
+    if n == 3:          # the columns of cof(M) are b×c, c×a, a×b for the columns a, b, c of M
+        (a0, b0, c0), (a1, b1, c1), (a2, b2, c2) = M[:, 0].T, M[:, 1].T, M[:, 2].T
+        C = np.empty_like(M)
+        C[:, 0, 0], C[:, 1, 0], C[:, 2, 0] = b1 * c2 - b2 * c1, b2 * c0 - b0 * c2, b0 * c1 - b1 * c0
+        C[:, 0, 1], C[:, 1, 1], C[:, 2, 1] = c1 * a2 - c2 * a1, c2 * a0 - c0 * a2, c0 * a1 - c1 * a0
+        C[:, 0, 2], C[:, 1, 2], C[:, 2, 2] = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+        return C
     d = np.linalg.det(M)
     had = np.prod(np.linalg.norm(M, axis=1), axis=1)
     good = np.abs(d) > 1e-6 * had
@@ -236,13 +299,14 @@ def _cofactors(M: np.ndarray) -> np.ndarray:
         C[good] = d[good, None, None] * np.transpose(np.linalg.inv(M[good]), (0, 2, 1))
     bad = np.flatnonzero(~good)
     if len(bad):
-        Mb = M[bad]
-        idx = np.arange(n)
+        # near-singular: from the SVD M = U Σ Vᵀ, cof(M) = det U·det V·U adj(Σ) Vᵀ with
+        # adj(Σ)_ii = Π_{j≠i} σ_j (no division by the small singular value)
+        U, sv, Vt = np.linalg.svd(M[bad])
+        lead = np.ones_like(sv)
         for i in range(n):
-            ri = idx[idx != i]
-            for j in range(n):
-                cj = idx[idx != j]
-                C[bad, i, j] = ((-1) ** (i + j)) * np.linalg.det(Mb[:, ri][:, :, cj])
+            lead[:, i] = np.prod(np.delete(sv, i, axis=1), axis=1)
+        sgn = np.linalg.det(U) * np.linalg.det(Vt)
+        C[bad] = sgn[:, None, None] * ((U * lead[:, None, :]) @ Vt)
     return C
 
 
@@ -294,7 +358,7 @@ class _Facets:
             u[:, i] = ((-1) ** (i + n - 1)) * np.linalg.det(sub[:, idx != i, :])
         return u
 
-    def evaluate(self, B: np.ndarray):
+    def evaluate(self, B: np.ndarray, _keep_all: bool = False):
         """Per-row values (2H,) and what is needed for gradients."""
         u = self.normals(B)
         if self.box is None:
@@ -310,7 +374,7 @@ class _Facets:
         ok = nu > 1e-12 * max(scale, 1e-300) ** (self.n - 1)   # S spans a hyperplane
         q = np.zeros_like(p)
         q[ok] = p[ok] / phi[ok, None]
-        vals, coefs = [], []
+        vals, coefs, contribs = [], [], []
         for s in (1.0, -1.0):
             v = s * q
             a = np.where(v > 0, self.t_max, self.t_min)
@@ -318,26 +382,91 @@ class _Facets:
             if self.f > 0:
                 contrib = np.where(v > 0, v, -np.inf)
                 contrib[self.inS] = -np.inf
-                k = min(self.f, self.m)
-                top = np.argpartition(-contrib, k - 1, axis=1)[:, :k]
-                rows = np.arange(len(v))[:, None]
-                sel = np.isfinite(contrib[rows, top])
-                a[rows, top] = np.where(sel, 0.0, a[rows, top])
+                if _keep_all:       # nothing removed; evaluate_split removes each F itself
+                    contribs.append(self.t_max * contrib)
+                else:
+                    k = min(self.f, self.m)
+                    top = np.argpartition(-contrib, k - 1, axis=1)[:, :k]
+                    rows = np.arange(len(v))[:, None]
+                    sel = np.isfinite(contrib[rows, top])
+                    a[rows, top] = np.where(sel, 0.0, a[rows, top])
             vals.append((a * v).sum(axis=1))
             coefs.append(s * a)
         vals = np.concatenate(vals)
         coefs = np.concatenate(coefs)                       # (2H, m): g = Σ coef_j (u·b_j)/φ
         okk = np.concatenate([ok, ok])
         vals[~okk] = np.inf          # S does not span a hyperplane: no facet
-        return vals, (u, np.where(ok, phi, 1.0), coefs)
+        aux = (u, np.where(ok, phi, 1.0), coefs)
+        if _keep_all and self.f > 0:
+            return vals, aux, np.concatenate(contribs)
+        return vals, aux
+
+    def evaluate_split(self, B: np.ndarray, extra: int = 2):
+        """The facet rows of :meth:`evaluate` split by failure set: one row per facet and per
+        f-subset F of its f + ``extra`` largest facing contributions (value with F removed).
+
+        The minimum over these rows is the same fault-tolerant capacity (the worst F of a facet
+        removes its f largest facing contributions, and each row is the support value of a
+        facet after a real failure set of size ≤ f), but each row is smooth where the ranking of
+        contributions changes, so the linearised model is right on both sides of a tie — the
+        ties the optimum balances. Returns (values, aux) for :meth:`gradients`.
+        """
+        f, m = self.f, self.m
+        if f == 0:
+            return self.evaluate(B)
+        base, (u, phi, coefs0), contrib = self.evaluate(B, _keep_all=True)
+        vals0 = base
+        H2 = len(vals0)
+        kk = min(f + extra, m)
+        top = np.argsort(-contrib, axis=1, kind="stable")[:, :kk]          # (2H, kk)
+        valid = np.isfinite(np.take_along_axis(contrib, top, axis=1))      # facing
+        combos = np.array(list(combinations(range(kk), f)), dtype=np.int64).reshape(-1, f)
+        C = len(combos)
+        members = top[:, combos]                                           # (2H, C, f)
+        mval = valid[:, combos]                                            # (2H, C, f)
+        cval = np.where(mval, np.take_along_axis(contrib, members.reshape(H2, -1), axis=1).reshape(H2, C, f), 0.0)
+        rowsv = base[:, None] - cval.sum(axis=2)                           # (2H, C)
+        nvalid = valid.sum(axis=1)
+        keep = mval.all(axis=2) | ((np.arange(C) == 0)[None, :] & (nvalid < f)[:, None])
+        rowsv = np.where(keep, rowsv, np.inf)
+        rowsv[~np.isfinite(vals0)] = np.inf
+        fidx = np.repeat(np.arange(H2), C)
+        mem = np.where(mval, members, -1).reshape(-1, f)
+        vals = rowsv.ravel()
+        H = len(self.hyper)
+
+        def coefs(rows):
+            c = coefs0[fidx[rows]].copy()
+            mm = mem[rows]
+            r = np.repeat(np.arange(len(rows)), f)
+            cm = mm.ravel()
+            ok = cm >= 0
+            c[r[ok], cm[ok]] = 0.0
+            return c
+        return vals, (u, phi, coefs, fidx % H)
+
+    def fixed_rows(self, B: np.ndarray, coefs: np.ndarray, hidx: np.ndarray):
+        """Rows with frozen coefficients: g_r = Σ_j coefs[r, j]·(u_h·b_j)/φ(u_h), h = hidx[r].
+
+        Smooth in B (while S_h spans a hyperplane); equal to the rows of :meth:`evaluate_split`
+        they were taken from as long as no tendon changes side and the ranking of the
+        contributions keeps the same failure set worst. Returns (values, aux) for :meth:`gradients`.
+        """
+        u = self.normals(B)
+        nu = np.linalg.norm(u, axis=1)
+        phi = nu if self.box is None else np.maximum(np.abs(u) @ self.box, 1e-9 * nu * self.box.max())
+        phi = np.where(nu > 0, phi, 1.0)
+        p = u @ B
+        vals = (coefs * p[hidx]).sum(axis=1) / phi[hidx]
+        return vals, (u, phi, lambda rows: coefs[rows], hidx)
 
     def gradients(self, B: np.ndarray, rows: np.ndarray, vals: np.ndarray, aux, coefs=None) -> np.ndarray:
-        u, phi, coefs0 = aux
+        u, phi, coefs0 = aux[:3]
         coefs = coefs0 if coefs is None else coefs
         n, m = self.n, self.m
         H = len(self.hyper)
-        h = rows % H
-        c = coefs[rows]                                     # (K, m)
+        h = rows % H if len(aux) < 4 else aux[3][rows]
+        c = coefs(rows) if callable(coefs) else coefs[rows]   # (K, m)
         ph = phi[h]
         fin = np.isfinite(vals[rows])
         g = np.where(fin, vals[rows], 0.0)
@@ -358,7 +487,7 @@ class _Facets:
             cols = self.hyper[h]                            # (K, n−1)
             kk = np.arange(K)[:, None, None]
             ii = np.arange(n)[None, :, None]
-            np.add.at(G, (kk, ii, cols[:, None, :]), dS)
+            G[kk, ii, cols[:, None, :]] += dS      # the columns of one S are distinct: no repeats
         G = G.reshape(K, n * m)
         G[~fin] = 0.0
         return G
@@ -554,6 +683,23 @@ _CLARABEL_STATUS = {   # explicit table; anything else is an error, never a sile
 }
 
 
+def _dense_csc(G: np.ndarray):
+    """scipy CSC of a dense matrix without the COO round trip (nonzeros column by column)."""
+    import scipy.sparse as sps
+
+    r, c = G.shape
+    nzm = G.T != 0                                           # (c, r): column-major order
+    indices = np.nonzero(nzm)[1].astype(np.int32)
+    indptr = np.zeros(c + 1, dtype=np.int32)
+    np.cumsum(nzm.sum(axis=1), out=indptr[1:])
+    M = sps.csc_matrix((r, c))
+    M.data, M.indices, M.indptr = G.T[nzm], indices, indptr
+    return M
+
+
+_ZERO_P: dict[int, object] = {}
+
+
 def _clarabel_min(q: np.ndarray, G: np.ndarray, h: np.ndarray):
     """min qᵀz s.t. G z ≤ h with Clarabel; (z, value) or None when not solved."""
     import clarabel
@@ -563,8 +709,9 @@ def _clarabel_min(q: np.ndarray, G: np.ndarray, h: np.ndarray):
     st.verbose = False
     st.max_iter = 100
     nz = len(q)
-    P = sps.csc_matrix((nz, nz))
-    solver = clarabel.DefaultSolver(P, q, sps.csc_matrix(G), h, [clarabel.NonnegativeConeT(len(h))], st)
+    if nz not in _ZERO_P:
+        _ZERO_P[nz] = sps.csc_matrix((nz, nz))
+    solver = clarabel.DefaultSolver(_ZERO_P[nz], q, _dense_csc(G), h, [clarabel.NonnegativeConeT(len(h))], st)
     sol = solver.solve()
     status = _CLARABEL_STATUS.get(str(sol.status).split(".")[-1])
     if status is None:
@@ -771,6 +918,110 @@ def _slp(x: np.ndarray, obj: Callable, con: Callable | None, bounds: _Bounds, *,
     return x, f, it
 
 
+def _sqp_polish(x0: np.ndarray, fac: "_Facets", sets: np.ndarray, sig: np.ndarray, shift: float,
+                need: float, bounds: _Bounds, n: int, m: int, *, rounds: int = 3, max_iter: int = 200,
+                all_rows: bool = False):
+    """Second-order polish of a (local) optimum of the fault-tolerant capacity: SLSQP on
+    max t s.t. g_r(B) ≥ t (the lowest facet rows, coefficients frozen at the start), σ_S·D_S ≥ shift,
+    the entry bounds.
+
+    At the optimum the active facet rows are usually fewer than the free entries (the optimum
+    lies on a curved ridge, not at a vertex), where a trust-region SLP only creeps (each
+    linear step overshoots the curvature); the quasi-Newton model of SLSQP converges there
+    superlinearly. Every result is re-evaluated with the true (unfrozen) capacity and the
+    pattern's signs (σ_S·D_S ≥ ``need``; SLSQP is asked for ``shift`` > need, since it meets
+    constraints only to its tolerance), and kept only when it is better and feasible.
+    With ``all_rows`` (every minor's sign fixed, so no tendon changes side of any facet on the
+    feasible set) the rows are every f-subset of each facet's facing tendons: then they are the
+    fault-tolerant capacity exactly, not a local model. Returns (x, value, SLSQP iterations).
+    """
+    from scipy.optimize import minimize
+
+    def true_val(x):
+        return float(fac.evaluate(x.reshape(n, m))[0].min())
+
+    def feasible(x):
+        if not len(sets):
+            return True
+        D = _minors_and_grads(x.reshape(n, m), sets, grads=False)[0]
+        return bool((sig * D >= need).all())
+
+    x_best, f_best = x0.copy(), true_val(x0)
+    extra, cap = SPLIT_EXTRA, SQP_ROWS
+    if all_rows and fac.f and 2 * len(fac.hyper) * comb(m, fac.f) <= SQP_ALL_ROWS:
+        extra, cap = m, SQP_ALL_ROWS
+    iters = 0
+    for _ in range(rounds):
+        B0 = x_best.reshape(n, m)
+        vals, aux = fac.evaluate_split(B0, extra) if fac.f else fac.evaluate(B0)
+        fin = np.flatnonzero(np.isfinite(vals))
+        order = fin[np.argsort(vals[fin], kind="stable")][:cap]
+        s_sets, s_sig = sets, sig
+        co = aux[2](order) if callable(aux[2]) else aux[2][order]
+        hid = aux[3][order] if len(aux) > 3 else order % len(fac.hyper)
+        L, U = bounds.box(x_best, 2.0)
+        fr = np.flatnonzero(U - L > 1e-15)
+        if not len(fr) or not len(order):
+            break
+        lo_abs, hi_abs = x_best[fr] + L[fr], x_best[fr] + U[fr]
+        rows_all = np.arange(len(order))
+        vcache, jcache = {}, {}
+
+        def full(z):
+            x = x_best.copy()
+            x[fr] = z[:-1]
+            return x
+
+        def cons(z):          # constraint values (line searches need only these)
+            key = z.tobytes()
+            if key not in vcache:
+                B = full(z).reshape(n, m)
+                g, ax = fac.fixed_rows(B, co, hid)
+                cv = [g - z[-1]]
+                if len(s_sets):
+                    cv.append(s_sig * _minors_and_grads(B, s_sets, grads=False)[0] - shift)
+                vcache.clear()
+                vcache[key] = (np.concatenate(cv), g, ax)
+            return vcache[key][0]
+
+        def cjac(z):
+            key = z.tobytes()
+            if key not in jcache:
+                cons(z)
+                _, g, ax = vcache[key]
+                B = full(z).reshape(n, m)
+                cj = [np.hstack([fac.gradients(B, rows_all, g, ax)[:, fr], -np.ones((len(g), 1))])]
+                if len(s_sets):
+                    GD = _minors_and_grads(B, s_sets)[1]
+                    cj.append(np.hstack([s_sig[:, None] * GD[:, fr], np.zeros((len(s_sets), 1))]))
+                jcache.clear()
+                jcache[key] = np.vstack(cj)
+            return jcache[key]
+
+        z0 = np.concatenate([x_best[fr], [f_best]])
+        q = np.zeros(len(z0))
+        q[-1] = -1.0
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                res = minimize(lambda z: -z[-1], z0, jac=lambda z: q, method="SLSQP",
+                               bounds=list(zip(lo_abs, hi_abs)) + [(None, None)],
+                               constraints=[{"type": "ineq", "fun": cons, "jac": cjac}],
+                               options={"maxiter": max_iter, "ftol": 1e-16})
+        except (ValueError, np.linalg.LinAlgError):      # pragma: no cover - defensive
+            break
+        iters += int(getattr(res, "nit", 0) or 0)
+        x = np.clip(full(np.asarray(res.x, float)), bounds.lo, bounds.hi)
+        fx = true_val(x)
+        if not (np.isfinite(fx) and fx > f_best and feasible(x)):
+            break
+        gain = fx - f_best
+        x_best, f_best = x, fx
+        if gain <= 1e-15 * max(1.0, abs(fx)):
+            break
+    return x_best, f_best, iters
+
+
 # ------------------------------------------------------------------ API
 OBJECTIVES = ("capacity", "margin", "torque_box")
 
@@ -789,11 +1040,30 @@ def _norm_pattern(pattern, n: int, m: int) -> dict[tuple[int, ...], int]:
     return out
 
 
-def _round_matrix(Bf: np.ndarray, digits: int, r_max: Fraction, r_min: Fraction, mask: np.ndarray | None,
+def _round_float(Bf: np.ndarray, digits: int | None, r_max: float, r_min: float, mask: np.ndarray | None,
+                 fixed_min: float) -> np.ndarray:
+    """:func:`_round_matrix` in floating point (to pre-screen precisions cheaply)."""
+    if digits is None:
+        q = Bf.copy()
+    else:
+        unit = r_max / 10 ** digits
+        q = np.round(Bf / unit) * unit
+    q = np.clip(q, -r_max, r_max)
+    ch = np.full(Bf.shape, "*") if mask is None else mask
+    lo = max(r_min, fixed_min)
+    q = np.where(ch == "0", 0.0, q)
+    q = np.where((ch == "+") & (q < lo), lo, q)
+    q = np.where((ch == "-") & (q > -lo), -lo, q)
+    small = (ch == "*") & (r_min > 0) & (np.abs(q) < r_min)
+    return np.where(small, np.where(Bf >= 0, r_min, -r_min), q)
+
+
+def _round_matrix(Bf: np.ndarray, digits: int | None, r_max: Fraction, r_min: Fraction, mask: np.ndarray | None,
                   fixed_min: Fraction) -> tuple[tuple[Fraction, ...], ...]:
-    """Round entries to ``digits`` decimals of r_max, then clip exactly into limits and mask."""
+    """Round entries to ``digits`` decimals of r_max (None: each float's shortest decimal, i.e.
+    the float itself), then clip exactly into limits and mask."""
     n, m = Bf.shape
-    unit = r_max / 10 ** digits
+    unit = None if digits is None else r_max / 10 ** digits
     rows = []
     for i in range(n):
         row = []
@@ -803,7 +1073,7 @@ def _round_matrix(Bf: np.ndarray, digits: int, r_max: Fraction, r_min: Fraction,
             if ch == "0":
                 row.append(Fraction(0))
                 continue
-            q = Fraction(round(x / float(unit))) * unit
+            q = to_fraction(float(x)) if unit is None else Fraction(round(x / float(unit))) * unit
             if q > r_max:
                 q = r_max
             if q < -r_max:
@@ -824,7 +1094,7 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
             radius_min: float = 0.0, routing=None, limits: Limits = Limits(), faults: int = 1,
             objective: str = "capacity", torque_box=None, seed: int = 0, starts: int = 8,
             time_limit: float | None = None, max_iter: int = 200, initial=None,
-            progress: Callable[[str], None] | None = None) -> Realisation:
+            sqp_iters: int = SQP_ITERS, sqp_rounds: int = SQP_ROUNDS, progress: Callable[[str], None] | None = None) -> Realisation:
     """Find a structure matrix with the given minor signs, margins and limits.
 
     Parameters
@@ -846,6 +1116,9 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
     seed, starts : random starts are reproducible for a seed.
     time_limit : seconds; the best verified result so far is returned.
     initial : optional float matrix to start from (tried first).
+    sqp_iters, sqp_rounds : SLSQP iterations per round, and rounds, of each start's
+        second-order polish (0 iterations: none).
+        With ``max_iter`` >= 100 the best start is polished again to convergence.
 
     Returns
     -------
@@ -944,7 +1217,7 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
 
     def cap_rows(x, want_grad=True, fac=fac):
         B = x.reshape(n, m)
-        vals, aux = fac.evaluate(B)
+        vals, aux = fac.evaluate_split(B, SPLIT_EXTRA) if SPLIT_EXTRA else fac.evaluate(B)
         cache = {}
 
         def grad(rows):
@@ -1007,6 +1280,7 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
         return r, g2
 
     rng_master = np.random.SeedSequence(seed)
+    full_pattern = len(sets) == comb(m, n)
 
     free_layout = mask is None or bool((mask == "*").all())
     use_cyclic = not pat and free_layout and objective != "margin"
@@ -1068,8 +1342,20 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
                 x, _, it = _slp(x, reach_rows, con, bounds, max_iter=max_iter, stop_at=REACH_RATIO,
                                 deadline=deadline)
                 total_it += it
-            x, score, it = _slp(x, cap_rows, con, bounds, max_iter=max_iter, stop_at=None, deadline=deadline)
-            total_it += it
+            if full_pattern:
+                # every minor's sign is fixed, so every tendon's side of every facet is too and the
+                # facet rows are smooth on the whole feasible set: go straight to the SQP
+                score, it = float(fac.evaluate(x.reshape(n, m))[0].min()), 0
+            else:
+                x, score, it = _slp(x, cap_rows, con, bounds, max_iter=max_iter, stop_at=None, deadline=deadline)
+                total_it += it
+            if sqp_iters and (deadline is None or time.monotonic() < deadline):
+                xq, sq, nq = _sqp_polish(x, fac, sets, sig, delta * 1.02, delta * 1.01, bounds, n, m,
+                                         rounds=sqp_rounds, max_iter=sqp_iters, all_rows=full_pattern)
+                total_it += nq
+                it += nq
+                if sq > score:
+                    x, score = xq, sq
             say(f"start {k + 1}: {'fault-tolerant capacity' if box is None else 'torque-box scale'} "
                 f"{score * R * limits.tension_max:.4g} after {it} LP(s)")
         if best is None or score > best[0]:
@@ -1086,15 +1372,14 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
         return result("not_realised", starts_tried=tried, iterations=total_it, message=msg)
 
     # ---------------- round to short decimals and re-check exactly
-    if objective != "margin" and max_iter >= 100 and (deadline is None or time.monotonic() < deadline):
-        # polish the winner with a tighter stall test, so that rounding, not the SLP, sets the last digits
-        con = (lambda z, want_grad=True: sign_rows(z, want_grad, shift=delta * 1.02)) if len(sets) else None
-        if con is None or (con(best[1], False)[0] >= 0).all():
-            xp, sp, it = _slp(best[1], cap_rows, con, bounds, max_iter=POLISH_ITERS, stop_at=None,
-                              deadline=deadline, rho=0.01, rel_stall=1e-9)
-            total_it += it
-            if sp > best[0]:
-                best = (sp, xp)
+    if (objective != "margin" and max_iter >= 100 and (sqp_iters < POLISH_ITERS or sqp_rounds < POLISH_ROUNDS)
+            and (deadline is None or time.monotonic() < deadline)):
+        # polish the winner to convergence, so that rounding, not the optimiser, sets the last digits
+        xq, sq, nq = _sqp_polish(best[1], fac, sets, sig, delta * 1.02, delta * 1.01, bounds, n, m,
+                                 rounds=POLISH_ROUNDS, max_iter=POLISH_ITERS, all_rows=full_pattern)
+        total_it += nq
+        if sq > best[0]:
+            best = (sq, xq)
     xf = best[1].reshape(n, m)
     target = best[0]
     # entries that are nearly 0 are tried as exact zeros first (a tendon that skips the joint)
@@ -1107,22 +1392,27 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
     rminf = to_fraction(float(radius_min))
     fminf = max(rminf, Rf * to_fraction(MASK_MIN_FRACTION))
     chosen = None
-    for digits, xv in ((d, v) for d in (1, 2, 3, 4, 5, 6, 8, 10, 12) for v in variants):
-        M = _round_matrix(xv * R, digits, Rf, rminf, mask, fminf)
-        Mf = np.array([[float(q) for q in r] for r in M]) / R
+    floor = target - ROUND_LOSS * max(abs(target), 1e-6)
+
+    def acceptable(Mf):
         if len(sets):
             D = _minors_and_grads(Mf, sets, grads=False)[0]
             if (sig * D < delta * (1 - 1e-9) + 1e-15).any():
-                continue
-        if objective != "margin":
-            sc = fac.evaluate(Mf)[0].min()
-            if sc < target - ROUND_LOSS * max(abs(target), 1e-6) - 1e-12:
-                continue
-        chosen = M
-        break
+                return False
+        return objective == "margin" or fac.evaluate(Mf)[0].min() >= floor
+
+    # the fewest decimals that keep the pattern, the margin and the objective (to ROUND_LOSS);
+    # the last level (None) keeps each float's own shortest decimal: the optimised matrix itself
+    for digits, xv in ((d, v) for d in ROUND_DIGITS + (None,) for v in variants):
+        if not acceptable(_round_float(xv * R, digits, R, float(radius_min), mask, float(fminf)) / R):
+            continue        # cheap float pre-check; the exact rationals are built only for a candidate
+        M = _round_matrix(xv * R, digits, Rf, rminf, mask, fminf)
+        if acceptable(np.array([[float(q) for q in r] for r in M]) / R):
+            chosen = M
+            break
     if chosen is None:
         return result("not_realised", starts_tried=tried, iterations=total_it,
-                      message="the optimised matrix could not be rounded to 12 decimals without losing the pattern")
+                      message="the optimised matrix could not be rounded without losing the pattern or the margin")
     ver = verify_signs([list(r) for r in chosen], pat) if pat else Verification(True, ("no signs asked",))
     if not ver.ok:
         return result("not_realised", starts_tried=tried, iterations=total_it, verification=ver,

@@ -44,10 +44,12 @@ SEARCH_MAX_MINORS = 56
 #: At most this many classes are realised one by one; with more, direct optimisation.
 MAX_CLASSES = 60
 #: With more classes than this, each is first screened by one short run (one start, at most
-#: SCREEN_ITERS LPs per phase) and only the SCREEN_KEEP best are optimised in full.
-SCREEN_ABOVE, SCREEN_ITERS, SCREEN_KEEP = 6, 25, 3
-#: Starts for each class optimised in full after screening.
-REFINE_STARTS = 3
+#: SCREEN_ITERS LPs per phase and SCREEN_SQP_ITERS iterations of one SQP round) and only the
+#: SCREEN_KEEP best are optimised in full.
+SCREEN_ABOVE, SCREEN_ITERS, SCREEN_SQP_ITERS, SCREEN_KEEP = 6, 25, 10, 3
+#: Starts for each class optimised in full after screening: the screening run's matrix (a warm
+#: start, continued to convergence) and REFINE_STARTS − 1 new random ones.
+REFINE_STARTS = 1
 #: Seconds given to the pattern search (it returns what it has found by then).
 SEARCH_TIME = 20.0
 
@@ -141,6 +143,7 @@ class SolveResult:
             "radius_min": self.limits.radius_min,
             "radius_max": self.limits.radius_max,
             "margin": self.margin,
+            "margin_imposed": self.method != "direct",
             "routing": self.routing,
             "seed": self.seed,
             "seconds": round(self.seconds, 3),
@@ -356,7 +359,8 @@ def solve(n: int, m: int, *, faults: int = 1, criterion: str = "paper", pattern=
             left = remaining()
             tl = None if left is None else left / max(1, len(candidates) - i + (SCREEN_KEEP if screen else 0))
             if screen:      # successive halving: one short run per class, then the best few in full
-                r = realise(p, n, m, starts=1, max_iter=SCREEN_ITERS, time_limit=tl, **common)
+                r = realise(p, n, m, starts=1, max_iter=SCREEN_ITERS, sqp_iters=SCREEN_SQP_ITERS, sqp_rounds=1,
+                            time_limit=tl, **common)
             else:
                 r = realise(p, n, m, starts=starts, time_limit=tl, **common)
             name = _named(p, n, m)
@@ -376,7 +380,8 @@ def solve(n: int, m: int, *, faults: int = 1, criterion: str = "paper", pattern=
                 t1 = time.monotonic()
                 left = remaining()
                 tl = None if left is None else left / max(1, len(top) - rank)
-                r = realise(candidates[i], n, m, starts=min(starts, REFINE_STARTS), time_limit=tl, **common)
+                r = realise(candidates[i], n, m, starts=min(starts, REFINE_STARTS), time_limit=tl,
+                            initial=results[i].matrix_float(), **common)
                 old = rows[i]
                 if r.ok and r.fault_tolerant_capacity >= results[i].fault_tolerant_capacity:
                     results[i] = r
@@ -390,8 +395,9 @@ def solve(n: int, m: int, *, faults: int = 1, criterion: str = "paper", pattern=
             if best is None or r.fault_tolerant_capacity > best[0]:
                 best = (r.fault_tolerant_capacity, r, candidates[i])
         if screen:
+            k = min(starts, REFINE_STARTS)
             search_note += (f"; every class screened by one short run, the best {SCREEN_KEEP} optimised in full "
-                            f"({min(starts, REFINE_STARTS)} starts)")
+                            f"from the screening run's matrix" + (f" and {k - 1} new start(s)" if k > 1 else ""))
 
     if best is None:
         msg = ("no matrix found: " + last_msg) if last_msg else "no matrix found"
@@ -501,8 +507,12 @@ def solve_text(r: SolveResult, written: str | None = None) -> str:
     for rw in cells:
         L.append("      [ " + "  ".join(c.rjust(w) for c in rw) + " ]")
     lim = r.limits
-    row("minor margin", f"{r.minor_margin:.4g}  (smallest |D_S| over the pattern's minors; asked >= {r.margin:.4g})"
-        if r.pattern else f"{r.minor_margin:.4g}  (smallest |D_S| over all minors)")
+    if r.pattern:
+        row("minor margin", f"{r.minor_margin:.4g}  (smallest |D_S| over the pattern's minors; asked >= {r.margin:.4g})")
+    else:
+        row("minor margin", f"{r.minor_margin:.4g}  (smallest |D_S| over all minors; reported, NOT imposed: "
+                            f"direct optimisation fixes no signs, so --margin {r.margin:.4g} is not a constraint"
+                            + ("; this design is below it" if r.minor_margin < r.margin else "") + ")")
     row("capacity", f"radius {r.capacity_radius:.4g} with tensions in [{lim.tension_min:g}, {lim.tension_max:g}]")
     wf = r.worst_failure
     row("", f"after any {r.faults} failure(s): {r.fault_tolerant_capacity:.4g}"

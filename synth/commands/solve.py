@@ -29,7 +29,9 @@ def register(sub) -> None:
     p.add_argument("--pattern", default=None,
                    help='minor signs to realise instead of searching: "123+,124-,..." (1-based) or a file of them')
     p.add_argument("--margin", type=finite_float("--margin"), default=None,
-                   help="δ: smallest |D_S| on the pattern's minors (default 1%% of radius-max^n)")
+                   help="δ: smallest |D_S| on the pattern's minors (default 1%% of radius-max^n); imposed when "
+                        "patterns are enumerated or given, only reported in direct mode (sizes too large to "
+                        "enumerate), where no sign is fixed")
     p.add_argument("--radius-min", type=finite_float("--radius-min"), default=0.0,
                    help="smallest |b_ij| of a nonzero entry (pulley radius, default 0)")
     p.add_argument("--radius-max", type=finite_float("--radius-max"), default=1.0,
