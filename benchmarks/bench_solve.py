@@ -222,7 +222,9 @@ def main(argv=None) -> int:
             print(f"{n},{m},{f:<4} {crit:<15} {s['best']:7.4f} {s['seconds']:6.2f}s | {fp:>16} {ff:>7} {bc:>8} "
                   f"{te['seconds']:5.1f}s | {de['best']:7.4f} {de['seconds']:6.1f}s {de['evals']:9,} {tts:>12} | "
                   f"{'1/' + format(1 / ratio, ',.0f'):>8}"
-                  + f"  synth-DE {s['best'] - de['best']:+.1e}",
+                  + f"  synth-DE {s['best'] - de['best']:+.1e}"
+                  + ("  (equal within float evaluation error)" if abs(s['best'] - de['best']) <= 1e-14 * abs(de['best'])
+                     else ""),
                   flush=True)
     print()
     print("trial and error against the patterns synth realised (random matrices until every sign holds, "

@@ -90,8 +90,8 @@ REACH_RATIO = 1e-3
 ROUND_LOSS = 0.0
 ROUND_DIGITS = (1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15)
 #: Second-order polish (:func:`_sqp_polish`, SLSQP): rounds (the frozen rows are re-read after
-#: each) and iterations per round, for every start (SQP_ITERS is realise's default ``sqp_iters``)
-#: and for the final polish of the best start.
+#: each) and iterations per round, for every start (realise's default ``sqp_iters``), and for
+#: the final polish of the best start of a full run whose starts were given fewer iterations.
 SQP_ROUNDS, SQP_ITERS = 2, 100
 POLISH_ROUNDS, POLISH_ITERS = 3, 200
 #: Entries below SNAP_ZERO (units of r_max) are tried as exact zeros when rounding.
@@ -1116,9 +1116,10 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
     seed, starts : random starts are reproducible for a seed.
     time_limit : seconds; the best verified result so far is returned.
     initial : optional float matrix to start from (tried first).
-    sqp_iters, sqp_rounds : SLSQP iterations per round, and rounds, of each start's
-        second-order polish (0 iterations: none).
-        With ``max_iter`` >= 100 the best start is polished again to convergence.
+    sqp_iters, sqp_rounds : with every minor's sign given, SLSQP iterations per round, and
+        rounds, of each start's second-order polish (0 iterations: none). Otherwise (and when
+        a full run, ``max_iter`` >= 100, gives its starts fewer than SQP_ITERS) only the best
+        start is polished, to convergence.
 
     Returns
     -------
@@ -1349,7 +1350,7 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
             else:
                 x, score, it = _slp(x, cap_rows, con, bounds, max_iter=max_iter, stop_at=None, deadline=deadline)
                 total_it += it
-            if sqp_iters and (deadline is None or time.monotonic() < deadline):
+            if full_pattern and sqp_iters and (deadline is None or time.monotonic() < deadline):
                 xq, sq, nq = _sqp_polish(x, fac, sets, sig, delta * 1.02, delta * 1.01, bounds, n, m,
                                          rounds=sqp_rounds, max_iter=sqp_iters, all_rows=full_pattern)
                 total_it += nq
@@ -1372,7 +1373,7 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
         return result("not_realised", starts_tried=tried, iterations=total_it, message=msg)
 
     # ---------------- round to short decimals and re-check exactly
-    if (objective != "margin" and max_iter >= 100 and (sqp_iters < POLISH_ITERS or sqp_rounds < POLISH_ROUNDS)
+    if (objective != "margin" and max_iter >= 100 and (not full_pattern or 0 < sqp_iters < SQP_ITERS)
             and (deadline is None or time.monotonic() < deadline)):
         # polish the winner to convergence, so that rounding, not the optimiser, sets the last digits
         xq, sq, nq = _sqp_polish(best[1], fac, sets, sig, delta * 1.02, delta * 1.01, bounds, n, m,

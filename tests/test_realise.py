@@ -11,7 +11,7 @@ from synth.capacity import capacity_profile
 from synth.errors import InputError
 from synth.minors import exact_minor
 from synth.paper import NAMED_PATTERNS
-from synth.realise import (_Facets, cyclic_start, fault_tolerant_capacity_fast, grassmann_plucker_violation,
+from synth.realise import (_cofactors, _Facets, cyclic_start, fault_tolerant_capacity_fast, grassmann_plucker_violation,
                            parse_routing, realise)
 from synth.verify import exact_minor_signs, verify_fault_tolerance
 
@@ -238,3 +238,53 @@ def test_lp_backends_agree():
         assert d1[0] == pytest.approx(0.1) and (d1 >= L - 1e-9).all() and (d1 <= U + 1e-9).all()
     d, t = out["clarabel"][0]
     assert (A @ d + c).min() == pytest.approx(t, abs=1e-6) and (E @ d + e).min() >= -1e-7
+
+
+@pytest.mark.parametrize("n,m,f,tmin", [(2, 5, 1, 0.0), (3, 7, 1, 0.1), (3, 7, 2, 0.0), (4, 9, 2, 0.1)])
+def test_split_rows_give_the_same_capacity_and_their_gradients(n, m, f, tmin):
+    rng = np.random.default_rng(n * 10 + m + f)
+    fac = _Facets(n, m, f, tmin, 1.0, None)
+    for extra in (1, 2, m):
+        B = rng.uniform(-1, 1, (n, m))
+        v, _ = fac.evaluate(B)
+        vs, aux = fac.evaluate_split(B, extra)
+        assert vs.min() == pytest.approx(v.min(), rel=1e-13, abs=1e-14)
+        rows = np.flatnonzero(np.isfinite(vs))
+        G = fac.gradients(B, rows, vs, aux)
+        eps, x = 1e-6, B.ravel()
+        for k in range(n * m):
+            xp, xm = x.copy(), x.copy()
+            xp[k] += eps
+            xm[k] -= eps
+            num = (fac.evaluate_split(xp.reshape(n, m), extra)[0][rows]
+                   - fac.evaluate_split(xm.reshape(n, m), extra)[0][rows]) / (2 * eps)
+            ok = np.isfinite(num)       # a row whose failure set changes within ±eps is skipped
+            assert np.allclose(num[ok], G[ok, k], atol=1e-6)
+
+
+@pytest.mark.parametrize("n", [2, 3, 4, 5])
+def test_cofactors_match_minor_expansion(n):
+    rng = np.random.default_rng(n)
+    M = rng.normal(size=(40, n, n))
+    M[:10, :, -1] = M[:10, :, :-1] @ rng.normal(size=n - 1)     # singular ones too
+    idx = np.arange(n)
+    ref = np.empty_like(M)
+    for i in range(n):
+        for j in range(n):
+            sub = M[:, idx != i][:, :, idx != j]
+            ref[:, i, j] = (-1) ** (i + j) * (np.linalg.det(sub) if n > 2 else sub[:, 0, 0])
+    assert np.allclose(_cofactors(M), ref, atol=1e-12)
+
+
+def test_vectorised_grassmann_plucker_check_agrees_with_the_scan(monkeypatch):
+    import synth.realise as R
+    rng = np.random.default_rng(3)
+    for n, m in [(2, 5), (3, 6), (3, 7)]:
+        sets = list(combinations(range(m), n))
+        for _ in range(100):
+            p = {S: int(rng.choice([-1, 1])) for S in sets if rng.random() < 0.9}
+            fast = grassmann_plucker_violation(p, n, m)
+            monkeypatch.setattr(R, "comb", lambda a, b: 10 ** 9)     # force the plain scan
+            slow = grassmann_plucker_violation(p, n, m)
+            monkeypatch.undo()
+            assert fast == slow

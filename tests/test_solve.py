@@ -10,7 +10,7 @@ from synth.cli import main
 from synth.combinatorics import parse_label
 from synth.criteria import paper_criterion_holds, paper_variables
 from synth.realise import parse_routing
-from synth.solve import parse_pattern, solve
+from synth.solve import parse_pattern, solve, solve_text
 from synth.verify import exact_minor_signs, verify_fault_tolerance, verify_signs
 
 JSON_KEYS = {"dof", "tendons", "faults", "criterion", "pattern", "matrix", "minor_signs", "minor_margin",
@@ -109,6 +109,22 @@ def test_direct_mode_for_many_minors():
     r = solve(4, 9, faults=1, seed=0, starts=2)
     assert r.method == "direct" and "directly" in r.search
     independently_checked(r, 1)
+    # no sign is fixed in direct mode, so --margin is reported, not imposed, and says so
+    assert r.to_json()["margin_imposed"] is False
+    assert "NOT imposed" in solve_text(r)
+
+
+def test_margin_is_imposed_when_patterns_are_enumerated():
+    r = solve(2, 5, margin=0.05, seed=0)
+    assert r.to_json()["margin_imposed"] is True
+    assert r.minor_margin >= 0.05 * (1 - 1e-9)
+
+
+def test_rounding_keeps_the_optimised_capacity():
+    # (2, 5, 1): the optimum is a vertex, ~0.60739056325720; rounding to short decimals used to cost 1.4e-7
+    r = solve(2, 5, criterion="exact", seed=0)
+    independently_checked(r, 1)
+    assert r.fault_tolerant_capacity > 0.6073905632571
 
 
 def test_cli_json_and_design_file_round_trip(tmp_path, capsys):
@@ -165,6 +181,8 @@ def test_exact_criterion_tries_every_class_and_keeps_the_best():
     # the design's full sign pattern is the class it came from
     assert all(a.minor_signs[k] == s for k, s in
                {"".join(str(i + 1) for i in S): s for S, s in r.pattern.items()}.items())
+    # the exact criterion covers the paper's patterns' full classes: its best is at least as strong
+    assert r.fault_tolerant_capacity >= solve(3, 7, seed=0).fault_tolerant_capacity - 1e-9
 
 
 def test_cli_routing_mask_may_start_with_minus(capsys):
