@@ -110,6 +110,9 @@ SPLIT_EXTRA = 2
 #: The second-order polish keeps at most this many of the lowest facet rows; with every minor's
 #: sign fixed it takes every failure set of every facet when there are at most SQP_ALL_ROWS.
 SQP_ROWS, SQP_ALL_ROWS = 600, 20_000
+#: :func:`feasible_starts` (batched Gauss–Newton to the pattern's signs): target |D_S| (internal
+#: units, r_max = 1; at least 4δ), largest change of an entry per step, steps.
+GN_TARGET, GN_RHO, GN_ITERS = 0.2, 0.3, 40
 
 
 @dataclass(frozen=True)
@@ -142,13 +145,16 @@ class Realisation:
     message: str
     verification: Verification | None = None
     gp_violation: tuple | None = None     # (A, a, b, c, d) 0-based for "not_chirotope"
+    float_matrix: np.ndarray | None = None   # "screened" (``screen=True``): the float matrix only
 
     @property
     def ok(self) -> bool:
         return self.status == "realised"
 
     def matrix_float(self) -> np.ndarray | None:
-        return None if self.matrix is None else np.array([[float(x) for x in r] for r in self.matrix])
+        if self.matrix is None:
+            return None if self.float_matrix is None else np.array(self.float_matrix, float)
+        return np.array([[float(x) for x in r] for r in self.matrix])
 
 
 # ------------------------------------------------------------------ routing
@@ -481,9 +487,10 @@ class _Facets:
             else:
                 y = np.sign(u[h]) * self.box[None, :]
             BS = np.transpose(B[:, self.hyper[h]], (1, 0, 2))   # (K, n, n−1)
-            Cw = _cofactors(np.concatenate([BS, w[:, :, None]], axis=2))[:, :, :n - 1]
-            Cy = _cofactors(np.concatenate([BS, y[:, :, None]], axis=2))[:, :, :n - 1]
-            dS = (Cw - g[:, None, None] * Cy) / ph[:, None, None]
+            # d/dB_S of (u·w − g·φ(u))/φ: the cofactors of [B_S, (w − g·y)/φ] (linear in the last
+            # column, so one batch instead of one for w and one for y)
+            z = (w - g[:, None] * y) / ph[:, None]
+            dS = _cofactors(np.concatenate([BS, z[:, :, None]], axis=2))[:, :, :n - 1]
             cols = self.hyper[h]                            # (K, n−1)
             kk = np.arange(K)[:, None, None]
             ii = np.arange(n)[None, :, None]
@@ -822,6 +829,112 @@ class _Bounds:
         return L, U
 
 
+def _make_bounds(n: int, m: int, rmin: float, mask: np.ndarray | None) -> tuple[_Bounds, float]:
+    """Entry bounds in internal units (r_max = 1) for radius floor ``rmin`` and a routing mask."""
+    fixed_min = max(rmin, MASK_MIN_FRACTION)
+    N = n * m
+    lo = -np.ones(N)
+    hi = np.ones(N)
+    side_free = np.zeros(N, dtype=bool)
+    if mask is not None:
+        fl = mask.ravel()
+        lo[fl == "0"] = hi[fl == "0"] = 0.0
+        lo[fl == "+"] = fixed_min
+        hi[fl == "-"] = -fixed_min
+        side_free = (fl == "*") & (rmin > 0)
+    else:
+        side_free[:] = rmin > 0
+    return _Bounds(lo, hi, side_free, rmin), fixed_min
+
+
+def _random_starts(rng: np.random.Generator, k: int, n: int, m: int, rmin: float, mask, fixed_min: float):
+    """k random start matrices (flat, internal units): magnitudes in [max(r_min, 0.2), 1], random signs,
+    the mask's fixed entries and sides imposed."""
+    N = n * m
+    mag = rng.uniform(max(rmin, 0.2), 1.0, (k, N))
+    sgn = np.where(rng.random((k, N)) < 0.5, -1.0, 1.0)
+    x = mag * sgn
+    if mask is not None:
+        fl = mask.ravel()
+        x[:, fl == "0"] = 0.0
+        x[:, fl == "+"] = np.maximum(np.abs(x[:, fl == "+"]), fixed_min)
+        x[:, fl == "-"] = -np.maximum(np.abs(x[:, fl == "-"]), fixed_min)
+    return x
+
+
+def feasible_starts(patterns: Sequence[Mapping[tuple[int, ...], int]], n: int, m: int, *, starts: int = 2,
+                    margin: float | None = None, radius_max: float = 1.0, radius_min: float = 0.0, routing=None,
+                    seed: int = 0, iters: int | None = None) -> list[list[np.ndarray]]:
+    """Start matrices for many patterns at once: for each pattern, up to ``starts`` float matrices
+    (user units) that already have every sign of the pattern with |D_S| ≥ 2δ, within the radius
+    limits and the routing mask.
+
+    All patterns × starts are moved together by damped Gauss–Newton steps (batched numpy, no LP):
+    from random matrices, each step is the least-norm change that lifts every minor below the
+    target GN_TARGET (internal units, r_max = 1) to it, linearised, capped at GN_RHO per entry and
+    projected back into the limits. A start still wrong after ``iters`` steps is dropped (the
+    caller's own random starts, with the LP feasibility phase, take over). Reproducible for a seed.
+    """
+    if not patterns:
+        return []
+    iters = GN_ITERS if iters is None else int(iters)
+    mask = parse_routing(routing, n, m)
+    R = float(radius_max)
+    rmin = float(radius_min) / R
+    delta = (float(margin) if margin is not None else DEFAULT_MARGIN_FRACTION * R ** n) / R ** n
+    bounds, fixed_min = _make_bounds(n, m, rmin, mask)
+    mi = minor_index(n, m)
+    sets = mi.sets
+    K, N = len(sets), n * m
+    pos = {S: k for k, S in enumerate(map(tuple, sets.tolist()))}
+    sig = np.zeros((len(patterns), K))
+    for i, p in enumerate(patterns):
+        for S, v in p.items():
+            sig[i, pos[tuple(S)]] = v
+    sig = np.repeat(sig, starts, axis=0)                     # (P, K), 0: minor not constrained
+    rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x6E]))
+    X = _random_starts(rng, len(sig), n, m, rmin, mask, fixed_min)
+    free = bounds.hi - bounds.lo > 1e-15
+    need, target = 2.0 * delta, max(GN_TARGET, 4.0 * delta)
+    flat = np.arange(n)[None, :, None] * m + sets[:, None, :]          # (K, n, n): entry (i, S_j)
+    done = np.zeros(len(sig), dtype=bool)
+    act = np.arange(len(sig))
+    for _ in range(iters + 1):
+        B = X[act].reshape(-1, n, m)
+        sub = np.transpose(B[:, :, sets], (0, 2, 1, 3))               # (P, K, n, n)
+        v = sig[act] * np.linalg.det(sub)
+        ok = ((v >= need) | (sig[act] == 0)).all(axis=1)
+        done[act[ok]] = True
+        keep = ~ok
+        act, v, sub = act[keep], v[keep], sub[keep]
+        if not len(act) or _ == iters:
+            break
+        P = len(act)
+        C = _cofactors(sub.reshape(-1, n, n)).reshape(P, K, n, n)
+        J = np.zeros((P, K, N))
+        J[:, np.arange(K)[:, None, None], flat] = C
+        low = (sig[act] != 0) & (v < target)
+        J *= (sig[act] * low)[:, :, None]
+        J[:, :, ~free] = 0.0
+        r = np.where(low, target - v, 0.0)
+        M = J @ np.transpose(J, (0, 2, 1))
+        M[:, np.arange(K), np.arange(K)] += 1e-9 + (~low)
+        y = np.linalg.solve(M, r[:, :, None])[:, :, 0]
+        d = np.einsum("pk,pkn->pn", y, J)
+        step = np.abs(d).max(axis=1)
+        d *= np.minimum(1.0, GN_RHO / np.maximum(step, 1e-300))[:, None]
+        x = np.clip(X[act] + d, bounds.lo, bounds.hi)
+        if bounds.side_free.any():
+            sf = bounds.side_free[None, :] & (np.abs(x) < rmin)
+            x = np.where(sf, np.where(X[act] >= 0, rmin, -rmin), x)
+        X[act] = x
+    out: list[list[np.ndarray]] = []
+    for i in range(len(patterns)):
+        rows = [X[i * starts + k].reshape(n, m) * R for k in range(starts) if done[i * starts + k]]
+        out.append(rows)
+    return out
+
+
 def _lowest(vals: np.ndarray, k: int) -> np.ndarray:
     """Indices of the k smallest finite values (all when fewer)."""
     idx = np.flatnonzero(np.isfinite(vals))
@@ -966,6 +1079,8 @@ def _sqp_polish(x0: np.ndarray, fac: "_Facets", sets: np.ndarray, sig: np.ndarra
         lo_abs, hi_abs = x_best[fr] + L[fr], x_best[fr] + U[fr]
         rows_all = np.arange(len(order))
         vcache, jcache = {}, {}
+        exact_rows = extra == m and len(order) == len(fin)
+        seen = [f_best, None]
 
         def full(z):
             x = x_best.copy()
@@ -980,6 +1095,12 @@ def _sqp_polish(x0: np.ndarray, fac: "_Facets", sets: np.ndarray, sig: np.ndarra
                 cv = [g - z[-1]]
                 if len(s_sets):
                     cv.append(s_sig * _minors_and_grads(B, s_sets, grads=False)[0] - shift)
+                if exact_rows:
+                    # the rows are the capacity itself: remember the best point SLSQP visits that
+                    # keeps the signs, so that a run cut short still returns its best feasible iterate
+                    gm = float(g.min())
+                    if gm > seen[0] and np.all((z[:-1] >= lo_abs) & (z[:-1] <= hi_abs)) and feasible(full(z)):
+                        seen[0], seen[1] = gm, z.copy()
                 vcache.clear()
                 vcache[key] = (np.concatenate(cv), g, ax)
             return vcache[key][0]
@@ -1013,6 +1134,11 @@ def _sqp_polish(x0: np.ndarray, fac: "_Facets", sets: np.ndarray, sig: np.ndarra
         iters += int(getattr(res, "nit", 0) or 0)
         x = np.clip(full(np.asarray(res.x, float)), bounds.lo, bounds.hi)
         fx = true_val(x)
+        if seen[1] is not None and (seen[0] > fx or not feasible(x)):
+            xs = np.clip(full(seen[1]), bounds.lo, bounds.hi)
+            fs = true_val(xs)
+            if np.isfinite(fs) and feasible(xs) and (fs > fx or not feasible(x)):
+                x, fx = xs, fs
         if not (np.isfinite(fx) and fx > f_best and feasible(x)):
             break
         gain = fx - f_best
@@ -1094,7 +1220,8 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
             radius_min: float = 0.0, routing=None, limits: Limits = Limits(), faults: int = 1,
             objective: str = "capacity", torque_box=None, seed: int = 0, starts: int = 8,
             time_limit: float | None = None, max_iter: int = 200, initial=None,
-            sqp_iters: int = SQP_ITERS, sqp_rounds: int = SQP_ROUNDS, progress: Callable[[str], None] | None = None) -> Realisation:
+            sqp_iters: int = SQP_ITERS, sqp_rounds: int = SQP_ROUNDS, screen: bool = False,
+            progress: Callable[[str], None] | None = None) -> Realisation:
     """Find a structure matrix with the given minor signs, margins and limits.
 
     Parameters
@@ -1115,7 +1242,10 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
         ``"torque_box"`` (maximise the scale of the box |τ_i| ≤ s·torque_box_i).
     seed, starts : random starts are reproducible for a seed.
     time_limit : seconds; the best verified result so far is returned.
-    initial : optional float matrix to start from (tried first).
+    initial : optional float matrix (or several, shape (k, n, m)) to start from, tried first.
+    screen : a screening run: stop after the starts, without the final polish, rounding or exact
+        check; status ``"screened"`` with the best float matrix in ``float_matrix`` and its float
+        figures (a ranking, not a design).
     sqp_iters, sqp_rounds : with every minor's sign given, SLSQP iterations per round, and
         rounds, of each start's second-order polish (0 iterations: none). Otherwise (and when
         a full run, ``max_iter`` >= 100, gives its starts fewer than SQP_ITERS) only the best
@@ -1183,20 +1313,9 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
     tmin, tmax = limits.tension_min / limits.tension_max, 1.0
     delta_user = float(margin) if margin is not None else DEFAULT_MARGIN_FRACTION * R ** n
     delta = delta_user / R ** n
-    fixed_min = max(rmin, MASK_MIN_FRACTION)
     N = n * m
-    lo = -np.ones(N)
-    hi = np.ones(N)
-    side_free = np.zeros(N, dtype=bool)
-    if mask is not None:
-        fl = mask.ravel()
-        lo[fl == "0"] = hi[fl == "0"] = 0.0
-        lo[fl == "+"] = fixed_min
-        hi[fl == "-"] = -fixed_min
-        side_free = (fl == "*") & (rmin > 0)
-    else:
-        side_free[:] = rmin > 0
-    bounds = _Bounds(lo, hi, side_free, rmin)
+    bounds, fixed_min = _make_bounds(n, m, rmin, mask)
+    lo, hi = bounds.lo, bounds.hi
 
     sets = np.array(list(pat.keys()), dtype=np.int64).reshape(-1, n)
     sig = np.array(list(pat.values()), dtype=float)
@@ -1286,11 +1405,13 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
     free_layout = mask is None or bool((mask == "*").all())
     use_cyclic = not pat and free_layout and objective != "margin"
 
+    inits = [] if initial is None else list(np.asarray(initial, float).reshape(-1, N))
+    inits = [np.clip(x0 / R, lo, hi) for x0 in inits]
+
     def start_point(k):
-        if k == 0 and initial is not None:
-            x = np.asarray(initial, float).reshape(N) / R
-            return np.clip(x, lo, hi)
-        if use_cyclic and k == (0 if initial is None else 1):
+        if k < len(inits):
+            return inits[k].copy()
+        if use_cyclic and k == len(inits):
             return cyclic_start(n, m, max(rmin, 0.0)).ravel()
         rng = np.random.default_rng(rng_master.spawn(k + 1)[k])
         mag = rng.uniform(max(rmin, 0.2), 1.0, N)
@@ -1371,6 +1492,17 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
         if deadline is not None and time.monotonic() > deadline:
             msg += " (time limit reached)"
         return result("not_realised", starts_tried=tried, iterations=total_it, message=msg)
+
+    if screen:
+        xb = best[1].reshape(n, m)
+        msets = sets if len(sets) else minor_index(n, m).sets
+        mg = float(np.abs(_minors_and_grads(xb, msets, grads=False)[0]).min())
+        return result("screened", float_matrix=xb * R, minor_margin=mg * R ** n,
+                      fault_tolerant_capacity=(float(best[0]) * R * limits.tension_max
+                                               if objective == "capacity" else None),
+                      starts_tried=tried, iterations=total_it,
+                      message=f"screening run: float matrix, not rounded or checked exactly, after {total_it} "
+                              f"iteration(s)")
 
     # ---------------- round to short decimals and re-check exactly
     if (objective != "margin" and max_iter >= 100 and (not full_pattern or 0 < sqp_iters < SQP_ITERS)

@@ -34,7 +34,7 @@ from . import exact as X
 from .combinatorics import label, parse_label
 from .errors import InputError
 from .problem import Design, Limits
-from .realise import Realisation, parse_routing, realise
+from .realise import Realisation, feasible_starts, parse_routing, realise
 
 CRITERIA = ("paper", "exact")
 #: Pattern enumeration is attempted only up to this many n×n minors (C(m, n)):
@@ -46,10 +46,15 @@ MAX_CLASSES = 60
 #: With more classes than this, each is first screened by one short run (one start, at most
 #: SCREEN_ITERS LPs per phase and SCREEN_SQP_ITERS iterations of one SQP round) and only the
 #: SCREEN_KEEP best are optimised in full.
-SCREEN_ABOVE, SCREEN_ITERS, SCREEN_SQP_ITERS, SCREEN_KEEP = 6, 25, 10, 3
+SCREEN_ABOVE, SCREEN_ITERS, SCREEN_SQP_ITERS, SCREEN_KEEP, SCREEN_STARTS = 6, 25, 10, 3, 1
 #: Starts for each class optimised in full after screening: the screening run's matrix (a warm
 #: start, continued to convergence) and REFINE_STARTS − 1 new random ones.
 REFINE_STARTS = 1
+#: Classes given a second short screening run before the SCREEN_KEEP best are optimised in full.
+SCREEN_KEEP2 = 8
+#: The best class after refinement is optimised once more from this many new starts (a class can
+#: have several local optima; the best of all its runs is kept).
+WINNER_STARTS = 1
 #: Seconds given to the pattern search (it returns what it has found by then).
 SEARCH_TIME = 20.0
 
@@ -352,52 +357,92 @@ def solve(n: int, m: int, *, faults: int = 1, criterion: str = "paper", pattern=
         last_msg = ""
         rows: dict[int, ClassTried] = {}
         results: dict[int, Realisation] = {}
+        # every class's starts at once, already with the pattern's signs (batched Gauss-Newton, no LP)
+        k0 = SCREEN_STARTS + max(REFINE_STARTS - 1, WINNER_STARTS) if screen else starts
+        inits = feasible_starts(candidates, n, m, starts=k0, margin=delta, radius_max=float(radius_max),
+                                radius_min=float(radius_min), routing=mask, seed=seed)
         for i, p in enumerate(candidates):
             if deadline is not None and time.monotonic() > deadline and results:
                 break
             t1 = time.monotonic()
             left = remaining()
             tl = None if left is None else left / max(1, len(candidates) - i + (SCREEN_KEEP if screen else 0))
-            if screen:      # successive halving: one short run per class, then the best few in full
-                r = realise(p, n, m, starts=1, max_iter=SCREEN_ITERS, sqp_iters=SCREEN_SQP_ITERS, sqp_rounds=1,
-                            time_limit=tl, **common)
+            if screen:      # successive halving: short runs for every class, then the best few in full
+                r = realise(p, n, m, starts=SCREEN_STARTS, initial=inits[i][:SCREEN_STARTS] or None, max_iter=SCREEN_ITERS,
+                            sqp_iters=SCREEN_SQP_ITERS, sqp_rounds=1, screen=True, time_limit=tl, **common)
             else:
-                r = realise(p, n, m, starts=starts, time_limit=tl, **common)
+                r = realise(p, n, m, starts=starts, initial=inits[i] or None, time_limit=tl, **common)
             name = _named(p, n, m)
-            rows[i] = ClassTried(i + 1, name, len(p), r.status, r.fault_tolerant_capacity, r.minor_margin,
-                                 time.monotonic() - t1, r.fault_tolerant_capacity if screen else None)
+            rows[i] = ClassTried(i + 1, name, len(p), r.status, None if screen else r.fault_tolerant_capacity,
+                                 r.minor_margin, time.monotonic() - t1, r.fault_tolerant_capacity if screen else None)
             say(f"class {i + 1}/{len(candidates)}{' ' + name if name else ''}: {r.status}"
-                + (f", fault-tolerant capacity {r.fault_tolerant_capacity:.4g}" if r.ok else "")
+                + (f", fault-tolerant capacity {r.fault_tolerant_capacity:.4g}"
+                   if r.fault_tolerant_capacity is not None else "")
                 + (" (screening run)" if screen else ""))
             last_msg = r.message
-            if r.ok:
+            if r.status in ("realised", "screened") and r.fault_tolerant_capacity is not None:
                 results[i] = r
         if screen and results:
+            # second round: the SCREEN_KEEP2 best continue their short run from its matrix (a fresh
+            # quasi-Newton model, so another SCREEN_SQP_ITERS iterations) before the final cut
+            for i in sorted(results, key=lambda i: -results[i].fault_tolerant_capacity)[:SCREEN_KEEP2]:
+                if deadline is not None and time.monotonic() > deadline:
+                    break
+                t1 = time.monotonic()
+                r = realise(candidates[i], n, m, starts=1, initial=results[i].matrix_float(), max_iter=SCREEN_ITERS,
+                            sqp_iters=SCREEN_SQP_ITERS, sqp_rounds=1, screen=True, time_limit=remaining(), **common)
+                old = rows[i]
+                if r.status == "screened" and r.fault_tolerant_capacity > results[i].fault_tolerant_capacity:
+                    results[i] = r
+                rows[i] = ClassTried(old.index, old.name, old.minors, old.status, None, old.minor_margin,
+                                     old.seconds + time.monotonic() - t1, results[i].fault_tolerant_capacity)
             top = sorted(results, key=lambda i: -results[i].fault_tolerant_capacity)[:SCREEN_KEEP]
             for rank, i in enumerate(top):
-                if deadline is not None and time.monotonic() > deadline:
+                if deadline is not None and time.monotonic() > deadline and any(r.ok for r in results.values()):
                     break
                 t1 = time.monotonic()
                 left = remaining()
                 tl = None if left is None else left / max(1, len(top) - rank)
-                r = realise(candidates[i], n, m, starts=min(starts, REFINE_STARTS), time_limit=tl,
-                            initial=results[i].matrix_float(), **common)
+                extra = [x for x in inits[i][SCREEN_STARTS:REFINE_STARTS - 1 + SCREEN_STARTS]]
+                r = realise(candidates[i], n, m, starts=REFINE_STARTS, time_limit=tl,
+                            initial=[results[i].matrix_float()] + extra, **common)
                 old = rows[i]
-                if r.ok and r.fault_tolerant_capacity >= results[i].fault_tolerant_capacity:
+                last_msg = r.message
+                if r.ok:
+                    results[i] = r
+                else:
+                    del results[i]
+                rows[i] = ClassTried(old.index, old.name, old.minors, r.status, r.fault_tolerant_capacity,
+                                     r.minor_margin, old.seconds + time.monotonic() - t1, old.screen_capacity,
+                                     refined=True)
+                say(f"class {i + 1} refined: {r.status}"
+                    + (f", fault-tolerant capacity {r.fault_tolerant_capacity:.4g}" if r.ok else ""))
+        done = [i for i, r in results.items() if r.ok]
+        if screen and done and WINNER_STARTS and (deadline is None or time.monotonic() < deadline):
+            # the best class again from new starts: a class can have more than one local optimum
+            i = max(done, key=lambda j: results[j].fault_tolerant_capacity)
+            new = inits[i][SCREEN_STARTS:SCREEN_STARTS + WINNER_STARTS]
+            if new:
+                t1 = time.monotonic()
+                r = realise(candidates[i], n, m, starts=len(new), initial=new, time_limit=remaining(), **common)
+                old = rows[i]
+                if r.ok and r.fault_tolerant_capacity > results[i].fault_tolerant_capacity:
                     results[i] = r
                 rr = results[i]
                 rows[i] = ClassTried(old.index, old.name, old.minors, rr.status, rr.fault_tolerant_capacity,
                                      rr.minor_margin, old.seconds + time.monotonic() - t1, old.screen_capacity,
                                      refined=True)
-                say(f"class {i + 1} refined: fault-tolerant capacity {rr.fault_tolerant_capacity:.4g}")
+                say(f"class {i + 1} from {len(new)} new start(s): fault-tolerant capacity "
+                    f"{rr.fault_tolerant_capacity:.4g}")
         tried = [rows[i] for i in sorted(rows)]
         for i, r in results.items():
-            if best is None or r.fault_tolerant_capacity > best[0]:
+            if r.ok and (best is None or r.fault_tolerant_capacity > best[0]):
                 best = (r.fault_tolerant_capacity, r, candidates[i])
         if screen:
             k = min(starts, REFINE_STARTS)
-            search_note += (f"; every class screened by one short run, the best {SCREEN_KEEP} optimised in full "
-                            f"from the screening run's matrix" + (f" and {k - 1} new start(s)" if k > 1 else ""))
+            search_note += (f"; every class screened by {SCREEN_STARTS} short run(s), the best {SCREEN_KEEP} "
+                            f"optimised in full from their screening matrix"
+                            + (f" and {k - 1} new start(s)" if k > 1 else ""))
 
     if best is None:
         msg = ("no matrix found: " + last_msg) if last_msg else "no matrix found"

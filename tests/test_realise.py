@@ -288,3 +288,38 @@ def test_vectorised_grassmann_plucker_check_agrees_with_the_scan(monkeypatch):
             slow = grassmann_plucker_violation(p, n, m)
             monkeypatch.undo()
             assert fast == slow
+
+
+def test_feasible_starts_have_the_signs_within_limits_and_mask():
+    import numpy as np
+
+    from synth.realise import feasible_starts
+    from synth.search import enumerate_patterns
+
+    reps = enumerate_patterns(3, 7, 1, criterion="exact").representatives[:6]
+    mask = "*******;*******;*******"
+    for kw in (dict(), dict(radius_max=0.8, radius_min=0.1, margin=0.005, routing=mask)):
+        out = feasible_starts(reps, 3, 7, starts=2, seed=1, **kw)
+        assert out == [] or len(out) == len(reps)
+        again = feasible_starts(reps, 3, 7, starts=2, seed=1, **kw)
+        delta = kw.get("margin", 0.01)
+        for p, xs, ys in zip(reps, out, again):
+            assert len(xs) <= 2 and all(np.array_equal(x, y) for x, y in zip(xs, ys))     # seeds reproduce
+            for x in xs:
+                assert np.abs(x).max() <= kw.get("radius_max", 1.0) + 1e-15
+                assert (np.abs(x) >= kw.get("radius_min", 0.0) - 1e-15).all()
+                for S, s in p.items():
+                    assert s * np.linalg.det(x[:, list(S)]) >= 2 * delta * (1 - 1e-9)
+    assert sum(len(x) for x in feasible_starts(reps, 3, 7, starts=2)) >= len(reps)
+
+
+def test_screening_run_is_a_float_ranking_and_refines_to_a_checked_design():
+    from synth.realise import realise
+    from synth.search import enumerate_patterns
+
+    p = enumerate_patterns(3, 7, 1, criterion="exact").representatives[0]
+    s = realise(p, 3, 7, starts=1, max_iter=25, sqp_iters=10, sqp_rounds=1, screen=True, seed=0)
+    assert s.status == "screened" and s.matrix is None and s.float_matrix is not None and not s.ok
+    assert s.fault_tolerant_capacity > 0 and s.minor_margin >= 0.01 * (1 - 1e-9)
+    r = realise(p, 3, 7, starts=1, initial=s.matrix_float(), seed=0)
+    assert r.ok and r.verification.ok and r.fault_tolerant_capacity >= s.fault_tolerant_capacity - 1e-12

@@ -175,9 +175,15 @@ def test_exact_criterion_tries_every_class_and_keeps_the_best():
     a = independently_checked(r, 1)
     classes = enumerate_patterns(3, 7, 1, criterion="exact").classes
     assert len(r.classes) == classes
-    # every uniform rank-3 oriented matroid on 7 elements is realisable (Goodman-Pollack)
-    assert all(c.status == "realised" for c in r.classes)
-    assert r.fault_tolerant_capacity == pytest.approx(max(c.fault_tolerant_capacity for c in r.classes), rel=1e-12)
+    # every uniform rank-3 oriented matroid on 7 elements is realisable (Goodman-Pollack): each class
+    # was screened (float run) and the best few were realised and checked exactly
+    assert all(c.status in ("realised", "screened") and c.screen_capacity > 0 for c in r.classes)
+    refined = [c for c in r.classes if c.refined]
+    assert refined and all(c.status == "realised" for c in refined)
+    assert all(c.fault_tolerant_capacity is None for c in r.classes if not c.refined)
+    assert r.fault_tolerant_capacity == pytest.approx(max(c.fault_tolerant_capacity for c in refined), rel=1e-12)
+    best_screen = max(c.screen_capacity for c in r.classes)
+    assert r.fault_tolerant_capacity >= best_screen - 1e-12
     # the design's full sign pattern is the class it came from
     assert all(a.minor_signs[k] == s for k, s in
                {"".join(str(i + 1) for i in S): s for S, s in r.pattern.items()}.items())
@@ -190,3 +196,34 @@ def test_cli_routing_mask_may_start_with_minus(capsys):
     assert main(["solve", "--dof", "3", "--tendons", "7", "--routing", mask, "--json", "--quiet"]) == 0
     js = json.loads(capsys.readouterr().out)
     assert js["verified"] and js["routing"] == mask
+
+
+def test_exact_criterion_does_not_depend_on_the_class_representatives(monkeypatch):
+    """Renumbering tendons and negating a row preserve every limit, so the capacity of a class does
+    not depend on which member of it the search returns; the screening's short runs still do (a
+    class can be ranked below its true place, or end in a second local optimum), so this checks
+    the chosen design stays within 2 % of the reference for relabelled representatives."""
+    from dataclasses import replace
+
+    import numpy as np
+
+    import synth.search as search
+    from synth.combinatorics import minor_index
+    from synth.symmetry import act
+
+    n, m = 3, 7
+    ps = search.enumerate_patterns(n, m, 1, criterion="exact")
+    sets = [tuple(S) for S in minor_index(n, m).sets.tolist()]
+
+    def relabel(p, perm, sign):
+        y = act(n, m, perm, np.array([p[S] for S in sets], dtype=np.int8), sign)
+        return {S: int(v) for S, v in zip(sets, y)}
+
+    ref = solve(n, m, criterion="exact", seed=0).fault_tolerant_capacity
+    rng = np.random.default_rng(3)
+    for _ in range(2):
+        reps = [relabel(p, rng.permutation(m).tolist(), int(rng.choice([-1, 1]))) for p in ps.representatives]
+        monkeypatch.setattr(search, "enumerate_patterns", lambda *a, _r=reps, **k: replace(ps, representatives=_r))
+        r = solve(n, m, criterion="exact", seed=0)
+        independently_checked(r, 1)
+        assert r.fault_tolerant_capacity == pytest.approx(ref, rel=2e-2)
