@@ -19,10 +19,12 @@ sign variables, repeat — every labelled pattern once. ``orbits`` (exact
 criterion, default): the criterion is invariant under the group
 G = S_m × {±1} (tendon renumbering, global sign), so classes are
 enumerated instead. Lex-leader constraints (D_{1…n} > 0 and
-x ≤ τx, x ≤ −τx for every transposition τ) keep at least the
-lexicographically smallest member of each orbit; when the solver returns a
-pattern, its whole orbit is computed (vectorised over G), and every member
-that satisfies the lex-leader constraints is blocked, so each class costs one
+x ≤ gx, x ≤ −gx for every transposition and every product of two disjoint
+transpositions g, keys read in colex minor order) keep at least the smallest
+member of each orbit; when the solver returns a pattern, a pruned search over
+partial renumberings (:meth:`synth.symmetry.SymmetryGroup.analyse`) finds its
+canonical form, its stabiliser and every image that satisfies the
+lex-leader constraints, and all of those are blocked, so each class costs one
 solver call. The labelled count is Σ |G| / |stabiliser|.
 
 Both backends get the same generated constraints; the SAT backend encodes
@@ -48,6 +50,11 @@ from .errors import InputError, SolverError
 
 #: Patterns kept in ``PatternSearch.patterns`` when no ``limit`` is given (the count is always complete).
 PATTERN_LIST_CAP = 10_000
+
+#: Seconds left before a time limit below which the orbit search does not load the compiled orbit
+#: kernel (about 1 s from numba's disk cache, a few seconds to compile) and uses numpy instead, so
+#: that ``time_limit`` is honoured.
+KERNEL_LOAD_MARGIN = 10.0
 
 #: Above this many tendons the paper criterion's classes use the global sign only (m! renumberings to test).
 PAPER_SUBGROUP_MAX = 8
@@ -211,21 +218,24 @@ def encode_exact(n: int, m: int, faults: int) -> Encoding:
 
 
 def add_symmetry_breaking(enc: Encoding, n: int, m: int) -> None:
-    """Lex-leader constraints matching :meth:`synth.symmetry.SymmetryGroup.analyse`."""
-    from .symmetry import action_tables
+    """Lex-leader constraints matching :meth:`synth.symmetry.SymmetryGroup.analyse`.
+
+    Keys read the minors in colex order (:data:`SymmetryGroup.key_order`), so the
+    sequences compared here are the sign bits in that order.
+    """
+    from .symmetry import action_tables, symmetry_group
     N = len(enc.variables)
+    G = symmetry_group(n, m)
+    order = G.key_order.tolist()                  # key position → variable (lexicographic) position
     bit = [-(i + 1) for i in range(N)]           # literal "minor i is negative"
     enc.clauses.append([1])                       # D_{1…n} > 0 (x ≤ −x)
-    taus = []
-    for a, b in combinations(range(m), 2):
-        t = np.arange(m)
-        t[a], t[b] = b, a
-        taus.append(t)
-    src, sgn = action_tables(n, m, np.array(taus, dtype=np.int64).reshape(-1, m))
-    for k in range(len(taus)):
-        img = [bit[src[k, i]] * int(sgn[k, i]) for i in range(N)]   # bits of τ·x
-        enc.lex_leq(bit, img)
-        enc.lex_leq(bit, [-v for v in img])                          # bits of −τ·x
+    els = G.breakers                              # transpositions and double transpositions
+    src, sgn = action_tables(n, m, els) if len(els) else (np.zeros((0, N), int), np.zeros((0, N), int))
+    own = [bit[i] for i in order]
+    for k in range(len(els)):
+        img = [bit[src[k, i]] * int(sgn[k, i]) for i in order]     # bits of g·x, key order
+        enc.lex_leq(own, img)
+        enc.lex_leq(own, [-v for v in img])                        # bits of −g·x
 
 
 # ---------------------------------------------------------------------------
@@ -530,8 +540,10 @@ def enumerate_patterns(n: int, m: int, faults: int = 1, criterion: str = "paper"
                             else "none (classes not computed above 9 tendons)")
         else:
             from .symmetry import symmetry_group
-            G = symmetry_group(n, m)
+            from .symmetry import kernel_ready
+            G = symmetry_group(n, m)     # small tables only: nothing of size m! is built
             seen = set()
+            compiled = None
             while True:
                 if limit is not None and count >= limit:
                     stopped = "limit"
@@ -544,7 +556,10 @@ def enumerate_patterns(n: int, m: int, faults: int = 1, criterion: str = "paper"
                 if x is False:
                     complete = True
                     break
-                canon, stab, members = G.analyse(x)
+                if compiled is None and not kernel_ready() and deadline is not None \
+                        and deadline - time.monotonic() < KERNEL_LOAD_MARGIN:
+                    compiled = False      # too close to the time limit to load (or compile) the kernel
+                canon, stab, members = G.analyse(x, compiled=compiled)
                 if not any((members == x).all(axis=1)):
                     raise SolverError("internal: the solver's pattern violates the lex-leader constraints "
                                       "it was given (encoding and symmetry tables disagree)")

@@ -10,23 +10,31 @@ B (one joint axis) negates every minor: the global sign −χ. Both keep the
 fault-tolerance level and the chirotope axioms, so the exact criterion is
 invariant under the group G = S_m × {±1} of order 2·m!.
 
-Patterns are compared by a *key*: the bits "minor is negative" in
-lexicographic minor order, most significant first. The canonical form of a
+Patterns are compared by a *key*: the bits "minor is negative" in **colex**
+minor order (D_{123}, D_{124}, D_{134}, D_{234}, D_{125}, … — ordered by the
+largest tendon first), most significant first. The canonical form of a
 pattern is the image with the smallest key (so it starts with D_{1…n} > 0).
-Everything is vectorised over the whole group; tables are cached for m ≤ 9
-(9! = 362 880 permutations).
+
+Colex order is what makes a pruned search possible: the first C(k, n) key
+bits of an image π·x are the minors inside tendons {1..k}, and they depend
+only on π⁻¹ restricted to {1..k}. :meth:`SymmetryGroup.analyse` extends
+partial renumberings one tendon at a time and drops a partial map as soon as
+its known prefix already decides against it, so it visits a few thousand
+partial maps instead of scanning all m! images (9! = 362 880). Sign vectors
+themselves (and everything the search stores) stay in lexicographic minor
+order; only keys read them in colex order.
 """
 from __future__ import annotations
 
-from functools import lru_cache
-from itertools import combinations, permutations
-from math import factorial
+from functools import cached_property, lru_cache
+from itertools import combinations, islice, permutations
+from math import comb, factorial
 
 import numpy as np
 
-from .combinatorics import minor_index
+from .combinatorics import colex_rank, minor_index
 
-#: Largest m for which the whole group is tabulated (tables of 9!·C(9,4) entries, ~140 MB at worst).
+#: Largest m for which the search classifies up to the whole group S_m × {±1} (the orbit method).
 MAX_TABULATED_TENDONS = 9
 
 
@@ -63,161 +71,418 @@ def action_tables(n: int, m: int, perms: np.ndarray) -> tuple[np.ndarray, np.nda
 
 
 class SymmetryGroup:
-    """S_m × {±1} acting on sign vectors of the n×n minors of n × m matrices."""
+    """S_m × {±1} acting on sign vectors of the n×n minors of n × m matrices.
+
+    Nothing of size m! is stored: :meth:`analyse` and :meth:`canonical`
+    search over partial renumberings level by level (see the module
+    docstring), :meth:`images` and :meth:`orbit` compute images in chunks.
+    """
 
     def __init__(self, n: int, m: int):
         self.n, self.m = n, m
-        self.N = minor_index(n, m).size
-        self.perms = np.array(list(permutations(range(m))), dtype=np.int8)
-        self.order = 2 * len(self.perms)
-        src, sgn = action_tables(n, m, self.perms.astype(np.int64))
-        # one gather per image: index into [x, −x] (int64 indices take the fast path of np.take)
-        self.table = src.astype(np.int64) + np.where(sgn < 0, self.N, 0)
-        del src, sgn
-        self.words = (self.N + 63) // 64
-        self._mask = self._pack(np.full((1, self.N), -1, dtype=np.int8))[0]
-        # transposition generators and the composition map k -> index of τ∘perms[k]
+        mi = minor_index(n, m)
+        self.N = N = mi.size
+        self.order = 2 * factorial(m)
+        #: key position → lexicographic position of the minor (keys read minors in colex order)
+        self.key_order = np.argsort(colex_rank(mi.sets, m), kind="stable")
+        ksets = mi.sets[self.key_order]
+        self._cum = [comb(k, n) for k in range(m + 1)]    # minors inside {0..k-1}: the first C(k, n) key bits
+        # (n−1)-sets: colex rank → row of mi.hyper (ext tables are indexed by that row)
+        self._hyper_of_colex = np.empty(len(mi.hyper), dtype=np.int64)
+        self._hyper_of_colex[colex_rank(mi.hyper, m)] = np.arange(len(mi.hyper))
+        self._ext_index = np.where(mi.ext_index >= 0, mi.ext_index, N)    # N: a padding zero
+        self._ext_flip = mi.ext_sign < 0
+        self._binom = np.array([[comb(a, b) for b in range(n + 1)] for a in range(m + 1)], dtype=np.int64)
+        # new minors at level k (q(k) assigned): S ∪ {k} for the (n−1)-sets S ⊆ {0..k−1}, key order
+        self._new_S = [ksets[self._cum[k]:self._cum[k + 1], :n - 1] for k in range(m)]
+        # the group elements of the lex-leader constraints (transpositions (a b), a < b), as signed
+        # permutations of key positions: (g·y)[p] = (−1)^flip · y[pos]; g keeps "inside {0..k−1}"
+        # once k exceeds every tendon it moves
+        self.breakers = lex_leader_elements(m)
         self.transpositions = list(combinations(range(m), 2))
-        comp = []
-        P = self.perms.astype(np.int64)
-        for a, b in self.transpositions:
-            tau = np.arange(m)
-            tau[a], tau[b] = b, a
-            comp.append(perm_rank(tau[P]).astype(np.int32))
-        self.compose = np.array(comp, dtype=np.int32).reshape(len(comp), len(P))
+        if len(self.breakers):
+            src, sgn = action_tables(n, m, self.breakers)
+            inv_key = np.empty(N, dtype=np.int64)
+            inv_key[self.key_order] = np.arange(N)
+            self._tpos = inv_key[src[:, self.key_order]]
+            self._tflip = (sgn[:, self.key_order] < 0).astype(np.uint8)
+        else:
+            self._tpos = np.zeros((0, N), dtype=np.int64)
+            self._tflip = np.zeros((0, N), dtype=np.uint8)
+        # level at which g enters the comparisons: every tendon it moves placed and some key bit known
+        moved = self.breakers != np.arange(m)[None, :]
+        top = np.where(moved.any(axis=1), m - 1 - np.argmax(moved[:, ::-1], axis=1), 0)
+        self._tau_b = np.maximum(top, n - 1).astype(np.int64)
+        # flat copies for the compiled search
+        self._cum_arr = np.array(self._cum, dtype=np.int64)
+        self._newS_flat = np.zeros((N, max(n - 1, 1)), dtype=np.int64)
+        self._newS_flat[:, :n - 1] = ksets[:, :n - 1]
+        self._tpos = np.ascontiguousarray(self._tpos)
+        self._tflip = np.ascontiguousarray(self._tflip)
 
-    # -- keys -------------------------------------------------------------
-    def _pack(self, Y: np.ndarray) -> np.ndarray:
-        bits = np.packbits((Y < 0).astype(np.uint8), axis=1)
-        pad = self.words * 8 - bits.shape[1]
-        if pad:
-            bits = np.concatenate([bits, np.zeros((len(bits), pad), dtype=np.uint8)], axis=1)
-        return bits.view(">u8").astype(np.uint64)
+    # -- the whole group, on demand -----------------------------------------
+    @cached_property
+    def perms(self) -> np.ndarray:
+        """(m!, m) int8: every renumbering (tendon j → perms[k, j]), itertools order."""
+        return np.array(list(permutations(range(self.m))), dtype=np.int8).reshape(-1, self.m)
+
+    def _image_chunks(self, x: np.ndarray, perms=None, chunk: int = 20160):
+        x = np.asarray(x, dtype=np.int8)
+        it = permutations(range(self.m)) if perms is None else iter(map(tuple, perms))
+        while True:
+            block = list(islice(it, chunk))
+            if not block:
+                return
+            src, sgn = action_tables(self.n, self.m, np.array(block, dtype=np.int64))
+            yield (sgn * x[src]).astype(np.int8)
 
     def images(self, x: np.ndarray) -> np.ndarray:
-        """(m!, N) int8: π·x for every permutation (identity first)."""
-        x = np.asarray(x, dtype=np.int8)
-        return np.take(np.concatenate([x, -x]), self.table)
+        """(m!, N) int8: π·x for every permutation ``perms[k]`` (identity first)."""
+        return np.concatenate(list(self._image_chunks(x)))
 
-    def keys(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Keys of π·x and of −π·x for every π: two (m!, words) uint64 arrays."""
-        k = self._pack(self.images(x))
-        return k, k ^ self._mask
+    def orbit(self, x: np.ndarray, limit: int | None = None) -> np.ndarray:
+        """Distinct images of x under the whole group (at most ``limit``), x first."""
+        x = np.asarray(x, dtype=np.int8)
+        seen: set = set()
+        out = []
+        for Y in self._image_chunks(x):
+            for Z in (Y, -Y):
+                u, first = np.unique(Z, axis=0, return_index=True)
+                for row in u[np.argsort(first)]:
+                    b = row.tobytes()
+                    if b not in seen:
+                        seen.add(b)
+                        out.append(row)
+                        if limit is not None and len(out) >= limit:
+                            return np.array(out, dtype=np.int8)
+        return np.array(out, dtype=np.int8).reshape(-1, self.N)
+
+    def key(self, x: np.ndarray) -> tuple:
+        """Key of x: its "negative" bits in colex minor order (compare tuples lexicographically)."""
+        return tuple((np.asarray(x)[self.key_order] < 0).astype(int).tolist())
+
+    def canonical(self, x: np.ndarray) -> np.ndarray:
+        """The image of x with the smallest key (D_{1…n} > 0)."""
+        return self.analyse(x, members=False)[0]
 
     # -- what the search needs -------------------------------------------
-    def image_keys(self, x: np.ndarray) -> np.ndarray:
-        """Keys of π·x for every π, straight from the bits of x (one gather, one packbits)."""
-        x = np.asarray(x)
-        bits = np.concatenate([x < 0, x > 0]).astype(np.uint8)   # bit of D<0 for x and for −x
-        B = np.take(bits, self.table)
-        packed = np.packbits(B, axis=1)
-        pad = self.words * 8 - packed.shape[1]
-        if pad:
-            packed = np.concatenate([packed, np.zeros((len(packed), pad), dtype=np.uint8)], axis=1)
-        return packed.view(">u8").astype(np.uint64)
-
-    def _keys_rows(self, xx_bits: np.ndarray, rows: np.ndarray, cols=None) -> np.ndarray:
-        """Packed keys of the images ``rows`` (all minors, or the first ``cols``)."""
-        T = self.table[rows] if cols is None else self.table[rows, :cols]
-        packed = np.packbits(np.take(xx_bits, T), axis=1)
-        words = self.words if cols is None else 1
-        pad = words * 8 - packed.shape[1]
-        if pad:
-            packed = np.concatenate([packed, np.zeros((len(packed), pad), dtype=np.uint8)], axis=1)
-        return packed.view(">u8").astype(np.uint64)
-
-    def analyse(self, x: np.ndarray):
+    def analyse(self, x: np.ndarray, members: bool = True, compiled: bool | None = None):
         """(canonical sign vector, stabiliser order, images that satisfy the lex-leader constraints).
 
         The lex-leader constraints used by the search are: x[0] = +1, and
-        key(x) ≤ key(τ·x), key(x) ≤ key(−τ·x) for every transposition τ.
-        Images are returned without repeats.
+        key(x) ≤ key(g·x), key(x) ≤ key(−g·x) for every g of :func:`lex_leader_elements`
+        (keys in colex minor order). Images are returned without repeats,
+        in lexicographic minor order like x.
 
-        Two passes: keys of the first ≤ 24 minors for the whole group decide
-        almost every comparison (a strictly larger prefix fails, whatever
-        follows); full keys are computed only for the few survivors and
-        their transposition neighbours.
+        Compiled depth-first search (numba) when available, else the same
+        search level by level in numpy (:meth:`analyse_numpy`); both are
+        tested against the whole-group scan of :func:`act`. ``compiled``:
+        None for the compiled search when numba is there (loading it costs
+        about a second, compiling it the first time a few seconds: see
+        :func:`kernel_ready`), False for numpy.
         """
+        kern = None if compiled is False else _kernel()
+        if kern is None:
+            return self.analyse_numpy(x, members)
+        return self.analyse_compiled(x, kern)
+
+    def analyse_compiled(self, x: np.ndarray, kern=None):
+        """:meth:`analyse` by the compiled depth-first search (needs numba)."""
+        kern = kern or _kernel()
+        if kern is None:
+            raise RuntimeError("numba is not installed")
+        tab = self._x_table(x)
+        cap = 4096
+        while True:
+            out = np.empty((cap, self.N), dtype=np.uint8)
+            cnt = kern(tab, self._newS_flat, self._binom, self._cum_arr, self._tpos, self._tflip,
+                       self._tau_b, self.m, self.n, self.N, out)
+            if cnt >= 0:
+                break
+            cap *= 8
+        return self._result(out[:cnt], True)
+
+    def _x_table(self, x: np.ndarray) -> np.ndarray:
+        """X[S, c] = χ(sorted S, c) for each (n−1)-set S (by colex rank) and tendon c (0 when c ∈ S)."""
         x = np.asarray(x, dtype=np.int8)
-        xx = np.concatenate([x, -x])
-        bits = (xx < 0).astype(np.uint8)
-        K = len(self.table)
-        L = min(self.N, 24)                                   # ≤ 24 bits: three bytes
-        top = np.uint64(1) << np.uint64(63)
-        lmask = self._prefix_mask(L)
-        pp = self._prefix_keys(bits, L)                        # prefix keys of +g·x
-        pos_first = (pp & top) == 0
-        cp = np.where(pos_first, pp, pp ^ lmask)              # prefix of the normalised image s·g·x
-        # pass 1: the normalised image of τg is the smaller of ±(τg)·x, so y ≤ τy and y ≤ −τy
-        # read cp[g] ≤ cp[τg] on prefixes; a strictly larger prefix fails for good
-        alive_idx = np.arange(K)
-        for c in self.compose:             # shrinking candidate set: most images fail early
-            alive_idx = alive_idx[cp[alive_idx] <= cp[c[alive_idx]]]
-        # canonical: among the smallest prefixes (always alive: the minimum is lex-leader)
-        mn = cp.min()
-        cand = np.flatnonzero(cp == mn)
-        ck = self._keys_rows(bits, cand)
-        ck = np.where(pos_first[cand][:, None], ck, ck ^ self._mask)
-        best = cand[0]
-        bk = ck[0]
-        for i in range(1, len(cand)):
-            if tuple(ck[i]) < tuple(bk):
-                best, bk = cand[i], ck[i]
-        canon_sign = 1 if pos_first[best] else -1
-        # stabiliser: images equal to x (as + or −)
-        x_full = self._keys_rows(bits, np.array([0]))[0]
-        eq = np.flatnonzero((pp == pp[0]) | ((pp ^ lmask) == pp[0]))
-        ek = self._keys_rows(bits, eq)
-        stab = int((ek == x_full).all(axis=1).sum() + ((ek ^ self._mask) == x_full).all(axis=1).sum())
-        # pass 2: exact lex-leader check for the survivors
-        idx = alive_idx
-        if len(idx):
-            need = np.unique(np.concatenate([idx] + [c[idx] for c in self.compose]))
-            full = self._keys_rows(bits, need)
-            full = np.where(pos_first[need][:, None], full, full ^ self._mask)
-            loc = lambda rows: np.searchsorted(need, rows)  # noqa: E731  (need is sorted)
-            own = full[loc(idx)]
-            keep = np.ones(len(idx), dtype=bool)
-            for c in self.compose:
-                keep &= lex_le(own, full[loc(c[idx])])
-            idx, own = idx[keep], own[keep]
-            _, first = np.unique(own, axis=0, return_index=True)
-            idx = idx[np.sort(first)]
-        Y = np.take(xx, self.table[idx]) if len(idx) else np.zeros((0, self.N), dtype=np.int8)
-        members = np.where(pos_first[idx][:, None], Y, -Y).astype(np.int8)
-        canon = (canon_sign * np.take(xx, self.table[best])).astype(np.int8)
-        return canon, stab, members
+        xpad = np.concatenate([x, np.zeros(1, dtype=np.int8)])
+        tab = xpad[self._ext_index]
+        return np.ascontiguousarray(np.where(self._ext_flip, -tab, tab)[self._hyper_of_colex].astype(np.int8))
 
-    def _prefix_keys(self, bits: np.ndarray, L: int) -> np.ndarray:
-        """uint64 keys (top L bits) of the first L minors of every image."""
-        if getattr(self, "_pre", None) is None or self._pre.shape[1] != L:
-            self._pre = np.ascontiguousarray(self.table[:, :L])
-        P = np.packbits(np.take(bits, self._pre), axis=1)       # (K, ceil(L/8)) bytes, MSB first
-        out = np.zeros(len(P), dtype=np.uint64)
-        for i in range(P.shape[1]):
-            out |= P[:, i].astype(np.uint64) << np.uint64(56 - 8 * i)
-        return out
+    def _result(self, bits: np.ndarray, members: bool):
+        """(canonical, stabiliser order, members) from the key bits of the surviving full maps."""
+        u, first, cnt = np.unique(bits, axis=0, return_index=True, return_counts=True)
+        Y = np.empty((len(u), self.N), dtype=np.int8)
+        Y[:, self.key_order] = 1 - 2 * u.astype(np.int8)
+        return Y[0].copy(), int(cnt[0]), (Y[np.argsort(first)] if members else Y[:1])
 
-    def _prefix_mask(self, L: int) -> np.uint64:
-        return np.uint64(((1 << L) - 1) << (64 - L))
+    def analyse_numpy(self, x: np.ndarray, members: bool = True):
+        """:meth:`analyse` level by level in numpy.
 
-    def orbit(self, x: np.ndarray, limit: int | None = None) -> np.ndarray:
-        """Distinct images of x under the whole group (at most ``limit``)."""
-        Y = self.images(x)
-        Y = np.concatenate([Y, -Y])
-        kp, kn = self.keys(x)
-        _, first = np.unique(np.concatenate([kp, kn]), axis=0, return_index=True)
-        first = np.sort(first)
-        if limit is not None:
-            first = first[:limit]
-        return Y[first]
+        The lex-leader constraints used by the search are: x[0] = +1, and
+        key(x) ≤ key(g·x), key(x) ≤ key(−g·x) for every g of :func:`lex_leader_elements`
+        (keys in colex minor order). Images are returned without repeats.
+        With ``members=False`` only the canonical form and the stabiliser
+        order are computed (pruning by the smallest key instead).
 
-    def canonical(self, x: np.ndarray) -> np.ndarray:
-        kp, kn = self.keys(x)
-        allk = np.concatenate([kp, kn])
-        i = int(np.lexsort(allk.T[::-1])[0])
-        Y = self.images(x)
-        return Y[i] if i < len(Y) else -Y[i - len(Y)]
+        Level-wise search over partial renumberings. An image y = π·x is
+        y[T] = χ(q(t_1), …, q(t_n)) for q = π⁻¹, so the minors inside
+        {0..k−1} — the first C(k, n) key bits, in colex order — depend only
+        on q(0), …, q(k−1). Level k extends every surviving partial map by
+        each unused q(k) and drops it when a constraint already fails on
+        the known prefix: for members, an element g that moves only tendons
+        ≤ k maps that prefix to itself, and key(y) > key(±g·y) there is final;
+        for the canonical form, a prefix larger than the smallest one.
+        The full maps left are exactly the renumberings whose (sign-
+        normalised) image is a member; the canonical form is the smallest
+        of them and the stabiliser order is how many maps reach it.
+        """
+        n, m, N = self.n, self.m, self.N
+        tab = self._x_table(x)
+        ntau = len(self.breakers)
+        Q = np.zeros((1, 0), dtype=np.int64)          # partial maps q(0..k−1)
+        used = np.zeros((1, m), dtype=bool)
+        bits = np.zeros((1, 0), dtype=np.uint8)       # key bits of the normalised image, colex
+        s = np.ones(1, dtype=np.int8)                 # normalising sign
+        eq = np.ones((1, ntau), dtype=bool)           # y = ±τy so far on the prefix (members)
+        nf = np.zeros((1, ntau), dtype=np.uint8)      # bit flip that normalises τy
+        for k in range(m):
+            # (rank, parity) of the ordered (n−1)-tuples q(S) for the new minors S ∪ {k}
+            S = self._new_S[k]
+            A = Q[:, S] if len(S) else np.zeros((len(Q), 0, n - 1), dtype=np.int64)
+            gt = A[:, :, :, None] > A[:, :, None, :]              # a_i > a_j
+            below = gt.sum(axis=3)                                 # #elements smaller than a_i
+            par = np.triu(gt, 1).sum(axis=(2, 3)) % 2 if n > 2 else np.zeros(A.shape[:2], dtype=np.int64)
+            rank = self._binom[A, below + 1].sum(axis=2) if n > 1 else np.zeros(A.shape[:2], dtype=np.int64)
+            rows, cc = np.nonzero(~used)
+            vals = tab[rank[rows], cc[:, None]]                    # (children, new minors)
+            vals = np.where(par[rows] == 1, -vals, vals)
+            if k == n - 1:                                         # D_{0..n−1} fixes the global sign
+                s = vals[:, 0].copy()
+            else:
+                s = s[rows]
+            Q = np.concatenate([Q[rows], cc[:, None]], axis=1)
+            used = used[rows]
+            used[np.arange(len(rows)), cc] = True
+            bits = np.concatenate([bits[rows], (vals * s[:, None] < 0).astype(np.uint8)], axis=1)
+            eq, nf = eq[rows], nf[rows]
+            L = self._cum[k + 1]
+            if L == 0:
+                continue
+            if not members:
+                keep = self._min_prefix(bits, self._cum[k])
+            else:
+                keep = self._lex_leader_prefix(bits, eq, nf, k, L)
+            Q, used, bits, s, eq, nf = Q[keep], used[keep], bits[keep], s[keep], eq[keep], nf[keep]
+        return self._result(bits, members)
+
+    @staticmethod
+    def _min_prefix(bits: np.ndarray, start: int) -> np.ndarray:
+        """Rows whose key prefix is the smallest (all rows agree before ``start``)."""
+        keep = np.ones(len(bits), dtype=bool)
+        for p in range(start, bits.shape[1]):
+            col = bits[:, p]
+            if (col[keep] == 0).any():
+                keep &= col == 0
+        return keep
+
+    def _lex_leader_prefix(self, bits, eq, nf, k, L):
+        """Rows whose prefix is not strictly larger than that of ±τ·y for any active τ; updates ``eq``/``nf``.
+
+        Pairs (row, τ) still equal so far are compared in growing chunks of
+        positions (most are decided within the first few bits), with flat
+        gathers: ``bits`` row r, position p is ``flat[r·L + p]``.
+        """
+        num = len(bits)
+        new = np.flatnonzero(self._tau_b == k)
+        if len(new):
+            nf[:, new] = bits[:, self._tpos[new, 0]] ^ self._tflip[new, 0]
+        active = self._tau_b <= k
+        pr, pt = np.nonzero(eq & active[None, :])
+        pos = np.where(self._tau_b[pt] == k, 0, self._cum[k])
+        bad = np.zeros(num, dtype=bool)
+        flat = bits.ravel()
+        tpos, tflip, N = self._tpos.ravel(), self._tflip.ravel(), self.N
+        chunk = 8
+        while len(pr):
+            P = pos[:, None] + np.arange(chunk)[None, :]
+            valid = (P < L).view(np.uint8)
+            np.minimum(P, L - 1, out=P)
+            rb = (pr * L)[:, None]
+            tb = (pt * N)[:, None] + P
+            own = flat[rb + P] & valid
+            oth = (flat[rb + tpos[tb]] ^ tflip[tb] ^ nf[pr, pt][:, None]) & valid
+            # a chunk of bits, most significant first, read as one big-endian integer
+            dt = f">u{chunk // 8}"
+            a = np.packbits(own, axis=1).view(dt)[:, 0]
+            b = np.packbits(oth, axis=1).view(dt)[:, 0]
+            bad[pr[a > b]] = True
+            les = a < b
+            eq[pr[les], pt[les]] = False
+            go = (a == b) & (pos + chunk < L)
+            go &= ~bad[pr]
+            pr, pt, pos = pr[go], pt[go], pos[go] + chunk
+            chunk = min(2 * chunk, 64)
+        return ~bad
+
+
+#: Which group elements the lex-leader constraints use (see :func:`lex_leader_elements`).
+#: Measured (one run each, 2 shared cores): with the double transpositions added, (3, 9, 2) has
+#: 10.9 lex-leader images per class instead of 73 and classifies in 69 s instead of 424 s (the
+#: solver's final UNSAT 2.5 s); 3-cycles help less, triple transpositions make the CNF too big.
+LEX_LEADER = "transpositions+doubles"
+
+
+def lex_leader_elements(m: int, kind: str | None = None) -> np.ndarray:
+    """(k, m) int64 permutation rows g (tendon j → g[j]) with constraints key(x) ≤ key(±g·x).
+
+    ``kind`` names the families joined by ``+``: ``transpositions`` (all (a b), always),
+    ``doubles`` ((a b)(c d), disjoint: 3·C(m, 4)), ``cycles`` ((a b c), both directions),
+    ``triples`` ((a b)(c d)(e f)). Every family is closed under inversion; any set of group
+    elements is sound (the smallest image of an orbit satisfies all of them), more elements
+    leave fewer images per class for the solver to find and the search to block.
+    """
+    kind = kind or LEX_LEADER
+    els = []
+    for a, b in combinations(range(m), 2):
+        t = list(range(m))
+        t[a], t[b] = b, a
+        els.append(t)
+    if "cycles" in kind:
+        for a, b, c in combinations(range(m), 3):
+            for cyc in ((a, b, c), (a, c, b)):
+                t = list(range(m))
+                t[cyc[0]], t[cyc[1]], t[cyc[2]] = cyc[1], cyc[2], cyc[0]
+                els.append(t)
+    if "doubles" in kind:
+        for a, b, c, d in combinations(range(m), 4):
+            for (p, q), (r, s) in (((a, b), (c, d)), ((a, c), (b, d)), ((a, d), (b, c))):
+                t = list(range(m))
+                t[p], t[q], t[r], t[s] = q, p, s, r
+                els.append(t)
+    if "triples" in kind:
+        for six in combinations(range(m), 6):
+            a = six[0]
+            for b in six[1:]:
+                rest = [v for v in six if v not in (a, b)]
+                c = rest[0]
+                for d in rest[1:]:
+                    e, f = [v for v in rest if v not in (c, d)]
+                    t = list(range(m))
+                    t[a], t[b], t[c], t[d], t[e], t[f] = b, a, d, c, f, e
+                    els.append(t)
+    return np.array(els, dtype=np.int64).reshape(-1, m)
+
+
+_KERNEL = None
+
+
+def kernel_ready() -> bool:
+    """Whether the compiled search is loaded already (so :meth:`SymmetryGroup.analyse` starts at once)."""
+    return bool(_KERNEL)
+
+
+def _kernel():
+    """The compiled search (numba, compiled on first use and cached on disk), or None without numba."""
+    global _KERNEL
+    if _KERNEL is None:
+        try:
+            import numba
+        except ImportError:          # pragma: no cover - numba is a dependency; numpy fallback
+            _KERNEL = False
+        else:
+            _KERNEL = numba.njit(cache=True, nogil=True)(_lex_leader_dfs)
+    return _KERNEL or None
+
+
+def _lex_leader_dfs(tab, newS, binom, cum, tpos, tflip, tau_b, m, n, N, out):
+    """Depth-first search over partial maps q(0..k−1); writes the key bits of every full map whose
+    normalised image meets all transposition constraints into ``out`` and returns how many
+    (−1 when ``out`` is too small)."""
+    ntau = tpos.shape[0]
+    q = np.zeros(m, np.int64)
+    used = np.zeros(m, np.bool_)
+    cnext = np.zeros(m + 1, np.int64)
+    bits = np.zeros(N, np.uint8)
+    eqs = np.ones((m + 1, ntau), np.bool_)
+    nf = np.zeros(ntau, np.uint8)
+    seq = np.zeros(max(n - 1, 1), np.int64)
+    s = 1
+    count = 0
+    k = 0
+    cnext[0] = 0
+    while k >= 0:
+        if k == m:
+            if count >= out.shape[0]:
+                return -1
+            for p in range(N):
+                out[count, p] = bits[p]
+            count += 1
+            k -= 1
+            used[q[k]] = False
+            continue
+        c = cnext[k]
+        while c < m and used[c]:
+            c += 1
+        if c >= m:
+            k -= 1
+            if k >= 0:
+                used[q[k]] = False
+            continue
+        cnext[k] = c + 1
+        q[k] = c
+        # key bits of the minors S ∪ {k}, S ⊆ {0..k−1}
+        for p in range(cum[k], cum[k + 1]):
+            rank = 0
+            par = 0
+            for i in range(n - 1):
+                seq[i] = q[newS[p, i]]
+            for i in range(n - 1):
+                below = 0
+                for j in range(n - 1):
+                    if seq[j] < seq[i]:
+                        below += 1
+                    if j > i and seq[i] > seq[j]:
+                        par += 1
+                rank += binom[seq[i], below + 1]
+            v = tab[rank, c]
+            if par & 1:
+                v = -v
+            if p == 0:
+                s = v
+            bits[p] = 1 if v * s < 0 else 0
+        L = cum[k + 1]
+        ok = True
+        if L > 0:
+            for t in range(ntau):
+                eqs[k + 1, t] = eqs[k, t]
+            for t in range(ntau):
+                if tau_b[t] > k or not eqs[k + 1, t]:
+                    continue
+                if tau_b[t] == k:
+                    nf[t] = bits[tpos[t, 0]] ^ tflip[t, 0]
+                    start = 0
+                else:
+                    start = cum[k]
+                for p in range(start, L):
+                    o = bits[p]
+                    w = bits[tpos[t, p]] ^ tflip[t, p] ^ nf[t]
+                    if o != w:
+                        if o > w:
+                            ok = False
+                        else:
+                            eqs[k + 1, t] = False
+                        break
+                if not ok:
+                    break
+        else:
+            for t in range(ntau):
+                eqs[k + 1, t] = eqs[k, t]
+        if ok:
+            used[c] = True
+            k += 1
+            cnext[k] = 0
+    return count
 
 
 def lex_le(A: np.ndarray, B: np.ndarray) -> np.ndarray:
@@ -235,7 +500,7 @@ def lex_le(A: np.ndarray, B: np.ndarray) -> np.ndarray:
 def symmetry_group(n: int, m: int) -> SymmetryGroup:
     """Cached :class:`SymmetryGroup` (m ≤ MAX_TABULATED_TENDONS)."""
     if m > MAX_TABULATED_TENDONS:
-        raise ValueError(f"the symmetry group is tabulated for at most {MAX_TABULATED_TENDONS} tendons")
+        raise ValueError(f"the symmetry group is supported for at most {MAX_TABULATED_TENDONS} tendons")
     return SymmetryGroup(n, m)
 
 
