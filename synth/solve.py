@@ -43,9 +43,11 @@ CRITERIA = ("paper", "exact")
 SEARCH_MAX_MINORS = 56
 #: At most this many classes are realised one by one; with more, direct optimisation.
 MAX_CLASSES = 60
-#: With more classes than this, each is first screened by one short run (one start, at most
-#: SCREEN_ITERS LPs per phase and SCREEN_SQP_ITERS iterations of one SQP round) and only the
-#: SCREEN_KEEP best are optimised in full.
+#: With more classes than this, each is first screened by SCREEN_STARTS short float run(s) (from
+#: :func:`synth.realise.feasible_starts`, at most SCREEN_ITERS LPs per phase and SCREEN_SQP_ITERS
+#: iterations of one SQP round; not rounded or checked: a ranking), the SCREEN_KEEP2 best get a
+#: second short run, and only the SCREEN_KEEP best are optimised in full and checked exactly.
+#: The ranking is a heuristic: a class ranked below its true place is not optimised in full.
 SCREEN_ABOVE, SCREEN_ITERS, SCREEN_SQP_ITERS, SCREEN_KEEP, SCREEN_STARTS = 6, 25, 10, 3, 1
 #: Starts for each class optimised in full after screening: the screening run's matrix (a warm
 #: start, continued to convergence) and REFINE_STARTS − 1 new random ones.
@@ -440,9 +442,10 @@ def solve(n: int, m: int, *, faults: int = 1, criterion: str = "paper", pattern=
                 best = (r.fault_tolerant_capacity, r, candidates[i])
         if screen:
             k = min(starts, REFINE_STARTS)
-            search_note += (f"; every class screened by {SCREEN_STARTS} short run(s), the best {SCREEN_KEEP} "
-                            f"optimised in full from their screening matrix"
-                            + (f" and {k - 1} new start(s)" if k > 1 else ""))
+            search_note += (f"; every class screened by {SCREEN_STARTS} short float run(s) (the best {SCREEN_KEEP2} "
+                            f"twice), the best {SCREEN_KEEP} optimised in full from their screening matrix"
+                            + (f" and {k - 1} new start(s)" if k > 1 else "")
+                            + (f", the best class again from {WINNER_STARTS} new start(s)" if WINNER_STARTS else ""))
 
     if best is None:
         msg = ("no matrix found: " + last_msg) if last_msg else "no matrix found"
