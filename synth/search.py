@@ -559,7 +559,11 @@ def enumerate_patterns(n: int, m: int, faults: int = 1, criterion: str = "paper"
                 if compiled is None and not kernel_ready() and deadline is not None \
                         and deadline - time.monotonic() < KERNEL_LOAD_MARGIN:
                     compiled = False      # too close to the time limit to load (or compile) the kernel
-                canon, stab, members = G.analyse(x, compiled=compiled)
+                got = G.analyse(x, compiled=compiled, deadline=deadline)
+                if got is None:           # the limit passed inside the (numpy) orbit search
+                    stopped = "time"
+                    break
+                canon, stab, members = got
                 if not any((members == x).all(axis=1)):
                     raise SolverError("internal: the solver's pattern violates the lex-leader constraints "
                                       "it was given (encoding and symmetry tables disagree)")

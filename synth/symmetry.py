@@ -26,6 +26,7 @@ order; only keys read them in colex order.
 """
 from __future__ import annotations
 
+import time
 from functools import cached_property, lru_cache
 from itertools import combinations, islice, permutations
 from math import comb, factorial
@@ -113,7 +114,9 @@ class SymmetryGroup:
         moved = self.breakers != np.arange(m)[None, :]
         top = np.where(moved.any(axis=1), m - 1 - np.argmax(moved[:, ::-1], axis=1), 0)
         self._tau_b = np.maximum(top, n - 1).astype(np.int64)
-        # flat copies for the compiled search
+        # flat copies for the compiled search; elements by the level at which they enter
+        self._act = np.argsort(self._tau_b, kind="stable").astype(np.int64)
+        self._act_start = np.searchsorted(self._tau_b[self._act], np.arange(m + 1)).astype(np.int64)
         self._cum_arr = np.array(self._cum, dtype=np.int64)
         self._newS_flat = np.zeros((N, max(n - 1, 1)), dtype=np.int64)
         self._newS_flat[:, :n - 1] = ksets[:, :n - 1]
@@ -166,7 +169,8 @@ class SymmetryGroup:
         return self.analyse(x, members=False)[0]
 
     # -- what the search needs -------------------------------------------
-    def analyse(self, x: np.ndarray, members: bool = True, compiled: bool | None = None):
+    def analyse(self, x: np.ndarray, members: bool = True, compiled: bool | None = None,
+                deadline: float | None = None):
         """(canonical sign vector, stabiliser order, images that satisfy the lex-leader constraints).
 
         The lex-leader constraints used by the search are: x[0] = +1, and
@@ -179,11 +183,13 @@ class SymmetryGroup:
         tested against the whole-group scan of :func:`act`. ``compiled``:
         None for the compiled search when numba is there (loading it costs
         about a second, compiling it the first time a few seconds: see
-        :func:`kernel_ready`), False for numpy.
+        :func:`kernel_ready`), False for numpy. ``deadline`` (``time.monotonic()``
+        seconds): the numpy search gives up between levels once it has passed
+        and returns None.
         """
         kern = None if compiled is False else _kernel()
         if kern is None:
-            return self.analyse_numpy(x, members)
+            return self.analyse_numpy(x, members, deadline)
         return self.analyse_compiled(x, kern)
 
     def analyse_compiled(self, x: np.ndarray, kern=None):
@@ -196,7 +202,7 @@ class SymmetryGroup:
         while True:
             out = np.empty((cap, self.N), dtype=np.uint8)
             cnt = kern(tab, self._newS_flat, self._binom, self._cum_arr, self._tpos, self._tflip,
-                       self._tau_b, self.m, self.n, self.N, out)
+                       self._act, self._act_start, self.m, self.n, self.N, out)
             if cnt >= 0:
                 break
             cap *= 8
@@ -216,7 +222,7 @@ class SymmetryGroup:
         Y[:, self.key_order] = 1 - 2 * u.astype(np.int8)
         return Y[0].copy(), int(cnt[0]), (Y[np.argsort(first)] if members else Y[:1])
 
-    def analyse_numpy(self, x: np.ndarray, members: bool = True):
+    def analyse_numpy(self, x: np.ndarray, members: bool = True, deadline: float | None = None):
         """:meth:`analyse` level by level in numpy.
 
         The lex-leader constraints used by the search are: x[0] = +1, and
@@ -274,6 +280,8 @@ class SymmetryGroup:
             else:
                 keep = self._lex_leader_prefix(bits, eq, nf, k, L)
             Q, used, bits, s, eq, nf = Q[keep], used[keep], bits[keep], s[keep], eq[keep], nf[keep]
+            if deadline is not None and time.monotonic() > deadline:
+                return None
         return self._result(bits, members)
 
     @staticmethod
@@ -395,22 +403,28 @@ def _kernel():
     return _KERNEL or None
 
 
-def _lex_leader_dfs(tab, newS, binom, cum, tpos, tflip, tau_b, m, n, N, out):
-    """Depth-first search over partial maps q(0..k−1); writes the key bits of every full map whose
-    normalised image meets all transposition constraints into ``out`` and returns how many
-    (−1 when ``out`` is too small)."""
+def _lex_leader_dfs(tab, newS, binom, cum, tpos, tflip, act, act_start, m, n, N, out):
+    """Depth-first search over partial maps q(0..k−1) (compiled by numba; see SymmetryGroup.analyse).
+
+    Writes the key bits of every full map whose normalised image meets all lex-leader constraints
+    into ``out`` and returns how many (−1 when ``out`` is too small). ``act[act_start[k]:
+    act_start[k+1]]`` are the elements that enter the comparisons at level k; ``eql[k]`` lists the
+    elements whose image still equals y on the known prefix (the others are settled: smaller).
+    """
     ntau = tpos.shape[0]
     q = np.zeros(m, np.int64)
     used = np.zeros(m, np.bool_)
     cnext = np.zeros(m + 1, np.int64)
     bits = np.zeros(N, np.uint8)
-    eqs = np.ones((m + 1, ntau), np.bool_)
-    nf = np.zeros(ntau, np.uint8)
+    eql = np.zeros((m + 1, max(ntau, 1)), np.int64)
+    eqn = np.zeros(m + 1, np.int64)
+    nf = np.zeros(max(ntau, 1), np.uint8)
     seq = np.zeros(max(n - 1, 1), np.int64)
+    rank = np.zeros(N, np.int64)
+    odd = np.zeros(N, np.uint8)
     s = 1
     count = 0
     k = 0
-    cnext[0] = 0
     while k >= 0:
         if k == m:
             if count >= out.shape[0]:
@@ -429,61 +443,76 @@ def _lex_leader_dfs(tab, newS, binom, cum, tpos, tflip, tau_b, m, n, N, out):
             if k >= 0:
                 used[q[k]] = False
             continue
+        if cnext[k] == 0:
+            # first child of this parent: colex rank and parity of the ordered tuples q(S) for the
+            # minors S ∪ {k}, S ⊆ {0..k−1} (the same for every choice of q(k))
+            for p in range(cum[k], cum[k + 1]):
+                r = 0
+                par = 0
+                for i in range(n - 1):
+                    seq[i] = q[newS[p, i]]
+                for i in range(n - 1):
+                    below = 0
+                    for j in range(n - 1):
+                        if seq[j] < seq[i]:
+                            below += 1
+                        if j > i and seq[i] > seq[j]:
+                            par += 1
+                    r += binom[seq[i], below + 1]
+                rank[p] = r
+                odd[p] = par & 1
         cnext[k] = c + 1
         q[k] = c
-        # key bits of the minors S ∪ {k}, S ⊆ {0..k−1}
+        # key bits of the new minors: χ(q(S), c) = ±tab[rank, c], normalised by the sign s
         for p in range(cum[k], cum[k + 1]):
-            rank = 0
-            par = 0
-            for i in range(n - 1):
-                seq[i] = q[newS[p, i]]
-            for i in range(n - 1):
-                below = 0
-                for j in range(n - 1):
-                    if seq[j] < seq[i]:
-                        below += 1
-                    if j > i and seq[i] > seq[j]:
-                        par += 1
-                rank += binom[seq[i], below + 1]
-            v = tab[rank, c]
-            if par & 1:
+            v = tab[rank[p], c]
+            if odd[p]:
                 v = -v
             if p == 0:
                 s = v
             bits[p] = 1 if v * s < 0 else 0
         L = cum[k + 1]
         ok = True
-        if L > 0:
-            for t in range(ntau):
-                eqs[k + 1, t] = eqs[k, t]
-            for t in range(ntau):
-                if tau_b[t] > k or not eqs[k + 1, t]:
-                    continue
-                if tau_b[t] == k:
-                    nf[t] = bits[tpos[t, 0]] ^ tflip[t, 0]
-                    start = 0
-                else:
-                    start = cum[k]
-                for p in range(start, L):
+        cnt = 0
+        # elements still equal on the old prefix: compare the new bits (they map new bits to new bits)
+        for i in range(eqn[k]):
+            t = eql[k, i]
+            res = 0
+            for p in range(cum[k], L):
+                o = bits[p]
+                w = bits[tpos[t, p]] ^ tflip[t, p] ^ nf[t]
+                if o != w:
+                    res = 1 if o > w else -1
+                    break
+            if res > 0:
+                ok = False
+                break
+            if res == 0:
+                eql[k + 1, cnt] = t
+                cnt += 1
+        if ok:
+            for i in range(act_start[k], act_start[k + 1]):
+                t = act[i]
+                nf[t] = bits[tpos[t, 0]] ^ tflip[t, 0]
+                res = 0
+                for p in range(L):
                     o = bits[p]
                     w = bits[tpos[t, p]] ^ tflip[t, p] ^ nf[t]
                     if o != w:
-                        if o > w:
-                            ok = False
-                        else:
-                            eqs[k + 1, t] = False
+                        res = 1 if o > w else -1
                         break
-                if not ok:
+                if res > 0:
+                    ok = False
                     break
-        else:
-            for t in range(ntau):
-                eqs[k + 1, t] = eqs[k, t]
+                if res == 0:
+                    eql[k + 1, cnt] = t
+                    cnt += 1
         if ok:
+            eqn[k + 1] = cnt
             used[c] = True
             k += 1
             cnext[k] = 0
     return count
-
 
 def lex_le(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     """Row-wise A ≤ B in lexicographic order of uint64 words (most significant first)."""

@@ -1,6 +1,7 @@
 """Pattern search: counts against brute force, backends against each other, symmetry reduction."""
 from functools import lru_cache
 from itertools import combinations, permutations
+from math import factorial
 
 import numpy as np
 import pytest
@@ -219,6 +220,24 @@ def test_limit_and_time_limit_return_partial_results():
     r = enumerate_patterns(2, 6, 1, criterion="exact", method="plain", time_limit=1e-3)
     assert r.complete == (r.count == full.count)
     assert r.count <= full.count
+
+
+def test_tiny_time_limit_returns_what_was_found():
+    """A limit far below the run's length: complete is False and what was found is consistent."""
+    from synth.symmetry import symmetry_group
+    symmetry_group.cache_clear()
+    r = enumerate_patterns(3, 8, 1, criterion="exact", backend="sat", method="orbits", time_limit=0.05)
+    assert not r.complete and r.stopped_by == "time"
+    assert r.classes == len(r.representatives) == len(r.orbit_sizes) and sum(r.orbit_sizes) == r.count
+    for rep in r.representatives:
+        x = np.array([rep[v] for v in r.variables], dtype=np.int8)
+        assert fault_tolerance_from_signs(x, 3, 8) >= 1
+    # the group tables built for it are small: nothing of size 8! (the old tables were 8!·C(8,3))
+    G = symmetry_group(3, 8)
+    assert "perms" not in G.__dict__
+    assert max(a.size for a in vars(G).values() if isinstance(a, np.ndarray)) < factorial(8)
+    j = r.to_json()
+    assert j["complete"] is False and j["count"] == r.count
 
 
 def test_to_json_keys():
