@@ -443,7 +443,7 @@ def _paper_classes(n, m, variables, found):
 
 def enumerate_patterns(n: int, m: int, faults: int = 1, criterion: str = "paper", drop=(), backend: str = "auto",
                        limit: int | None = None, time_limit: float | None = None, progress: bool = False,
-                       method: str = "auto") -> PatternSearch:
+                       method: str = "auto", keep: int | None = None) -> PatternSearch:
     """Every sign pattern the criterion accepts, counted, and classified up to symmetry.
 
     Parameters
@@ -457,6 +457,8 @@ def enumerate_patterns(n: int, m: int, faults: int = 1, criterion: str = "paper"
     time_limit : seconds; on expiry returns what was found with ``complete`` False.
     method : ``"plain"`` (block each labelled pattern), ``"orbits"`` (exact criterion: one solver
         call per class), ``"auto"`` (orbits for the exact criterion with m ≤ 9).
+    keep : labelled patterns listed in ``patterns`` (default: ``limit``, else PATTERN_LIST_CAP);
+        ``0`` when only the count and the representatives are wanted (``synth solve``).
 
     Examples
     --------
@@ -466,6 +468,8 @@ def enumerate_patterns(n: int, m: int, faults: int = 1, criterion: str = "paper"
     """
     t0 = time.monotonic()
     check_sizes(n, m, faults)
+    if keep is not None and keep < 0:
+        raise InputError(f"keep: expected a count >= 0, got {keep}")
     if criterion not in CRITERIA:
         raise InputError(f"--criterion: expected 'paper' or 'exact', got {criterion!r}")
     if backend not in BACKENDS:
@@ -503,7 +507,7 @@ def enumerate_patterns(n: int, m: int, faults: int = 1, criterion: str = "paper"
     be = make_backend(enc, backend)
     prog = _Progress(progress, f"{criterion} ({n},{m},{faults})")
     variables = list(enc.variables)
-    cap = limit if limit is not None else PATTERN_LIST_CAP
+    cap = keep if keep is not None else (limit if limit is not None else PATTERN_LIST_CAP)
     listed: list[np.ndarray] = []
     reps: list[np.ndarray] = []
     sizes: list[int] = []

@@ -319,7 +319,7 @@ def solve(n: int, m: int, *, faults: int = 1, criterion: str = "paper", pattern=
         else:
             say(f"searching sign patterns ({criterion} criterion)")
             budget = SEARCH_TIME if deadline is None else max(0.5, min(SEARCH_TIME, 0.3 * remaining()))
-            ps = enumerate_patterns(n, m, faults, criterion=criterion, drop=drop, time_limit=budget)
+            ps = enumerate_patterns(n, m, faults, criterion=criterion, drop=drop, time_limit=budget, keep=0)
             dropped = (f", the paper's disregarded minors {' '.join('D' + d for d in drop)} dropped" if drop else "")
             search_note = (f"{criterion} criterion{dropped}: {ps.count} labelled pattern(s) in {ps.classes} class(es)"
                            + ("" if ps.complete else " found before the search stopped (incomplete)"))

@@ -298,3 +298,14 @@ def test_every_representative_realised_is_verified(n, m, f):
         level = fault_tolerance_from_signs(x, n, m)
         assert level >= f and verify_fault_tolerance(B, level).ok
     assert realised >= 1
+
+
+def test_keep_bounds_the_listed_patterns_not_the_count():
+    full = enumerate_patterns(2, 6, 1, criterion="exact")
+    none = enumerate_patterns(2, 6, 1, criterion="exact", keep=0)
+    few = enumerate_patterns(2, 6, 1, criterion="exact", keep=5)
+    assert none.patterns == [] and none.complete and none.count == full.count == 960
+    assert none.representatives == full.representatives
+    assert len(few.patterns) == 5 and all(p in full.patterns for p in few.patterns)
+    with pytest.raises(InputError):
+        enumerate_patterns(2, 6, 1, criterion="exact", keep=-1)
