@@ -56,6 +56,12 @@ PATTERN_LIST_CAP = 10_000
 #: that ``time_limit`` is honoured.
 KERNEL_LOAD_MARGIN = 10.0
 
+#: Seconds of numpy orbit searches after which the compiled kernel is loaded (when it is not loaded
+#: already). Loading costs about 0.4 s even from numba's disk cache, more than a whole small
+#: classification in numpy ((3, 7, 1): 30 classes, 0.3 s), so small searches never pay it and large
+#: ones pay it once, after at most this much time (a rent-or-buy rule: never worse than 2x the better).
+KERNEL_SWITCH_AFTER = 0.4
+
 #: Above this many tendons the paper criterion's classes use the global sign only (m! renumberings to test).
 PAPER_SUBGROUP_MAX = 8
 
@@ -548,6 +554,7 @@ def enumerate_patterns(n: int, m: int, faults: int = 1, criterion: str = "paper"
             G = symmetry_group(n, m)     # small tables only: nothing of size m! is built
             seen = set()
             compiled = None
+            numpy_spent = 0.0
             while True:
                 if limit is not None and count >= limit:
                     stopped = "limit"
@@ -563,7 +570,13 @@ def enumerate_patterns(n: int, m: int, faults: int = 1, criterion: str = "paper"
                 if compiled is None and not kernel_ready() and deadline is not None \
                         and deadline - time.monotonic() < KERNEL_LOAD_MARGIN:
                     compiled = False      # too close to the time limit to load (or compile) the kernel
-                got = G.analyse(x, compiled=compiled, deadline=deadline)
+                use = compiled
+                if use is None and not kernel_ready() and numpy_spent < KERNEL_SWITCH_AFTER:
+                    use = False           # a small search ends before loading the kernel would pay off
+                ta = time.monotonic()
+                got = G.analyse(x, compiled=use, deadline=deadline)
+                if use is False:
+                    numpy_spent += time.monotonic() - ta
                 if got is None:           # the limit passed inside the (numpy) orbit search
                     stopped = "time"
                     break
