@@ -1,7 +1,8 @@
 """Benchmark: classify fault-tolerant chirotopes exactly.
 
 Prints one table: (3, 7, 1) with synth's engine (SAT + lex-leader symmetry
-breaking + orbit blocking, one solver call per class) beside a plain z3
+breaking + orbit blocking, one solver call per class; the lex-leader images
+of each class come from the pruned orbit search of synth.symmetry) beside a plain z3
 blocking-clause enumeration of the same labelled patterns, then what the
 engine completes for (3, 8, 1), (4, 8, 1), (3, 9, 2) and (4, 9, 1) within a
 time limit per row.
@@ -14,8 +15,10 @@ from __future__ import annotations
 import argparse
 import time
 
+import numpy as np
+
 from synth.search import enumerate_patterns
-from synth.symmetry import symmetry_group
+from synth.symmetry import kernel_ready, symmetry_group
 
 
 def row(label, r, seconds, note=""):
@@ -35,10 +38,11 @@ def main(argv=None):
     base_limit = a.baseline_limit or a.time_limit
     rows = []
 
-    # (3, 7, 1): engine (group tables built first, timed separately) vs plain z3
-    tg = time.monotonic(); symmetry_group(3, 7); tg = time.monotonic() - tg
+    # (3, 7, 1): engine, including the one-off load of the compiled orbit kernel (numba), vs plain z3
+    tk = time.monotonic(); kernel_ready() or symmetry_group(3, 7).analyse(np.ones(35, dtype=np.int8))
+    tk = time.monotonic() - tk
     t = time.monotonic(); r = enumerate_patterns(3, 7, 1, criterion="exact", backend="sat", method="orbits")
-    rows.append(row("(3,7,1)", r, time.monotonic() - t + tg, f"incl. {tg:.2f} s group tables"))
+    rows.append(row("(3,7,1)", r, time.monotonic() - t + tk, f"incl. {tk:.2f} s loading the compiled orbit search"))
     engine_count = r.count
     t = time.monotonic()
     b = enumerate_patterns(3, 7, 1, criterion="exact", backend="z3", method="plain", time_limit=base_limit)
@@ -53,11 +57,10 @@ def main(argv=None):
 
     for case in a.cases.split(";"):
         n, m, f = (int(v) for v in case.split(","))
-        tg = time.monotonic(); symmetry_group(n, m); tg = time.monotonic() - tg
-        t = time.monotonic()
-        r = enumerate_patterns(n, m, f, criterion="exact", backend="sat", time_limit=max(a.time_limit - tg, 1))
-        el = time.monotonic() - t + tg
-        note = f"incl. {tg:.1f} s group tables"
+        t = time.monotonic()          # everything inside the limit: symmetry tables, encoding, search
+        r = enumerate_patterns(n, m, f, criterion="exact", backend="sat", time_limit=a.time_limit)
+        el = time.monotonic() - t
+        note = f"{1000 * el / max(r.solver_calls, 1):.1f} ms per class"
         if not r.complete:
             note += f"; stopped by {r.stopped_by}: {r.classes:,} classes so far"
         rows.append(row(f"({n},{m},{f})", r, el, note))

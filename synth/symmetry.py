@@ -96,11 +96,10 @@ class SymmetryGroup:
         self._binom = np.array([[comb(a, b) for b in range(n + 1)] for a in range(m + 1)], dtype=np.int64)
         # new minors at level k (q(k) assigned): S ∪ {k} for the (n−1)-sets S ⊆ {0..k−1}, key order
         self._new_S = [ksets[self._cum[k]:self._cum[k + 1], :n - 1] for k in range(m)]
-        # the group elements of the lex-leader constraints (transpositions (a b), a < b), as signed
+        # the group elements of the lex-leader constraints (lex_leader_elements), as signed
         # permutations of key positions: (g·y)[p] = (−1)^flip · y[pos]; g keeps "inside {0..k−1}"
         # once k exceeds every tendon it moves
         self.breakers = lex_leader_elements(m)
-        self.transpositions = list(combinations(range(m), 2))
         if len(self.breakers):
             src, sgn = action_tables(n, m, self.breakers)
             inv_key = np.empty(N, dtype=np.int64)
@@ -337,7 +336,9 @@ class SymmetryGroup:
 #: Which group elements the lex-leader constraints use (see :func:`lex_leader_elements`).
 #: Measured (one run each, 2 shared cores): with the double transpositions added, (3, 9, 2) has
 #: 10.9 lex-leader images per class instead of 73 and classifies in 69 s instead of 424 s (the
-#: solver's final UNSAT 2.5 s); 3-cycles help less, triple transpositions make the CNF too big.
+#: solver's final UNSAT 2.5 s). At (3, 8, 1): 14 s with transpositions only, 11.5 s adding 3-cycles,
+#: 7.3 s adding double transpositions, 16 s adding triple ones too (the CNF grows more than the
+#: search shrinks).
 LEX_LEADER = "transpositions+doubles"
 
 
