@@ -38,6 +38,10 @@ from .combinatorics import colex_rank, minor_index
 #: Largest m for which the search classifies up to the whole group S_m × {±1} (the orbit method).
 MAX_TABULATED_TENDONS = 9
 
+#: Up to this many tendons :meth:`SymmetryGroup.analyse` scans the whole group through small tables
+#: (7! = 5040 images of at most 35 minors, about 1 ms a pattern, no numba); above it the pruned search.
+WHOLE_GROUP_SCAN_MAX = 7
+
 
 def perm_rank(P: np.ndarray) -> np.ndarray:
     """Lexicographic rank of each row of ``P`` (permutations of 0..m−1), the order of itertools.permutations."""
@@ -186,10 +190,69 @@ class SymmetryGroup:
         seconds): the numpy search gives up between levels once it has passed
         and returns None.
         """
+        if self.m <= WHOLE_GROUP_SCAN_MAX:
+            return self.analyse_table(x, members)
         kern = None if compiled is False else _kernel()
         if kern is None:
             return self.analyse_numpy(x, members, deadline)
         return self.analyse_compiled(x, kern)
+
+    @cached_property
+    def _scan_tables(self):
+        """(index, compose, weights) for :meth:`analyse_table`: ``index[k, p]`` is where key bit p
+        of perms[k]·x is read in the "negative" bits of [x, −x]; ``compose[e, k]`` is the row of
+        g_e∘perms[k] for the lex-leader elements g_e (so g_e·(perms[k]·x) = perms[compose[e, k]]·x)."""
+        if self.N > 63:
+            raise ValueError("whole-group scan keys need at most 63 minors")
+        P = self.perms.astype(np.int64)
+        src, sgn = action_tables(self.n, self.m, P)
+        index = (src + np.where(sgn < 0, self.N, 0))[:, self.key_order]
+        radix = self.m ** np.arange(self.m - 1, -1, -1, dtype=np.int64)    # a permutation's base-m code
+        rank_of = np.zeros(self.m ** self.m, dtype=np.int64)
+        rank_of[P @ radix] = np.arange(len(P))
+        code = np.zeros((len(self.breakers), len(P)), dtype=np.int64)
+        for i in range(self.m):                 # code of g∘perms[k]: (g∘π)(i) = g[π[i]]
+            code += self.breakers[:, P[:, i]] * radix[i]
+        compose = rank_of[code]
+        weights = np.uint64(1) << np.arange(self.N - 1, -1, -1, dtype=np.uint64)   # key bit 0 most significant
+        return np.ascontiguousarray(index), compose, weights
+
+    def analyse_table(self, x: np.ndarray, members: bool = True):
+        """:meth:`analyse` by scanning all m! images (small m): keys as integers, one gather each.
+
+        The key of the normalised image (the one of ±π·x with D_{1…n} > 0, i.e. top bit 0) is
+        compared with the normalised key of g·(π·x) for every lex-leader element g; the smaller of
+        ±g·y is its normalised form, so y ≤ g·y and y ≤ −g·y together read y ≤ norm(g·y).
+        """
+        index, compose, weights = self._scan_tables
+        x = np.asarray(x, dtype=np.int8)
+        neg = np.concatenate([x < 0, x > 0]).astype(np.uint64)
+        keys = (neg[index] * weights).sum(axis=1, dtype=np.uint64)
+        full = np.uint64((1 << self.N) - 1)
+        top = np.uint64(1) << np.uint64(self.N - 1)
+        flipped = (keys & top) != 0
+        nk = np.where(flipped, keys ^ full, keys)
+        best = nk.min()
+        stab = int((nk == best).sum())
+        k0 = int(np.argmax(nk == best))
+        canon = self._image_of(x, k0, bool(flipped[k0]))
+        if not members:
+            return canon, stab, canon[None, :]
+        alive = np.arange(len(nk))
+        for c in compose:                      # a shrinking candidate set: most images fail early
+            alive = alive[nk[alive] <= nk[c[alive]]]
+        _, first = np.unique(nk[alive], return_index=True)
+        rows = alive[np.sort(first)]
+        Y = np.array([self._image_of(x, int(k), bool(flipped[k])) for k in rows], dtype=np.int8)
+        return canon, stab, Y.reshape(-1, self.N)
+
+    def _image_of(self, x: np.ndarray, k: int, negate: bool) -> np.ndarray:
+        """±perms[k]·x in lexicographic minor order."""
+        index = self._scan_tables[0]
+        xx = np.concatenate([x, -x]).astype(np.int8)
+        y = np.empty(self.N, dtype=np.int8)
+        y[self.key_order] = xx[index[k]]
+        return -y if negate else y
 
     def analyse_compiled(self, x: np.ndarray, kern=None):
         """:meth:`analyse` by the compiled depth-first search (needs numba)."""

@@ -11,6 +11,14 @@ from synth.minors import float_minors
 from synth.symmetry import act, lex_leader_elements, symmetry_group
 
 
+def kernel_available():
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
 def reference(n, m, x):
     """(canonical, stabiliser order, lex-leader members) by scanning every renumbering with ``act``."""
     mi = minor_index(n, m)
@@ -36,12 +44,15 @@ def reference(n, m, x):
 def check(n, m, x):
     G = symmetry_group(n, m)
     canon, stab, members, orbit = reference(n, m, x)
-    for c, s, mem in (G.analyse(x), G.analyse_numpy(x)):
+    paths = [G.analyse(x), G.analyse_numpy(x), G.analyse_table(x)]
+    if kernel_available():
+        paths.append(G.analyse_compiled(x))
+    for c, s, mem in paths:
         assert (c == canon).all()
         assert s == stab
         assert len(mem) == len(members) and {z.tobytes() for z in mem} == members
-    c, s, _ = G.analyse_numpy(x, members=False)
-    assert (c == canon).all() and s == stab
+    for c, s, _ in (G.analyse_numpy(x, members=False), G.analyse_table(x, members=False)):
+        assert (c == canon).all() and s == stab
     assert (G.canonical(x) == canon).all()
     assert 2 * len(orbit) // 2 == len(orbit) and G.order // stab == len(orbit)
     assert {z.tobytes() for z in G.orbit(x)} == orbit
