@@ -96,6 +96,9 @@ SQP_ROUNDS, SQP_ITERS = 2, 100
 POLISH_ROUNDS, POLISH_ITERS = 3, 200
 #: Entries below SNAP_ZERO (units of r_max) are tried as exact zeros when rounding.
 SNAP_ZERO = 2e-3
+#: Entries within SNAP_BOUND (units of r_max) of ±r_max are tried at ±r_max exactly first (an
+#: optimiser stops a few ulps inside an active bound: 0.9999999999999998 is meant to be 1).
+SNAP_BOUND = 1e-9
 #: A start whose signs cannot be reached is replaced by a new one, up to this many times ``starts``.
 PHASE1_TRIES = 4
 #: The feasibility phase gives up when its merit has gained less than 0.1 % of the cap (per minor)
@@ -1521,6 +1524,9 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
         snap &= (mask == "*")
     snap &= rmin == 0
     variants = [np.where(snap, 0.0, xf), xf] if snap.any() else [xf]
+    at_bound = (np.abs(np.abs(xf) - 1.0) < SNAP_BOUND) & (np.abs(xf) != 1.0)
+    if at_bound.any():
+        variants = [np.where(at_bound, np.sign(v), v) for v in variants] + variants
     Rf = to_fraction(float(radius_max))
     rminf = to_fraction(float(radius_min))
     fminf = max(rminf, Rf * to_fraction(MASK_MIN_FRACTION))

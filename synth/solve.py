@@ -554,6 +554,8 @@ def solve_text(r: SolveResult, written: str | None = None) -> str:
     w = max(len(c) for rw in cells for c in rw)
     for rw in cells:
         L.append("      [ " + "  ".join(c.rjust(w) for c in rw) + " ]")
+    if any(c.endswith("…") for rw in cells for c in rw):
+        L.append(f"      (… : shown to {SHOWN_DIGITS} digits; -o and --json give every entry exactly)")
     lim = r.limits
     if r.pattern:
         row("minor margin", f"{r.minor_margin:.4g}  (smallest |D_S| over the pattern's minors; asked >= {r.margin:.4g})")
@@ -592,9 +594,18 @@ def _class_table(r: SolveResult, L: list) -> None:
                  + (f"{sc:>9}  " if screened else "") + f"{cap:>11}  {mg:>8}  {c.seconds:>5.2f}s{mark}")
 
 
+#: Significant digits of a matrix entry in the printed report (the design file and --json keep all).
+SHOWN_DIGITS = 8
+
+
 def _short(q: Fraction) -> str:
+    """An entry as printed: exact when short, else SHOWN_DIGITS significant digits and "…"."""
     f = float(q)
     if Fraction(repr(f)) == q:
         s = repr(f)
-        return s[:-2] if s.endswith(".0") else s
-    return X.fmt(q)
+        s = s[:-2] if s.endswith(".0") else s
+    else:
+        s = X.fmt(q)
+    if len(s.lstrip("-").replace(".", "").lstrip("0")) > SHOWN_DIGITS:
+        return f"{f:.{SHOWN_DIGITS}g}…"
+    return s
