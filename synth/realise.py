@@ -87,7 +87,9 @@ REACH_RATIO = 1e-3
 #: fewest decimals (of ROUND_DIGITS, else each float's own shortest decimal, which loses
 #: nothing) within it are used, so the reported design is as strong as the optimised float
 #: matrix up to double-precision noise. The exact matrix's figures are the ones reported.
-ROUND_LOSS = 0.0
+#: 1e-14 is the float evaluation error of the capacity itself (a few ulps through the facet
+#: sums): below it "loss" is noise, and without it an entry 1 − 10⁻¹⁶ could not snap to 1.
+ROUND_LOSS = 1e-14
 ROUND_DIGITS = (1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15)
 #: Second-order polish (:func:`_sqp_polish`, SLSQP): rounds (the frozen rows are re-read after
 #: each) and iterations per round, for every start (realise's default ``sqp_iters``), and for

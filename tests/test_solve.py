@@ -227,3 +227,18 @@ def test_exact_criterion_does_not_depend_on_the_class_representatives(monkeypatc
         r = solve(n, m, criterion="exact", seed=0)
         independently_checked(r, 1)
         assert r.fault_tolerant_capacity == pytest.approx(ref, rel=2e-2)
+
+
+def test_entries_at_the_radius_limit_are_exact_and_long_entries_are_marked():
+    from fractions import Fraction
+    from synth.solve import SHOWN_DIGITS, _short, solve, solve_text
+    r = solve(3, 7, faults=1, seed=0)
+    for row in r.matrix:
+        for q in row:
+            assert not (0 < abs(1 - abs(Fraction(q))) < Fraction(1, 10 ** 9))   # ±1 exactly, or clearly inside
+    assert _short(Fraction(1, 4)) == "0.25" and _short(Fraction(-1)) == "-1"
+    q = Fraction(1234567891234, 10 ** 13)
+    long = _short(q)
+    assert long.endswith("…") and abs(float(long[:-1]) - float(q)) < 10 ** -SHOWN_DIGITS
+    text = solve_text(r)
+    assert ("…" in text) == ("shown to" in text)
