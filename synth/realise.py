@@ -95,6 +95,8 @@ ROUND_DIGITS = (1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15)
 #: each) and iterations per round, for every start (realise's default ``sqp_iters``), and for
 #: the final polish of the best start of a full run whose starts were given fewer iterations.
 SQP_ROUNDS, SQP_ITERS = 2, 100
+#: Without a pattern, the final polish fixes the signs of the minors below POLISH_NEAR·δ.
+POLISH_NEAR = 4.0
 POLISH_ROUNDS, POLISH_ITERS = 3, 200
 #: Entries below SNAP_ZERO (units of r_max) are tried as exact zeros when rounding.
 SNAP_ZERO = 2e-3
@@ -1513,9 +1515,23 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
     if (objective != "margin" and max_iter >= 100 and (not full_pattern or 0 < sqp_iters < SQP_ITERS)
             and (deadline is None or time.monotonic() < deadline)):
         # polish the winner to convergence, so that rounding, not the optimiser, sets the last digits
-        xq, sq, nq = _sqp_polish(best[1], fac, sets, sig, delta * 1.02, delta * 1.01, bounds, n, m,
+        p_sets, p_sig, floor_margin = sets, sig, None
+        if not len(sets):
+            # no pattern (direct mode): the polish keeps the winner's signs on the minors near the
+            # margin (all 11 440 at (7,16) would swamp SLSQP), and is refused if any other minor
+            # falls below the margin the winner had
+            all_sets = minor_index(n, m).sets
+            D0 = _minors_and_grads(best[1].reshape(n, m), all_sets, grads=False)[0]
+            near = np.flatnonzero(np.abs(D0) < POLISH_NEAR * delta)
+            p_sets, p_sig = all_sets[near], np.sign(D0[near])
+            floor_margin = min(float(np.abs(D0).min()), delta)
+        xq, sq, nq = _sqp_polish(best[1], fac, p_sets, p_sig, delta * 1.02, delta * 1.01, bounds, n, m,
                                  rounds=POLISH_ROUNDS, max_iter=POLISH_ITERS, all_rows=full_pattern)
         total_it += nq
+        if floor_margin is not None and sq > best[0]:
+            Dq = _minors_and_grads(np.asarray(xq).reshape(n, m), all_sets, grads=False)[0]
+            if np.abs(Dq).min() < floor_margin * (1 - 1e-9):
+                sq = -np.inf          # it bought capacity by letting a minor collapse: keep the winner
         if sq > best[0]:
             best = (sq, xq)
     xf = best[1].reshape(n, m)

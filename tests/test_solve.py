@@ -242,3 +242,11 @@ def test_entries_at_the_radius_limit_are_exact_and_long_entries_are_marked():
     assert long.endswith("…") and abs(float(long[:-1]) - float(q)) < 10 ** -SHOWN_DIGITS
     text = solve_text(r)
     assert ("…" in text) == ("shown to" in text)
+
+
+def test_direct_mode_polish_does_not_collapse_a_minor():
+    # direct optimisation (126 minors) fixes no signs; its final polish must not buy capacity by
+    # driving a minor to zero (it did at (6,13,1): margin 5e-15 before the polish kept near signs)
+    r = solve(4, 9, faults=1, seed=0)
+    assert r.method == "direct" and r.verified
+    assert r.minor_margin > 1e-3
