@@ -38,11 +38,11 @@ def main(argv=None):
     base_limit = a.baseline_limit or a.time_limit
     rows = []
 
-    # (3, 7, 1): engine, including the one-off load of the compiled orbit kernel (numba), vs plain z3
+    # (3, 7, 1): engine, including the one-off symmetry tables (whole-group scan up to 7 tendons), vs plain z3
     tk = time.monotonic(); kernel_ready() or symmetry_group(3, 7).analyse(np.ones(35, dtype=np.int8))
     tk = time.monotonic() - tk
     t = time.monotonic(); r = enumerate_patterns(3, 7, 1, criterion="exact", backend="sat", method="orbits")
-    rows.append(row("(3,7,1)", r, time.monotonic() - t + tk, f"incl. {tk:.2f} s loading the compiled orbit search"))
+    rows.append(row("(3,7,1)", r, time.monotonic() - t + tk, f"incl. {tk:.2f} s symmetry tables"))
     engine_count = r.count
     t = time.monotonic()
     b = enumerate_patterns(3, 7, 1, criterion="exact", backend="z3", method="plain", time_limit=base_limit)
