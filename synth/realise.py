@@ -87,9 +87,10 @@ REACH_RATIO = 1e-3
 #: fewest decimals (of ROUND_DIGITS, else each float's own shortest decimal, which loses
 #: nothing) within it are used, so the reported design is as strong as the optimised float
 #: matrix up to double-precision noise. The exact matrix's figures are the ones reported.
-#: 1e-14 is the float evaluation error of the capacity itself (a few ulps through the facet
-#: sums): below it "loss" is noise, and without it an entry 1 − 10⁻¹⁶ could not snap to 1.
-ROUND_LOSS = 1e-14
+ROUND_LOSS = 0.0
+#: Snapping entries a few ulps inside ±r_max onto it (and nothing else) may cost this fraction:
+#: the float evaluation error of the capacity itself, so that 1 − 10⁻¹⁶ can become 1.
+SNAP_LOSS = 1e-14
 ROUND_DIGITS = (1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15)
 #: Second-order polish (:func:`_sqp_polish`, SLSQP): rounds (the frozen rows are re-read after
 #: each) and iterations per round, for every start (realise's default ``sqp_iters``), and for
@@ -1550,21 +1551,25 @@ def realise(pattern, n: int, m: int, *, margin: float | None = None, radius_max:
     fminf = max(rminf, Rf * to_fraction(MASK_MIN_FRACTION))
     chosen = None
     floor = target - ROUND_LOSS * max(abs(target), 1e-6)
+    snap_floor = target - SNAP_LOSS * max(abs(target), 1e-6)
 
-    def acceptable(Mf):
+    def acceptable(Mf, fl):
         if len(sets):
             D = _minors_and_grads(Mf, sets, grads=False)[0]
             if (sig * D < delta * (1 - 1e-9) + 1e-15).any():
                 return False
-        return objective == "margin" or fac.evaluate(Mf)[0].min() >= floor
+        return objective == "margin" or fac.evaluate(Mf)[0].min() >= fl
 
     # the fewest decimals that keep the pattern, the margin and the objective (to ROUND_LOSS);
-    # the last level (None) keeps each float's own shortest decimal: the optimised matrix itself
+    # the last level (None) keeps each float's own shortest decimal: the optimised matrix itself,
+    # where entries just inside ±r_max may snap onto it within SNAP_LOSS
+    snapped = {id(v) for v in variants[:len(variants) // 2]} if at_bound.any() else set()
     for digits, xv in ((d, v) for d in ROUND_DIGITS + (None,) for v in variants):
-        if not acceptable(_round_float(xv * R, digits, R, float(radius_min), mask, float(fminf)) / R):
+        fl = snap_floor if (digits is None and id(xv) in snapped) else floor
+        if not acceptable(_round_float(xv * R, digits, R, float(radius_min), mask, float(fminf)) / R, fl):
             continue        # cheap float pre-check; the exact rationals are built only for a candidate
         M = _round_matrix(xv * R, digits, Rf, rminf, mask, fminf)
-        if acceptable(np.array([[float(q) for q in r] for r in M]) / R):
+        if acceptable(np.array([[float(q) for q in r] for r in M]) / R, fl):
             chosen = M
             break
     if chosen is None:
