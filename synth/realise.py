@@ -31,8 +31,9 @@ Method (sequential linear programming with a trust region):
 The LPs are cvxpy problems with Parameters (DPP): one compilation per
 problem shape, re-solved with new data at every iteration by Clarabel.
 
-The float result is rounded to short decimals (fewest digits that keep the
-pattern, the margin and the capacity), clipped exactly into the limits and
+The best float result is polished by SLSQP (:func:`_sqp_polish`), then rounded
+to the fewest decimals that keep the pattern, the margin and the capacity
+(no loss; else each float is kept as it is), clipped exactly into the limits and
 the mask, and the pattern is then **re-checked exactly** with
 :func:`synth.verify.verify_signs`; a matrix that fails is never reported.
 A pattern that violates a three-term Grassmann–Plücker relation is not a
