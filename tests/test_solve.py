@@ -244,9 +244,25 @@ def test_entries_at_the_radius_limit_are_exact_and_long_entries_are_marked():
     assert ("…" in text) == ("shown to" in text)
 
 
-def test_direct_mode_polish_does_not_collapse_a_minor():
-    # direct optimisation (126 minors) fixes no signs; its final polish must not buy capacity by
-    # driving a minor to zero (it did at (6,13,1): margin 5e-15 before the polish kept near signs)
+def test_direct_mode_polish_does_not_collapse_a_minor(monkeypatch):
+    """Direct optimisation (126 minors) fixes no signs; its final polish must not buy capacity by
+    driving a minor to zero (it did at (6,13,1): margin 5e-15). A polish that returns a matrix with
+    two equal columns (every minor holding both is zero) and claims more capacity is refused."""
+    import numpy as np
+
+    import synth.realise as R
+
+    calls = []
+    original = R._sqp_polish
+
+    def collapsing(x0, *a, **k):
+        xq, sq, nq = original(x0, *a, **k)
+        bad = np.array(xq, dtype=float).reshape(4, 9)
+        bad[:, 1] = bad[:, 0]
+        calls.append(1)
+        return bad.ravel(), sq + 1.0, nq
+
+    monkeypatch.setattr(R, "_sqp_polish", collapsing)
     r = solve(4, 9, faults=1, seed=0)
-    assert r.method == "direct" and r.verified
+    assert calls and r.method == "direct" and r.verified
     assert r.minor_margin > 1e-3
