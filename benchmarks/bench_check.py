@@ -32,10 +32,9 @@ import numpy as np
 from scipy.optimize import linprog
 
 from synth import analyse
-from synth.analysis import fault_tolerance_from_signs
-from synth.combinatorics import minor_index
-from synth.criteria import hyperplane_sides
-from synth.minors import compute_minors
+from synth.signs.chirotope import fault_tolerance_from_signs, hyperplane_sides
+from synth.signs.combinatorics import minor_index
+from synth.signs.minors import compute_minors
 
 CASES = [(3, 7, 1), (4, 9, 2), (6, 14, 2), (8, 20, 1)]
 

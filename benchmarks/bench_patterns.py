@@ -17,8 +17,8 @@ import time
 
 import numpy as np
 
-from synth.search import enumerate_patterns
-from synth.symmetry import kernel_ready, symmetry_group
+from synth.search.enumerate import enumerate_patterns
+from synth.signs.symmetry import kernel_ready, symmetry_group
 
 
 def row(label, r, seconds, note=""):

@@ -26,15 +26,14 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from itertools import combinations
 
 import numpy as np
 from scipy.optimize import differential_evolution
 
-from synth.capacity import capacity_profile
-from synth.combinatorics import minor_index
-from synth.paper import NAMED_PATTERNS
-from synth.solve import solve
+from synth.analysis.capacity import capacity_profile
+from synth.criteria.named import NAMED_PATTERNS
+from synth.pipeline.solve import solve
+from synth.signs.combinatorics import minor_index
 
 
 # ------------------------------------------------------------------ batched figures

@@ -54,13 +54,12 @@ from itertools import product
 
 import synth
 from synth import analyse, load_design
-from synth.report import check_text
-from synth.criteria import (format_paper_criterion, paper_formula, paper_variables, paper_formula_numpy,
-                            restrict_paper_formula)
-from synth.combinatorics import label
-from synth.search import enumerate_patterns
-from synth import plot as splot
-from synth.tensions import distribute
+from synth.report.text import check_text
+from synth.criteria.generate import format_paper_criterion, paper_formula, paper_variables, paper_formula_numpy, restrict_paper_formula
+from synth.signs.combinatorics import label
+from synth.search.enumerate import enumerate_patterns
+from synth.report import plot as splot
+from synth.analysis.tensions import distribute
 
 T0 = time.time()
 np.set_printoptions(precision=4, suppress=True)
@@ -135,7 +134,7 @@ Are those 4 wrong ones fault tolerant anyway? The exact criterion answers for an
 """)
 
 code(r"""
-from synth.criteria import exact_criterion_holds
+from synth.criteria.exact import exact_criterion_holds
 
 never = 0
 for row in X[printed & ~generated]:
@@ -264,7 +263,7 @@ accepts a chirotope that is *not* fault tolerant — it is sound, only conservat
 """)
 
 code(r"""
-from synth.search import compare_with_paper
+from synth.search.enumerate import compare_with_paper
 
 print(f"{'(n, m)':8s} {'exact':>8s} {'paper':>7s} {'exact only':>11s}  paper ever wrong?")
 for n, m in ((2, 5), (3, 6), (3, 7)):
@@ -282,7 +281,7 @@ uniform pattern with fewer tendons survives a break, and a verified matrix with 
 """)
 
 code(r"""
-from synth.search import minimum_tendons
+from synth.pipeline.bound import minimum_tendons
 
 for n in (2, 3):
     b = minimum_tendons(n, faults=1)
@@ -373,7 +372,7 @@ margins (sequential LP) → independent exact verification. With |b_ij| ≤ 1 an
 
 
 SOLVE_CODE = r"""
-from synth.solve import solve
+from synth.pipeline.solve import solve
 
 designs = {}
 for n, m, crit in ((2, 5, "paper"), (3, 7, "paper"), (3, 6, "exact")):
@@ -399,7 +398,7 @@ matrices with the solved ones, failure by failure:
 """)
 
 code(r"""
-from synth.capacity import capacity_profile
+from synth.analysis.capacity import capacity_profile
 
 def unit(B):                      # scale to |b_ij| <= 1, the limit solve used (capacity scales with B)
     return B / np.abs(B).max()
@@ -477,7 +476,7 @@ gravity-loaded chain at a pose with the distributed gravity compensation, and wa
 
 code(r"""
 import mujoco
-from synth.mjcf import ChainGeometry, break_tendons, to_mjcf
+from synth.report.mjcf import ChainGeometry, break_tendons, to_mjcf
 
 d = load_design("../problems/paper_3dof.toml")
 q0 = np.array([0.3, -0.4, 0.5])

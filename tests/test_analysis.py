@@ -10,9 +10,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from synth import InputError, Limits, analyse, capacity_profile, compute_minors
-from synth.analysis import fatal_sets, fault_tolerance_from_signs, hyperplane_counts
-from synth.combinatorics import MinorIndex, label, minor_index, parse_label
-from synth.minors import sign_threshold
+from synth.signs.chirotope import (
+    fatal_sets,
+    fault_tolerance_from_signs,
+    hyperplane_counts,
+)
+from synth.signs.combinatorics import MinorIndex, label, minor_index, parse_label
+from synth.signs.minors import sign_threshold
 
 
 def one(sets):
@@ -215,7 +219,7 @@ def test_integer_matrix_with_repeated_columns_all_exact():
     base = rng.integers(-1, 2, size=(4, 5))
     B = np.hstack([base, base[:, :3], -base[:, 3:]])
     mn = compute_minors([[Fraction(int(x)) for x in r] for r in B])
-    from synth.verify import exact_minor_signs
+    from synth.verify.checks import exact_minor_signs
     ex = exact_minor_signs(B.tolist())
     assert [ex[tuple(S)] for S in mn.index.sets.tolist()] == mn.signs.tolist()
     assert (mn.signs == 0).sum() > 0
@@ -233,7 +237,7 @@ def test_limits_are_used():
 
 
 def test_radius_limits_are_checked_entry_by_entry():
-    from synth.problem import design_from_dict
+    from synth.problem.design import design_from_dict
     d = design_from_dict({"structure_matrix": [[1, 1, 1.5, -1.4, -2], [-1, 1, 1, -1, -1]],
                           "limits": {"radius_min": 1.0, "radius_max": 1.5}})
     a = analyse(d)
@@ -247,7 +251,7 @@ def test_radius_limits_are_checked_entry_by_entry():
 @given(st.integers(1, 6).flatmap(lambda n: st.lists(st.lists(st.integers(-9, 9), min_size=n, max_size=n),
                                                      min_size=n, max_size=n)))
 def test_bareiss_equals_fraction_elimination(M):
-    from synth.exact import det, det_int
+    from synth.signs.exact import det, det_int
     assert det_int(M) == det([[Fraction(x) for x in r] for r in M])
 
 
@@ -279,7 +283,7 @@ def test_minor_index_side_convention(n, m):
 @settings(max_examples=40, deadline=None)
 @given(st.integers(2, 62).flatmap(lambda m: st.tuples(st.just(m), st.integers(1, min(m, 5)))), st.data())
 def test_fatal_set_order_is_lexicographic(msz, data):
-    from synth.analysis import _lex_sorted, _set_of
+    from synth.signs.chirotope import _lex_sorted, _set_of
     m, sz = msz
     sets = data.draw(st.lists(st.sets(st.integers(0, m - 1), min_size=sz, max_size=sz), min_size=1, max_size=30))
     keys = list({sum(1 << i for i in S) for S in sets})

@@ -1,15 +1,14 @@
 """synth bound: both sides of the answer checked independently."""
 import json
-from itertools import combinations
 
 import numpy as np
 import pytest
 
-from synth.analysis import fault_tolerance_from_signs
-from synth.combinatorics import minor_index
 from synth.errors import InputError
-from synth.search import minimum_tendons
-from synth.verify import exact_minor_signs, verify_fault_tolerance
+from synth.pipeline.bound import minimum_tendons
+from synth.signs.chirotope import fault_tolerance_from_signs
+from synth.signs.combinatorics import minor_index
+from synth.verify.checks import exact_minor_signs, verify_fault_tolerance
 
 
 def brute_force_has_tolerant_chirotope(n, m, f):
@@ -50,14 +49,14 @@ def test_random_matrices_never_beat_the_bound():
         r = minimum_tendons(n, f)
         m = r.min_tendons - 1
         mi = minor_index(n, m)
-        from synth.minors import float_minors
+        from synth.signs.minors import float_minors
         for _ in range(2000):
             x = np.sign(float_minors(rng.normal(size=(n, m)), mi.sets)).astype(np.int8)
             assert fault_tolerance_from_signs(x, n, m) < f
 
 
 def test_bound_json_and_errors(capsys):
-    from synth.cli import main
+    from synth.cli.main import main
     assert main(["bound", "--dof", "2", "--faults", "1", "--json"]) == 0
     j = json.loads(capsys.readouterr().out)
     for k in ("dof", "faults", "min_tendons", "matrix", "infeasible_below", "complete"):

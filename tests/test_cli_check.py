@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
-from synth.cli import main
-from synth.combinatorics import label
-from synth.paper import NAMED_PATTERNS
+from synth.cli.main import main
+from synth.criteria.named import NAMED_PATTERNS
+from synth.signs.combinatorics import label
 
 ROOT = Path(__file__).parent.parent
 FIG2 = str(ROOT / "problems" / "fig2.toml")

@@ -10,13 +10,25 @@ from itertools import combinations, product
 import numpy as np
 import pytest
 
-from synth.analysis import fault_tolerance_from_signs
-from synth.combinatorics import minor_index, parse_label
-from synth.criteria import (exact_criterion_holds, format_paper_criterion, gp_relations, hyperplane_sides,
-                            is_uniform_chirotope, paper_criterion_holds, paper_formula, paper_formula_holds,
-                            paper_formula_numpy, paper_variables, restrict_paper_formula)
-from synth.minors import float_minors
-from synth.paper import NAMED_PATTERNS, PAPER_DROPPED_3_7
+from synth.criteria.exact import exact_criterion_holds
+from synth.criteria.generate import (
+    format_paper_criterion,
+    paper_criterion_holds,
+    paper_formula,
+    paper_formula_holds,
+    paper_formula_numpy,
+    paper_variables,
+    restrict_paper_formula,
+)
+from synth.criteria.named import NAMED_PATTERNS, PAPER_DROPPED_3_7
+from synth.signs.chirotope import (
+    fault_tolerance_from_signs,
+    gp_relations,
+    hyperplane_sides,
+    is_uniform_chirotope,
+)
+from synth.signs.combinatorics import minor_index, parse_label
+from synth.signs.minors import float_minors
 
 PRINTED_9 = (
     '{(D34 × D23 > 0 and D24 × D23 < 0) or (D35 × D23 > 0 and D25 × D23 < 0)}, \\text{and } {(D34 × D13 > '

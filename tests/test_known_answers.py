@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 
 from synth import analyse, load_design
-from synth.cli import main
-from synth.verify import verify_fault_tolerance
+from synth.cli.main import main
+from synth.verify.checks import verify_fault_tolerance
 
 PROBLEMS = sorted((Path(__file__).parent.parent / "problems").glob("*.toml"))
 DESIGNS = [p for p in PROBLEMS if "structure_matrix" in p.read_text() and load_design(p).expect]

@@ -12,10 +12,10 @@ import pytest
 mujoco = pytest.importorskip("mujoco")
 
 from synth import load_design  # noqa: E402
-from synth.capacity import capacity_profile  # noqa: E402
-from synth.cli import main  # noqa: E402
-from synth.mjcf import ChainGeometry, break_tendons, to_mjcf  # noqa: E402
-from synth.tensions import distribute  # noqa: E402
+from synth.analysis.capacity import capacity_profile  # noqa: E402
+from synth.analysis.tensions import distribute  # noqa: E402
+from synth.cli.main import main  # noqa: E402
+from synth.report.mjcf import ChainGeometry, break_tendons, to_mjcf  # noqa: E402
 
 ROOT = Path(__file__).parent.parent
 CASES = {"fig2": [0.4, -0.3], "paper_3dof": [0.3, -0.4, 0.5]}   # 1-fault-tolerant designs and a pose

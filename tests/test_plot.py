@@ -7,9 +7,16 @@ import numpy as np
 import pytest
 
 from synth import InputError, load_design
-from synth.cli import main
-from synth.plot import (admissible_arc, plot, polygon_2d, polytope_3d, section_polygon, tolerance_arcs,
-                        zonotope_points)
+from synth.cli.main import main
+from synth.report.plot import (
+    admissible_arc,
+    plot,
+    polygon_2d,
+    polytope_3d,
+    section_polygon,
+    tolerance_arcs,
+    zonotope_points,
+)
 
 ROOT = Path(__file__).parent.parent
 FIG2 = load_design(ROOT / "problems" / "fig2.toml")
@@ -167,7 +174,8 @@ def test_tolerance_arcs_agree_with_the_exact_analysis():
 
 def test_routing_passes_above_for_positive_and_below_for_negative_arms():
     import matplotlib.pyplot as plt
-    from synth.plot import draw_routing, tendon_colors
+
+    from synth.report.plot import draw_routing, tendon_colors
 
     B = P3.as_array()
     fig, ax = plt.subplots()

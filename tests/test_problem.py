@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from synth import Design, InputError, Limits, load_design, parse_matrix, write_design
-from synth.problem import design_from_dict
+from synth.problem.design import design_from_dict
 
 PROBLEMS = sorted((Path(__file__).parent.parent / "problems").glob("*.toml"))
 
@@ -87,7 +87,7 @@ def test_numpy_scalars_read_exactly():
     """numpy 2 floats (repr 'np.float64(...)') are read by their decimal value."""
     import numpy as np
 
-    from synth.problem import as_exact_matrix
+    from synth.problem.design import as_exact_matrix
 
     M = as_exact_matrix([[1, 0, np.float64(-1.99)], [0, np.int64(1), 1]])
     assert M[0][2] == Fraction(-199, 100) and M[1][1] == 1

@@ -19,8 +19,8 @@ from hypothesis import strategies as st
 from scipy.optimize import linprog
 
 from synth import Limits, analyse, compute_minors
-from synth.analysis import fatal_sets, fault_tolerance_from_signs
-from synth.verify import exact_minor_signs, verify_fault_tolerance
+from synth.signs.chirotope import fatal_sets, fault_tolerance_from_signs
+from synth.verify.checks import exact_minor_signs, verify_fault_tolerance
 
 SETTINGS = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -242,7 +242,7 @@ def test_joint_coordinate_change(B, data):
     Bx = fr(B)
     n = len(Bx)
     T = [[Fraction(data.draw(st.integers(-3, 3))) for _ in range(n)] for _ in range(n)]
-    from synth.exact import det
+    from synth.signs.exact import det
     d = det(T)
     assume(d != 0)
     if d < 0:

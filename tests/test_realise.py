@@ -7,13 +7,20 @@ import pytest
 from scipy.optimize import linprog
 
 from synth import Limits, analyse
-from synth.capacity import capacity_profile
+from synth.analysis.capacity import capacity_profile
+from synth.criteria.named import NAMED_PATTERNS
 from synth.errors import InputError
-from synth.minors import exact_minor
-from synth.paper import NAMED_PATTERNS
-from synth.realise import (_cofactors, _Facets, cyclic_start, fault_tolerant_capacity_fast, grassmann_plucker_violation,
-                           parse_routing, realise)
-from synth.verify import exact_minor_signs, verify_fault_tolerance
+from synth.realise.realise import (
+    _cofactors,
+    _Facets,
+    cyclic_start,
+    fault_tolerant_capacity_fast,
+    grassmann_plucker_violation,
+    parse_routing,
+    realise,
+)
+from synth.signs.minors import exact_minor
+from synth.verify.checks import exact_minor_signs, verify_fault_tolerance
 
 
 def exact_B(r):
@@ -216,7 +223,7 @@ def test_bad_input_names_the_option():
 
 def test_lp_backends_agree():
     """The direct Clarabel LPs and the DPP-compiled cvxpy LPs have the same optimum."""
-    import synth.realise as R
+    import synth.realise.realise as R
 
     rng = np.random.default_rng(3)
     N, K = 12, 30
@@ -277,7 +284,7 @@ def test_cofactors_match_minor_expansion(n):
 
 
 def test_vectorised_grassmann_plucker_check_agrees_with_the_scan(monkeypatch):
-    import synth.realise as R
+    import synth.realise.realise as R
     rng = np.random.default_rng(3)
     for n, m in [(2, 5), (3, 6), (3, 7)]:
         sets = list(combinations(range(m), n))
@@ -293,8 +300,8 @@ def test_vectorised_grassmann_plucker_check_agrees_with_the_scan(monkeypatch):
 def test_feasible_starts_have_the_signs_within_limits_and_mask():
     import numpy as np
 
-    from synth.realise import feasible_starts
-    from synth.search import enumerate_patterns
+    from synth.realise.realise import feasible_starts
+    from synth.search.enumerate import enumerate_patterns
 
     reps = enumerate_patterns(3, 7, 1, criterion="exact").representatives[:6]
     mask = "*******;*******;*******"
@@ -314,8 +321,8 @@ def test_feasible_starts_have_the_signs_within_limits_and_mask():
 
 
 def test_screening_run_is_a_float_ranking_and_refines_to_a_checked_design():
-    from synth.realise import realise
-    from synth.search import enumerate_patterns
+    from synth.realise.realise import realise
+    from synth.search.enumerate import enumerate_patterns
 
     p = enumerate_patterns(3, 7, 1, criterion="exact").representatives[0]
     s = realise(p, 3, 7, starts=1, max_iter=25, sqp_iters=10, sqp_rounds=1, screen=True, seed=0)

@@ -6,14 +6,23 @@ from math import factorial
 import numpy as np
 import pytest
 
-from synth.analysis import fault_tolerance_from_signs
-from synth.combinatorics import minor_index
-from synth.criteria import paper_criterion_holds, paper_formula, paper_formula_numpy, paper_variables
+from synth.criteria.generate import (
+    paper_criterion_holds,
+    paper_formula,
+    paper_formula_numpy,
+    paper_variables,
+)
+from synth.criteria.named import NAMED_PATTERNS, PAPER_DROPPED_3_7
 from synth.errors import InputError
-from synth.minors import float_minors
-from synth.paper import NAMED_PATTERNS, PAPER_DROPPED_3_7
-from synth.search import PATTERN_LIST_CAP, compare_with_paper, enumerate_patterns
-from synth.symmetry import act, symmetry_group
+from synth.search.enumerate import (
+    PATTERN_LIST_CAP,
+    compare_with_paper,
+    enumerate_patterns,
+)
+from synth.signs.chirotope import fault_tolerance_from_signs
+from synth.signs.combinatorics import minor_index
+from synth.signs.minors import float_minors
+from synth.signs.symmetry import act, symmetry_group
 
 
 def all_signs(k):
@@ -224,7 +233,7 @@ def test_limit_and_time_limit_return_partial_results():
 
 def test_tiny_time_limit_returns_what_was_found():
     """A limit far below the run's length: complete is False and what was found is consistent."""
-    from synth.symmetry import symmetry_group
+    from synth.signs.symmetry import symmetry_group
     symmetry_group.cache_clear()
     r = enumerate_patterns(3, 8, 1, criterion="exact", backend="sat", method="orbits", time_limit=0.05)
     assert not r.complete and r.stopped_by == "time"
@@ -267,7 +276,7 @@ def test_bad_input_names_the_option(kw, word):
 
 
 def test_cli_patterns(capsys):
-    from synth.cli import main
+    from synth.cli.main import main
     assert main(["patterns", "--dof", "2", "--tendons", "5", "--json"]) == 0
     import json
     j = json.loads(capsys.readouterr().out)
@@ -283,8 +292,8 @@ def test_cli_patterns(capsys):
 def test_every_representative_realised_is_verified(n, m, f):
     """Realise each class representative; every matrix found has exactly the pattern's signs and the
     pattern's fault tolerance by the independent checker (unrealised ones are only counted)."""
-    from synth.realise import realise
-    from synth.verify import verify_fault_tolerance, verify_signs
+    from synth.realise.realise import realise
+    from synth.verify.checks import verify_fault_tolerance, verify_signs
     r = enumerate_patterns(n, m, f, criterion="exact")
     realised = 0
     for rep in r.representatives:

@@ -6,12 +6,12 @@ from itertools import product
 import pytest
 
 from synth import InputError, analyse, load_design
-from synth.cli import main
-from synth.combinatorics import parse_label
-from synth.criteria import paper_criterion_holds, paper_variables
-from synth.realise import parse_routing
-from synth.solve import parse_pattern, solve, solve_text
-from synth.verify import exact_minor_signs, verify_fault_tolerance, verify_signs
+from synth.cli.main import main
+from synth.criteria.generate import paper_criterion_holds, paper_variables
+from synth.pipeline.solve import parse_pattern, solve, solve_text
+from synth.realise.realise import parse_routing
+from synth.signs.combinatorics import parse_label
+from synth.verify.checks import exact_minor_signs, verify_fault_tolerance, verify_signs
 
 JSON_KEYS = {"dof", "tendons", "faults", "criterion", "pattern", "matrix", "minor_signs", "minor_margin",
              "fault_tolerance", "capacity_radius", "fault_tolerant_capacity", "verified"}
@@ -61,7 +61,7 @@ def test_seed_reproduces_and_limits_hold_exactly():
             assert abs(q) <= Fraction(4, 5) and (q == 0 or abs(q) >= Fraction(1, 20))
     # capacity is computed with the tension limits asked for
     a = analyse([list(x) for x in r1.matrix], faults=1)
-    from synth.capacity import capacity_profile
+    from synth.analysis.capacity import capacity_profile
     cp = capacity_profile(a.design.as_array(), 0.1, 2.0, 1)
     assert r1.fault_tolerant_capacity == pytest.approx(cp.fault_tolerant_capacity, rel=1e-12)
 
@@ -96,7 +96,7 @@ def test_given_pattern_is_realised():
     a = independently_checked(r, 1)
     assert a.named_patterns["(10)"] == "yes"
     B = [list(row) for row in r.matrix]
-    from synth.minors import exact_minor
+    from synth.signs.minors import exact_minor
     assert all(abs(exact_minor(B, S)) >= Fraction(1, 20) for S in r.pattern)
 
 
@@ -169,7 +169,7 @@ def test_parse_pattern_formats():
 
 
 def test_exact_criterion_tries_every_class_and_keeps_the_best():
-    from synth.search import enumerate_patterns
+    from synth.search.enumerate import enumerate_patterns
 
     r = solve(3, 7, criterion="exact", seed=0)
     a = independently_checked(r, 1)
@@ -207,9 +207,9 @@ def test_exact_criterion_does_not_depend_on_the_class_representatives(monkeypatc
 
     import numpy as np
 
-    import synth.search as search
-    from synth.combinatorics import minor_index
-    from synth.symmetry import act
+    import synth.search.enumerate as search
+    from synth.signs.combinatorics import minor_index
+    from synth.signs.symmetry import act
 
     n, m = 3, 7
     ps = search.enumerate_patterns(n, m, 1, criterion="exact")
@@ -231,7 +231,8 @@ def test_exact_criterion_does_not_depend_on_the_class_representatives(monkeypatc
 
 def test_entries_at_the_radius_limit_are_exact_and_long_entries_are_marked():
     from fractions import Fraction
-    from synth.solve import SHOWN_DIGITS, _short, solve, solve_text
+
+    from synth.pipeline.solve import SHOWN_DIGITS, _short, solve, solve_text
     r = solve(3, 7, faults=1, seed=0)
     for row in r.matrix:
         for q in row:
@@ -250,7 +251,7 @@ def test_direct_mode_polish_does_not_collapse_a_minor(monkeypatch):
     two equal columns (every minor holding both is zero) and claims more capacity is refused."""
     import numpy as np
 
-    import synth.realise as R
+    import synth.realise.realise as R
 
     calls = []
     original = R._sqp_polish

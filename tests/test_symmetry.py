@@ -1,14 +1,14 @@
 """The pruned orbit search of synth.symmetry against a whole-group scan with the reference action ``act``."""
-from itertools import combinations, permutations
+from itertools import permutations
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from synth.combinatorics import colex_rank, minor_index
-from synth.minors import float_minors
-from synth.symmetry import act, lex_leader_elements, symmetry_group
+from synth.signs.combinatorics import colex_rank, minor_index
+from synth.signs.minors import float_minors
+from synth.signs.symmetry import act, lex_leader_elements, symmetry_group
 
 
 def kernel_available():

@@ -8,8 +8,8 @@ import pytest
 from scipy.optimize import linprog
 
 from synth import InputError, Limits, load_design
-from synth.cli import main
-from synth.tensions import distribute, witness_gap_exact
+from synth.analysis.tensions import distribute, witness_gap_exact
+from synth.cli.main import main
 
 ROOT = Path(__file__).parent.parent
 FIG2 = load_design(ROOT / "problems" / "fig2.toml")

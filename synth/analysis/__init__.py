@@ -1,0 +1,1 @@
+"""Analysis of a given matrix: controllability, fault tolerance, fatal sets, capacity, tensions."""

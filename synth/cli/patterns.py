@@ -1,0 +1,127 @@
+"""``synth patterns``: enumerate and classify minor-sign patterns."""
+from __future__ import annotations
+
+import sys
+
+from synth.cli.common import finite_float, nonneg_int, print_json
+from synth.criteria.exact import format_exact_criterion
+from synth.criteria.generate import format_paper_criterion
+from synth.errors import InputError
+from synth.search.enumerate import enumerate_patterns, parse_drop
+from synth.signs.combinatorics import label
+
+
+def register(sub) -> None:
+    p = sub.add_parser("patterns", help="enumerate fault-tolerant minor-sign patterns (paper or exact criterion)",
+                       description="Enumerate every minor-sign pattern a criterion accepts, count them and "
+                                   "classify them up to tendon renumbering and global sign.")
+    p.add_argument("--dof", type=nonneg_int("--dof"), required=True, help="joints n")
+    p.add_argument("--tendons", type=nonneg_int("--tendons"), required=True, help="tendons m")
+    p.add_argument("--faults", type=nonneg_int("--faults"), default=1, help="tendon failures to tolerate (default 1)")
+    p.add_argument("--criterion", choices=["paper", "exact"], default="paper",
+                   help="paper: the generated rational-basis criterion (sufficient); exact: chirotope + "
+                        "hyperplane counts (necessary and sufficient)")
+    p.add_argument("--drop", default="", help='minors the paper criterion disregards, e.g. "127,146,237,247,345"')
+    p.add_argument("--backend", choices=["auto", "z3", "sat"], default="auto", help="solver (auto = sat)")
+    p.add_argument("--method", choices=["auto", "plain", "orbits"], default="auto",
+                   help="plain: one solver call per labelled pattern; orbits: one per class (exact criterion)")
+    p.add_argument("--limit", type=nonneg_int("--limit"), default=None,
+                   help="stop after this many labelled patterns (complete: false)")
+    p.add_argument("--time-limit", type=finite_float("--time-limit"), default=None,
+                   help="seconds; return what was found with complete: false")
+    p.add_argument("--progress", action="store_true", help="progress on stderr (default: when stderr is a terminal)")
+    p.add_argument("--print-criterion", action="store_true", help="print the generated criterion first")
+    p.add_argument("--show", type=nonneg_int("--show"), default=4,
+                   help="representatives to print in text mode (default 4)")
+    p.add_argument("--compare-paper", action="store_true",
+                   help="exact criterion: count the patterns the paper's criterion also accepts, and ask z3 "
+                        "whether any chirotope passes the paper's test without being fault tolerant")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run)
+
+
+def _pattern_text(p: dict, m: int) -> str:
+    return " ".join(f"D{label(S, m)}{'>' if s > 0 else '<'}0" for S, s in p.items())
+
+
+def _named(r) -> dict[str, str]:
+    """Which of the paper's printed patterns (and negations) are among the listed patterns."""
+    from synth.criteria.named import NAMED_PATTERNS
+    out = {}
+    for name, (pn, pm, pat) in NAMED_PATTERNS.items():
+        if (pn, pm) != (r.dof, r.tendons) or not set(pat) <= set(r.variables):
+            continue
+        if r.criterion == "exact":   # the listed patterns may be a sample: ask the solver
+            from synth.search.enumerate import exact_extension_exists
+            hit = lambda s: exact_extension_exists(r.dof, r.tendons, r.faults,  # noqa: E731
+                                                   {S: s * v for S, v in pat.items()})
+        else:
+            hit = lambda s: any(all(p.get(S) == s * v for S, v in pat.items()) for p in r.patterns)  # noqa: E731
+        out[name] = {(True, True): "found, and its negation" if r.criterion == "paper" or r.complete
+                     else "extends to accepted patterns, and its negation", (True, False): "found (negation not)",
+                     (False, True): "only its negation found", (False, False): "not found"}[(hit(1), hit(-1))]
+    return out
+
+
+def run(args) -> int:
+    n, m, f = args.dof, args.tendons, args.faults
+    if n < 1:
+        raise InputError("--dof: expected a number >= 1, got 0")
+    progress = args.progress or (sys.stderr.isatty() and not args.json)
+    if args.print_criterion:
+        from synth.search.enumerate import check_sizes
+        check_sizes(n, m, f)
+        drop = parse_drop(args.drop, n, m)
+        text = (format_paper_criterion(n, m, f, drop=drop) if args.criterion == "paper"
+                else format_exact_criterion(n, m, f))
+        if args.json:
+            sys.stderr.write(text + "\n")
+        else:
+            print(f"{args.criterion} criterion, {n} joints, {m} tendons, {f} fault(s):")
+            print(text)
+            print()
+    r = enumerate_patterns(n, m, f, criterion=args.criterion, drop=args.drop, backend=args.backend,
+                           limit=args.limit, time_limit=args.time_limit, progress=progress, method=args.method)
+    cmp = None
+    if args.compare_paper:
+        if args.criterion != "exact":
+            raise InputError("--compare-paper: compares the exact criterion with the paper's; add --criterion exact")
+        from synth.search.enumerate import compare_with_paper
+        cmp = compare_with_paper(n, m, f, exact=r)
+    if args.json:
+        j = r.to_json()
+        if cmp is not None:
+            j["paper_comparison"] = cmp.to_json()
+        print_json(j)
+        return 0
+    verdict = "complete" if r.complete else f"INCOMPLETE (stopped by {r.stopped_by})"
+    cls = "classes not computed" if r.classes is None else \
+        f"{r.classes} class{'' if r.classes == 1 else 'es'} up to symmetry"
+    print(f"{r.count} patterns, {cls} — {verdict}")
+    rows = [
+        ("criterion", f"{r.criterion}" + (" (uniform chirotopes, hyperplane counts)" if r.criterion == "exact"
+                                          else " (generated rational-basis criterion)")),
+        ("size", f"{n} joints, {m} tendons, {f} fault(s)"),
+        ("variables", f"{len(r.variables)} minors" + (f" (dropped {', '.join('D' + label(S, m) for S in r.drop)})"
+                                                     if r.drop else "")),
+        ("symmetry", r.symmetry),
+        ("solver", f"{r.backend}, {r.method}, {r.solver_calls} calls, {r.elapsed:.2f} s"),
+    ]
+    if cmp is not None:
+        sound = {False: "none (z3: unsat)", True: "SOME (z3: sat)", None: "unknown (time limit)"}
+        rows.append(("paper's test", f"accepts {cmp.paper_count} of these {cmp.exact_count}; "
+                                     f"exact adds {cmp.exact_only}"))
+        rows.append(("unsound cases", "chirotopes passing the paper's test but not fault tolerant: "
+                                      + sound[cmp.paper_chirotope_not_tolerant]))
+    named = _named(r)
+    if named:
+        rows.append(("paper's", "; ".join(f"{k} {v}" for k, v in named.items())))
+    w = max(len(k) for k, _ in rows)
+    for k, v in rows:
+        print(f"  {k:<{w}}  {v}")
+    if r.representatives and args.show:
+        shown = r.representatives[:args.show]
+        print(f"representatives ({len(shown)} of {r.classes}; class size in brackets):")
+        for i, p in enumerate(shown):
+            print(f"  [{r.orbit_sizes[i]}] {_pattern_text(p, m)}")
+    return 0

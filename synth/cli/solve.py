@@ -1,0 +1,84 @@
+"""``synth solve``: design a fault-tolerant manipulator end to end."""
+from __future__ import annotations
+
+import re
+import sys
+
+from synth.cli.common import finite_float, nonneg_int, print_json
+from synth.errors import InputError
+from synth.pipeline.solve import solve, solve_text
+from synth.problem.design import write_design
+
+_NEGATIVE_OR_MASK = re.compile(r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$|^-[-+0*;,\s]+$")
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "solve", help="design a structure matrix that survives any f broken tendons (criterion -> patterns -> "
+                      "realisation -> exact verification)",
+        description="Design an n-joint, m-tendon manipulator that stays controllable after any f tendon breaks: "
+                    "generated sign criterion, pattern search, numeric realisation with margins by sequential "
+                    "LP (cvxpy + Clarabel), and an independent exact check of the result.")
+    p.add_argument("--dof", type=nonneg_int("--dof"), required=True, help="joints n")
+    p.add_argument("--tendons", type=nonneg_int("--tendons"), required=True, help="tendons m")
+    p.add_argument("--faults", type=nonneg_int("--faults"), default=1, help="broken tendons to survive (default 1)")
+    p.add_argument("--criterion", choices=["paper", "exact"], default="paper",
+                   help="paper (default): Sheu & Lee's generated criterion; exact: every fault-tolerant class, "
+                        "best by fault-tolerant capacity")
+    p.add_argument("--pattern", default=None,
+                   help='minor signs to realise instead of searching: "123+,124-,..." (1-based) or a file of them')
+    p.add_argument("--margin", type=finite_float("--margin"), default=None,
+                   help="δ: smallest |D_S| on the pattern's minors (default 1%% of radius-max^n); imposed when "
+                        "patterns are enumerated or given, only reported in direct mode (sizes too large to "
+                        "enumerate), where no sign is fixed")
+    p.add_argument("--radius-min", type=finite_float("--radius-min"), default=0.0,
+                   help="smallest |b_ij| of a nonzero entry (pulley radius, default 0)")
+    p.add_argument("--radius-max", type=finite_float("--radius-max"), default=1.0,
+                   help="largest |b_ij| (pulley radius, default 1)")
+    p.add_argument("--tension-min", type=finite_float("--tension-min"), default=0.0,
+                   help="smallest tendon tension for the capacity (default 0)")
+    p.add_argument("--tension-max", type=finite_float("--tension-max"), default=1.0,
+                   help="largest tendon tension for the capacity (default 1)")
+    p.add_argument("--routing", default=None,
+                   help='routing mask, rows (joints) by ";", one of + - 0 * per tendon, e.g. "+++*;0+-*;00+-"')
+    p.add_argument("--seed", type=nonneg_int("--seed"), default=0, help="seed of the random starts (default 0)")
+    p.add_argument("--starts", type=nonneg_int("--starts"), default=None,
+                   help="random starts per pattern class (default: by size)")
+    p.add_argument("--time-limit", type=finite_float("--time-limit"), default=None,
+                   help="seconds for the whole run; the best verified design so far is returned")
+    p.add_argument("-o", "--output", default=None, help="write the design file (TOML) that synth check reads")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    # let "--routing -+0;..." through: argparse takes any "-..." for an option unless it looks like a
+    # negative number, so masks (only + - 0 * ; , and spaces) are treated like one
+    p._negative_number_matcher = _NEGATIVE_OR_MASK
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    if args.starts == 0:
+        raise InputError("--starts: expected a whole number >= 1, got 0")
+    if args.output is not None and not args.output.strip():
+        raise InputError("-o: empty file name; give a path such as design.toml")
+    say = None if args.quiet else (lambda s: (sys.stderr.write(f"synth solve: {s}\n"), sys.stderr.flush()))
+    r = solve(args.dof, args.tendons, faults=args.faults, criterion=args.criterion, pattern=args.pattern,
+              margin=args.margin, radius_min=args.radius_min, radius_max=args.radius_max,
+              tension_min=args.tension_min, tension_max=args.tension_max, routing=args.routing, seed=args.seed,
+              starts=args.starts, time_limit=args.time_limit, progress=say)
+    written = None
+    if args.output and r.ok:
+        write_design(r.design(), args.output,
+                     comment=f"written by synth solve --dof {r.dof} --tendons {r.tendons} --faults {r.faults} "
+                             f"--criterion {r.criterion} --seed {r.seed}\n"
+                             f"verified exactly: {r.fault_tolerance}-fault tolerant, fault-tolerant capacity "
+                             f"{r.fault_tolerant_capacity:.6g}")
+        written = args.output
+    if args.json:
+        out = r.to_json()
+        out["written"] = written
+        print_json(out)
+    else:
+        print(solve_text(r, written))
+    if args.output and not r.ok:
+        sys.stderr.write(f"synth solve: no verified design, so {args.output} was not written\n")
+    return 0 if r.ok else 1

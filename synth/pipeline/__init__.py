@@ -1,0 +1,1 @@
+"""Pipelines over the stages: ``solve`` (search → realise → verify) and ``bound`` (fewest tendons)."""

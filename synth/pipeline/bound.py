@@ -1,0 +1,173 @@
+"""The fewest tendons that can survive k breaks: an exhaustive search that proves the bound.
+
+For m = n+1, n+2, … the exact-criterion search (:mod:`synth.search.enumerate`)
+either proves that no fault-tolerant uniform chirotope exists (an exhaustive
+UNSAT answer, never a bound quoted from the literature) or finds one, which is
+then realised (:mod:`synth.realise`) and verified exactly (:mod:`synth.verify`).
+"""
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from synth.errors import InputError
+from synth.realise.realise import realise
+from synth.search.enumerate import BACKENDS, encode_exact, make_backend
+from synth.signs.chirotope import fault_tolerance_from_signs
+from synth.signs.combinatorics import label, minor_index
+from synth.signs.exact import fmt
+from synth.verify.checks import exact_minor_signs, verify_fault_tolerance
+
+
+@dataclass(frozen=True)
+class BoundStep:
+    """One size tried: ``status`` is "infeasible" (solver: no f-FT uniform chirotope),
+    "realised" (pattern and verified matrix), "unrealised" (patterns exist, none realised),
+    or "timeout"."""
+
+    tendons: int
+    status: str
+    seconds: float
+    patterns_tried: int = 0
+
+
+@dataclass(frozen=True)
+class BoundResult:
+    """Smallest m with an f-fault-tolerant n × m structure, proved on both sides.
+
+    ``infeasible_below``: the m−1 for which the solver exhausted all uniform
+    chirotopes (every smaller m too); ``matrix``: an exact witness for
+    ``min_tendons`` checked by :func:`synth.verify.verify_fault_tolerance`;
+    ``complete``: both sides are proved.
+    """
+
+    dof: int
+    faults: int
+    min_tendons: int | None
+    matrix: tuple | None
+    pattern: dict | None
+    fault_tolerance: int | None
+    infeasible_below: int | None
+    complete: bool
+    steps: tuple = ()
+    verification: tuple = ()
+    elapsed: float = 0.0
+
+    def to_json(self) -> dict[str, Any]:
+        m = self.min_tendons
+        return {
+            "dof": self.dof,
+            "faults": self.faults,
+            "min_tendons": m,
+            "matrix": None if self.matrix is None else [[fmt(v) for v in r] for r in self.matrix],
+            "infeasible_below": self.infeasible_below,
+            "complete": self.complete,
+            "fault_tolerance": self.fault_tolerance,
+            "pattern": None if self.pattern is None else {label(S, m): int(s) for S, s in self.pattern.items()},
+            "verification": list(self.verification),
+            "steps": [{"tendons": s.tendons, "status": s.status, "seconds": round(s.seconds, 3),
+                       "patterns_tried": s.patterns_tried} for s in self.steps],
+            "elapsed_s": round(self.elapsed, 3),
+        }
+
+
+def _realise_and_verify(x: np.ndarray, n: int, m: int, faults: int, deadline: float | None, seed: int):
+    """(matrix, level, verification checked) for the sign vector x, or None."""
+    mi = minor_index(n, m)
+    pat = {tuple(S): int(s) for S, s in zip(mi.sets.tolist(), x.tolist())}
+    for attempt in range(3):
+        left = None if deadline is None else deadline - time.monotonic()
+        if left is not None and left <= 0:
+            return None
+        r = realise(pat, n, m, faults=faults, objective="margin", starts=8 * (attempt + 1),
+                    seed=seed + 1000 * attempt, time_limit=None if left is None else min(left, 120.0))
+        if r.ok:
+            B = [list(row) for row in r.matrix]
+            signs = exact_minor_signs(B)
+            level = fault_tolerance_from_signs(np.array([signs[tuple(S)] for S in mi.sets.tolist()],
+                                                        dtype=np.int8), n, m)
+            v = verify_fault_tolerance(B, level)
+            if v.ok and level >= faults:
+                return r.matrix, level, v.checked
+    return None
+
+
+def minimum_tendons(n: int, faults: int = 1, max_tendons: int | None = None, backend: str = "auto",
+                    time_limit: float | None = None, max_patterns: int = 5, progress: bool = False) -> BoundResult:
+    """The fewest tendons for which an n-joint structure tolerates any ``faults`` failures.
+
+    Tries m = n+1, n+2, … . For each m the solver decides whether an
+    f-fault-tolerant *uniform* chirotope exists (exact criterion). Uniform
+    ones suffice: f-fault tolerance is an open condition on B (finitely many
+    strict inequalities "some ξ > 0 with B_R ξ = 0 and rank B_R = n" for each
+    surviving set R), so a small perturbation of any f-FT matrix is still
+    f-FT and has every minor nonzero, i.e. a uniform f-FT chirotope exists
+    whenever an f-FT matrix does. Unsatisfiability at m is therefore a proof
+    that no f-FT n × m matrix exists (and then none with fewer tendons either:
+    deleting a tendon never raises the tolerance, so feasibility is monotone
+    in m — the search still proves every m it passes). At the first
+    satisfiable m a pattern is realised by :func:`synth.realise.realise` and
+    the matrix is verified by the independent checker; if realisation fails,
+    that pattern's orbit is excluded and another is tried (up to
+    ``max_patterns``).
+    """
+    t0 = time.monotonic()
+    if not isinstance(n, int) or n < 1:
+        raise InputError(f"--dof: expected a whole number >= 1, got {n!r}")
+    if not isinstance(faults, int) or faults < 0:
+        raise InputError(f"--faults: expected a whole number >= 0, got {faults!r}")
+    if max_tendons is None:
+        max_tendons = n + 2 * faults + 6
+    if max_tendons < n + 1:
+        raise InputError(f"--max-tendons: must be at least --dof + 1 = {n + 1}, got {max_tendons}")
+    if backend not in BACKENDS:
+        raise InputError(f"--backend: expected one of {', '.join(BACKENDS)}, got {backend!r}")
+    deadline = None if time_limit is None else t0 + time_limit
+    steps, infeasible = [], n          # m = n: n vectors never positively span Rⁿ
+    for m in range(n + 1, max_tendons + 1):
+        ts = time.monotonic()
+        if progress:
+            sys.stderr.write(f"bound: trying {m} tendons ...\n")
+        enc = encode_exact(n, m, faults)
+        be = make_backend(enc, backend)
+        tried = 0
+        try:
+            while True:
+                x = be.solve(deadline)
+                if x is None:
+                    steps.append(BoundStep(m, "timeout", time.monotonic() - ts, tried))
+                    return BoundResult(n, faults, None, None, None, None, infeasible, False, tuple(steps),
+                                       (), time.monotonic() - t0)
+                if x is False:
+                    break
+                tried += 1
+                got = _realise_and_verify(x, n, m, faults, deadline, seed=tried)
+                if got is not None:
+                    B, level, checked = got
+                    steps.append(BoundStep(m, "realised", time.monotonic() - ts, tried))
+                    pat = {tuple(S): int(s) for S, s in zip(enc.variables, x.tolist())}
+                    return BoundResult(n, faults, m, B, pat, level, m - 1, infeasible == m - 1, tuple(steps),
+                                       tuple(checked), time.monotonic() - t0)
+                if tried >= max_patterns:
+                    steps.append(BoundStep(m, "unrealised", time.monotonic() - ts, tried))
+                    return BoundResult(n, faults, None, None, None, None, infeasible, False, tuple(steps),
+                                       (), time.monotonic() - t0)
+                if m <= 9:
+                    from synth.signs.symmetry import symmetry_group
+                    for y in symmetry_group(n, m).orbit(x):
+                        be.block(y)
+                else:
+                    be.block(x)
+        finally:
+            be.close()
+        if tried:        # patterns existed but the loop ended UNSAT after blocking: none realised
+            steps.append(BoundStep(m, "unrealised", time.monotonic() - ts, tried))
+            return BoundResult(n, faults, None, None, None, None, infeasible, False, tuple(steps), (),
+                               time.monotonic() - t0)
+        steps.append(BoundStep(m, "infeasible", time.monotonic() - ts))
+        infeasible = m
+    return BoundResult(n, faults, None, None, None, None, infeasible, False, tuple(steps), (), time.monotonic() - t0)

@@ -1,0 +1,1 @@
+"""Stage 4 — realise: numeric matrices with a given sign pattern and the largest margins."""

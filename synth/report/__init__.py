@@ -1,0 +1,1 @@
+"""Stage 6 — report: text, figures and MuJoCo models of results."""

@@ -1,0 +1,761 @@
+"""Search for minor-sign patterns: SAT (python-sat) and SMT (z3) backends.
+
+Variables: one Boolean v_S per minor S (true ⇔ D_S > 0; every minor is
+nonzero, so patterns are *uniform*). Two criteria:
+
+``paper``
+    the generated rational-basis criterion of :mod:`synth.criteria`
+    (sufficient only), over the minors it involves; ``drop`` disregards
+    minors (columns of N containing them are removed — see
+    :func:`synth.criteria.restrict_paper_formula`).
+``exact``
+    uniform chirotope (three-term Grassmann–Plücker relations, one auxiliary
+    v_S ≡ v_T per product) and the hyperplane counts (cardinality
+    constraints: ≥ f+1 tendons strictly on each side of every hyperplane
+    spanned by n−1 tendons), over all C(m, n) minors.
+
+Enumeration. ``plain``: solve, block the projection of the model onto the
+sign variables, repeat — every labelled pattern once. ``orbits`` (exact
+criterion, default): the criterion is invariant under the group
+G = S_m × {±1} (tendon renumbering, global sign), so classes are
+enumerated instead. Lex-leader constraints (D_{1…n} > 0 and
+x ≤ gx, x ≤ −gx for every transposition and every product of two disjoint
+transpositions g, keys read in colex minor order) keep at least the smallest
+member of each orbit; when the solver returns a pattern, a pruned search over
+partial renumberings (:meth:`synth.symmetry.SymmetryGroup.analyse`) finds its
+canonical form, its stabiliser and every image that satisfies the
+lex-leader constraints, and all of those are blocked, so each class costs one
+solver call. The labelled count is Σ |G| / |stabiliser|.
+
+Both backends get the same generated constraints; the SAT backend encodes
+the cardinalities with :mod:`pysat.card` (sequential counters), z3 with its
+native pseudo-Boolean ``AtLeast``/``AtMost``.
+"""
+from __future__ import annotations
+
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from math import comb
+from typing import Any
+
+import numpy as np
+
+from synth.criteria.generate import (
+    paper_formula,
+    paper_variables,
+    restrict_paper_formula,
+)
+from synth.errors import InputError, SolverError
+from synth.signs.chirotope import gp_relations, hyperplane_sides
+from synth.signs.combinatorics import label, minor_index, parse_label
+
+#: Patterns kept in ``PatternSearch.patterns`` when no ``limit`` is given (the count is always complete).
+PATTERN_LIST_CAP = 10_000
+
+#: Seconds left before a time limit below which the orbit search does not load the compiled orbit
+#: kernel (about 1 s from numba's disk cache, a few seconds to compile) and uses numpy instead, so
+#: that ``time_limit`` is honoured.
+KERNEL_LOAD_MARGIN = 10.0
+
+#: Seconds of numpy orbit searches after which the compiled kernel is loaded (when it is not loaded
+#: already). Loading costs about 0.4 s even from numba's disk cache, more than a whole small
+#: classification in numpy ((3, 7, 1): 30 classes, 0.3 s), so small searches never pay it and large
+#: ones pay it once, after at most this much time (a rent-or-buy rule: never worse than 2x the better).
+KERNEL_SWITCH_AFTER = 0.4
+
+#: Above this many tendons the paper criterion's classes use the global sign only (m! renumberings to test).
+PAPER_SUBGROUP_MAX = 8
+
+CRITERIA = ("paper", "exact")
+BACKENDS = ("auto", "z3", "sat")
+METHODS = ("auto", "plain", "orbits")
+
+
+@dataclass(frozen=True)
+class PatternSearch:
+    """All patterns a criterion accepts (or what was found before a limit).
+
+    ``variables``: sorted 0-based minors; ``patterns``: labelled patterns
+    (minor → ±1), at most ``limit`` (or PATTERN_LIST_CAP); ``count``: labelled
+    patterns found (a pattern and its negation counted apart, as the paper
+    counts); ``classes``: classes up to symmetry among them;
+    (None when not computed: exact criterion above 9 tendons);
+    ``representatives``: one per class (exact criterion: the lexicographically
+    smallest image, D_{1…n} > 0 first; paper criterion, which is not symmetric:
+    the class's first pattern found); ``complete``: the solver proved there are no more.
+    """
+
+    criterion: str
+    dof: int
+    tendons: int
+    faults: int
+    variables: list
+    patterns: list
+    count: int
+    classes: int
+    representatives: list
+    complete: bool
+    drop: tuple = ()
+    backend: str = ""
+    method: str = ""
+    symmetry: str = ""
+    orbit_sizes: list = field(default_factory=list)
+    elapsed: float = 0.0
+    solver_calls: int = 0
+    stopped_by: str | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        m = self.tendons
+        lab = lambda p: {label(S, m): int(s) for S, s in p.items()}  # noqa: E731
+        return {
+            "criterion": self.criterion,
+            "dof": self.dof,
+            "tendons": self.tendons,
+            "faults": self.faults,
+            "drop": [label(S, m) for S in self.drop],
+            "variables": [label(S, m) for S in self.variables],
+            "count": self.count,
+            "classes": self.classes,
+            "complete": self.complete,
+            "stopped_by": self.stopped_by,
+            "uniform": True,
+            "symmetry": self.symmetry,
+            "backend": self.backend,
+            "method": self.method,
+            "elapsed_s": round(self.elapsed, 3),
+            "patterns": [lab(p) for p in self.patterns],
+            "patterns_truncated": len(self.patterns) < self.count,
+            "representatives": [lab(p) for p in self.representatives],
+            "orbit_sizes": list(self.orbit_sizes),
+        }
+
+
+# ---------------------------------------------------------------------------
+# Generated constraints (backend independent)
+# ---------------------------------------------------------------------------
+
+@dataclass
+class Encoding:
+    """Clauses over integer literals (DIMACS style) plus cardinality constraints.
+
+    Variables 1..len(variables) are the signs (true ⇔ minor > 0); the rest
+    are auxiliary. ``cards``: (literals, lower, upper) meaning
+    lower ≤ #true ≤ upper.
+    """
+
+    variables: list
+    clauses: list = field(default_factory=list)
+    cards: list = field(default_factory=list)
+    top: int = 0
+
+    def new(self) -> int:
+        self.top += 1
+        return self.top
+
+    def var(self, S) -> int:
+        return self._pos[tuple(S)] + 1
+
+    def __post_init__(self):
+        self._pos = {tuple(v): i for i, v in enumerate(self.variables)}
+        self.top = len(self.variables)
+        self._eq: dict = {}
+
+    def equiv(self, a: int, b: int) -> int:
+        """Auxiliary literal q ⇔ (a ≡ b)."""
+        key = (min(a, b), max(a, b))
+        if key not in self._eq:
+            q = self.new()
+            self.clauses += [[-q, -a, b], [-q, a, -b], [q, a, b], [q, -a, -b]]
+            self._eq[key] = q
+        return self._eq[key]
+
+    def lex_leq(self, A: list[int], Bs: list[int]) -> None:
+        """A ≤lex B for sequences of literals that are true for a *negative* minor (bit 1)."""
+        e = None  # None: prefix certainly equal so far
+        for a, b in zip(A, Bs):
+            if a == b:
+                continue
+            if a == -b:          # differs for sure: need a = 0, b = 1, then strict
+                self.clauses.append([-a] if e is None else [-e, -a])
+                return
+            self.clauses.append([-a, b] if e is None else [-e, -a, b])
+            e2 = self.new()
+            pre = [] if e is None else [-e]
+            self.clauses += [pre + [a, b, e2], pre + [-a, -b, e2]]
+            e = e2
+
+
+def encode_paper(n: int, m: int, faults: int, drop=()) -> Encoding:
+    formula = paper_formula(n, m, faults)
+    if drop:
+        formula = restrict_paper_formula(formula, drop)
+    variables = [v for v in paper_variables(n, m, faults) if v not in set(drop)]
+    enc = Encoding(variables)
+    for fc in formula:
+        cs = []
+        for _, lits in fc.columns:
+            c = enc.new()
+            p = enc.var(fc.pivot)
+            for l in lits:
+                a = enc.var(l.minor)
+                if l.sign > 0:   # v_a ≡ v_p
+                    enc.clauses += [[-c, -p, a], [-c, p, -a]]
+                else:            # v_a ≡ ¬v_p
+                    enc.clauses += [[-c, -p, -a], [-c, p, a]]
+            cs.append(c)
+        enc.clauses.append(cs)   # empty clause when no column is left: unsatisfiable
+    return enc
+
+
+def encode_exact(n: int, m: int, faults: int) -> Encoding:
+    mi = minor_index(n, m)
+    enc = Encoding([tuple(S) for S in mi.sets.tolist()])
+    for r in gp_relations(n, m):
+        ts = []
+        for coef, S, T in r.terms:
+            q = enc.equiv(enc.var(S), enc.var(T))
+            ts.append(q if coef > 0 else -q)
+        enc.clauses.append([-t for t in ts])   # not all positive
+        enc.clauses.append(list(ts))           # not all negative
+    hs = hyperplane_sides(n, m)
+    for row in hs.sides:
+        lits = [(p + 1) if f > 0 else -(p + 1) for _, p, f in row]
+        enc.cards.append((lits, faults + 1, len(lits) - faults - 1))
+    return enc
+
+
+def add_symmetry_breaking(enc: Encoding, n: int, m: int) -> None:
+    """Lex-leader constraints matching :meth:`synth.symmetry.SymmetryGroup.analyse`.
+
+    Keys read the minors in colex order (:data:`SymmetryGroup.key_order`), so the
+    sequences compared here are the sign bits in that order.
+    """
+    from synth.signs.symmetry import action_tables, symmetry_group
+    N = len(enc.variables)
+    G = symmetry_group(n, m)
+    order = G.key_order.tolist()                  # key position → variable (lexicographic) position
+    bit = [-(i + 1) for i in range(N)]           # literal "minor i is negative"
+    enc.clauses.append([1])                       # D_{1…n} > 0 (x ≤ −x)
+    els = G.breakers                              # transpositions and double transpositions
+    src, sgn = action_tables(n, m, els) if len(els) else (np.zeros((0, N), int), np.zeros((0, N), int))
+    own = [bit[i] for i in order]
+    for k in range(len(els)):
+        img = [bit[src[k, i]] * int(sgn[k, i]) for i in order]     # bits of g·x, key order
+        enc.lex_leq(own, img)
+        enc.lex_leq(own, [-v for v in img])                        # bits of −g·x
+
+
+# ---------------------------------------------------------------------------
+# Backends
+# ---------------------------------------------------------------------------
+
+class _SatBackend:
+    name = "sat"
+
+    def __init__(self, enc: Encoding, solver: str = "glucose4"):
+        from pysat.card import CardEnc, EncType
+        from pysat.solvers import Solver
+        self.nv = len(enc.variables)
+        self.s = Solver(name=solver)
+        top = enc.top
+        for c in enc.clauses:
+            self.s.add_clause(c)
+        for lits, lo, hi in enc.cards:
+            if lo > len(lits) or hi < 0 or lo > hi:
+                self.s.add_clause([])
+                continue
+            parts = ([(CardEnc.atleast, lo)] if lo > 0 else []) + ([(CardEnc.atmost, hi)] if hi < len(lits) else [])
+            for make, k in parts:      # one at a time: each needs fresh auxiliary ids above ``top``
+                cnf = make(lits, k, top_id=top, encoding=EncType.seqcounter)
+                top = max(top, cnf.nv)
+                for c in cnf.clauses:
+                    self.s.add_clause(c)
+
+    def solve(self, deadline: float | None):
+        timer = None
+        if deadline is not None:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return None
+            timer = threading.Timer(left, self.s.interrupt)
+            timer.start()
+            r = self.s.solve_limited(expect_interrupt=True)
+            timer.cancel()
+            self.s.clear_interrupt()
+        else:
+            r = self.s.solve()
+        if r is None:
+            return None
+        if r is False:
+            return False
+        model = self.s.get_model()
+        return np.array([1 if model[i] > 0 else -1 for i in range(self.nv)], dtype=np.int8)
+
+    def block(self, x: np.ndarray):
+        self.s.add_clause([-(i + 1) if x[i] > 0 else (i + 1) for i in range(self.nv)])
+
+    def close(self):
+        self.s.delete()
+
+
+class _Z3Backend:
+    name = "z3"
+
+    def __init__(self, enc: Encoding):
+        import z3
+        self.z3 = z3
+        self.nv = len(enc.variables)
+        self.v = [None] + [z3.Bool(f"v{i}") for i in range(1, enc.top + 1)]
+        lit = lambda l: self.v[l] if l > 0 else z3.Not(self.v[-l])  # noqa: E731
+        self.lit = lit
+        self.s = z3.Solver()
+        for c in enc.clauses:
+            self.s.add(z3.Or([lit(l) for l in c]) if c else z3.BoolVal(False))
+        for lits, lo, hi in enc.cards:
+            zl = [lit(l) for l in lits]
+            if lo > 0:
+                self.s.add(z3.AtLeast(*zl, lo))
+            if hi < len(lits):
+                self.s.add(z3.AtMost(*zl, hi))
+
+    def solve(self, deadline: float | None):
+        z3 = self.z3
+        if deadline is not None:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return None
+            self.s.set("timeout", max(1, int(left * 1000)))
+        r = self.s.check()
+        if r == z3.unsat:
+            return False
+        if r != z3.sat:
+            return None
+        mdl = self.s.model()
+        return np.array([1 if z3.is_true(mdl.eval(self.v[i + 1], model_completion=True)) else -1
+                         for i in range(self.nv)], dtype=np.int8)
+
+    def block(self, x: np.ndarray):
+        z3 = self.z3
+        self.s.add(z3.Or([z3.Not(self.v[i + 1]) if x[i] > 0 else self.v[i + 1] for i in range(self.nv)]))
+
+    def close(self):
+        pass
+
+
+def make_backend(enc: Encoding, backend: str):
+    if backend == "z3":
+        return _Z3Backend(enc)
+    if backend in ("sat", "auto"):
+        return _SatBackend(enc)
+    raise InputError(f"--backend: expected one of {', '.join(BACKENDS)}, got {backend!r}")
+
+
+# ---------------------------------------------------------------------------
+# Validation
+# ---------------------------------------------------------------------------
+
+def check_sizes(n: int, m: int, faults: int) -> None:
+    if not isinstance(n, int) or n < 1:
+        raise InputError(f"--dof: expected a whole number >= 1, got {n!r}")
+    if not isinstance(m, int) or m < n:
+        raise InputError(f"--tendons: need at least as many tendons as joints (--dof {n}), got {m!r}")
+    if not isinstance(faults, int) or faults < 0:
+        raise InputError(f"--faults: expected a whole number >= 0, got {faults!r}")
+    if m - faults < n + 1:
+        raise InputError(f"--faults {faults} is too large for {m} tendons and {n} joints: after {faults} breaks "
+                         f"fewer than n+1 = {n + 1} tendons remain (use --faults <= {max(m - n - 1, 0)} "
+                         f"or more --tendons)")
+
+
+def parse_drop(drop, n: int, m: int) -> tuple[tuple[int, ...], ...]:
+    """``"127,146"`` or an iterable of labels / 0-based tuples → sorted 0-based tuples."""
+    if drop is None or drop == "" or drop == ():
+        return ()
+    items = drop.replace(" ", ",").split(",") if isinstance(drop, str) else list(drop)
+    out = []
+    for it in items:
+        if isinstance(it, str):
+            if not it.strip():
+                continue
+            try:
+                S = parse_label(it, m) if m < 10 or "," in it else tuple(int(c) - 1 for c in it.split("-"))
+            except ValueError as e:
+                raise InputError(f"--drop: {e}") from None
+        else:
+            S = tuple(int(i) for i in it)
+        if len(S) != n:
+            raise InputError(f"--drop: minor {label(S, m)!r} has {len(S)} tendons, a minor of a "
+                             f"{n}-joint structure has {n} (e.g. {label(tuple(range(n)), m)})")
+        out.append(tuple(sorted(S)))
+    return tuple(sorted(set(out)))
+
+
+# ---------------------------------------------------------------------------
+# Enumeration
+# ---------------------------------------------------------------------------
+
+class _Progress:
+    def __init__(self, on: bool, what: str):
+        self.on, self.what, self.last, self.t0 = on, what, 0.0, time.monotonic()
+
+    def __call__(self, count: int, classes: int, force: bool = False):
+        if not self.on:
+            return
+        now = time.monotonic()
+        if force or now - self.last > 0.5:
+            self.last = now
+            sys.stderr.write(f"\r{self.what}: {count} patterns, {classes} classes, {now - self.t0:.1f} s   ")
+            sys.stderr.flush()
+
+    def done(self):
+        if self.on:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def _paper_classes(n, m, variables, found):
+    """Classes of paper-accepted patterns under global sign and the renumberings that map the variable set to itself."""
+    from synth.signs.symmetry import action_tables, subgroup_preserving
+    if not found:
+        return [], []
+    mi = minor_index(n, m)
+    pos = np.array([mi.position(v) for v in variables], dtype=np.int64)
+    where = np.full(mi.size, -1, dtype=np.int64)
+    where[pos] = np.arange(len(pos))
+    # renumberings that keep the variable set (m! candidates: only tried up to PAPER_SUBGROUP_MAX tendons)
+    perms = np.array(subgroup_preserving(n, m, variables) if m <= PAPER_SUBGROUP_MAX else [tuple(range(m))],
+                     dtype=np.int64).reshape(-1, m)
+    src, sgn = action_tables(n, m, perms)
+    X = np.array(found, dtype=np.int8)
+    best = None
+    for k in range(len(perms)):
+        Y = sgn[k, pos][None, :] * X[:, where[src[k, pos]]]
+        for s in (1, -1):
+            Z = (s * Y).astype(np.int8)
+            if best is None:
+                best = Z
+            else:
+                # row-wise lexicographic min on bits "negative", most significant first
+                zb, bb = Z < 0, best < 0
+                diff = zb != bb
+                first = np.where(diff.any(axis=1), diff.argmax(axis=1), 0)
+                smaller = diff.any(axis=1) & ~zb[np.arange(len(Z)), first]
+                best = np.where(smaller[:, None], Z, best)
+    # representative of a class: its first pattern found (the criterion is not symmetric, so an
+    # arbitrary image need not satisfy it); classes in order of discovery
+    _, first, inv, cnt = np.unique(best, axis=0, return_index=True, return_inverse=True, return_counts=True)
+    order = np.argsort(first)
+    return [X[first[i]] for i in order], [int(cnt[i]) for i in order]
+
+
+def enumerate_patterns(n: int, m: int, faults: int = 1, criterion: str = "paper", drop=(), backend: str = "auto",
+                       limit: int | None = None, time_limit: float | None = None, progress: bool = False,
+                       method: str = "auto", keep: int | None = None) -> PatternSearch:
+    """Every sign pattern the criterion accepts, counted, and classified up to symmetry.
+
+    Parameters
+    ----------
+    n, m, faults : joints, tendons, failures to tolerate.
+    criterion : ``"paper"`` (the generated rational-basis criterion) or ``"exact"``.
+    drop : minors the paper's criterion disregards (labels like ``"127"`` or 0-based tuples).
+    backend : ``"sat"`` (python-sat, Glucose 4), ``"z3"``, or ``"auto"`` (= sat).
+    limit : stop once this many labelled patterns are found (``complete`` False unless the
+        solver has also proved there are no more).
+    time_limit : seconds; on expiry returns what was found with ``complete`` False.
+    method : ``"plain"`` (block each labelled pattern), ``"orbits"`` (exact criterion: one solver
+        call per class), ``"auto"`` (orbits for the exact criterion with m ≤ 9).
+    keep : labelled patterns listed in ``patterns`` (default: ``limit``, else PATTERN_LIST_CAP);
+        ``0`` when only the count and the representatives are wanted (``synth solve``).
+
+    Examples
+    --------
+    >>> r = enumerate_patterns(2, 5, criterion="paper")
+    >>> r.count, r.complete
+    (4, True)
+    """
+    t0 = time.monotonic()
+    check_sizes(n, m, faults)
+    if keep is not None and keep < 0:
+        raise InputError(f"keep: expected a count >= 0, got {keep}")
+    if criterion not in CRITERIA:
+        raise InputError(f"--criterion: expected 'paper' or 'exact', got {criterion!r}")
+    if backend not in BACKENDS:
+        raise InputError(f"--backend: expected one of {', '.join(BACKENDS)}, got {backend!r}")
+    if method not in METHODS:
+        raise InputError(f"method: expected one of {', '.join(METHODS)}, got {method!r}")
+    if limit is not None and (not isinstance(limit, int) or limit < 0):
+        raise InputError(f"--limit: expected a whole number >= 0, got {limit!r}")
+    if time_limit is not None and not (time_limit > 0):
+        raise InputError(f"--time-limit: expected a positive number of seconds, got {time_limit!r}")
+    drop = parse_drop(drop, n, m)
+    if criterion == "exact" and drop:
+        raise InputError("--drop: only the paper criterion disregards minors; the exact criterion uses all of them "
+                         "(remove --drop or use --criterion paper)")
+    if criterion == "paper":
+        pv = set(paper_variables(n, m, faults))
+        bad = [label(S, m) for S in drop if S not in pv]
+        if bad:
+            raise InputError(f"--drop: minor(s) {', '.join('D' + b for b in bad)} do not occur in the paper "
+                             f"criterion for {n} joints, {m} tendons, {faults} fault(s) (see --print-criterion)")
+        enc = encode_paper(n, m, faults, drop)
+        if method == "orbits":
+            raise InputError("method: orbit enumeration needs the exact criterion (the paper's is not symmetric)")
+        method = "plain"
+    else:
+        enc = encode_exact(n, m, faults)
+        from synth.signs.symmetry import MAX_TABULATED_TENDONS
+        if method == "auto":
+            method = "orbits" if m <= MAX_TABULATED_TENDONS else "plain"
+        if method == "orbits" and m > MAX_TABULATED_TENDONS:
+            raise InputError(f"method: orbit enumeration is tabulated for at most {MAX_TABULATED_TENDONS} tendons")
+        if method == "orbits":
+            add_symmetry_breaking(enc, n, m)
+    deadline = None if time_limit is None else t0 + time_limit
+    be = make_backend(enc, backend)
+    prog = _Progress(progress, f"{criterion} ({n},{m},{faults})")
+    variables = list(enc.variables)
+    cap = keep if keep is not None else (limit if limit is not None else PATTERN_LIST_CAP)
+    listed: list[np.ndarray] = []
+    reps: list[np.ndarray] = []
+    sizes: list[int] = []
+    count, calls, complete, stopped = 0, 0, False, None
+    try:
+        if method == "plain":
+            found = []
+            while True:
+                if limit is not None and count >= limit:
+                    stopped = "limit"
+                    break
+                calls += 1
+                x = be.solve(deadline)
+                if x is None:
+                    stopped = "time"
+                    break
+                if x is False:
+                    complete = True
+                    break
+                be.block(x)
+                found.append(x)
+                count += 1
+                if len(listed) < cap:
+                    listed.append(x)
+                prog(count, 0)
+            if criterion == "paper":
+                reps, sizes = _paper_classes(n, m, variables, found)
+                symmetry = ("global sign and the tendon renumberings that map the criterion's minors to themselves"
+                            if m <= PAPER_SUBGROUP_MAX else "global sign only")
+            else:
+                reps, sizes = _exact_classes(n, m, found)
+                from synth.signs.symmetry import MAX_TABULATED_TENDONS
+                symmetry = ("tendon renumbering and global sign" if m <= MAX_TABULATED_TENDONS
+                            else "none (classes not computed above 9 tendons)")
+        else:
+            from synth.signs.symmetry import kernel_ready, symmetry_group
+            G = symmetry_group(n, m)     # small tables only: nothing of size m! is built
+            seen = set()
+            compiled = None
+            numpy_spent = 0.0
+            while True:
+                if limit is not None and count >= limit:
+                    stopped = "limit"
+                    break
+                calls += 1
+                x = be.solve(deadline)
+                if x is None:
+                    stopped = "time"
+                    break
+                if x is False:
+                    complete = True
+                    break
+                if compiled is None and not kernel_ready() and deadline is not None \
+                        and deadline - time.monotonic() < KERNEL_LOAD_MARGIN:
+                    compiled = False      # too close to the time limit to load (or compile) the kernel
+                use = compiled
+                if use is None and not kernel_ready() and numpy_spent < KERNEL_SWITCH_AFTER:
+                    use = False           # a small search ends before loading the kernel would pay off
+                ta = time.monotonic()
+                got = G.analyse(x, compiled=use, deadline=deadline)
+                if use is False:
+                    numpy_spent += time.monotonic() - ta
+                if got is None:           # the limit passed inside the (numpy) orbit search
+                    stopped = "time"
+                    break
+                canon, stab, members = got
+                if not any((members == x).all(axis=1)):
+                    raise SolverError("internal: the solver's pattern violates the lex-leader constraints "
+                                      "it was given (encoding and symmetry tables disagree)")
+                for y in members:
+                    be.block(y)
+                key = canon.tobytes()
+                if key in seen:      # cannot happen when every lex-leader member is blocked
+                    raise SolverError("internal: a class was found twice")
+                seen.add(key)
+                reps.append(canon)
+                size = G.order // stab
+                sizes.append(size)
+                count += size
+                if len(listed) < cap:
+                    listed.extend(G.orbit(canon, cap - len(listed)))
+                prog(count, len(reps))
+            symmetry = "tendon renumbering and global sign"
+    finally:
+        be.close()
+        prog(count, len(reps), force=True)
+        prog.done()
+    as_dict = lambda x: {S: int(s) for S, s in zip(variables, x.tolist())}  # noqa: E731
+    return PatternSearch(
+        criterion=criterion, dof=n, tendons=m, faults=faults, variables=variables,
+        patterns=[as_dict(x) for x in listed[:cap]], count=count,
+        classes=None if (criterion == "exact" and method == "plain" and m > 9) else len(reps),
+        representatives=[as_dict(x) for x in reps], complete=complete, drop=drop,
+        backend="sat" if backend == "auto" else backend, method=method, symmetry=symmetry,
+        orbit_sizes=sizes, elapsed=time.monotonic() - t0, solver_calls=calls, stopped_by=stopped)
+
+
+def _exact_classes(n, m, found):
+    """Group labelled exact patterns into classes under S_m × {±1} (canonical forms)."""
+    from synth.signs.symmetry import MAX_TABULATED_TENDONS, symmetry_group
+    if not found or m > MAX_TABULATED_TENDONS:
+        return [], []
+    G = symmetry_group(n, m)
+    seen, reps, sizes = {}, [], []
+    for x in found:
+        c = G.canonical(x)
+        k = c.tobytes()
+        if k not in seen:
+            seen[k] = len(reps)
+            reps.append(c)
+            sizes.append(0)
+        sizes[seen[k]] += 1
+    return reps, sizes
+
+
+def find_pattern(n: int, m: int, faults: int = 1, exclude=(), backend: str = "sat",
+                 time_limit: float | None = None):
+    """One exact f-fault-tolerant uniform chirotope (sign vector), ``False`` if none exists, ``None`` on timeout.
+
+    ``exclude``: sign vectors whose whole symmetry orbits are to be skipped.
+    """
+    check_sizes(n, m, faults)
+    enc = encode_exact(n, m, faults)
+    be = make_backend(enc, backend)
+    try:
+        for x in exclude:
+            if m <= 9:
+                from synth.signs.symmetry import symmetry_group
+                for y in symmetry_group(n, m).orbit(np.asarray(x, dtype=np.int8)):
+                    be.block(y)
+            else:
+                be.block(np.asarray(x, dtype=np.int8))
+        deadline = None if time_limit is None else time.monotonic() + time_limit
+        return be.solve(deadline)
+    finally:
+        be.close()
+
+
+def labelled_upper_bound(n: int, m: int) -> int:
+    """2^C(m,n): the number of uniform sign vectors (for progress and sanity checks)."""
+    return 2 ** comb(m, n)
+
+
+
+# ---------------------------------------------------------------------------
+# The fewest tendons: synth bound
+# ---------------------------------------------------------------------------
+
+# ---------------------------------------------------------------------------
+# The paper's criterion against the exact one
+# ---------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class PaperVsExact:
+    """How the paper's (sufficient) criterion sits inside the exact one, over uniform chirotopes.
+
+    ``exact_count``: labelled f-FT uniform chirotopes; ``paper_count``: those
+    the paper's criterion also accepts; ``exact_only``: the difference;
+    ``paper_chirotope_not_tolerant``: whether some uniform chirotope passes
+    the paper's criterion but is not f-fault tolerant (the solver's answer;
+    False confirms that the paper's criterion is sound on chirotopes).
+    """
+
+    dof: int
+    tendons: int
+    faults: int
+    exact_count: int
+    paper_count: int
+    exact_only: int
+    paper_chirotope_not_tolerant: bool | None
+    complete: bool
+
+    def to_json(self) -> dict[str, Any]:
+        return {k: getattr(self, k) for k in ("dof", "tendons", "faults", "exact_count", "paper_count",
+                                               "exact_only", "paper_chirotope_not_tolerant", "complete")}
+
+
+def paper_chirotope_not_tolerant(n: int, m: int, faults: int = 1, time_limit: float | None = None) -> bool | None:
+    """z3: is there a uniform chirotope that passes the paper's criterion but is not f-fault tolerant?"""
+    import z3
+    check_sizes(n, m, faults)
+    mi = minor_index(n, m)
+    allv = [tuple(S) for S in mi.sets.tolist()]
+    enc = Encoding(allv)
+    pe = encode_paper(n, m, faults)
+    # paper clauses re-indexed onto all minors
+    remap = {i + 1: enc.var(v) for i, v in enumerate(pe.variables)}
+    off = enc.top
+    def rl(l):
+        a = abs(l)
+        v = remap[a] if a in remap else off + a
+        return v if l > 0 else -v
+    enc.clauses += [[rl(l) for l in c] for c in pe.clauses]
+    enc.top = off + pe.top
+    for r in gp_relations(n, m):
+        ts = []
+        for coef, S, T in r.terms:
+            q = enc.equiv(enc.var(S), enc.var(T))
+            ts.append(q if coef > 0 else -q)
+        enc.clauses += [[-t for t in ts], list(ts)]
+    be = _Z3Backend(enc)
+    bad = []
+    for row in hyperplane_sides(n, m).sides:
+        lits = [be.lit((p + 1) if f > 0 else -(p + 1)) for _, p, f in row]
+        bad.append(z3.AtMost(*lits, faults))
+        bad.append(z3.AtMost(*[z3.Not(x) for x in lits], faults))
+    be.s.add(z3.Or(bad))
+    r = be.solve(None if time_limit is None else time.monotonic() + time_limit)
+    return None if r is None else r is not False
+
+
+def compare_with_paper(n: int, m: int, faults: int = 1, exact: PatternSearch | None = None,
+                       time_limit: float | None = None) -> PaperVsExact:
+    """Count, class by class, the exact patterns that the paper's criterion accepts (m ≤ 9)."""
+    from synth.criteria.generate import paper_formula_numpy
+    from synth.signs.symmetry import symmetry_group
+    if exact is None:
+        exact = enumerate_patterns(n, m, faults, criterion="exact", time_limit=time_limit)
+    if exact.method != "orbits":
+        raise InputError("compare_with_paper: needs the orbit enumeration (at most 9 tendons)")
+    G = symmetry_group(n, m)
+    formula = paper_formula(n, m, faults)
+    allv = exact.variables
+    paper = 0
+    for rep in exact.representatives:
+        x = np.array([rep[S] for S in allv], dtype=np.int8)
+        Y = G.orbit(x)
+        paper += int(paper_formula_numpy(formula, allv, Y).sum())
+    bad = paper_chirotope_not_tolerant(n, m, faults, time_limit)
+    return PaperVsExact(n, m, faults, exact.count, paper, exact.count - paper, bad, exact.complete)
+
+
+def exact_extension_exists(n: int, m: int, faults: int, partial: dict) -> bool:
+    """Is some f-fault-tolerant uniform chirotope equal to ``partial`` (sorted tuple → ±1) on its minors?"""
+    enc = encode_exact(n, m, faults)
+    for S, s in partial.items():
+        enc.clauses.append([enc.var(tuple(S)) if s > 0 else -enc.var(tuple(S))])
+    be = make_backend(enc, "sat")
+    try:
+        return be.solve(None) is not False
+    finally:
+        be.close()

@@ -1,0 +1,1 @@
+"""Sign layer: exact arithmetic, minors, labels, chirotopes and their symmetry group."""

@@ -1,0 +1,1 @@
+"""Stage 5 — verify: exact, independent re-checks of every claim (certificates, minor signs, levels)."""

@@ -1,0 +1,100 @@
+"""Certificates of controllability and their exact verification.
+
+*Controllable* — the columns of B positively span Rⁿ — is certified by a
+strictly positive null vector ξ > 0, Bξ = 0, together with rank B = n.
+*Not controllable* is certified by a witness direction d ≠ 0 with dᵀb_j ≤ 0
+for every column: then dᵀ(Bξ) ≤ 0 < dᵀd for all ξ ≥ 0, so the torque d is
+never produced. Both are rational vectors checked here in exact arithmetic;
+the floating-point LP that proposes a null vector is only a guess.
+
+>>> from fractions import Fraction as F
+>>> B = [[F(1), F(-1), F(0)], [F(0), F(1), F(-1)]]       # b1 + b2 + b3 = 0
+>>> positive_null_vector(B)
+[Fraction(1, 1), Fraction(1, 1), Fraction(1, 1)]
+>>> check_witness([[F(1), F(1)], [F(0), F(1)]], [F(-1), F(0)])   # nothing pulls joint 1 backwards
+True
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+from typing import Sequence
+
+import numpy as np
+
+from synth.signs import exact as X
+from synth.tolerances import LP_TOL
+
+
+def check_positive_null_vector(B: X.Matrix, xi: Sequence[Fraction]) -> bool:
+    """Exact: every ξ_j > 0 and Bξ = 0."""
+    return len(xi) == len(B[0]) and all(x > 0 for x in xi) and all(v == 0 for v in X.matvec(B, xi))
+
+
+def check_witness(B: X.Matrix, d: Sequence[Fraction]) -> bool:
+    """Exact: d ≠ 0 and dᵀb_j ≤ 0 for every column j (torque d is never produced)."""
+    if len(d) != len(B) or all(x == 0 for x in d):
+        return False
+    return all(v <= 0 for v in X.matvec(X.transpose(B), d))
+
+
+def lp_positive_null(Bf: np.ndarray) -> np.ndarray | None:
+    """Float guess: ξ ≥ 1 with Bξ = 0 minimising Σξ (HiGHS), or None."""
+    from scipy.optimize import (
+        linprog,  # imported on first use: keeps `synth` quick to start
+    )
+
+    n, m = Bf.shape
+    res = linprog(np.ones(m), A_eq=Bf, b_eq=np.zeros(n), bounds=[(1.0, None)] * m, method="highs",
+                  options={"primal_feasibility_tolerance": LP_TOL})
+    return res.x if res.status == 0 else None
+
+
+def _pivot_columns(B: X.Matrix, order: list[int]) -> list[int] | None:
+    """The first n independent columns of B taken in ``order`` (exact), sorted."""
+    n = len(B)
+    _, piv = X.rref([[B[i][j] for j in order] for i in range(n)])
+    return sorted(order[p] for p in piv) if len(piv) == n else None
+
+
+def positive_null_vector(B: X.Matrix, Bf: np.ndarray | None = None) -> list[Fraction] | None:
+    """An exactly verified ξ > 0 with Bξ = 0, or None if the LP finds none.
+
+    The LP proposes a float vertex ξ ≥ 1. A null vector is fixed by its
+    entries off n independent pivot columns P: ξ_P = −B_P⁻¹ B_N ξ_N. P is taken
+    among the largest entries (the LP's basic columns, so the others sit at
+    their bound 1); the off-pivot entries are rounded to integers (after
+    scaling the guess by 1, 10, 100, … if needed) and the pivot entries solved
+    for exactly. The first ξ that is positive is returned, scaled so that its
+    smallest entry is 1: the LP's vertex in exact rationals, with the shortest
+    numbers it allows. Requires rank B = n.
+    """
+    if Bf is None:
+        Bf = np.array([[float(x) for x in r] for r in B])
+    n, m = Bf.shape
+    guess = lp_positive_null(Bf)
+    if guess is None:
+        return None
+    P = _pivot_columns(B, sorted(range(m), key=lambda j: -float(guess[j])))
+    if P is None:
+        return None
+    Nc = [j for j in range(m) if j not in P]
+    BP = [[B[i][j] for j in P] for i in range(n)]
+    for e in range(13):
+        xN = [Fraction(round(float(guess[j]) * 10 ** e)) for j in Nc]
+        rhs = [-sum((B[i][j] * x for j, x in zip(Nc, xN)), Fraction(0)) for i in range(n)]
+        xP = X.solve(BP, rhs)
+        xi = [Fraction(0)] * m
+        for j, x in zip(P, xP):
+            xi[j] = x
+        for j, x in zip(Nc, xN):
+            xi[j] = x
+        if check_positive_null_vector(B, xi):
+            s = min(xi)
+            return [x / s for x in xi]
+    return None
+
+
+def left_null_vector(B: X.Matrix) -> list[Fraction] | None:
+    """A nonzero y with yᵀB = 0 when rank B < n (exact), else None."""
+    ns = X.nullspace(X.transpose(B))
+    return ns[0] if ns else None
