@@ -178,7 +178,9 @@ def test_subprocess_error_has_no_traceback(tmp_path):
 
 # ----------------------------------------------------------------------------- README examples
 
-README = (ROOT / "README.md").read_text()
+# The manual lives in docs/ (README.md is the short front page); sections are marked
+# <!-- SECTION:name --> … <!-- /SECTION:name --> wherever they are.
+README = "\n".join(f.read_text() for f in [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))])
 
 
 def _section(name: str) -> str:

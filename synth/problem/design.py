@@ -148,8 +148,9 @@ def as_exact_matrix(B, where: str = "structure_matrix") -> tuple[tuple[Fraction,
 def parse_matrix(text: str) -> tuple[tuple[Fraction, ...], ...]:
     """Parse an inline matrix: rows separated by ``;``, entries by spaces or commas.
 
-    >>> parse_matrix("1 1 1.5; -1 1 1")[0][2]
-    Fraction(3, 2)
+    >>> row0, row1 = parse_matrix("1 1 1.5; -1 1 1")
+    >>> row0
+    (Fraction(1, 1), Fraction(1, 1), Fraction(3, 2))
     """
     rows = [r for r in text.replace("\n", ";").split(";")]
     if not text.strip():

@@ -1,0 +1,53 @@
+site_name: synth
+site_description: Design and analysis of fault-tolerant tendon-driven manipulators
+repo_url: ""
+docs_dir: docs
+site_dir: site
+strict: true
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - content.code.copy
+markdown_extensions:
+  - admonition
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.superfences
+  - pymdownx.arithmatex:
+      generic: true
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [.]
+          options:
+            docstring_style: numpy
+            show_source: false
+            show_root_heading: true
+            members_order: source
+            filters: ["!^_"]
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+nav:
+  - Home: index.md
+  - Five-minute tour: tour.md
+  - Manual:
+      - "synth check": manual/check.md
+      - "synth patterns": manual/patterns.md
+      - "synth bound": manual/bound.md
+      - "synth solve": manual/solve.md
+      - "synth tensions": manual/tensions.md
+      - "synth plot": manual/plot.md
+      - "synth export (fixed tendons)": manual/export-fixed.md
+      - Design files: manual/design-files.md
+      - Python API: manual/python-api.md
+      - How results are verified: manual/verification.md
+      - What synth found beyond the paper: manual/findings.md
+  - Dependencies: dependencies.md
+  - API reference: reference.md
