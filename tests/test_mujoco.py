@@ -1,8 +1,10 @@
 """MuJoCo confirms the physics: exported tendons produce B ξ, tensions hold a loaded chain after a break.
 
-Every check here fails if the export's sign convention, its limits, or the
-tension distribution is wrong (``test_a_wrong_export_or_distribution_is_caught``
-shows it on purpose).
+Every check here runs on both tendon models (``pulley``, the default, where
+MuJoCo wraps the tendons on pulleys itself, and ``fixed``) and fails if the
+export's sign convention, its limits, or the tension distribution is wrong
+(``test_a_wrong_export_or_distribution_is_caught`` shows it on purpose). The
+pulley geometry itself is tested over the joint range in ``test_pulley.py``.
 """
 from pathlib import Path
 
@@ -15,10 +17,11 @@ from synth import load_design  # noqa: E402
 from synth.analysis.capacity import capacity_profile  # noqa: E402
 from synth.analysis.tensions import distribute  # noqa: E402
 from synth.cli.main import main  # noqa: E402
-from synth.report.mjcf import ChainGeometry, break_tendons, to_mjcf  # noqa: E402
+from synth.report.mjcf import ChainGeometry, break_tendons, model_scale, to_mjcf  # noqa: E402
 
 ROOT = Path(__file__).parent.parent
 CASES = {"fig2": [0.4, -0.3], "paper_3dof": [0.3, -0.4, 0.5]}   # 1-fault-tolerant designs and a pose
+MODELS = ("pulley", "fixed")
 
 
 def load(xml):
@@ -55,11 +58,13 @@ def directions(n, k, rng):
     return v / np.linalg.norm(v, axis=1, keepdims=True)
 
 
+@pytest.mark.parametrize("kind", MODELS)
 @pytest.mark.parametrize("name", CASES)
-def test_exported_tendons_have_moment_arms_B_and_pull(name):
+def test_exported_tendons_have_moment_arms_B_and_pull(name, kind):
     d = load_design(ROOT / "problems" / f"{name}.toml")
     B = d.as_array()
-    model, data = load(to_mjcf(d))
+    model, data = load(to_mjcf(d, tendon_model=kind))
+    S = model_scale(model) if kind == "pulley" else 1.0   # metres per unit of B (pulley radii S|b_ij|)
     assert (model.nq, model.ntendon, model.nu) == (d.dof, d.tendons, d.tendons)
     # unit tension on tendon j gives joint torques b_j (column j of B)
     for j in range(d.tendons):
@@ -76,7 +81,7 @@ def test_exported_tendons_have_moment_arms_B_and_pull(name):
         data.qpos[:] = q
         data.qpos[i] += 1e-3
         mujoco.mj_forward(model, data)
-        assert np.allclose((data.ten_length - L0) / 1e-3, -B[i, :], atol=1e-9)
+        assert np.allclose((data.ten_length - L0) / 1e-3, -S * B[i, :], atol=1e-9)
     # tendons only pull and never exceed the limit: MuJoCo clamps the control to [t_min, t_max]
     lo, hi = d.limits.tension_min, d.limits.tension_max
     joint_forces(model, data, np.full(d.tendons, -1.0))
@@ -85,19 +90,21 @@ def test_exported_tendons_have_moment_arms_B_and_pull(name):
     assert np.allclose(data.actuator_force, hi)
 
 
+@pytest.mark.parametrize("kind", MODELS)
 @pytest.mark.parametrize("name", CASES)
-def test_after_each_break_mujoco_produces_the_requested_torques(name):
+def test_after_each_break_mujoco_produces_the_requested_torques(name, kind):
     d = load_design(ROOT / "problems" / f"{name}.toml")
     rng = np.random.default_rng(7)
     # torques inside the fault-tolerant capacity ball: producible after any one break
     torques = 0.9 * ft_capacity(d) * directions(d.dof, 6, rng)
-    assert check_torques_after_each_break(d, to_mjcf(d), torques) < 1e-9
+    assert check_torques_after_each_break(d, to_mjcf(d, tendon_model=kind), torques) < 1e-9
 
 
-def test_a_broken_tendon_really_carries_nothing():
+@pytest.mark.parametrize("kind", MODELS)
+def test_a_broken_tendon_really_carries_nothing(kind):
     # with tendon 1 of Fig. 2 cut, a control on it changes nothing; unbroken, it does
     d = load_design(ROOT / "problems" / "fig2.toml")
-    model, data = load(to_mjcf(d))
+    model, data = load(to_mjcf(d, tendon_model=kind))
     x = np.array([0.5, 0.1, 0.1, 0.1, 0.1])
     before = joint_forces(model, data, x)
     break_tendons(model, [0])
@@ -117,24 +124,25 @@ def _hold(d, xml, q0, j, tensions, seconds=1.0):
     return dev
 
 
-def _gravity_setup(d, q0):
+def _gravity_setup(d, q0, kind="pulley"):
     """Link mass such that gravity at q0 needs half the fault-tolerant capacity; the model and τ_g."""
-    model, data = load(to_mjcf(d, geometry=ChainGeometry(link_mass=1.0)))
+    model, data = load(to_mjcf(d, geometry=ChainGeometry(link_mass=1.0), tendon_model=kind))
     data.qpos[:] = q0
     mujoco.mj_forward(model, data)
     mass = 0.5 * ft_capacity(d) / np.linalg.norm(data.qfrc_bias)
-    xml = to_mjcf(d, geometry=ChainGeometry(link_mass=mass))
+    xml = to_mjcf(d, geometry=ChainGeometry(link_mass=mass), tendon_model=kind)
     model, data = load(xml)
     data.qpos[:] = q0
     mujoco.mj_forward(model, data)
     return xml, data.qfrc_bias.copy()
 
 
+@pytest.mark.parametrize("kind", MODELS)
 @pytest.mark.parametrize("name", CASES)
-def test_gravity_loaded_chain_is_held_after_each_break(name):
+def test_gravity_loaded_chain_is_held_after_each_break(name, kind):
     d = load_design(ROOT / "problems" / f"{name}.toml")
     q0 = np.array(CASES[name])
-    xml, tau_g = _gravity_setup(d, q0)
+    xml, tau_g = _gravity_setup(d, q0, kind)
     for j in range(d.tendons):
         r = distribute(d, tau_g, broken=[j])     # gravity compensation without tendon j
         assert r.feasible and r.tensions[j] == 0.0
@@ -148,7 +156,7 @@ def test_a_wrong_export_or_distribution_is_caught():
     d = load_design(ROOT / "problems" / "fig2.toml")
     rng = np.random.default_rng(3)
     torques = 0.9 * ft_capacity(d) * directions(2, 4, rng)
-    good = to_mjcf(d)
+    good = to_mjcf(d, tendon_model="fixed")
     assert check_torques_after_each_break(d, good, torques) < 1e-9
     # (a) the sign convention flipped: coef = +b_ij with gear −1 makes every torque −τ
     flipped = good.replace('coef="-', 'coef="@').replace('coef="', 'coef="-').replace('coef="-@', 'coef="')
