@@ -17,6 +17,12 @@ SIGN_TRUST = 1e-9
 #: *guesses*: every certificate built from them is re-verified exactly.
 LP_TOL = 1e-9
 
-#: Residual ‖Bξ − τ‖∞ a tension distribution may have and still be reported
-#: as producing τ (float solvers; the residual is always printed).
-RESIDUAL_TOL = 1e-7
+#: Relative residual a tension distribution may have and still be reported as
+#: producing τ: the exact ‖Bξ − τ‖∞ (rational arithmetic on the doubles) must be
+#: at most RESIDUAL_TOL · max_i (|τ_i| + Σ_j |b_ij ξ_j|), the size of the terms
+#: summed. Relative to the data, never to the tension limits (a limit of 1e8
+#: once let (0, 0) pass for τ = (0.1, −0.2)). The solvers' answers are polished
+#: by a least-squares correction to about 1e-15 of that size; 1e-9 leaves six
+#: orders of margin, and a residual a billionth of the torques involved is far
+#: below any actuator's resolution.
+RESIDUAL_TOL = 1e-9

@@ -23,8 +23,10 @@ from τ to the producible torques.
 
 Solvers are never trusted: tensions are clipped into the limits and the
 residual ‖B'ξ − τ‖∞ is recomputed here; a distribution is reported feasible
-only when that residual is within :data:`synth.tolerances.RESIDUAL_TOL`
-(relative to the scale of the problem).
+only when the exact residual (rational arithmetic on the doubles) is within
+:data:`synth.tolerances.RESIDUAL_TOL` of the size of the terms summed,
+max_i (|τ_i| + Σ_j |b_ij ξ_j|) — relative to the data, never to the limits.
+Every solver sees the problem rescaled to unit tensions and moment arms.
 
 Tendon numbers are 0-based in Python (``broken=(2, 4)``), 1-based in the CLI
 and in JSON (``--broken 3,5``), as everywhere in synth.
@@ -279,10 +281,75 @@ def _polish(Bf: np.ndarray, tau: np.ndarray, x: np.ndarray, alive: Sequence[int]
     return best
 
 
-def _scale(Bf: np.ndarray, tau: np.ndarray, hi: float) -> float:
-    """Size of the torques in play: a residual is judged relative to it."""
-    colmax = float(np.abs(Bf).max()) if Bf.size else 0.0
-    return max(1.0, float(np.abs(tau).max()) if tau.size else 0.0, hi * colmax)
+def residual_exact(B_exact, tau: Sequence[float], x: Sequence[float]) -> tuple[Fraction, Fraction]:
+    """Exact ‖Bξ − τ‖∞ and the size of the terms summed, max_i (|τ_i| + Σ_j |b_ij ξ_j|).
+
+    B exactly as written, τ and ξ as the doubles given: nothing is rounded, so
+    the residual is the true one of these numbers.
+    """
+    res, scale = Fraction(0), Fraction(0)
+    xs = [Fraction(float(v)) for v in x]
+    for i, row in enumerate(B_exact):
+        ti = Fraction(float(tau[i]))
+        acc, mag = -ti, abs(ti)
+        for b, v in zip(row, xs):
+            if b and v:
+                p = b * v
+                acc += p
+                mag += abs(p)
+        res = max(res, abs(acc))
+        scale = max(scale, mag)
+    return res, scale
+
+
+def produces(B_exact, tau: Sequence[float], x: Sequence[float], broken: Sequence[int], lo: float,
+             hi: float) -> tuple[bool, float]:
+    """Exact acceptance test of a tension distribution: (accepted, residual).
+
+    Accepted iff every working tension lies in [lo, hi], every broken one is 0
+    and the exact residual is at most :data:`~synth.tolerances.RESIDUAL_TOL`
+    times the size of the terms summed (|τ_i| + Σ_j |b_ij ξ_j|): relative to the
+    data, never to the limits, so a huge ``tension_max`` cannot loosen it.
+    """
+    for j, v in enumerate(x):
+        v = float(v)
+        if j in broken:
+            if v != 0.0:
+                return False, math.inf
+        elif not (lo <= v <= hi):
+            return False, math.inf
+    r, scale = residual_exact(B_exact, tau, x)
+    return r <= Fraction(RESIDUAL_TOL) * scale, _fl(r)
+
+
+def _fl(q: Fraction) -> float:
+    try:
+        return float(q)
+    except OverflowError:
+        return math.inf
+
+
+def _scaled(solver, Bw: np.ndarray, tau: np.ndarray, lo: float, cap: float, beta: float):
+    """Run ``solver`` on the problem rescaled to unit tensions and unit moment arms.
+
+    The problem is homogeneous: ξ solves (B, τ, [lo, cap]) iff ξ/cap solves
+    (B/β, τ/(β·cap), [lo/cap, 1]); solvers see numbers of order one whatever the
+    units (tension limits up to 1e308, moment arms 1e-15 … 1e15).
+    """
+    with np.errstate(over="ignore", under="ignore"):
+        y = solver(Bw / beta, tau / beta / cap, lo / cap, 1.0)
+    if y is None:
+        return None
+    with np.errstate(over="ignore"):
+        x = np.asarray(y, dtype=float) * cap
+    return x if np.all(np.isfinite(x)) else None
+
+
+#: The tension box is first capped near the tensions the torque needs and widened
+#: by this factor while a tension sits on the cap (or the capped problem is
+#: infeasible): a solution strictly inside the cap is optimal for the full box
+#: (convexity), and the solvers never see limits many orders above the answer.
+CAP_STEP = 1e4
 
 
 def distribute(design_or_matrix, tau, broken: Sequence[int] = (), limits: Limits | None = None,
@@ -299,8 +366,9 @@ def distribute(design_or_matrix, tau, broken: Sequence[int] = (), limits: Limits
 
     Returns
     -------
-    TensionResult — ``feasible`` with tensions, or not, with an exactly
-    verified witness direction whenever one can be verified.
+    TensionResult — ``feasible`` with tensions (accepted by the exact test
+    :func:`produces`), or not, with an exactly verified witness direction
+    whenever one can be verified.
 
     Raises
     ------
@@ -316,61 +384,96 @@ def distribute(design_or_matrix, tau, broken: Sequence[int] = (), limits: Limits
     lim = (limits or design.limits).validate("limits")
     lo, hi = float(lim.tension_min), float(lim.tension_max)
     Bf = design.as_array()
+    B = design.exact()
     alive = [j for j in range(m) if j not in br]
     Bw = Bf[:, alive]
-    tol = RESIDUAL_TOL * _scale(Bf, t, hi)
+    beta = float(np.abs(Bf).max()) or 1.0
 
-    def full(xw: np.ndarray) -> np.ndarray:
+    def full(xw: np.ndarray, cap: float) -> np.ndarray:
         x = np.zeros(m)
-        x[alive] = np.clip(xw, lo, hi)        # limits hold exactly, whatever the solver said
+        x[alive] = np.clip(xw, lo, cap)       # limits hold exactly, whatever the solver said
         # interior-point answers sit a hair off an active limit (1e-10): put them on it,
         # unless that spoils the residual
-        snap = (hi - lo) * SNAP_REL
+        snap = (cap - lo) * SNAP_REL
         y = x.copy()
-        y[alive] = np.where(np.abs(y[alive] - lo) <= snap, lo, np.where(np.abs(y[alive] - hi) <= snap, hi, y[alive]))
-        return y if resid(y) <= max(resid(x), tol) else x
+        y[alive] = np.where(np.abs(y[alive] - lo) <= snap, lo, np.where(np.abs(y[alive] - cap) <= snap, cap,
+                                                                        y[alive]))
+        return y if resid(y) <= resid(x) else x
 
     def resid(x: np.ndarray) -> float:
-        return float(np.abs(Bf @ x - t).max())
+        with np.errstate(over="ignore", invalid="ignore"):
+            v = float(np.abs(Bf @ x - t).max())
+        return v if math.isfinite(v) else math.inf
 
-    cand = _min_norm(Bw, t, lo, hi) if mode == "norm" else _min_peak(Bw, t, lo, hi)
+    def accept(x):
+        return produces(B, t, x, br, lo, hi)
+
+    def result(ok, x, r, msg, wit=None, gap=None, verified=False):
+        with np.errstate(over="ignore", invalid="ignore"):
+            prod = tuple((Bf @ x).tolist())
+        return TensionResult(ok, mode, tuple(t.tolist()), br, tuple(x.tolist()), prod, r, lo, hi, wit, gap,
+                             verified, msg)
+
+    solver = _min_norm if mode == "norm" else _min_peak
     how = "minimum-norm (QP, Clarabel)" if mode == "norm" else "minimum-peak (LP, HiGHS)"
-    x = full(cand) if cand is not None else None
+    need = float(np.abs(t).max()) / beta if t.size else 0.0
+    cap = min(hi, max(2 * lo, 10 * need if need > 0 else 1.0))
+    if cap <= lo:
+        cap = hi
+    while True:
+        cand = _scaled(solver, Bw, t, lo, cap, beta)
+        x = None if cand is None else _polish(Bf, t, full(cand, cap), alive, lo, cap, resid)
+        on_cap = x is not None and cap < hi and bool(np.any(x[alive] >= cap * (1 - 1e-6)))
+        if cap >= hi or (x is not None and not on_cap):
+            break
+        cap = min(hi, cap * CAP_STEP)
     if x is not None:
-        x = _polish(Bf, t, x, alive, lo, hi, resid)
-    if x is not None and resid(x) <= tol:
-        r = resid(x)
-        return TensionResult(True, mode, tuple(t.tolist()), br, tuple(x.tolist()), tuple((Bf @ x).tolist()), r,
-                             lo, hi, None, None, False,
-                             f"{how}: tensions within [{lo:g}, {hi:g}] produce the torque "
-                             f"(residual {r:.2e}, checked)")
+        ok, r = accept(x)
+        if ok:
+            return result(True, x, r, f"{how}: tensions within [{lo:g}, {hi:g}] produce the torque "
+                                      f"(residual {r:.2e}, checked exactly)")
 
     # Not produced by the objective solve: decide with the separating direction.
-    closest = full(_min_residual(Bw, t, lo, hi))
-    rc = resid(closest)
-    d = _separating_direction(Bw, t, lo, hi)
-    B = design.exact()
+    try:
+        closest = _scaled(_min_residual, Bw, t, lo, hi, beta)
+    except SolverError:             # e.g. a torque 1e300 times what the limits allow: HiGHS refuses
+        closest = None
+    closest = np.full(m, lo) if closest is None else _polish(Bf, t, full(closest, hi), alive, lo, hi, resid)
+    closest[list(br)] = 0.0
+    okc, rc = accept(closest)
+    dirs = []
+    try:
+        with np.errstate(over="ignore", under="ignore"):
+            dirs.append(_separating_direction(Bw / beta, t / beta / hi, lo / hi, 1.0))
+    except SolverError:
+        pass
+    for i in np.argsort(-np.abs(t)).tolist():      # a joint asked for more than every tendon can give
+        if t[i] != 0:
+            e = np.zeros(n)
+            e[i] = math.copysign(1.0, t[i])
+            dirs.append(e)
     verified, wit, gap = False, None, None
-    if np.any(d != 0):
+    for d in dirs:
+        if not np.all(np.isfinite(d)) or not np.any(d != 0):
+            continue
         dq = [Fraction(float(v)).limit_denominator(10**9) for v in d]
         g = witness_gap_exact(B, alive, t, dq, lo, hi)
         if g > 0:
             nd = math.sqrt(sum(float(v) ** 2 for v in dq))
-            verified, wit, gap = True, tuple(float(v) / nd for v in dq), float(g) / nd
+            verified, wit, gap = True, tuple(float(v) / nd for v in dq), _fl(g) / nd
+            break
     if verified:
-        return TensionResult(False, mode, tuple(t.tolist()), br, tuple(closest.tolist()),
-                             tuple((Bf @ closest).tolist()), rc, lo, hi, wit, gap, True,
-                             f"impossible: no tensions in [{lo:g}, {hi:g}] produce this torque; "
-                             f"witness d·τ exceeds every producible d·(Bξ) by {gap:.3g} (checked exactly)")
-    if rc <= tol:  # on the boundary of what is producible: the objective solve struggled, the LP did not
-        return TensionResult(True, mode, tuple(t.tolist()), br, tuple(closest.tolist()),
-                             tuple((Bf @ closest).tolist()), rc, lo, hi, None, None, False,
-                             f"torque on the edge of what the limits allow; {how} did not converge, "
-                             f"closest-fit LP tensions used (residual {rc:.2e}, checked)")
-    return TensionResult(False, mode, tuple(t.tolist()), br, tuple(closest.tolist()),
-                         tuple((Bf @ closest).tolist()), rc, lo, hi, None, None, False,
-                         f"impossible within tolerance: best residual {rc:.2e} > {tol:.1e}, "
-                         "but the torque is too close to the edge for an exact witness")
+        return result(False, closest, rc,
+                      f"impossible: no tensions in [{lo:g}, {hi:g}] produce this torque; "
+                      f"witness d·τ exceeds every producible d·(Bξ) by {gap:.3g} (checked exactly)",
+                      wit, gap, True)
+    if okc:  # on the boundary of what is producible: the objective solve struggled, the LP did not
+        return result(True, closest, rc, f"torque on the edge of what the limits allow; {how} did not "
+                                         f"converge, closest-fit LP tensions used (residual {rc:.2e}, "
+                                         "checked exactly)")
+    return result(False, closest, rc, f"undecided: best residual {rc:.2e} is above the tolerance "
+                                      f"({RESIDUAL_TOL:g} of the torques summed), but the torque is too "
+                                      "close to the edge for an exact witness")
 
 
 def tensions_text(r: TensionResult, design: Design | None = None) -> str:
