@@ -23,11 +23,13 @@ span of the remaining columns).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from itertools import combinations
 
 import numpy as np
 
+from synth.errors import InputError
 from synth.signs.combinatorics import MinorIndex, minor_index
 from synth.signs.minors import float_minors, hadamard_bounds, sign_threshold
 
@@ -46,6 +48,18 @@ class CapacityReport:
     fault_tolerant_capacity: float     # min over |F| <= k
     worst_failure: tuple[int, ...]     # attaining F (0-based)
     per_failure: dict[tuple[int, ...], float]
+
+
+def _scaled_report(rep: CapacityReport, t_max: float) -> CapacityReport:
+    """Radii of a unit-tension report times ``t_max``; an overflow is an input error, not inf."""
+    def mul(r: float) -> float:
+        v = r * t_max
+        if not math.isfinite(v):
+            raise InputError(f"capacity: tension_max {t_max:g} times the moment arms exceeds the float range "
+                             f"(radius {r:g} per unit tension); use smaller units")
+        return v
+    per = {F: mul(r) for F, r in rep.per_failure.items()}
+    return CapacityReport(mul(rep.capacity_radius), mul(rep.fault_tolerant_capacity), rep.worst_failure, per)
 
 
 def _hyperplane_normals(Bf: np.ndarray, mi: MinorIndex, side: np.ndarray | None = None) -> np.ndarray:
@@ -93,6 +107,15 @@ def capacity_profile(Bf: np.ndarray, t_min: float, t_max: float, max_faults: int
     exact hyperplane sides if known (:attr:`synth.analysis.HyperplaneCounts.sides`).
     """
     Bf = np.asarray(Bf, dtype=float)
+    if not (math.isfinite(t_min) and math.isfinite(t_max) and 0 <= t_min < t_max):
+        raise InputError(f"capacity: tensions need 0 <= tension_min < tension_max (finite), got "
+                         f"[{t_min!r}, {t_max!r}]")
+    if t_max != 1.0:
+        # The radius is homogeneous in the tensions: r(t_min, t_max) = t_max·r(t_min/t_max, 1).
+        # Computing at unit scale keeps t_max = 1e308 from overflowing the support sums.
+        rep = capacity_profile(Bf, t_min / t_max, 1.0, max_faults, values, signs, failure_sets,
+                               side_signs=side_signs)
+        return _scaled_report(rep, t_max)
     n, m = Bf.shape
     mi = minor_index(n, m)
     if values is None:
