@@ -77,7 +77,11 @@ from synth.problem.design import Design, Limits, as_exact_matrix, atomic_write_t
 #: tendon leaves its pulley β before the via-site direction and stays in contact until the joint
 #: bends by π − 2β towards its side (120° for 30°) — 10° beyond the largest allowed joint range.
 WRAP_HALF_ANGLE_DEG = 30.0
-#: Largest exported joint range (degrees either side): contact holds to 180 − 2β = 120°.
+#: Tilt of a pulley's side site from straight above/below the axis towards the child link: keeps
+#: MuJoCo's choice of wrap unambiguous to a 90° + 45° bend away from the tendon (see _side_site).
+SIDE_SITE_TILT_DEG = 45.0
+#: Largest exported joint range (degrees either side): contact holds to 180 − 2β = 120° on the
+#: tendon's side and the wrap choice to 135° on the other.
 MAX_JOINT_RANGE_DEG = 110.0
 #: Largest pulley radius as a fraction of the link length: the in- and out-sites of two joints on one
 #: link sit within ρ = r / cos β ≤ 0.41 L of their joints, so they never cross.
@@ -279,7 +283,8 @@ def _pulley_routing(B, S: float, geo: ChainGeometry) -> tuple[dict[int, list[str
             side = 1.0 if b > 0 else -1.0
             pn = f"pulley{i + 1}_{j + 1}"
             per_body[i].append(f'<site name="{t}_in{i + 1}" pos="{_num(at - rho)} {y} 0"/>')
-            per_body[i].append(f'<site name="{t}_side{i + 1}" pos="{_num(at)} {y} {_num(side * 1.5 * rad)}"/>')
+            sx, sz = _side_site(rad, side)
+            per_body[i].append(f'<site name="{t}_side{i + 1}" pos="{_num(at + sx)} {y} {_num(sz)}"/>')
             per_body[i + 1].append(f'<geom name="{pn}" type="cylinder" size="{_num(rad)} {_num(gap / 3)}" '
                                    f'pos="0 {y} 0" zaxis="0 1 0" density="0" group="1" '
                                    'rgba="0.3 0.8 0.3 0.5"/>')
@@ -288,6 +293,19 @@ def _pulley_routing(B, S: float, geo: ChainGeometry) -> tuple[dict[int, list[str
                      f'<site site="{t}_out{i + 1}"/>']
         paths.append(path)
     return per_body, paths
+
+
+def _side_site(rad: float, side: float) -> tuple[float, float]:
+    """Side site of a pulley in the parent's frame (x along the child link at q = 0), relative to the axis.
+
+    MuJoCo picks the wrap whose path winds like the polyline in-site → side site → out-site, each
+    leg's winding taken in (−180°, 180°]. With the side site at angle side·(90° − SIDE_SITE_TILT_DEG)
+    both legs stay below 180° for every posture from contact loss on the tendon's side (120°) to
+    90° + SIDE_SITE_TILT_DEG on the other; a side site straight above the axis would make the
+    out-leg exactly 180° (ambiguous) at a 90° bend away from the tendon.
+    """
+    a = math.radians(90.0 - SIDE_SITE_TILT_DEG)
+    return 1.5 * rad * math.cos(a), side * 1.5 * rad * math.sin(a)
 
 
 def write_mjcf(design, path: str | Path, **kw) -> Path:
