@@ -30,7 +30,11 @@ allowed. Every error names the file, the field and what was expected.
 from __future__ import annotations
 
 import math
+import os
+import stat
+import tempfile
 import tomllib
+import unicodedata
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
@@ -51,23 +55,34 @@ class Limits:
     radius_min: float = 0.0
     radius_max: float | None = None
 
-    def validate(self, where: str = "limits") -> "Limits":
+    def validate(self, where: str = "limits", as_params: bool = False) -> "Limits":
+        """Check the limits; ``where`` starts every message (a file's ``[limits]`` table, ...).
+
+        With ``as_params`` the limits are a function's parameters (:class:`synth.ProblemSpec`):
+        each error lists the fields it names in ``InputError.params``, so the CLI can show its
+        flags instead.
+        """
+        def bad(text: str, *names: str) -> InputError:
+            return InputError(f"{where}: {text}" if where else text, params=names if as_params else ())
+
         for k in ("tension_min", "tension_max", "radius_min"):
             v = getattr(self, k)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
-                raise InputError(f"{where}: {k} must be a finite number, got {v!r}")
-        if self.radius_max is not None and (not math.isfinite(self.radius_max) or self.radius_max <= 0):
-            raise InputError(f"{where}: radius_max must be a positive finite number, got {self.radius_max!r}")
+                raise bad(f"{k} must be a finite number, got {v!r}", k)
+        if self.radius_max is not None and (isinstance(self.radius_max, bool)
+                                            or not isinstance(self.radius_max, (int, float))
+                                            or not math.isfinite(self.radius_max) or self.radius_max <= 0):
+            raise bad(f"radius_max must be a positive finite number, got {self.radius_max!r}", "radius_max")
         if self.tension_min < 0:
-            raise InputError(f"{where}: tension_min must be >= 0 (tendons only pull), got {self.tension_min}")
+            raise bad(f"tension_min must be >= 0 (tendons only pull), got {self.tension_min}", "tension_min")
         if self.tension_max <= self.tension_min:
-            raise InputError(
-                f"{where}: tension_max ({self.tension_max}) must exceed tension_min ({self.tension_min})")
+            raise bad(f"tension_max ({self.tension_max}) must exceed tension_min ({self.tension_min})",
+                      "tension_max", "tension_min")
         if self.radius_min < 0:
-            raise InputError(f"{where}: radius_min must be >= 0, got {self.radius_min}")
+            raise bad(f"radius_min must be >= 0, got {self.radius_min}", "radius_min")
         if self.radius_max is not None and self.radius_min > self.radius_max:
-            raise InputError(
-                f"{where}: radius_min ({self.radius_min}) must not exceed radius_max ({self.radius_max})")
+            raise bad(f"radius_min ({self.radius_min}) must not exceed radius_max ({self.radius_max})",
+                      "radius_min", "radius_max")
         return self
 
 
@@ -108,6 +123,25 @@ class Design:
 MIN_ENTRY, MAX_ENTRY = 1e-15, 1e15
 
 
+_MIN_Q, _MAX_Q = Fraction("1e-15"), Fraction("1e15")     # the decimal bounds exactly, as a user writes them
+
+
+def _show(q: Fraction) -> str:
+    """A rational of any size in short scientific notation (float() would overflow at 1e309)."""
+    try:
+        f = float(q)
+        if f != 0 and math.isfinite(f):
+            return f"{f:g}"
+    except OverflowError:
+        pass
+    sign = "-" if q < 0 else ""
+    q = abs(q)
+    e = len(str(q.numerator)) - len(str(q.denominator))
+    if q < Fraction(10) ** e:
+        e -= 1
+    return f"{sign}~1e{e:+d}"
+
+
 def as_exact_matrix(B, where: str = "structure_matrix") -> tuple[tuple[Fraction, ...], ...]:
     """Validate and read a matrix exactly: rows of equal length, finite numbers."""
     if isinstance(B, np.ndarray):
@@ -129,8 +163,8 @@ def as_exact_matrix(B, where: str = "structure_matrix") -> tuple[tuple[Fraction,
             except (TypeError, ValueError, ZeroDivisionError):
                 raise InputError(
                     f"{where}: entry ({i + 1}, {j + 1}) is {x!r}; expected a number such as 1.5 or \"3/2\"") from None
-            if out[-1] and not (MIN_ENTRY <= abs(out[-1]) <= MAX_ENTRY):
-                raise InputError(f"{where}: entry ({i + 1}, {j + 1}) is {float(out[-1]):g}; nonzero moment arms "
+            if out[-1] and not (_MIN_Q <= abs(out[-1]) <= _MAX_Q):
+                raise InputError(f"{where}: entry ({i + 1}, {j + 1}) is {_show(out[-1])}; nonzero moment arms "
                                  f"must lie between {MIN_ENTRY:g} and {MAX_ENTRY:g} in size (change the length unit)")
         rows.append(tuple(out))
     widths = {len(r) for r in rows}
@@ -166,11 +200,41 @@ def parse_matrix(text: str) -> tuple[tuple[Fraction, ...], ...]:
             if low in ("nan", "+nan", "-nan", "inf", "+inf", "-inf", "infinity", "-infinity"):
                 raise InputError(f"--matrix: row {i + 1} has {t!r}; every entry must be a finite number")
             try:
-                row.append(Fraction(t))
+                row.append(to_fraction(t))
             except (ValueError, ZeroDivisionError):
                 raise InputError(f"--matrix: row {i + 1} has {t!r}; expected numbers such as 1.5, -2 or 3/4") from None
         parsed.append(row)
     return as_exact_matrix(parsed, where="--matrix")
+
+
+#: Longest name or label kept (a title line; MJCF names).
+MAX_LABEL = 200
+
+
+def check_label(s: str, where: str) -> str:
+    """A name printed to a terminal and written into TOML/MJCF: printable, one line, not too long.
+
+    Control characters (ESC sequences, newlines, NUL), bidirectional overrides
+    and unpaired surrogates are refused, not copied raw to the terminal.
+
+    >>> check_label("finger 1", "name")
+    'finger 1'
+    >>> check_label("a\x1b[2Jb", "name")
+    Traceback (most recent call last):
+    ...
+    synth.errors.InputError: name: character 2 is a control character (U+001B); names must be printable text
+    """
+    if len(s) > MAX_LABEL:
+        raise InputError(f"{where}: {len(s)} characters; at most {MAX_LABEL}")
+    for k, ch in enumerate(s):
+        cat = unicodedata.category(ch)
+        if cat in ("Cc", "Cs", "Zl", "Zp") or ch in _BIDI:
+            raise InputError(f"{where}: character {k + 1} is a control character (U+{ord(ch):04X}); "
+                             "names must be printable text")
+    return s
+
+
+_BIDI = set("\u202a\u202b\u202c\u202d\u202e\u2066\u2067\u2068\u2069\u200e\u200f")
 
 
 _TOP_KEYS = {"name", "dof", "tendons", "faults", "structure_matrix", "joint_names", "tendon_names",
@@ -206,7 +270,7 @@ def design_from_dict(data: dict[str, Any], where: str = "design") -> Design:
                 raise InputError(f"{where}: {key} must be an integer, got {v!r}")
             if v != val:
                 raise InputError(f"{where}: {key} = {v} but structure_matrix is {n}×{m}; make them agree")
-    faults = data.get("faults", 1)
+    faults = data.get("faults", min(1, m - n))     # default 1, or 0 where no tendon can be lost
     if isinstance(faults, bool) or not isinstance(faults, int) or faults < 0:
         raise InputError(f"{where}: faults must be a non-negative integer, got {faults!r}")
     if faults > m - n:
@@ -232,6 +296,8 @@ def design_from_dict(data: dict[str, Any], where: str = "design") -> Design:
             raise InputError(f"{where}: {key} must be a list of strings")
         if v and len(v) != count:
             raise InputError(f"{where}: {key} has {len(v)} names but there are {count} {what}s")
+        for k, s_ in enumerate(v):
+            check_label(s_, f"{where}: {key}[{k + 1}]")
         names[key] = tuple(v)
     expect = data.get("expect", {})
     if not isinstance(expect, dict):
@@ -239,22 +305,20 @@ def design_from_dict(data: dict[str, Any], where: str = "design") -> Design:
     name = data.get("name", "")
     if not isinstance(name, str):
         raise InputError(f"{where}: name must be a string")
+    check_label(name, f"{where}: name")
     return Design(matrix=M, faults=faults, limits=limits, name=name, expect=expect, source=where, **names)
 
 
 def load_design(path: str | Path) -> Design:
     """Read and validate a design file; errors name the file and the field."""
     p = Path(path)
-    if not p.exists():
-        raise InputError(f"{p}: no such file; give the path of a design file (see problems/ for examples)")
+    text = read_text_file(p, what="design file (TOML, see problems/ for examples)")
     try:
-        data = tomllib.loads(p.read_text())
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise InputError(f"{p}: not valid TOML ({e})") from None
-    except UnicodeDecodeError:
-        raise InputError(f"{p}: not a text file; a design file is TOML") from None
-    except OSError as e:
-        raise InputError(f"{p}: cannot read the design file ({e.strerror}); give the path of a TOML file") from None
+    except RecursionError:
+        raise InputError(f"{p}: not valid TOML (nested too deeply)") from None
     return design_from_dict(data, where=str(p))
 
 
@@ -294,21 +358,134 @@ def design_to_toml(d: Design, comment: str = "") -> str:
     return "\n".join(lines) + "\n"
 
 
-def atomic_write_text(path: str | Path, text: str, what: str = "file") -> Path:
-    """Write ``text`` to ``path`` atomically (temp file, then rename).
+#: Largest text file synth reads (design files, pattern files, MJCF): a 20 × 200 design is
+#: about 40 kB; a file past this is refused before a byte is read (``check /dev/zero``).
+MAX_TEXT_BYTES = 8 * 1024 * 1024
 
-    Nothing is left half-written: on error the temp file is removed and an
-    :class:`InputError` names the path.
+
+def read_text_file(path: str | Path, max_bytes: int = MAX_TEXT_BYTES, what: str = "file") -> str:
+    """Read a UTF-8 text file, bounded: stat first, refuse what is not a regular file or too big.
+
+    A UTF-8 byte-order mark is dropped; errors are :class:`InputError` naming
+    the path (no such file, a directory, a device or FIFO, too large, not
+    UTF-8, unreadable). At most ``max_bytes + 1`` bytes are ever read, so a
+    file that grows while it is read is refused too.
+
+    >>> read_text_file("/dev/zero", what="design file")
+    Traceback (most recent call last):
+    ...
+    synth.errors.InputError: /dev/zero: not a regular file (a character device); give the path of a design file
     """
     p = Path(path)
-    tmp = p.with_name(p.name + ".tmp")
     try:
-        tmp.write_text(text)
-        tmp.replace(p)
+        st = os.stat(p)
+    except FileNotFoundError:
+        raise InputError(f"{p}: no such file; give the path of a {what}") from None
     except OSError as e:
-        tmp.unlink(missing_ok=True)
-        raise InputError(f"{p}: cannot write the {what} ({e.strerror})") from None
+        raise InputError(f"{p}: cannot read the {what} ({e.strerror})") from None
+    if not stat.S_ISREG(st.st_mode):
+        kind = ("a directory" if stat.S_ISDIR(st.st_mode) else "a character device" if stat.S_ISCHR(st.st_mode)
+                else "a block device" if stat.S_ISBLK(st.st_mode) else "a FIFO" if stat.S_ISFIFO(st.st_mode)
+                else "a socket" if stat.S_ISSOCK(st.st_mode) else "not a file")
+        raise InputError(f"{p}: not a regular file ({kind}); give the path of a {what}")
+    if st.st_size > max_bytes:
+        raise InputError(f"{p}: {st.st_size:,} bytes; a {what} may have at most {max_bytes:,} bytes")
+    try:
+        with open(p, "rb") as f:
+            data = f.read(max_bytes + 1)
+    except OSError as e:
+        raise InputError(f"{p}: cannot read the {what} ({e.strerror})") from None
+    if len(data) > max_bytes:
+        raise InputError(f"{p}: more than {max_bytes:,} bytes; a {what} may have at most {max_bytes:,} bytes")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise InputError(f"{p}: not UTF-8 text; a {what} is a text file") from None
+
+
+def _kind_of(mode: int) -> str:
+    return ("a directory" if stat.S_ISDIR(mode) else "a character device" if stat.S_ISCHR(mode)
+            else "a block device" if stat.S_ISBLK(mode) else "a FIFO" if stat.S_ISFIFO(mode)
+            else "a socket" if stat.S_ISSOCK(mode) else "not a regular file")
+
+
+def check_output_path(path: str | Path, what: str = "file", flag: str = "") -> Path:
+    """Check before any work that ``path`` can be written; return the path written to.
+
+    Policy (every synth writer): the directory must exist and be writable; an
+    existing target must be a regular file — directories, devices, FIFOs and
+    sockets are refused; a symlink is *written through* (its target is
+    replaced atomically, the link stays; a dangling link is refused). The file
+    is replaced atomically by :func:`atomic_write_text`, keeping the mode of
+    the file it replaces.
+    """
+    label = f"{flag}: " if flag else ""
+    p = Path(path)
+    if not str(path).strip():
+        raise InputError(f"{label}empty file name; give the path of the {what}")
+    if os.path.islink(p):
+        try:
+            target = Path(os.path.realpath(p))
+        except OSError as e:  # pragma: no cover - a symlink loop
+            raise InputError(f"{label}{p}: cannot resolve the symbolic link ({e.strerror})") from None
+        if not target.exists():
+            raise InputError(f"{label}{p}: a symbolic link to {target}, which does not exist; remove the link "
+                             "or point it at a file")
+        p = target
+    if p.exists():
+        mode = os.stat(p).st_mode
+        if not stat.S_ISREG(mode):
+            raise InputError(f"{label}{p}: {_kind_of(mode)}; give the path of a regular file for the {what}")
+        if not os.access(p, os.W_OK):
+            raise InputError(f"{label}{p}: the existing {what} is not writable")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.exists():
+        raise InputError(f"{label}{p}: directory {parent} does not exist; create it first")
+    if not parent.is_dir():
+        raise InputError(f"{label}{p}: {parent} is not a directory")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise InputError(f"{label}{p}: directory {parent} is not writable")
     return p
+
+
+def atomic_write_bytes(path: str | Path, data: bytes, what: str = "file", check=None) -> Path:
+    """Write ``data`` to ``path`` atomically (unique temp file in the same directory, then rename).
+
+    Nothing is left half-written and a failure leaves an existing file
+    untouched: on any error the temp file is removed and an
+    :class:`InputError` names the path. ``check(temp_path)``, if given, runs
+    on the complete temp file before it replaces the target (e.g. "MuJoCo
+    loads it"); if it raises, the old file stays. Symlinks are written
+    through and modes kept (:func:`check_output_path`).
+    """
+    p = check_output_path(path, what)
+    mode = os.stat(p).st_mode & 0o7777 if p.exists() else None
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent if str(p.parent) else ".")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        if mode is None:
+            um = os.umask(0)
+            os.umask(um)
+            mode = 0o666 & ~um
+        os.chmod(tmp, mode)
+        if check is not None:
+            check(Path(tmp))
+        os.replace(tmp, p)
+    except OSError as e:
+        Path(tmp).unlink(missing_ok=True)
+        raise InputError(f"{p}: cannot write the {what} ({e.strerror})") from None
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return p
+
+
+def atomic_write_text(path: str | Path, text: str, what: str = "file", check=None) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` atomically; see :func:`atomic_write_bytes`."""
+    return atomic_write_bytes(path, text.encode("utf-8"), what, check)
 
 
 def write_design(d: Design, path: str | Path, comment: str = "") -> None:

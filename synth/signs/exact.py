@@ -19,6 +19,11 @@ from typing import Sequence
 Matrix = list[list[Fraction]]
 
 
+#: Longest number text and largest decimal exponent read exactly: far beyond any
+#: double (1e±308), small enough that the exact integer stays a few kB.
+MAX_NUMBER_CHARS, MAX_EXPONENT = 1000, 1000
+
+
 def to_fraction(x) -> Fraction:
     """Read a number exactly.
 
@@ -35,7 +40,15 @@ def to_fraction(x) -> Fraction:
     if isinstance(x, float):
         return Fraction(repr(float(x)))  # float(): numpy 2 scalars repr as np.float64(...)
     if isinstance(x, str):
-        return Fraction(x.strip())
+        x = x.strip()
+        if len(x) > MAX_NUMBER_CHARS:
+            raise ValueError(f"a number of {len(x)} characters (at most {MAX_NUMBER_CHARS})")
+        _, e, exp = x.lower().partition("e")
+        if e and exp.lstrip("+-").isdigit() and int(exp) > MAX_EXPONENT or e and exp.lstrip("+-").isdigit() \
+                and int(exp) < -MAX_EXPONENT:
+            # Fraction("1e999999999") would build a billion-digit integer
+            raise ValueError(f"exponent {exp} out of range (at most ±{MAX_EXPONENT})")
+        return Fraction(x)
     # numpy scalars and the like
     try:
         import numpy as np

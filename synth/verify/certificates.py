@@ -56,7 +56,45 @@ def _pivot_columns(B: X.Matrix, order: list[int]) -> list[int] | None:
     return sorted(order[p] for p in piv) if len(piv) == n else None
 
 
+def column_scales(B: X.Matrix) -> list[Fraction]:
+    """Exact powers of two ``D_j`` with ``max_i |b_ij|·D_j`` in [1/2, 1) (1 for a zero column).
+
+    Scaling a column by a positive number changes neither which ξ > 0 are null
+    vectors (up to the same scaling) nor which d are witnesses, so the float
+    LPs are run on B·D, whose columns are all of order one: entries from 1e-15
+    to 1e15 in one matrix would otherwise defeat HiGHS.
+    """
+    out = []
+    for j in range(len(B[0])):
+        big = max(abs(B[i][j]) for i in range(len(B)))
+        if big == 0:
+            out.append(Fraction(1))
+            continue
+        e = big.numerator.bit_length() - big.denominator.bit_length()    # 2^(e-1) < big < 2^(e+1)
+        out.append(Fraction(1, 2 ** e) if e >= 0 else Fraction(2 ** -e))
+    return out
+
+
 def positive_null_vector(B: X.Matrix, Bf: np.ndarray | None = None) -> list[Fraction] | None:
+    """An exactly verified ξ > 0 with Bξ = 0, or None if none is found.
+
+    Works on the column-scaled B·D (:func:`column_scales`) and maps back,
+    ξ = D·y; see :func:`_positive_null_vector` for the construction.
+    """
+    D = column_scales(B)
+    if any(d != 1 for d in D):
+        BD = [[b * d for b, d in zip(row, D)] for row in B]
+        y = _positive_null_vector(BD, None)
+        if y is None:
+            return None
+        xi = [d * v for d, v in zip(D, y)]
+        s = min(xi)
+        xi = [x / s for x in xi]
+        return xi if check_positive_null_vector(B, xi) else None
+    return _positive_null_vector(B, Bf)
+
+
+def _positive_null_vector(B: X.Matrix, Bf: np.ndarray | None = None) -> list[Fraction] | None:
     """An exactly verified ξ > 0 with Bξ = 0, or None if the LP finds none.
 
     The LP proposes a float vertex ξ ≥ 1. A null vector is fixed by its

@@ -28,7 +28,7 @@ import numpy as np
 from scipy.optimize import linprog
 
 from synth.signs import exact as X
-from synth.verify.certificates import check_witness, positive_null_vector
+from synth.verify.certificates import check_witness, column_scales, positive_null_vector
 
 
 @dataclass(frozen=True)
@@ -76,7 +76,8 @@ def exact_witness(B: X.Matrix) -> list[Fraction] | None:
     if X.rank(B) < n:
         y = X.nullspace(X.transpose(B))[0]
         return y if check_witness(B, y) else [-v for v in y]
-    Bf = np.array([[float(x) for x in r] for r in B])
+    D = column_scales(B)              # witnesses do not change under positive column scaling
+    Bf = np.array([[float(x * d) for x, d in zip(r, D)] for r in B])
     m = Bf.shape[1]
     if n == 1:
         return _normal_if_witness(B, [])
