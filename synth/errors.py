@@ -14,8 +14,19 @@ class SynthError(Exception):
 class InputError(SynthError, ValueError):
     """Bad input: a malformed file, a wrong shape, NaN, contradictory limits.
 
-    The message names what is wrong and how to fix it.
+    The message names what is wrong and how to fix it. ``params`` lists the
+    library parameters the message names, spelt as in the function signature
+    (``"margin"``, ``"tension_max"``, ``"m"``); the CLI shows its own flags in
+    their place (:func:`synth.cli.common.flag_message`).
+
+    >>> e = InputError("margin: must be a number >= 0, got -1", params=("margin",))
+    >>> str(e), e.params
+    ('margin: must be a number >= 0, got -1', ('margin',))
     """
+
+    def __init__(self, *args, params: tuple[str, ...] = ()):
+        super().__init__(*args)
+        self.params = tuple(params)
 
 
 class SolverError(SynthError, RuntimeError):

@@ -64,7 +64,7 @@ def test_bound_json_and_errors(capsys):
     assert j["infeasible_below"] == j["min_tendons"] - 1 and len(j["matrix"][0]) == j["min_tendons"]
     assert main(["bound", "--dof", "2", "--faults", "1", "--max-tendons", "2"]) == 2
     assert "--max-tendons" in capsys.readouterr().err
-    with pytest.raises(InputError, match="--dof"):
+    with pytest.raises(InputError, match="^n:"):
         minimum_tendons(0, 1)
 
 

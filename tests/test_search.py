@@ -259,20 +259,25 @@ def test_to_json_keys():
 
 
 @pytest.mark.parametrize("kw,word", [
-    (dict(n=3, m=2), "--tendons"),
-    (dict(n=2, m=5, faults=3), "--faults"),
-    (dict(n=3, m=7, drop="128"), "--drop"),
-    (dict(n=3, m=7, drop="12"), "--drop"),
-    (dict(n=3, m=7, drop="567"), "--drop"),
-    (dict(n=3, m=7, drop="127", criterion="exact"), "--drop"),
-    (dict(n=2, m=5, criterion="nope"), "--criterion"),
-    (dict(n=2, m=5, backend="nope"), "--backend"),
-    (dict(n=2, m=5, limit=-1), "--limit"),
+    (dict(n=3, m=2), "m"),
+    (dict(n=2, m=5, faults=3), "faults"),
+    (dict(n=3, m=7, drop="128"), "drop"),
+    (dict(n=3, m=7, drop="12"), "drop"),
+    (dict(n=3, m=7, drop="567"), "drop"),
+    (dict(n=3, m=7, drop="127", criterion="exact"), "drop"),
+    (dict(n=2, m=5, criterion="nope"), "criterion"),
+    (dict(n=2, m=5, backend="nope"), "backend"),
+    (dict(n=2, m=5, limit=-1), "limit"),
 ])
-def test_bad_input_names_the_option(kw, word):
+def test_bad_input_names_the_parameter(kw, word):
+    """Library errors name the parameter (first, and in ``params``); the CLI shows its flag instead."""
+    from synth.cli.common import FLAGS, flag_message
+
     n, m = kw.pop("n"), kw.pop("m")
-    with pytest.raises(InputError, match=word):
+    with pytest.raises(InputError, match=f"^{word}:") as e:
         enumerate_patterns(n, m, **kw)
+    assert word in e.value.params
+    assert flag_message(e.value).startswith(FLAGS[word] + ":")
 
 
 def test_cli_patterns(capsys):

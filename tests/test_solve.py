@@ -144,10 +144,10 @@ def test_cli_json_and_design_file_round_trip(tmp_path, capsys):
 
 @pytest.mark.parametrize("argv,word", [
     (["--routing", "++;+-"], "--routing"),
-    (["--radius-min", "2"], "radius_min"),
+    (["--radius-min", "2"], "--radius-min"),
     (["--faults", "9"], "--faults"),
     (["--pattern", "12"], "--pattern"),
-    (["--tension-max", "-1"], "tension_max"),
+    (["--tension-max", "-1"], "--tension-max"),
 ])
 def test_cli_bad_input_is_one_line(argv, word, capsys):
     assert main(["solve", "--dof", "2", "--tendons", "5", "--quiet"] + argv) == 2

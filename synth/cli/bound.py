@@ -5,6 +5,7 @@ import sys
 
 from synth.cli.common import finite_float, nonneg_int, print_json
 from synth.pipeline.bound import minimum_tendons
+from synth.problem.spec import ProblemSpec
 from synth.signs.exact import fmt
 
 
@@ -25,8 +26,8 @@ def register(sub) -> None:
 
 def run(args) -> int:
     progress = args.progress or (sys.stderr.isatty() and not args.json)
-    r = minimum_tendons(args.dof, args.faults, max_tendons=args.max_tendons, backend=args.backend,
-                        time_limit=args.time_limit, progress=progress)
+    spec = ProblemSpec(args.dof, faults=args.faults, max_tendons=args.max_tendons, time_limit=args.time_limit)
+    r = minimum_tendons(spec, backend=args.backend, progress=progress)
     if args.json:
         print_json(r.to_json())
         return 0

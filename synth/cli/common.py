@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import sys
 from fractions import Fraction
 
@@ -111,3 +112,38 @@ def finite_float(name: str):
             raise ArgumentError(f"expected a finite number, got {s!r}")
         return v
     return conv
+
+
+#: Library parameter → CLI flag, for the messages of errors that name parameters (``InputError.params``).
+FLAGS = {
+    "n": "--dof", "m": "--tendons", "faults": "--faults", "margin": "--margin",
+    "radius_min": "--radius-min", "radius_max": "--radius-max",
+    "tension_min": "--tension-min", "tension_max": "--tension-max",
+    "routing": "--routing", "seed": "--seed", "time_limit": "--time-limit", "max_tendons": "--max-tendons",
+    "starts": "--starts", "pattern": "--pattern", "criterion": "--criterion", "backend": "--backend",
+    "limit": "--limit", "drop": "--drop", "method": "--method",
+}
+
+
+def flag_message(err: Exception) -> str:
+    """An error's message with the parameters it names (``err.params``) shown as CLI flags.
+
+    The leading ``name:`` of each named parameter becomes its flag, and so does every other
+    mention of a name longer than one letter (``n`` and ``m`` only as the leading name).
+
+    >>> from synth.errors import InputError
+    >>> flag_message(InputError("m: needs at least 3 tendons, got 2", params=("m",)))
+    '--tendons: needs at least 3 tendons, got 2'
+    >>> flag_message(InputError("tension_max (0.5) must exceed tension_min (1.0)", params=("tension_max", "tension_min")))
+    '--tension-max (0.5) must exceed --tension-min (1.0)'
+    """
+    msg = str(err)
+    for name in getattr(err, "params", ()):
+        flag = FLAGS.get(name)
+        if flag is None:
+            continue
+        if msg.startswith(name + ":"):
+            msg = flag + msg[len(name):]
+        if len(name) > 1:
+            msg = re.sub(rf"(?<![\w-]){re.escape(name)}(?![\w-])", flag, msg)
+    return msg

@@ -44,7 +44,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except SynthError as e:
-        msg = str(e).replace("\n", " ")
+        from synth.cli.common import flag_message
+
+        msg = flag_message(e).replace("\n", " ")
         sys.stderr.write(f"synth: error: {msg}\n")
         return 2
     except KeyboardInterrupt:

@@ -7,6 +7,7 @@ from synth.cli.common import finite_float, nonneg_int, print_json
 from synth.criteria.exact import format_exact_criterion
 from synth.criteria.generate import format_paper_criterion
 from synth.errors import InputError
+from synth.problem.spec import ProblemSpec
 from synth.search.enumerate import enumerate_patterns, parse_drop
 from synth.signs.combinatorics import label
 
@@ -64,13 +65,10 @@ def _named(r) -> dict[str, str]:
 
 
 def run(args) -> int:
-    n, m, f = args.dof, args.tendons, args.faults
-    if n < 1:
-        raise InputError("--dof: expected a number >= 1, got 0")
+    spec = ProblemSpec(args.dof, args.tendons, faults=args.faults, time_limit=args.time_limit)
+    n, m, f = spec.n, spec.m, spec.faults
     progress = args.progress or (sys.stderr.isatty() and not args.json)
     if args.print_criterion:
-        from synth.search.enumerate import check_sizes
-        check_sizes(n, m, f)
         drop = parse_drop(args.drop, n, m)
         text = (format_paper_criterion(n, m, f, drop=drop) if args.criterion == "paper"
                 else format_exact_criterion(n, m, f))
@@ -80,8 +78,8 @@ def run(args) -> int:
             print(f"{args.criterion} criterion, {n} joints, {m} tendons, {f} fault(s):")
             print(text)
             print()
-    r = enumerate_patterns(n, m, f, criterion=args.criterion, drop=args.drop, backend=args.backend,
-                           limit=args.limit, time_limit=args.time_limit, progress=progress, method=args.method)
+    r = enumerate_patterns(spec, criterion=args.criterion, drop=args.drop, backend=args.backend,
+                           limit=args.limit, progress=progress, method=args.method)
     cmp = None
     if args.compare_paper:
         if args.criterion != "exact":

@@ -7,7 +7,8 @@ import sys
 from synth.cli.common import finite_float, nonneg_int, print_json
 from synth.errors import InputError
 from synth.pipeline.solve import solve, solve_text
-from synth.problem.design import write_design
+from synth.problem.design import Limits, write_design
+from synth.problem.spec import ProblemSpec
 
 _NEGATIVE_OR_MASK = re.compile(r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$|^-[-+0*;,\s]+$")
 
@@ -61,10 +62,11 @@ def run(args) -> int:
     if args.output is not None and not args.output.strip():
         raise InputError("-o: empty file name; give a path such as design.toml")
     say = None if args.quiet else (lambda s: (sys.stderr.write(f"synth solve: {s}\n"), sys.stderr.flush()))
-    r = solve(args.dof, args.tendons, faults=args.faults, criterion=args.criterion, pattern=args.pattern,
-              margin=args.margin, radius_min=args.radius_min, radius_max=args.radius_max,
-              tension_min=args.tension_min, tension_max=args.tension_max, routing=args.routing, seed=args.seed,
-              starts=args.starts, time_limit=args.time_limit, progress=say)
+    spec = ProblemSpec(args.dof, args.tendons, faults=args.faults,
+                       limits=Limits(tension_min=args.tension_min, tension_max=args.tension_max,
+                                     radius_min=args.radius_min, radius_max=args.radius_max),
+                       margin=args.margin, routing=args.routing, seed=args.seed, time_limit=args.time_limit)
+    r = solve(spec, criterion=args.criterion, pattern=args.pattern, starts=args.starts, progress=say)
     written = None
     if args.output and r.ok:
         write_design(r.design(), args.output,

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from synth.errors import InputError
+from synth.problem.spec import ProblemSpec, as_problem, check_choice
 from synth.realise.realise import realise
 from synth.search.enumerate import BACKENDS, encode_exact, make_backend
 from synth.signs.chirotope import fault_tolerance_from_signs
@@ -96,8 +97,9 @@ def _realise_and_verify(x: np.ndarray, n: int, m: int, faults: int, deadline: fl
     return None
 
 
-def minimum_tendons(n: int, faults: int = 1, max_tendons: int | None = None, backend: str = "auto",
-                    time_limit: float | None = None, max_patterns: int = 5, progress: bool = False) -> BoundResult:
+def minimum_tendons(problem: ProblemSpec | int, faults: int | None = None, max_tendons: int | None = None,
+                    backend: str = "auto", time_limit: float | None = None, max_patterns: int = 5,
+                    progress: bool = False) -> BoundResult:
     """The fewest tendons for which an n-joint structure tolerates any ``faults`` failures.
 
     Tries m = n+1, n+2, … . For each m the solver decides whether an
@@ -114,18 +116,37 @@ def minimum_tendons(n: int, faults: int = 1, max_tendons: int | None = None, bac
     the matrix is verified by the independent checker; if realisation fails,
     that pattern's orbit is excluded and another is tried (up to
     ``max_patterns``).
+
+    Parameters
+    ----------
+    problem : a :class:`synth.ProblemSpec` with ``m`` unset (its n, faults, max_tendons,
+        time_limit and seed are used), or the number of joints n, with ``faults`` (default 1),
+        ``max_tendons`` (default n + 2·faults + 6) and ``time_limit`` (seconds in all) given here.
+    backend : ``"sat"``, ``"z3"`` or ``"auto"`` (= sat).
+    max_patterns : patterns tried for realisation at the first satisfiable m.
+    progress : a line on stderr per size tried.
+
+    Returns
+    -------
+    BoundResult : ``complete`` when both sides are proved.
+
+    Raises
+    ------
+    InputError : a parameter out of range (named in the message and in ``e.params``).
+
+    Examples
+    --------
+    >>> r = minimum_tendons(2, faults=1)
+    >>> r.min_tendons, r.infeasible_below, r.complete
+    (5, 4, True)
     """
     t0 = time.monotonic()
-    if not isinstance(n, int) or n < 1:
-        raise InputError(f"--dof: expected a whole number >= 1, got {n!r}")
-    if not isinstance(faults, int) or faults < 0:
-        raise InputError(f"--faults: expected a whole number >= 0, got {faults!r}")
-    if max_tendons is None:
-        max_tendons = n + 2 * faults + 6
-    if max_tendons < n + 1:
-        raise InputError(f"--max-tendons: must be at least --dof + 1 = {n + 1}, got {max_tendons}")
-    if backend not in BACKENDS:
-        raise InputError(f"--backend: expected one of {', '.join(BACKENDS)}, got {backend!r}")
+    spec = as_problem(problem, None, faults=faults, max_tendons=max_tendons, time_limit=time_limit)
+    if spec.m is not None:
+        raise InputError(f"m: minimum_tendons searches over the number of tendons; leave m unset (got {spec.m})",
+                         params=("m",))
+    n, faults, max_tendons, time_limit = spec.n, spec.faults, spec.max_tendons, spec.time_limit
+    check_choice("backend", backend, BACKENDS)
     deadline = None if time_limit is None else t0 + time_limit
     steps, infeasible = [], n          # m = n: n vectors never positively span Rⁿ
     for m in range(n + 1, max_tendons + 1):
@@ -145,7 +166,7 @@ def minimum_tendons(n: int, faults: int = 1, max_tendons: int | None = None, bac
                 if x is False:
                     break
                 tried += 1
-                got = _realise_and_verify(x, n, m, faults, deadline, seed=tried)
+                got = _realise_and_verify(x, n, m, faults, deadline, seed=spec.seed + tried)
                 if got is not None:
                     B, level, checked = got
                     steps.append(BoundStep(m, "realised", time.monotonic() - ts, tried))

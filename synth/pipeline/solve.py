@@ -30,7 +30,8 @@ from typing import Callable
 
 from synth.errors import InputError
 from synth.problem.design import Design, Limits
-from synth.realise.realise import Realisation, feasible_starts, parse_routing, realise
+from synth.problem.spec import ProblemSpec, as_problem, check_choice, check_whole
+from synth.realise.realise import Realisation, feasible_starts, realise
 from synth.signs import exact as X
 from synth.signs.combinatorics import label, parse_label
 
@@ -157,7 +158,7 @@ class SolveResult:
 
 
 # ----------------------------------------------------------------- input
-def parse_pattern(text: str, n: int, m: int, where: str = "--pattern") -> dict[tuple[int, ...], int]:
+def parse_pattern(text: str, n: int, m: int, where: str = "pattern") -> dict[tuple[int, ...], int]:
     """Minor signs from text: ``"123+,124-"`` or ``"D123>0 D124<0"`` (commas, spaces or lines).
 
     For m ≥ 10 separate tendon numbers inside a label by '.', e.g. ``1.2.10+``.
@@ -169,7 +170,7 @@ def parse_pattern(text: str, n: int, m: int, where: str = "--pattern") -> dict[t
     lines = [ln.split("#", 1)[0] for ln in text.splitlines()]
     toks = [t for t in " ".join(lines).replace(",", " ").replace(";", " ").split() if t]
     if not toks:
-        raise InputError(f"{where}: no minor signs given; write e.g. \"123+,124-\" (1-based tendon numbers)")
+        raise InputError(f"{where}: no minor signs given; write e.g. \"123+,124-\" (1-based tendon numbers)", params=("pattern",))
     out: dict[tuple[int, ...], int] = {}
     for tok in toks:
         t = tok.strip()
@@ -180,15 +181,15 @@ def parse_pattern(text: str, n: int, m: int, where: str = "--pattern") -> dict[t
         elif t[-1:] in "+-":
             lab, s = t[:-1], (1 if t[-1] == "+" else -1)
         else:
-            raise InputError(f"{where}: {tok!r} has no sign; end each minor with + or - (e.g. 123+) or write D123>0")
+            raise InputError(f"{where}: {tok!r} has no sign; end each minor with + or - (e.g. 123+) or write D123>0", params=("pattern",))
         try:
             S = parse_label(lab.replace(".", ","), m) if lab else ()
         except ValueError as e:
-            raise InputError(f"{where}: {e}") from None
+            raise InputError(f"{where}: {e}", params=("pattern",)) from None
         if len(S) != n:
-            raise InputError(f"{where}: {tok!r} names {len(S)} tendon(s); a minor of a {n}-joint matrix has {n}")
+            raise InputError(f"{where}: {tok!r} names {len(S)} tendon(s); a minor of a {n}-joint matrix has {n}", params=("pattern",))
         if S in out and out[S] != s:
-            raise InputError(f"{where}: D{label(S, m)} is given both signs")
+            raise InputError(f"{where}: D{label(S, m)} is given both signs", params=("pattern",))
         out[S] = s
     return out
 
@@ -199,24 +200,12 @@ def _pattern_arg(pattern, n: int, m: int):
     if isinstance(pattern, Path) or (isinstance(pattern, str) and Path(pattern).is_file()):
         p = Path(pattern)
         try:
-            return parse_pattern(p.read_text(), n, m, where=f"--pattern {p}")
+            return parse_pattern(p.read_text(), n, m, where=f"pattern {p}")
         except UnicodeDecodeError:
-            raise InputError(f"--pattern {p}: not a text file; give labels like 123+,124-") from None
+            raise InputError(f"pattern {p}: not a text file; give labels like 123+,124-", params=("pattern",)) from None
     if isinstance(pattern, str):
         return parse_pattern(pattern, n, m)
-    raise InputError(f"--pattern: expected labels like \"123+,124-\" or a file, got {type(pattern).__name__}")
-
-
-def _check_sizes(n, m, faults):
-    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise InputError(f"--dof: expected a whole number >= 1, got {n!r}")
-    if isinstance(m, bool) or not isinstance(m, int) or m < n + 1:
-        raise InputError(f"--tendons: a {n}-joint manipulator needs at least n+1 = {n + 1} tendons, got {m!r}")
-    if isinstance(faults, bool) or not isinstance(faults, int) or faults < 0:
-        raise InputError(f"--faults: expected a whole number >= 0, got {faults!r}")
-    if m - faults < n + 1:
-        raise InputError(f"--faults {faults} is impossible with {m} tendons and {n} joints: after {faults} breaks "
-                         f"fewer than n+1 = {n + 1} tendons remain (use --faults <= {m - n - 1} or more --tendons)")
+    raise InputError(f"pattern: expected labels like \"123+,124-\" or a file, got {type(pattern).__name__}", params=("pattern",))
 
 
 def _named(pattern: dict, n: int, m: int) -> str:
@@ -235,27 +224,34 @@ def _normalise_sign(p: dict) -> dict:
 
 
 # ------------------------------------------------------------------ solve
-def solve(n: int, m: int, *, faults: int = 1, criterion: str = "paper", pattern=None,
-          margin: float | None = None, radius_min: float = 0.0, radius_max: float = 1.0,
-          tension_min: float = 0.0, tension_max: float = 1.0, routing=None, seed: int = 0,
-          starts: int | None = None, time_limit: float | None = None,
-          progress: Callable[[str], None] | None = None) -> SolveResult:
+def solve(problem: ProblemSpec | int, m: int | None = None, *, criterion: str = "paper", pattern=None,
+          starts: int | None = None, progress: Callable[[str], None] | None = None,
+          faults: int | None = None, margin: float | None = None, radius_min: float | None = None,
+          radius_max: float | None = None, tension_min: float | None = None, tension_max: float | None = None,
+          routing=None, seed: int | None = None, time_limit: float | None = None) -> SolveResult:
     """Design an n-joint, m-tendon manipulator that survives any ``faults`` broken tendons.
 
     Parameters
     ----------
+    problem : a :class:`synth.ProblemSpec`, or the number of joints n (then ``m`` and the
+        problem's other fields are given here: ``faults`` (default 1), ``margin`` (δ, smallest
+        |D_S| on the pattern's minors, default 1 % of radius_max^n), ``radius_min``,
+        ``radius_max`` (pulley-radius limits, default 0 and 1), ``tension_min``, ``tension_max``
+        (tension limits for the capacity, default 0 and 1), ``routing`` (mask ``"+0-;++0;..."``),
+        ``seed`` (random starts are reproducible for a seed) and ``time_limit`` (seconds for the
+        whole run: the best design so far is returned)).
     criterion : ``"paper"`` (default: the paper's generated criterion) or ``"exact"``
         (every fault-tolerant class, best by fault-tolerant capacity).
     pattern : minor signs to realise instead of searching (dict, ``"123+,124-"``, or a file).
-    margin : δ, smallest |D_S| on the pattern's minors (default 1 % of r_max^n).
-    radius_min, radius_max : pulley-radius limits on the entries.
-    tension_min, tension_max : tension limits for the capacity.
-    routing : mask ``"+0-;++0;..."`` (rows by ';', entries + - 0 *).
-    seed : random starts are reproducible for a seed.
     starts : random starts per class (default: by size).
-    time_limit : seconds for the whole run (the best design so far is returned).
 
-    Returns a :class:`SolveResult`; "no design" is a status, not an exception.
+    Returns
+    -------
+    SolveResult : "no design" is a status, not an exception.
+
+    Raises
+    ------
+    InputError : a parameter out of range (named in the message and in ``e.params``).
 
     Examples
     --------
@@ -265,29 +261,23 @@ def solve(n: int, m: int, *, faults: int = 1, criterion: str = "paper", pattern=
     """
     t0 = time.monotonic()
     say = progress or (lambda s: None)
-    _check_sizes(n, m, faults)
-    if criterion not in CRITERIA:
-        raise InputError(f"--criterion: expected 'paper' or 'exact', got {criterion!r}")
-    limits = Limits(tension_min=float(tension_min), tension_max=float(tension_max), radius_min=float(radius_min),
-                    radius_max=float(radius_max)).validate("limits")
-    if margin is not None and (not isinstance(margin, (int, float)) or not math.isfinite(margin) or margin < 0):
-        raise InputError(f"--margin: expected a number >= 0, got {margin!r}")
-    if time_limit is not None and not (isinstance(time_limit, (int, float)) and time_limit > 0):
-        raise InputError(f"--time-limit: expected a positive number of seconds, got {time_limit!r}")
-    if starts is not None and (not isinstance(starts, int) or starts < 1):
-        raise InputError(f"--starts: expected a whole number >= 1, got {starts!r}")
-    mask = parse_routing(routing, n, m)
-    mask_text = None if mask is None else ";".join("".join(r) for r in mask.tolist())
+    spec = as_problem(problem, m, faults=faults, margin=margin, radius_min=radius_min, radius_max=radius_max,
+                      tension_min=tension_min, tension_max=tension_max, routing=routing, seed=seed,
+                      time_limit=time_limit)
+    n, m, faults, seed = spec.n, spec.m, spec.faults, spec.seed
+    check_choice("criterion", criterion, CRITERIA)
+    if starts is not None:
+        starts = check_whole("starts", starts, 1)
+    limits, mask, mask_text, delta = spec.limits, spec.mask, spec.routing, spec.delta
     pat_in = _pattern_arg(pattern, n, m)
-    delta = float(margin) if margin is not None else 1e-2 * float(radius_max) ** n
-    deadline = None if time_limit is None else t0 + float(time_limit)
+    deadline = None if spec.time_limit is None else t0 + spec.time_limit
     if starts is None:
         starts = 4 if n * m <= 40 else (3 if n * m <= 80 else 2)
 
     def remaining():
         return None if deadline is None else max(0.05, deadline - time.monotonic())
 
-    common = dict(margin=delta, radius_max=float(radius_max), radius_min=float(radius_min), routing=mask,
+    common = dict(margin=delta, radius_max=limits.radius_max, radius_min=limits.radius_min, routing=mask,
                   limits=limits, faults=faults, objective="capacity", seed=seed)
 
     # ---------------- 1. patterns
@@ -359,8 +349,8 @@ def solve(n: int, m: int, *, faults: int = 1, criterion: str = "paper", pattern=
         results: dict[int, Realisation] = {}
         # every class's starts at once, already with the pattern's signs (batched Gauss-Newton, no LP)
         k0 = SCREEN_STARTS + max(REFINE_STARTS - 1, WINNER_STARTS) if screen else starts
-        inits = feasible_starts(candidates, n, m, starts=k0, margin=delta, radius_max=float(radius_max),
-                                radius_min=float(radius_min), routing=mask, seed=seed)
+        inits = feasible_starts(candidates, n, m, starts=k0, margin=delta, radius_max=limits.radius_max,
+                                radius_min=limits.radius_min, routing=mask, seed=seed)
         for i, p in enumerate(candidates):
             if deadline is not None and time.monotonic() > deadline and results:
                 break

@@ -48,6 +48,7 @@ from synth.criteria.generate import (
     restrict_paper_formula,
 )
 from synth.errors import InputError, SolverError
+from synth.problem.spec import ProblemSpec, as_problem, check_choice, check_sizes, check_whole
 from synth.signs.chirotope import gp_relations, hyperplane_sides
 from synth.signs.combinatorics import label, minor_index, parse_label
 
@@ -345,29 +346,14 @@ class _Z3Backend:
 
 
 def make_backend(enc: Encoding, backend: str):
-    if backend == "z3":
-        return _Z3Backend(enc)
-    if backend in ("sat", "auto"):
-        return _SatBackend(enc)
-    raise InputError(f"--backend: expected one of {', '.join(BACKENDS)}, got {backend!r}")
+    """The solver for ``backend`` (one of BACKENDS; ``"auto"`` is the SAT backend)."""
+    check_choice("backend", backend, BACKENDS)
+    return _Z3Backend(enc) if backend == "z3" else _SatBackend(enc)
 
 
 # ---------------------------------------------------------------------------
 # Validation
 # ---------------------------------------------------------------------------
-
-def check_sizes(n: int, m: int, faults: int) -> None:
-    if not isinstance(n, int) or n < 1:
-        raise InputError(f"--dof: expected a whole number >= 1, got {n!r}")
-    if not isinstance(m, int) or m < n:
-        raise InputError(f"--tendons: need at least as many tendons as joints (--dof {n}), got {m!r}")
-    if not isinstance(faults, int) or faults < 0:
-        raise InputError(f"--faults: expected a whole number >= 0, got {faults!r}")
-    if m - faults < n + 1:
-        raise InputError(f"--faults {faults} is too large for {m} tendons and {n} joints: after {faults} breaks "
-                         f"fewer than n+1 = {n + 1} tendons remain (use --faults <= {max(m - n - 1, 0)} "
-                         f"or more --tendons)")
-
 
 def parse_drop(drop, n: int, m: int) -> tuple[tuple[int, ...], ...]:
     """``"127,146"`` or an iterable of labels / 0-based tuples → sorted 0-based tuples."""
@@ -382,12 +368,12 @@ def parse_drop(drop, n: int, m: int) -> tuple[tuple[int, ...], ...]:
             try:
                 S = parse_label(it, m) if m < 10 or "," in it else tuple(int(c) - 1 for c in it.split("-"))
             except ValueError as e:
-                raise InputError(f"--drop: {e}") from None
+                raise InputError(f"drop: {e}", params=("drop",)) from None
         else:
             S = tuple(int(i) for i in it)
         if len(S) != n:
-            raise InputError(f"--drop: minor {label(S, m)!r} has {len(S)} tendons, a minor of a "
-                             f"{n}-joint structure has {n} (e.g. {label(tuple(range(n)), m)})")
+            raise InputError(f"drop: minor {label(S, m)!r} has {len(S)} tendons, a minor of a "
+                             f"{n}-joint structure has {n} (e.g. {label(tuple(range(n)), m)})", params=("drop",))
         out.append(tuple(sorted(S)))
     return tuple(sorted(set(out)))
 
@@ -450,14 +436,17 @@ def _paper_classes(n, m, variables, found):
     return [X[first[i]] for i in order], [int(cnt[i]) for i in order]
 
 
-def enumerate_patterns(n: int, m: int, faults: int = 1, criterion: str = "paper", drop=(), backend: str = "auto",
-                       limit: int | None = None, time_limit: float | None = None, progress: bool = False,
-                       method: str = "auto", keep: int | None = None) -> PatternSearch:
+def enumerate_patterns(problem: ProblemSpec | int, m: int | None = None, faults: int | None = None,
+                       criterion: str = "paper", drop=(), backend: str = "auto", limit: int | None = None,
+                       time_limit: float | None = None, progress: bool = False, method: str = "auto",
+                       keep: int | None = None) -> PatternSearch:
     """Every sign pattern the criterion accepts, counted, and classified up to symmetry.
 
     Parameters
     ----------
-    n, m, faults : joints, tendons, failures to tolerate.
+    problem : a :class:`synth.ProblemSpec` (its n, m, faults and time_limit are used), or the
+        number of joints n, with ``m`` tendons, ``faults`` failures to tolerate (default 1) and
+        ``time_limit`` given here.
     criterion : ``"paper"`` (the generated rational-basis criterion) or ``"exact"``.
     drop : minors the paper's criterion disregards (labels like ``"127"`` or 0-based tuples).
     backend : ``"sat"`` (python-sat, Glucose 4), ``"z3"``, or ``"auto"`` (= sat).
@@ -476,32 +465,30 @@ def enumerate_patterns(n: int, m: int, faults: int = 1, criterion: str = "paper"
     (4, True)
     """
     t0 = time.monotonic()
-    check_sizes(n, m, faults)
-    if keep is not None and keep < 0:
-        raise InputError(f"keep: expected a count >= 0, got {keep}")
-    if criterion not in CRITERIA:
-        raise InputError(f"--criterion: expected 'paper' or 'exact', got {criterion!r}")
-    if backend not in BACKENDS:
-        raise InputError(f"--backend: expected one of {', '.join(BACKENDS)}, got {backend!r}")
-    if method not in METHODS:
-        raise InputError(f"method: expected one of {', '.join(METHODS)}, got {method!r}")
-    if limit is not None and (not isinstance(limit, int) or limit < 0):
-        raise InputError(f"--limit: expected a whole number >= 0, got {limit!r}")
-    if time_limit is not None and not (time_limit > 0):
-        raise InputError(f"--time-limit: expected a positive number of seconds, got {time_limit!r}")
+    spec = as_problem(problem, m, faults=faults, time_limit=time_limit)
+    n, m, faults, time_limit = spec.n, spec.m, spec.faults, spec.time_limit
+    if keep is not None:
+        keep = check_whole("keep", keep)
+    check_choice("criterion", criterion, CRITERIA)
+    check_choice("backend", backend, BACKENDS)
+    check_choice("method", method, METHODS)
+    if limit is not None:
+        limit = check_whole("limit", limit)
     drop = parse_drop(drop, n, m)
     if criterion == "exact" and drop:
-        raise InputError("--drop: only the paper criterion disregards minors; the exact criterion uses all of them "
-                         "(remove --drop or use --criterion paper)")
+        raise InputError("drop: only the paper criterion disregards minors; the exact criterion uses all of them "
+                         "(remove drop or use criterion paper)", params=("drop", "criterion"))
     if criterion == "paper":
         pv = set(paper_variables(n, m, faults))
         bad = [label(S, m) for S in drop if S not in pv]
         if bad:
-            raise InputError(f"--drop: minor(s) {', '.join('D' + b for b in bad)} do not occur in the paper "
-                             f"criterion for {n} joints, {m} tendons, {faults} fault(s) (see --print-criterion)")
+            raise InputError(f"drop: minor(s) {', '.join('D' + b for b in bad)} do not occur in the paper "
+                             f"criterion for {n} joints, {m} tendons, {faults} fault(s) (see synth patterns "
+                             f"--print-criterion)", params=("drop",))
         enc = encode_paper(n, m, faults, drop)
         if method == "orbits":
-            raise InputError("method: orbit enumeration needs the exact criterion (the paper's is not symmetric)")
+            raise InputError("method: orbit enumeration needs the exact criterion (the paper's is not symmetric)",
+                             params=("method",))
         method = "plain"
     else:
         enc = encode_exact(n, m, faults)
@@ -509,7 +496,8 @@ def enumerate_patterns(n: int, m: int, faults: int = 1, criterion: str = "paper"
         if method == "auto":
             method = "orbits" if m <= MAX_TABULATED_TENDONS else "plain"
         if method == "orbits" and m > MAX_TABULATED_TENDONS:
-            raise InputError(f"method: orbit enumeration is tabulated for at most {MAX_TABULATED_TENDONS} tendons")
+            raise InputError(f"method: orbit enumeration is tabulated for at most {MAX_TABULATED_TENDONS} tendons",
+                             params=("method",))
         if method == "orbits":
             add_symmetry_breaking(enc, n, m)
     deadline = None if time_limit is None else t0 + time_limit
