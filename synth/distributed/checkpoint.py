@@ -1,0 +1,150 @@
+"""Append-only result files: one line per finished task, each written whole and fsynced.
+
+A line is written by a single ``os.write`` on a file opened with ``O_APPEND``
+and flushed to disk with ``fsync`` before the driver goes on, so after a crash
+the file holds every task reported as finished plus at most one torn last line
+(no newline). Opening a file again drops a torn last line (truncating it
+back to the last newline) so that later lines stay whole.
+
+Two formats use it: the classification checkpoint (JSON lines, a header line
+naming the problem, then one record per finished prefix task) and the sweep
+table (CSV, a header row, then one row per finished case).
+"""
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+from synth.errors import InputError
+
+
+class AppendFile:
+    """An append-only text file of whole lines (created with ``header`` if it does not exist)."""
+
+    def __init__(self, path: str | os.PathLike, header: str, flag: str):
+        self.path = Path(path)
+        self.flag = flag
+        if self.path.is_dir():
+            raise InputError(f"{flag} {self.path}: is a directory; give a file name")
+        if not self.path.parent.exists():
+            raise InputError(f"{flag} {self.path}: the folder {self.path.parent} does not exist")
+        if self.path.exists() and self.path.stat().st_size > 0:
+            data = self.path.read_bytes()
+            cut = data.rfind(b"\n") + 1
+            if cut < len(data):                  # a torn last line from a crash: drop it
+                with open(self.path, "r+b") as f:
+                    f.truncate(cut)
+                    f.flush()
+                    os.fsync(f.fileno())
+                data = data[:cut]
+            try:
+                text = data.decode("utf-8")
+            except UnicodeDecodeError:
+                raise InputError(f"{flag} {self.path}: not a text file written by synth") from None
+            self.lines = text.splitlines()
+            if not self.lines:
+                self._create(header)
+        else:
+            self.lines = []
+            self._create(header)
+        self._fd = os.open(self.path, os.O_WRONLY | os.O_APPEND)
+
+    def _create(self, header: str) -> None:
+        from synth.problem.design import atomic_write_text
+        try:
+            atomic_write_text(self.path, header.rstrip("\n") + "\n")
+        except OSError as e:
+            raise InputError(f"{self.flag} {self.path}: cannot write ({e.strerror})") from None
+        self.lines = [header.rstrip("\n")]
+
+    def append(self, line: str) -> None:
+        data = (line.rstrip("\n") + "\n").encode("utf-8")
+        n = os.write(self._fd, data)
+        if n != len(data):                       # pragma: no cover - a full disk
+            raise OSError(f"short write to {self.path}")
+        os.fsync(self._fd)
+        self.lines.append(line.rstrip("\n"))
+
+    def close(self) -> None:
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+CHECKPOINT_KIND = "synth-classification-checkpoint"
+CHECKPOINT_VERSION = 1
+
+
+class ClassificationCheckpoint:
+    """``--resume FILE`` of a split classification: a header, then one JSON record per finished task.
+
+    The header names (dof, tendons, faults, criterion) and the split (key bits); a file written for
+    another problem is refused with a one-line error. ``records``: prefix → record of the tasks
+    already finished (complete ones only: a task stopped by the time limit is rerun).
+    """
+
+    def __init__(self, path, n: int, m: int, faults: int, criterion: str, bits: int | None):
+        self.path = Path(path)
+        want = {"kind": CHECKPOINT_KIND, "version": CHECKPOINT_VERSION, "dof": n, "tendons": m,
+                "faults": faults, "criterion": criterion}
+        existing = None
+        if self.path.exists() and self.path.is_file() and self.path.stat().st_size > 0:
+            first = self.path.open("rb").readline()
+            try:
+                existing = json.loads(first)
+            except (json.JSONDecodeError, UnicodeDecodeError):
+                raise InputError(f"--resume {self.path}: not a synth classification checkpoint "
+                                 f"(its first line is not JSON); give a new file name") from None
+            if not isinstance(existing, dict) or existing.get("kind") != CHECKPOINT_KIND:
+                raise InputError(f"--resume {self.path}: not a synth classification checkpoint; give a new file name")
+            theirs = tuple(existing.get(k) for k in ("dof", "tendons", "faults", "criterion"))
+            ours = (n, m, faults, criterion)
+            if theirs != ours or existing.get("version") != CHECKPOINT_VERSION:
+                raise InputError(f"--resume {self.path}: the checkpoint is for --dof {theirs[0]} --tendons "
+                                 f"{theirs[1]} --faults {theirs[2]} --criterion {theirs[3]}, not --dof {n} "
+                                 f"--tendons {m} --faults {faults} --criterion {criterion}; give another file")
+            if bits is not None and existing.get("bits") != bits:
+                raise InputError(f"--split-bits {bits}: the checkpoint {self.path} was split at "
+                                 f"{existing.get('bits')} key bits; drop --split-bits or use a new file")
+            bits = existing.get("bits")
+            if not isinstance(bits, int) or bits < 1:
+                raise InputError(f"--resume {self.path}: the header has no valid 'bits'; give a new file name")
+        self.bits = bits
+        self._want = want
+        self._file = None
+        self.records: dict[str, dict] = {}
+        self._existing = existing
+
+    def open(self, bits: int) -> "ClassificationCheckpoint":
+        """Create the file (header with ``bits``) or read the finished records of an existing one."""
+        header = json.dumps({**self._want, "bits": bits})
+        self.bits = bits
+        self._file = AppendFile(self.path, header, "--resume")
+        for i, line in enumerate(self._file.lines[1:], start=2):
+            try:
+                rec = json.loads(line)
+                prefix = rec["prefix"]
+                reps, sizes = rec["representatives"], rec["orbit_sizes"]
+                if not (isinstance(prefix, str) and len(prefix) == bits and isinstance(reps, list)
+                        and isinstance(sizes, list) and len(reps) == len(sizes) and rec.get("complete") is True):
+                    raise ValueError
+            except (ValueError, KeyError, TypeError):
+                raise InputError(f"--resume {self.path}: line {i} is not a finished-task record "
+                                 f"(the file was edited or belongs to another program)") from None
+            self.records[prefix] = rec
+        return self
+
+    def add(self, record: dict) -> None:
+        self._file.append(json.dumps(record, separators=(",", ":")))
+        self.records[record["prefix"]] = record
+
+    def close(self) -> None:
+        if self._file is not None:
+            self._file.close()

@@ -1,0 +1,225 @@
+"""The exact classification split into prefix tasks, run in-process or on Dask, checkpointed, merged.
+
+:func:`classify` is the driver: plan the prefixes (:mod:`synth.distributed.split`), skip the tasks a
+checkpoint already holds, run the rest (:func:`synth.distributed.engine.run_tasks`), append each
+finished task to the checkpoint, then merge and re-check. The merged result is a
+:class:`synth.search.enumerate.PatternSearch` like the in-process one, with the classes in
+*canonical order* (ascending key, see :func:`canonical_order`), so that a split run and an in-process
+run are compared field by field.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from synth.distributed.engine import Progress, RunSummary, check_where, run_tasks
+from synth.distributed.split import TaskResult, bits_text, classify_prefix, parse_signs, plan
+from synth.errors import InputError, SolverError
+
+#: Patterns verified at once by :func:`verify_classes` (bounds the (patterns × hyperplanes × tendons) array).
+VERIFY_CHUNK = 4096
+
+
+@dataclass(frozen=True)
+class SplitClassification:
+    """A split classification: the merged ``result`` and how it was run.
+
+    ``bits``: key bits fixed per task; ``tasks``: prefixes; ``resumed``: tasks taken from the
+    checkpoint; ``run``: how the remaining tasks ran (:class:`synth.distributed.engine.RunSummary`);
+    ``empty``: tasks that own no class.
+    """
+
+    result: object
+    bits: int
+    tasks: int
+    resumed: int
+    run: RunSummary
+    empty: int
+    checkpoint: str | None = None
+
+    def to_json(self) -> dict:
+        j = self.result.to_json()
+        j["split"] = {"bits": self.bits, "tasks": self.tasks, "resumed": self.resumed, "empty": self.empty,
+                      "finished": self.run.finished + self.resumed, "where": self.run.where,
+                      "workers": self.run.workers, "checkpoint": self.checkpoint}
+        return j
+
+
+def sort_key(G, x: np.ndarray) -> bytes:
+    """Sort key of a sign vector: its key bits (colex "negative" bits) as bytes."""
+    return (np.asarray(x)[G.key_order] < 0).astype(np.uint8).tobytes()
+
+
+def canonical_order(r, keep: int | None = None):
+    """``r`` (an exact orbit-method :class:`PatternSearch`) with its classes sorted by ascending key.
+
+    The in-process search lists classes in the order the solver found them; a split run finds them
+    in another order. Sorted, both list the same representatives in the same order. ``patterns`` is
+    re-listed from the sorted representatives (their orbits, in order, up to ``keep`` or the old length).
+    """
+    from synth.signs.symmetry import symmetry_group
+    G = symmetry_group(r.dof, r.tendons)
+    V = r.variables
+    X = [np.array([p[S] for S in V], dtype=np.int8) for p in r.representatives]
+    order = sorted(range(len(X)), key=lambda i: sort_key(G, X[i]))
+    reps = [r.representatives[i] for i in order]
+    sizes = [r.orbit_sizes[i] for i in order]
+    cap = len(r.patterns) if keep is None else keep
+    listed: list = []
+    for i in order:
+        if len(listed) >= cap:
+            break
+        listed.extend(G.orbit(X[i], cap - len(listed)))
+    as_dict = lambda x: {S: int(s) for S, s in zip(V, x.tolist())}  # noqa: E731
+    return replace(r, representatives=reps, orbit_sizes=sizes, patterns=[as_dict(x) for x in listed[:cap]])
+
+
+def verify_classes(n: int, m: int, faults: int, X: np.ndarray) -> None:
+    """Re-check merged classes without the solver: distinct, canonical, uniform chirotopes, f-fault tolerant.
+
+    Raises :class:`SolverError` (an internal error) when a check fails.
+    """
+    from synth.signs.chirotope import chirotope_mask
+    from synth.signs.combinatorics import minor_index
+    from synth.signs.symmetry import symmetry_group
+    if not len(X):
+        return
+    if len({x.tobytes() for x in X}) != len(X):
+        raise SolverError("internal: the split found a class twice (two tasks own the same canonical form)")
+    mi = minor_index(n, m)
+    for a in range(0, len(X), VERIFY_CHUNK):
+        Y = X[a:a + VERIFY_CHUNK]
+        if not chirotope_mask(Y, n, m).all():
+            raise SolverError("internal: a representative violates a Grassmann–Plücker relation")
+        sides = Y[:, mi.ext_safe] * mi.ext_sign[None]
+        low = np.minimum((sides > 0).sum(axis=2), (sides < 0).sum(axis=2)).min(axis=1)
+        if (low < faults + 1).any():
+            raise SolverError(f"internal: a representative does not tolerate {faults} fault(s)")
+    G = symmetry_group(n, m)
+    if not (X[:, G.key_order[0]] > 0).all():
+        raise SolverError("internal: a representative is not normalised (D_{1…n} < 0)")
+
+
+def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, scheduler: str | None = None,
+             bits: int | None = None, backend: str = "auto", time_limit: float | None = None,
+             progress: bool = False, resume: str | None = None, keep: int | None = None) -> SplitClassification:
+    """Classify the exact (n, m, faults) patterns by prefix tasks (in-process, ``workers`` local, or ``scheduler``).
+
+    Parameters
+    ----------
+    n, m, faults : joints, tendons (at most 9: the orbit method), failures to tolerate.
+    workers : start a :class:`distributed.LocalCluster` of this many worker processes.
+    scheduler : address of a running Dask scheduler (``tcp://host:8786``).
+    bits : key bits fixed per task (default: :func:`synth.distributed.split.choose_bits`).
+    backend : ``"sat"``/``"auto"`` or ``"z3"``.
+    time_limit : seconds; unfinished tasks are cancelled, ``complete`` False.
+    resume : checkpoint file (JSON lines): created if missing, else its finished tasks are skipped.
+    keep : labelled patterns listed (default PATTERN_LIST_CAP).
+
+    Examples
+    --------
+    >>> s = classify(3, 6, 1)
+    >>> s.result.classes, s.result.count, s.result.complete
+    (2, 1680, True)
+    """
+    from synth.search.enumerate import BACKENDS, PATTERN_LIST_CAP, PatternSearch, check_sizes
+    from synth.signs.symmetry import MAX_TABULATED_TENDONS, symmetry_group
+    t0 = time.monotonic()
+    check_sizes(n, m, faults)
+    check_where(workers, scheduler)
+    if m > MAX_TABULATED_TENDONS:
+        raise InputError(f"--tendons {m}: the split classification uses the orbit method, tabulated for at most "
+                         f"{MAX_TABULATED_TENDONS} tendons")
+    if backend not in BACKENDS:
+        raise InputError(f"--backend: expected one of {', '.join(BACKENDS)}, got {backend!r}")
+    if time_limit is not None and not (time_limit > 0):
+        raise InputError(f"--time-limit: expected a positive number of seconds, got {time_limit!r}")
+    if keep is not None and keep < 0:
+        raise InputError(f"keep: expected a count >= 0, got {keep}")
+    ck = None
+    if resume:
+        from synth.distributed.checkpoint import ClassificationCheckpoint
+        ck = ClassificationCheckpoint(resume, n, m, faults, "exact", bits)
+        bits = ck.bits if bits is None else bits
+    p = plan(n, m, faults, bits)
+    G = symmetry_group(n, m)
+    N = G.N
+    found: dict[str, tuple] = {}         # prefix → (reps text, sizes, complete, calls)
+    resumed = 0
+    if ck is not None:
+        ck.open(p.bits)
+        unknown = [pre for pre in ck.records if pre not in set(p.prefixes)]
+        if unknown:
+            ck.close()
+            raise InputError(f"--resume {resume}: records for prefixes this split does not have "
+                             f"(e.g. {unknown[0]}); the file belongs to another version")
+        for pre, rec in ck.records.items():
+            found[pre] = (tuple(rec["representatives"]), tuple(rec["orbit_sizes"]), True,
+                          int(rec.get("solver_calls", 0)))
+        resumed = len(found)
+    todo = [pre for pre in p.prefixes if pre not in found]
+    deadline = None if time_limit is None else time.time() + time_limit
+    be = "sat" if backend == "auto" else backend
+    prog = Progress(progress, f"exact ({n},{m},{faults}) split")
+    classes = [sum(len(v[0]) for v in found.values())]
+
+    def on_result(pre: str, r: TaskResult) -> None:
+        found[pre] = (r.representatives, r.orbit_sizes, r.complete, r.solver_calls)
+        classes[0] += len(r.representatives)
+        if ck is not None and r.complete:
+            ck.add(r.to_json())
+
+    def show(done, total):
+        prog(done + resumed, total + resumed, f"{classes[0]} classes")
+
+    tasks = [(pre, classify_prefix, (n, m, faults, pre, be, deadline)) for pre in todo]
+    try:
+        prog(resumed, len(p.prefixes), f"{classes[0]} classes", force=True)
+        run = run_tasks(tasks, on_result, workers=workers, scheduler=scheduler, deadline_epoch=deadline,
+                        progress=show if progress else None)
+        prog(len([v for v in found.values() if v[2]]), len(p.prefixes), f"{classes[0]} classes", force=True)
+    finally:
+        prog.done()
+        if ck is not None:
+            ck.close()
+    # merge: every task's classes, re-checked, in canonical order
+    texts, sizes, owner = [], [], []
+    for pre in p.prefixes:
+        if pre in found:
+            texts.extend(found[pre][0])
+            sizes.extend(found[pre][1])
+            owner.extend([pre] * len(found[pre][0]))
+    try:
+        X = np.array([parse_signs(t, N) for t in texts], dtype=np.int8).reshape(-1, N)
+    except ValueError as e:
+        raise InputError(f"--resume {resume}: a record holds a malformed pattern ({e})") from None
+    verify_classes(n, m, faults, X)
+    # each class lies in the task that owns its prefix (a checkpoint record cannot move a class)
+    if any(bits_text(b) != o for b, o in zip((X[:, G.key_order[:p.bits]] < 0).tolist(), owner)):
+        raise SolverError("internal: a task holds a class whose canonical form has another prefix "
+                          "(was the checkpoint edited?)")
+    order = sorted(range(len(X)), key=lambda i: sort_key(G, X[i]))
+    X = X[order]
+    sizes = [int(sizes[i]) for i in order]
+    complete = len(p.prefixes) == sum(1 for v in found.values() if v[2])
+    stopped = None if complete else (run.stopped_by or "time")
+    from synth.signs.combinatorics import minor_index
+    variables = [tuple(S) for S in minor_index(n, m).sets.tolist()]
+    cap = keep if keep is not None else PATTERN_LIST_CAP
+    listed: list = []
+    for x in X:
+        if len(listed) >= cap:
+            break
+        listed.extend(G.orbit(x, cap - len(listed)))
+    as_dict = lambda x: {S: int(s) for S, s in zip(variables, x.tolist())}  # noqa: E731
+    result = PatternSearch(
+        criterion="exact", dof=n, tendons=m, faults=faults, variables=variables,
+        patterns=[as_dict(x) for x in listed[:cap]], count=int(sum(sizes)), classes=len(X),
+        representatives=[as_dict(x) for x in X], complete=complete, backend=be, method="orbits",
+        symmetry="tendon renumbering and global sign", orbit_sizes=sizes, elapsed=time.monotonic() - t0,
+        solver_calls=sum(v[3] for v in found.values()), stopped_by=stopped)
+    empty = sum(1 for v in found.values() if v[2] and not v[0])
+    return SplitClassification(result, p.bits, len(p.prefixes), resumed, run, empty,
+                               None if resume is None else str(resume))

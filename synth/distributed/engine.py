@@ -1,0 +1,175 @@
+"""Running independent tasks in-process or on Dask (``dask.distributed``), with a time limit and Ctrl-C.
+
+One small driver serves both the split classification and the sweeps: a list
+of (name, function, arguments) tasks, run
+
+- in-process, one after the other (the default: no cluster to start);
+- on a :class:`distributed.LocalCluster` of ``workers`` single-threaded
+  worker processes (``processes=True``: the SAT solver and numpy hold the GIL);
+- on an existing cluster, ``scheduler`` = its address (``tcp://host:8786``,
+  started with ``dask scheduler`` and ``dask worker ADDRESS``).
+
+Results are handed to ``on_result`` as they finish (``as_completed``), so the
+caller can checkpoint each one at once. Tasks must be pure functions of their
+arguments: when a worker dies, the scheduler reruns its tasks elsewhere
+(up to ``distributed.scheduler.allowed-failures`` times, default 3), and a
+rerun gives the same result.
+
+At the time limit nothing more is started: queued tasks are cancelled and
+running ones, which got the same deadline, are given :data:`GRACE` seconds to
+return what they found. Ctrl-C (KeyboardInterrupt) cancels everything and
+returns what finished before.
+"""
+from __future__ import annotations
+
+import sys
+import time
+import uuid
+from dataclasses import dataclass
+from typing import Any, Callable
+
+from synth.errors import InputError
+
+#: Seconds the driver waits after the time limit for running tasks to return their partial results
+#: (they stop at the same deadline; this covers the round trip and a solver call finishing).
+GRACE = 5.0
+
+#: Seconds to wait for a LocalCluster's workers, or for an existing scheduler to answer.
+CONNECT_TIMEOUT = 30.0
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    """How a run ended: tasks finished (of total), ``stopped_by`` None | "time" | "interrupt", where it ran."""
+
+    finished: int
+    total: int
+    stopped_by: str | None
+    where: str
+    workers: int
+
+
+def check_where(workers: int | None, scheduler: str | None) -> None:
+    if workers is not None and scheduler:
+        raise InputError("--workers and --scheduler: give one (--workers N starts a local cluster, "
+                         "--scheduler ADDRESS uses a running one)")
+    if workers is not None and not 1 <= workers <= 256:
+        raise InputError(f"--workers: expected 1..256 worker processes, got {workers}")
+    if scheduler is not None and not scheduler.strip():
+        raise InputError("--scheduler: expected an address like tcp://127.0.0.1:8786")
+
+
+class Progress:
+    """``name: done/total tasks, extra`` on stderr, at most twice a second (when enabled)."""
+
+    def __init__(self, on: bool, name: str):
+        self.on, self.name, self.t0, self.last = on, name, time.monotonic(), 0.0
+
+    def __call__(self, done: int, total: int, extra: str = "", force: bool = False):
+        if not self.on:
+            return
+        now = time.monotonic()
+        if force or now - self.last > 0.5:
+            self.last = now
+            sys.stderr.write(f"\r{self.name}: {done}/{total} tasks{', ' + extra if extra else ''}, "
+                             f"{now - self.t0:.1f} s   ")
+            sys.stderr.flush()
+
+    def done(self):
+        if self.on:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def run_tasks(tasks: list[tuple[str, Callable, tuple]], on_result: Callable[[str, Any], None], *,
+              workers: int | None = None, scheduler: str | None = None,
+              deadline_epoch: float | None = None, progress: Callable | None = None) -> RunSummary:
+    """Run ``tasks`` (name, fn, args); ``on_result(name, fn(*args))`` in the driver as each finishes.
+
+    ``deadline_epoch`` (``time.time()`` seconds): start nothing after it (the tasks get it too).
+    Exceptions raised by a task propagate (after the cluster is closed).
+    """
+    check_where(workers, scheduler)
+    total = len(tasks)
+    if workers is None and not scheduler:
+        return _run_here(tasks, on_result, deadline_epoch, progress)
+    return _run_dask(tasks, on_result, workers, scheduler, deadline_epoch, progress)
+
+
+def _run_here(tasks, on_result, deadline_epoch, progress) -> RunSummary:
+    done, stopped = 0, None
+    try:
+        for name, fn, args in tasks:
+            if deadline_epoch is not None and time.time() >= deadline_epoch:
+                stopped = "time"
+                break
+            on_result(name, fn(*args))
+            done += 1
+            if progress:
+                progress(done, len(tasks))
+    except KeyboardInterrupt:
+        stopped = "interrupt"
+    return RunSummary(done, len(tasks), stopped, "in-process", 1)
+
+
+def _run_dask(tasks, on_result, workers, scheduler, deadline_epoch, progress) -> RunSummary:
+    import logging
+
+    from distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    try:
+        if scheduler:
+            try:
+                client = Client(scheduler, timeout=CONNECT_TIMEOUT)
+            except (OSError, TimeoutError) as e:
+                raise InputError(f"--scheduler {scheduler}: cannot connect ({type(e).__name__}: {e}); start one "
+                                 f"with 'dask scheduler' and workers with 'dask worker {scheduler}'") from None
+            where = f"scheduler {scheduler}"
+        else:
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=logging.CRITICAL)
+            client = Client(cluster, timeout=CONNECT_TIMEOUT)
+            where = f"local cluster of {workers} worker process{'es' if workers != 1 else ''}"
+    except KeyboardInterrupt:
+        if cluster is not None:
+            cluster.close()
+        return RunSummary(0, len(tasks), "interrupt", "dask", 0)
+    n_workers = len(client.scheduler_info().get("workers", {}))
+    token = uuid.uuid4().hex[:8]
+    done, stopped = 0, None
+    futures = {}
+    try:
+        for i, (name, fn, args) in enumerate(tasks):
+            # earlier tasks first (callers list the big ones first); unique keys per run
+            fut = client.submit(fn, *args, key=f"synth-{token}-{i}", priority=len(tasks) - i, pure=False)
+            futures[fut.key] = (name, fut)
+        names = {fut.key: name for name, fut in futures.values()}
+        left = None if deadline_epoch is None else max(deadline_epoch - time.time(), 0.001)
+        pending = [fut for _, fut in futures.values()]
+        try:
+            for fut in as_completed(pending, timeout=left):
+                on_result(names[fut.key], fut.result())
+                done += 1
+                if progress:
+                    progress(done, len(tasks))
+        except TimeoutError:
+            stopped = "time"
+            unfinished = [f for f in pending if not f.done()]
+            try:   # running tasks stop at the same deadline: collect what they found
+                for fut in as_completed(unfinished, timeout=GRACE):
+                    on_result(names[fut.key], fut.result())
+                    done += 1
+            except TimeoutError:
+                pass
+    except KeyboardInterrupt:
+        stopped = "interrupt"
+    finally:
+        try:
+            client.cancel([fut for _, fut in futures.values() if not fut.done()])
+        except Exception:  # noqa: BLE001 - best effort while shutting down
+            pass
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return RunSummary(done, len(tasks), stopped, where, n_workers)
