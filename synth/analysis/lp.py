@@ -1,0 +1,575 @@
+"""The second method, for structure matrices too big for the exact hyperplane test.
+
+The hyperplane test costs C(m, n−1)·(m−n+1); a 23-joint, 39-tendon hand has
+10¹¹ hyperplanes. This method scales with m and n instead:
+
+* **Controllability** — rank B = n (exact) and an LP for ξ ≥ 1 with Bξ = 0;
+  the float vertex is turned into an exact positive null vector
+  (:func:`synth.verify.certificates.positive_null_vector`). Otherwise a witness
+  y ≠ 0 with yᵀb_j ≤ 0 for every j: the LP vertex of {Bᵀy ≤ 0, −1ᵀBᵀy = 1}
+  has n−1 tight independent columns, and their exact normal (rational null
+  space) is the witness, re-checked exactly.
+* **Fault-tolerance level** — the surviving tendons fail to positively span
+  exactly when some y ≠ 0 has yᵀb_j ≤ 0 for all of them, so the smallest fatal
+  failure set is min over y ≠ 0 of #{j : yᵀb_j > 0}. As a MILP (HiGHS through
+  :func:`scipy.optimize.milp`), with columns scaled to unit length (a positive
+  scaling changes no side), y in the box [−1, 1]ⁿ, binaries z_j::
+
+      min Σ z_j   s.t.  c_jᵀy ≤ M_j z_j             (z_j = 0: tendon j on the closed − side)
+                        p_j ≤ c_jᵀy + M_j (1 − z_j)  (p_j ≤ c_jᵀy for the tendons in F)
+                        0 ≤ p_j ≤ M_j z_j,  Σ p_j ≥ η
+
+  The last row excludes y = 0 (it needs Σ_{j∈F} c_jᵀy ≥ η > 0), so no strict
+  inequality is needed: the rest lie on the closed side, which is all that
+  fatality asks. The float answer is only a proposal: the set F it names is
+  re-proved by an exact witness for the columns outside F (as for
+  controllability), and the set reported is {j : yᵀb_j > 0} of that exact y
+  (a subset of F). The lower side — no fatal set with fewer tendons — is
+  proved by one LP per failure set of size |F| − 1 (fatality is monotone: a
+  superset of a fatal set is fatal, so sets of size |F| − 1 cover all smaller
+  ones) when there are at most :data:`MAX_LOWER_LPS` of them, each LP finding a
+  positive null vector of the remaining columns; beyond that the level rests
+  on the MILP's optimality and the report says so. Should an LP find a
+  smaller fatal set, it is proved exactly and the search continues below it.
+* **Capacity per joint** — with tensions in [t_min, t_max], the largest
+  positive and negative torque at joint i with the other joints' torques 0
+  (max ±t s.t. Bξ = t·e_i), intact and after the worst single failure.
+  Only failures of tendons that carry tension at the intact optimum can
+  lower it when t_min = 0 (removing an idle tendon keeps the optimum
+  feasible); with t_min > 0 every failure is tried.
+
+The exact and LP methods agree on every matrix both can analyse (property
+tests in ``tests/test_models_lp.py``).
+
+>>> r = analyse_lp([[1, 1, 1.5, -1.4, -2], [-1, 1, 1, -1, -1]])
+>>> r.controllable, r.fault_tolerance, [j + 1 for j in r.smallest_fatal]
+(True, 1, [1, 3])
+>>> r.lower_bound
+'lp'
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from fractions import Fraction
+from itertools import combinations
+from math import comb
+from typing import Any
+
+import numpy as np
+
+from synth.errors import InputError, SolverError
+from synth.problem.design import Design, Limits, as_exact_matrix
+from synth.signs import exact as X
+from synth.tolerances import LP_TOL
+from synth.verify.certificates import check_positive_null_vector, check_witness, positive_null_vector
+
+#: Lower side proved by LPs when at most this many failure sets of size |F| − 1 exist
+#: (about 1–2 ms each with HiGHS on these sizes: 10⁵ is a couple of minutes at worst).
+MAX_LOWER_LPS = 100_000
+
+#: The MILP's normalisation Σ p_j ≥ η with y in [−1, 1]ⁿ and unit columns. η must be small
+#: next to what a box-bounded y reaches on a smallest fatal set's side (≥ 1 for a unit column
+#: along an axis) and large next to the slack the big-M rows allow at HiGHS's feasibility
+#: tolerance (M·tol ≤ √n·1e-7 ≈ 5e-7 for n = 23): 1e-2 is four orders above it. Measured on
+#: random 23 × 39 matrices: η = 1e-4 with HiGHS's default 1e-6 named a set that was not fatal.
+MILP_ETA = 1e-2
+
+#: HiGHS's MIP feasibility tolerance (default 1e-6), see MILP_ETA.
+MILP_FEAS_TOL = 1e-7
+
+#: Default time budget of the MILP (s); its answer is re-proved either way.
+MILP_TIME = 60.0
+
+
+_BANNER_DONE = False
+
+
+def _highs():
+    """A silent ``highspy.Highs`` (the first one of a process prints a banner on fd 1: muted)."""
+    global _BANNER_DONE
+    import os
+    import sys
+
+    import highspy
+    if not _BANNER_DONE:
+        sys.stdout.flush()
+        saved = os.dup(1)
+        try:
+            with open(os.devnull, "w") as null:
+                os.dup2(null.fileno(), 1)
+                h = highspy.Highs()
+        finally:
+            os.dup2(saved, 1)
+            os.close(saved)
+        _BANNER_DONE = True
+    else:
+        h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    return h
+
+
+class _LP:
+    """A HiGHS model kept between solves: min cᵀx, row_lo ≤ Ax ≤ row_hi, lo ≤ x ≤ hi.
+
+    Changing bounds or costs and solving again starts from the last basis (a
+    tendon failure is one column fixed at 0: a few simplex steps).
+    """
+
+    def __init__(self, A, c, lo, hi, row_lo, row_hi, integrality=None, options=None):
+        import highspy
+        import scipy.sparse as sp
+
+        self.hs = highspy
+        self.h = _highs()
+        for k, v in (options or {}).items():
+            self.h.setOptionValue(k, v)
+        inf = highspy.kHighsInf
+        fix = lambda v: np.clip(v, -inf, inf).astype(float)  # noqa: E731  (±inf → HiGHS's infinity)
+        A = sp.csc_matrix(np.asarray(A, dtype=float))
+        lp = highspy.HighsLp()
+        lp.num_col_, lp.num_row_ = A.shape[1], A.shape[0]
+        lp.col_cost_ = np.asarray(c, dtype=float)
+        lp.col_lower_, lp.col_upper_ = fix(np.asarray(lo, dtype=float)), fix(np.asarray(hi, dtype=float))
+        lp.row_lower_, lp.row_upper_ = fix(np.asarray(row_lo, dtype=float)), fix(np.asarray(row_hi, dtype=float))
+        lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+        lp.a_matrix_.start_, lp.a_matrix_.index_, lp.a_matrix_.value_ = A.indptr, A.indices, A.data
+        if integrality is not None:
+            lp.integrality_ = [highspy.HighsVarType.kInteger if v else highspy.HighsVarType.kContinuous
+                               for v in integrality]
+        self.h.passModel(lp)
+        self.inf = inf
+
+    def bounds(self, j: int, lo: float, hi: float) -> None:
+        self.h.changeColBounds(int(j), float(lo), self.inf if hi == np.inf else float(hi))
+
+    def cost(self, c) -> None:
+        self.h.changeColsCost(len(c), np.arange(len(c), dtype=np.int32), np.asarray(c, dtype=float))
+
+    def solve(self) -> tuple[str, np.ndarray | None]:
+        self.h.run()
+        st = self.h.getModelStatus()
+        S = self.hs.HighsModelStatus
+        if st == S.kOptimal:
+            return "optimal", np.array(self.h.getSolution().col_value)
+        if st == S.kInfeasible:
+            return "infeasible", None
+        if st in (S.kUnbounded, S.kUnboundedOrInfeasible):
+            return "unbounded", None
+        if st in (S.kTimeLimit, S.kIterationLimit, S.kSolutionLimit, S.kInterrupt):
+            sol = self.h.getSolution()
+            ok = self.h.getInfo().primal_solution_status == 2      # a feasible point was found
+            return "stopped", np.array(sol.col_value) if ok else None
+        raise SolverError(f"HiGHS returned {self.h.modelStatusToString(st)}")
+
+
+def _cols(B: X.Matrix, keep) -> X.Matrix:
+    return [[row[j] for j in keep] for row in B]
+
+
+def _linprog(*a, **k):
+    from scipy.optimize import linprog
+    return linprog(*a, **k)
+
+
+def exact_witness_lp(B: X.Matrix, Bf: np.ndarray, keep: list[int] | None = None,
+                     guess: np.ndarray | None = None) -> list[Fraction] | None:
+    """An exact y ≠ 0 with yᵀb_j ≤ 0 for every kept column j, or None if none is found.
+
+    Rank-deficient kept columns: an exact left null vector. Otherwise the LP
+    vertex (or ``guess``) gives the most nearly tight columns; n−1 of them
+    independent in floating point are made exact by the rational null space
+    of their transposes, and the candidate (either sign) is checked exactly.
+    """
+    n, m = Bf.shape
+    keep = list(range(m)) if keep is None else list(keep)
+    sub = _cols(B, keep)
+    Sf = Bf[:, keep]
+    if not keep or np.linalg.matrix_rank(Sf) < n:
+        if not keep:
+            return [Fraction(1)] + [Fraction(0)] * (n - 1)
+        ns = X.nullspace(X.transpose(sub))
+        if ns:
+            return ns[0]
+    if n == 1:
+        for c in ([Fraction(1)], [Fraction(-1)]):
+            if check_witness(sub, c):
+                return c
+        return None
+    cand_ys = []
+    if guess is not None:
+        cand_ys.append(np.asarray(guess, dtype=float))
+    obj = np.random.default_rng(12345).normal(size=n)
+    res = _linprog(obj, A_ub=Sf.T, b_ub=np.zeros(len(keep)), A_eq=-(Sf @ np.ones(len(keep)))[None, :],
+                   b_eq=[1.0], bounds=[(None, None)] * n, method="highs-ds", options={"presolve": False})
+    if res.status == 0:
+        cand_ys.append(res.x)
+    norms = np.maximum(np.linalg.norm(Sf, axis=0), 1e-300)
+    for y in cand_ys:
+        order = np.argsort(np.abs(Sf.T @ y) / norms)
+        chosen: list[int] = []
+        for j in order.tolist():
+            trial = chosen + [j]
+            if np.linalg.matrix_rank(Sf[:, trial]) == len(trial):
+                chosen = trial
+            if len(chosen) == n - 1:
+                break
+        if len(chosen) < n - 1:
+            continue
+        ns = X.nullspace([[sub[i][j] for i in range(n)] for j in chosen])
+        if len(ns) != 1:
+            continue
+        u = ns[0]
+        for c in (u, [-x for x in u]):
+            if check_witness(sub, c):
+                return c
+    return None
+
+
+@dataclass(frozen=True)
+class JointRange:
+    """Largest torque at one joint (others held at 0), intact and after the worst single failure."""
+
+    positive: float
+    negative: float                 # the most negative torque (≤ 0), as a signed number
+    positive_after: float | None    # worst over single failures (None: no failure considered)
+    negative_after: float | None
+    worst_positive: int | None      # the failure attaining it (0-based)
+    worst_negative: int | None
+
+
+@dataclass(frozen=True)
+class LPAnalysis:
+    """What the LP method proves. Tendon numbers 0-based; ``to_json`` is 1-based.
+
+    ``smallest_fatal`` is one smallest fatal failure set with its exact witness
+    ``fatal_witness`` (y ≠ 0, yᵀb_j ≤ 0 for every j outside it); ``lower_bound``
+    says how "no smaller set is fatal" rests: ``"lp"`` (one LP per failure set
+    of size |F| − 1, ``lower_sets`` of them), ``"trivial"`` (|F| = 1: the intact
+    matrix is controllable, exactly), or ``"milp"`` (too many sets: the MILP's
+    optimality).
+    """
+
+    dof: int
+    tendons: int
+    rank: int
+    controllable: bool
+    fault_tolerance: int
+    positive_null_vector: tuple[Fraction, ...] | None
+    witness: tuple[Fraction, ...] | None
+    smallest_fatal: tuple[int, ...]
+    fatal_witness: tuple[Fraction, ...] | None
+    lower_bound: str
+    lower_sets: int
+    joint_ranges: tuple[JointRange, ...]
+    limits: Limits
+    seconds: dict[str, float]
+    complete: bool = True
+    design: Design | None = None
+    method: str = "lp"
+
+    def to_json(self) -> dict[str, Any]:
+        one = lambda S: [i + 1 for i in S]  # noqa: E731
+        fx = lambda v: None if v is None else [X.fmt(q) for q in v]  # noqa: E731
+        return {
+            "method": "lp",
+            "dof": self.dof, "tendons": self.tendons, "rank": self.rank,
+            "controllable": self.controllable, "fault_tolerance": self.fault_tolerance,
+            "positive_null_vector": fx(self.positive_null_vector), "witness": fx(self.witness),
+            "fatal_failures": [one(self.smallest_fatal)] if self.controllable else [],
+            "fatal_witness": fx(self.fatal_witness),
+            "lower_bound": self.lower_bound, "lower_bound_sets": self.lower_sets,
+            "complete": self.complete,
+            "tension_min": self.limits.tension_min, "tension_max": self.limits.tension_max,
+            "joint_ranges": [{
+                "positive": r.positive, "negative": r.negative,
+                "positive_after_failure": r.positive_after, "negative_after_failure": r.negative_after,
+                "worst_failure_positive": None if r.worst_positive is None else r.worst_positive + 1,
+                "worst_failure_negative": None if r.worst_negative is None else r.worst_negative + 1,
+            } for r in self.joint_ranges],
+            "seconds": {k: round(v, 4) for k, v in self.seconds.items()},
+        }
+
+
+def _unit_columns(Bf: np.ndarray) -> np.ndarray:
+    nrm = np.linalg.norm(Bf, axis=0)
+    return np.divide(Bf, nrm, out=np.zeros_like(Bf), where=nrm > 0)
+
+
+def _milp_fatal(Bf: np.ndarray, time_limit: float) -> tuple[list[int], np.ndarray] | None:
+    """Float proposal of a smallest fatal set and its y (see the module docstring)."""
+    n, m = Bf.shape
+    C = _unit_columns(Bf)                          # a zero column is on no side: C_j = 0, M_j = 0
+    M = np.abs(C).sum(axis=0)                      # |c_jᵀy| ≤ ‖c_j‖₁ on the box
+    # variables [y (n), z (m), p (m)]
+    I, Z = np.eye(m), np.zeros((m, m))
+    rows = [
+        (np.hstack([C.T, -np.diag(M), Z]), -np.inf, 0.0),              # c_jᵀy − M_j z_j ≤ 0
+        (np.hstack([-C.T, np.diag(M), I]), -np.inf, M),                # p_j − c_jᵀy + M_j z_j ≤ M_j
+        (np.hstack([np.zeros((m, n)), -np.diag(M), I]), -np.inf, 0.0),  # p_j ≤ M_j z_j
+        (np.hstack([np.zeros((1, n + m)), np.ones((1, m))]), MILP_ETA, np.inf),
+    ]
+    A = np.vstack([r[0] for r in rows])
+    lo = np.concatenate([np.broadcast_to(r[1], r[0].shape[0]) for r in rows])
+    hi = np.concatenate([np.broadcast_to(r[2], r[0].shape[0]) for r in rows])
+    c = np.concatenate([np.zeros(n), np.ones(m), np.zeros(m)])
+    integ = np.concatenate([np.zeros(n), np.ones(m), np.zeros(m)])
+    lp = _LP(A, c, np.concatenate([-np.ones(n), np.zeros(m), np.zeros(m)]),
+             np.concatenate([np.ones(n), np.ones(m), M]), lo, hi, integ,
+             {"time_limit": float(time_limit), "mip_rel_gap": 0.0,
+              "mip_feasibility_tolerance": MILP_FEAS_TOL})
+    status, x = lp.solve()
+    if x is None:
+        return None
+    return [j for j in range(m) if x[n + j] > 0.5], x[:n]
+
+
+class _Survivors:
+    """Float LP test, one warm-started HiGHS model: do the tendons outside G still positively span?"""
+
+    def __init__(self, Bf: np.ndarray):
+        self.Bf = Bf
+        n, m = Bf.shape
+        self.lp = _LP(Bf, np.zeros(m), np.ones(m), np.full(m, np.inf), np.zeros(n), np.zeros(n),
+                      options={"primal_feasibility_tolerance": LP_TOL})
+        self.count = 0
+
+    def controllable(self, G) -> bool:
+        n, m = self.Bf.shape
+        keep = [j for j in range(m) if j not in set(G)]
+        if len(keep) <= n or np.linalg.matrix_rank(self.Bf[:, keep]) < n:
+            return False
+        for j in G:
+            self.lp.bounds(j, 0.0, 0.0)
+        status, _ = self.lp.solve()
+        for j in G:
+            self.lp.bounds(j, 1.0, np.inf)
+        self.count += 1
+        return status == "optimal"
+
+
+def _lp_controllable(Bf: np.ndarray, keep: list[int]) -> bool:
+    """Float LP: the kept columns have ξ ≥ 1 with Σ ξ_j b_j = 0 (and float rank n)."""
+    n, m = Bf.shape
+    return _Survivors(Bf).controllable([j for j in range(m) if j not in set(keep)])
+
+
+def _hyperplane_sets(B: X.Matrix, Bf: np.ndarray, y: np.ndarray):
+    """Both one-side sets of the hyperplane through the n−1 columns most nearly on yᵀx = 0 (exact)."""
+    n, m = Bf.shape
+    if n == 1:
+        return []
+    C = _unit_columns(Bf)
+    order = np.argsort(np.abs(C.T @ y))
+    chosen: list[int] = []
+    for j in order.tolist():
+        if not np.any(C[:, j]):
+            continue
+        trial = chosen + [j]
+        if np.linalg.matrix_rank(Bf[:, trial]) == len(trial):
+            chosen = trial
+        if len(chosen) == n - 1:
+            break
+    if len(chosen) < n - 1:
+        return []
+    ns = X.nullspace([[B[i][j] for i in range(n)] for j in chosen])
+    if len(ns) != 1:
+        return []
+    u = ns[0]
+    vals = X.matvec(X.transpose(B), u)
+    out = []
+    for sgn in (1, -1):
+        F = tuple(j for j in range(m) if sgn * vals[j] > 0)
+        w = tuple(sgn * x for x in u)
+        if F and check_witness(_cols(B, [j for j in range(m) if j not in F]), list(w)):
+            out.append((F, w))
+    return out
+
+
+def _exact_fatal(B: X.Matrix, Bf: np.ndarray, F: list[int], guess=None):
+    """(set, exact y) if removing F is fatal, proved exactly; the set is {j : yᵀb_j > 0} ⊆ F.
+
+    With a float ``guess`` y, the one-side sets of the hyperplane through the
+    n−1 columns nearest to yᵀx = 0 are tried too (the smallest proved set wins):
+    a MILP's y sits next to such a hyperplane, and its exact sides are immune
+    to the MILP's tolerances.
+    """
+    m = Bf.shape[1]
+    cands = []
+    keep = [j for j in range(m) if j not in set(F)]
+    y = exact_witness_lp(B, Bf, keep, guess)
+    if y is not None:
+        vals = X.matvec(X.transpose(B), y)
+        cands.append((tuple(j for j in range(m) if vals[j] > 0), tuple(y)))
+    if guess is not None:
+        cands += _hyperplane_sets(B, Bf, np.asarray(guess, dtype=float))
+    cands = [c for c in cands if c[0]]
+    return min(cands, key=lambda c: (len(c[0]), c[0])) if cands else None
+
+
+def joint_ranges(Bf: np.ndarray, t_min: float, t_max: float, failures: bool = True) -> tuple[JointRange, ...]:
+    """Largest ±torque at each joint with the others at 0, intact and after the worst single failure.
+
+    NaN where even zero torque cannot be held (t_min > 0 and no tensions balance).
+    One warm-started HiGHS model per joint: a failure fixes one tension at 0.
+    """
+    n, m = Bf.shape
+    out = []
+    for i in range(n):
+        # variables [ξ (m), t]: max ±t  s.t.  B ξ − t e_i = 0
+        A = np.hstack([Bf, -np.eye(n)[:, [i]]])
+        lp = _LP(A, np.zeros(m + 1), np.concatenate([np.full(m, t_min), [-np.inf]]),
+                 np.concatenate([np.full(m, t_max), [np.inf]]), np.zeros(n), np.zeros(n))
+        vals, after, worst = {}, {}, {}
+        for sgn in (1, -1):
+            c = np.zeros(m + 1)
+            c[-1] = -sgn
+            lp.cost(c)
+
+            def run():
+                status, x = lp.solve()
+                if status == "optimal":
+                    return float(x[-1]), x[:m]
+                if status == "infeasible":
+                    return float("nan"), None
+                raise SolverError(f"joint torque LP: HiGHS status {status}")
+
+            t, xi = run()
+            vals[sgn] = t
+            if not failures:
+                after[sgn], worst[sgn] = None, None
+                continue
+            if xi is None:
+                cand = list(range(m)) if t_min > 0 else []
+            elif t_min == 0:
+                cand = [j for j in range(m) if xi[j] > 1e-12 * t_max]   # idle tendons cannot matter
+            else:
+                cand = list(range(m))
+            best, arg = t, None
+            for f in cand:
+                lp.bounds(f, 0.0, 0.0)
+                tf, _ = run()
+                lp.bounds(f, t_min, t_max)
+                worse = (np.isnan(tf) and not np.isnan(best)) or (not np.isnan(tf) and sgn * tf < sgn * best)
+                if worse:
+                    best, arg = tf, f
+            after[sgn], worst[sgn] = best, arg
+        out.append(JointRange(vals[1], vals[-1], after[1], after[-1], worst[1], worst[-1]))
+    return tuple(out)
+
+
+def analyse_lp(design_or_matrix, limits: Limits | None = None, ranges: bool = True,
+               time_limit: float | None = None, lower_limit: int = MAX_LOWER_LPS) -> LPAnalysis:
+    """Controllability, fault-tolerance level and per-joint torque ranges by LP/MILP.
+
+    Every verdict is proved by an exact rational certificate; the lower side of
+    the level by one LP per failure set of size |F| − 1 (up to ``lower_limit``
+    of them), else stated as resting on the MILP (``lower_bound == "milp"``).
+    """
+    t0 = time.perf_counter()
+    design = design_or_matrix if isinstance(design_or_matrix, Design) else \
+        Design(matrix=as_exact_matrix(design_or_matrix))
+    limits = (limits or design.limits).validate("limits")
+    B, Bf = design.exact(), design.as_array()
+    n, m = Bf.shape
+    deadline = None if time_limit is None else time.monotonic() + time_limit
+    sec: dict[str, float] = {}
+    rank = X.rank(B)
+    xi, wit = None, None
+    if rank == n:
+        xi = positive_null_vector(B, Bf)
+    controllable = xi is not None
+    if not controllable:
+        wit = exact_witness_lp(B, Bf)
+        if wit is None or not check_witness(B, wit):
+            raise SolverError("LP method: neither a positive null vector nor a witness could be verified exactly")
+    else:
+        assert check_positive_null_vector(B, xi)
+    sec["controllability"] = time.perf_counter() - t0
+    fatal: tuple[int, ...] = ()
+    fy = None
+    lower, nlower, complete = "trivial", 0, True
+    if controllable:
+        t1 = time.perf_counter()
+        left = MILP_TIME if deadline is None else max(1.0, deadline - time.monotonic())
+        prop = _milp_fatal(Bf, left)
+        proved = None
+        if prop is not None:
+            proved = _exact_fatal(B, Bf, prop[0], prop[1])
+            if proved is None:                    # a big-M slip: take every tendon not clearly below
+                s = _unit_columns(Bf).T @ prop[1]
+                loose = [j for j in range(m) if s[j] > -1e-7]
+                proved = _exact_fatal(B, Bf, loose, prop[1])
+        if proved is None:
+            # no usable MILP answer: the hyperplane through n−1 columns of a smallest one-side set
+            # is not known, so climb by LPs from single failures
+            proved = None
+            surv = _Survivors(Bf)
+            for k in range(1, m - n + 2):
+                for G in combinations(range(m), k):
+                    if not surv.controllable(G):
+                        proved = _exact_fatal(B, Bf, list(G))
+                        if proved is not None:
+                            break
+                if proved is not None:
+                    break
+            if proved is None:
+                raise SolverError("LP method: no fatal failure set could be proved exactly")
+        fatal, fy = proved
+        sec["milp"] = time.perf_counter() - t1
+        t2 = time.perf_counter()
+        # lower side: every set of size |F| − 1 leaves a controllable matrix
+        while len(fatal) > 1:
+            k = len(fatal) - 1
+            if comb(m, k) > lower_limit:
+                lower = "milp"
+                break
+            lower, found = "lp", None
+            nlower = 0
+            surv = _Survivors(Bf)
+            for G in combinations(range(m), k):
+                if deadline is not None and time.monotonic() > deadline:
+                    lower, complete = "milp", False
+                    break
+                nlower += 1
+                if not surv.controllable(G):
+                    found = _exact_fatal(B, Bf, list(G))
+                    if found is not None:
+                        break
+            if found is None:
+                break
+            fatal, fy = found                  # a smaller fatal set: the MILP was not optimal
+        sec["lower_bound"] = time.perf_counter() - t2
+    level = len(fatal) - 1 if controllable else -1
+    t3 = time.perf_counter()
+    jr = joint_ranges(Bf, limits.tension_min, limits.tension_max) if ranges else ()
+    sec["joint_ranges"] = time.perf_counter() - t3
+    sec["total"] = time.perf_counter() - t0
+    return LPAnalysis(n, m, rank, controllable, level, None if xi is None else tuple(xi),
+                      None if wit is None else tuple(wit), tuple(sorted(fatal)), fy, lower, nlower, jr,
+                      limits, sec, complete, design)
+
+
+def lp_per_failure_set(Bf: np.ndarray, max_level: int | None = None) -> tuple[int, tuple[int, ...], int]:
+    """Baseline: one float LP per failure set, by increasing size, until one is fatal.
+
+    Returns (level, first fatal set, LPs solved). Used by the benchmark and the tests.
+    """
+    n, m = Bf.shape
+    if not _lp_controllable(Bf, list(range(m))):
+        return -1, (), 1
+    count = 1
+    for k in range(1, m - n + 2):
+        if max_level is not None and k > max_level + 1:
+            break
+        for G in combinations(range(m), k):
+            count += 1
+            if not _lp_controllable(Bf, [j for j in range(m) if j not in G]):   # a fresh LP each
+                return k - 1, G, count
+    return m - n, (), count
+
+
+def check_method(method: str) -> str:
+    if method not in ("exact", "lp", "auto"):
+        raise InputError(f"--method: expected exact, lp or auto, got {method!r}")
+    return method

@@ -1,0 +1,575 @@
+"""Structure matrices from MuJoCo models: pulling elements, moment arms, postures.
+
+A MuJoCo model (MJCF ``.xml``/``.mjcf`` or compiled ``.mjb``) already knows its
+tendons' geometry: after the position stage of ``mj_forward`` the tendon
+Jacobian ``ten_J`` holds ∂L_t/∂q for every tendon t (its length L_t as a
+function of the joint coordinates).
+
+**Sign convention (derived, and tested against ``actuator_moment``,
+``qfrc_actuator`` and finite differences of ``ten_length``).** An actuator
+on tendon t has length ``gear·L_t``; its scalar force f acts along that
+length, so it applies the joint force ``gear·f·∂L_t/∂q``
+(``qfrc_actuator = actuator_momentᵀ·f`` with ``actuator_moment = gear·ten_J``)
+and pulls on the tendon with tension ``−gear·f``. A *pulling element* is an
+actuator on a tendon whose force can take one strict sign s only
+(muscles: f ≤ 0; motors/general actuators: the sign their force range or
+control range allows), with ``s·gear < 0`` so that it shortens the tendon.
+Its column of B is the joint torque per unit of |f|::
+
+    b = s · actuator_moment = −|gear| · ∂L_t/∂q
+
+i.e. −(∂L/∂q)ᵀ per unit of tension, scaled by |gear| (a pull of tension t ≥ 0
+produces the torque −t·∂L/∂q: the tendon shortens when it does work).
+Entries are moment arms in the model's length unit (metres for MuJoCo's
+SI default; radians for hinges, metres for slides).
+
+Left out, and listed with the reason: actuators on joints, sites or bodies
+(not a tendon); bidirectional actuators (their force can take both signs);
+one-sided actuators that push (``s·gear > 0``: they lengthen the tendon);
+actuators whose force is always zero; tendons without any pulling actuator
+(passive). Rows are the hinge and slide joints; ball and free joints are
+not rows (their coordinates are held at the posture) — a model whose pulling
+elements act on a ball or free joint is refused unless ``--joints`` picks a
+hinge/slide sub-chain (a floating base whose tendons all lie inside it has
+zero moment arms there and is simply noted).
+
+Both storages of ``ten_J`` are handled: MuJoCo ≥ 3.3 keeps it sparse in
+compressed rows (``ten_J_rownnz/ten_J_rowadr/ten_J_colind``, on the model in
+4.x, on the data in 3.x when ``mj_isSparse``), older versions dense
+(ntendon × nv).
+"""
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from synth.errors import InputError
+
+#: Largest model file read (bytes). The biggest published hand and body models are a few MB
+#: (meshes live in separate files); 64 MB keeps a wrong path (a video, a data dump) from
+#: being read into memory and handed to the XML parser.
+MAX_MODEL_BYTES = 64 * 2**20
+
+#: A moment arm |b_ij| at most this fraction of the largest moment arm of its column is
+#: MuJoCo's rounding, not geometry, and is set to exactly 0: ``ten_J`` entries of joints a
+#: spatial tendon does not cross come out as ~1e-17 (a difference of site positions that
+#: cancels); genuine moment arms of a pulley or via-point are ≥ 1e-6 of the largest one in
+#: any sensible model.
+MOMENT_ZERO = 1e-10
+
+#: Postures on a joint's range are accepted within this (radians or metres): a value typed
+#: from a range printed to 6 digits must not be refused for its last digit.
+RANGE_SLACK = 1e-6
+
+#: Default range of a hinge without a range (radians): one full turn.
+HINGE_DEFAULT_RANGE = (-math.pi, math.pi)
+
+
+def require_mujoco():
+    """The ``mujoco`` module, or a one-line InputError saying how to install it."""
+    try:
+        import mujoco
+    except ImportError:
+        raise InputError("reading MuJoCo models needs the mujoco package: pip install mujoco "
+                         "(or pip install -e '.[mujoco]')") from None
+    return mujoco
+
+
+@dataclass(frozen=True)
+class Joint:
+    """A hinge or slide joint (one row of B)."""
+
+    name: str
+    id: int
+    kind: str            # "hinge" | "slide"
+    qpos: int            # address in qpos
+    dof: int             # address in qvel (column of ten_J)
+    limited: bool
+    range: tuple[float, float]
+
+    @property
+    def unit(self) -> str:
+        return "rad" if self.kind == "hinge" else "m"
+
+
+@dataclass(frozen=True)
+class PullingElement:
+    """An actuator that can only pull on its tendon (one column of B)."""
+
+    name: str
+    actuator: int
+    tendon: int
+    tendon_name: str
+    kind: str            # "muscle" | "motor" | "general"
+    force_sign: int      # the one strict sign its force f can take
+    gear: float
+
+
+@dataclass(frozen=True)
+class LeftOut:
+    """Something of the model that is not a row or column of B, and why."""
+
+    what: str            # "actuator" | "tendon" | "joint"
+    name: str
+    reason: str
+
+    def __str__(self) -> str:
+        return f"{self.what} {self.name}: {self.reason}"
+
+
+_JNT = {0: "free", 1: "ball", 2: "slide", 3: "hinge"}
+
+
+def _name(mj, model, obj, i: int, prefix: str) -> str:
+    s = mujoco_name(mj, model, obj, i)
+    return s if s else f"{prefix}{i}"
+
+
+def mujoco_name(mj, model, obj, i: int) -> str:
+    return mj.mj_id2name(model, obj, i) or ""
+
+
+def _signs_of_range(lo: float, hi: float) -> set[int]:
+    s = set()
+    if hi > 0:
+        s.add(1)
+    if lo < 0:
+        s.add(-1)
+    return s
+
+
+def force_signs(mj, model, a: int) -> tuple[set[int], str]:
+    """The strict signs actuator ``a``'s scalar force can take, and what decided it.
+
+    Muscles (MuJoCo's muscle gain and bias are −F0·FL·FV and −F0·FP): f ≤ 0.
+    Gain fixed, no bias (motors, ``general`` without bias): f = gain·x with x
+    the control (no dynamics), or the activation of a filter (it follows the
+    control from 0, so it stays in the hull of the control range and 0) or of
+    a limited integrator (its ``actrange``). ``forcerange`` intersects. Any
+    other gain or bias (servos, affine, user) can take both signs unless the
+    force range says otherwise.
+    """
+    G, D, Bi = mj.mjtGain, mj.mjtDyn, mj.mjtBias
+    gain, dyn, bias = int(model.actuator_gaintype[a]), int(model.actuator_dyntype[a]), int(model.actuator_biastype[a])
+    sg, why = {-1, 1}, "its force can take both signs"
+    if gain == G.mjGAIN_MUSCLE and bias in (Bi.mjBIAS_MUSCLE, Bi.mjBIAS_NONE):
+        sg, why = {-1}, "muscle (force ≤ 0)"
+    elif gain == G.mjGAIN_FIXED and bias == Bi.mjBIAS_NONE:
+        k = float(model.actuator_gainprm[a, 0])
+        lo, hi, known = -math.inf, math.inf, False
+        if dyn == D.mjDYN_NONE and model.actuator_ctrllimited[a]:
+            (lo, hi), known = model.actuator_ctrlrange[a], True
+        elif dyn in (D.mjDYN_FILTER, D.mjDYN_FILTEREXACT) and model.actuator_ctrllimited[a]:
+            lo, hi = model.actuator_ctrlrange[a]
+            lo, hi, known = min(lo, 0.0), max(hi, 0.0), True
+        if dyn != D.mjDYN_NONE and model.actuator_actlimited[a]:
+            alo, ahi = model.actuator_actrange[a]
+            lo, hi, known = max(lo, alo), min(hi, ahi), True
+        if k == 0:
+            sg, why = set(), "its gain is 0"
+        elif known:
+            xs = _signs_of_range(lo, hi)
+            sg = {int(math.copysign(1, k)) * s for s in xs}
+            what = "control range" if dyn == D.mjDYN_NONE else "control/activation range"
+            why = f"{what} [{lo:g}, {hi:g}] with gain {k:g}"
+        else:
+            why = "no control range limits its force to one sign"
+    if model.actuator_forcelimited[a]:
+        flo, fhi = model.actuator_forcerange[a]
+        fs = _signs_of_range(flo, fhi)
+        if sg - fs:
+            why = f"force range [{flo:g}, {fhi:g}]"
+        sg = sg & fs
+    return sg, why
+
+
+@dataclass(frozen=True, eq=False)
+class TendonModel:
+    """A loaded MuJoCo model read as a tendon-driven manipulator.
+
+    ``joints`` are the rows (hinge/slide), ``elements`` the columns (pulling
+    actuators), ``left_out`` the rest with the reason. :meth:`structure_matrix`
+    gives B at a posture; :meth:`structure_matrices` at many.
+    """
+
+    path: str
+    model: object
+    data: object
+    joints: tuple[Joint, ...]
+    elements: tuple[PullingElement, ...]
+    left_out: tuple[LeftOut, ...]
+    other_dofs: tuple[tuple[str, str, tuple[int, ...]], ...] = ()   # (joint name, kind, dof addresses)
+    _jac: dict = field(default_factory=dict, repr=False)
+
+    # ---- names ---------------------------------------------------------------------------
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(j.name for j in self.joints)
+
+    @property
+    def tendon_names(self) -> tuple[str, ...]:
+        return tuple(e.name for e in self.elements)
+
+    def joint_index(self, name: str, where: str = "--joints") -> int:
+        for i, j in enumerate(self.joints):
+            if j.name == name:
+                return i
+        other = [o[0] for o in self.other_dofs]
+        if name in other:
+            raise InputError(f"{where}: joint {name!r} is a ball or free joint; synth's rows are hinge and "
+                             "slide joints (set ball/free joints with --keyframe)")
+        raise InputError(f"{where}: no hinge or slide joint named {name!r} in {self.path}; it has "
+                         + _list(self.joint_names))
+
+    # ---- postures ------------------------------------------------------------------------
+    def posture(self, values: dict[str, float] | None = None, keyframe: str | None = None) -> np.ndarray:
+        """qpos: ``qpos0``, or a keyframe's, with named hinge/slide joints set (MuJoCo units)."""
+        mj, m = require_mujoco(), self.model
+        q = np.array(m.qpos0, dtype=float)
+        if keyframe is not None:
+            names = [mujoco_name(mj, m, mj.mjtObj.mjOBJ_KEY, k) for k in range(m.nkey)]
+            if keyframe not in names:
+                raise InputError(f"--keyframe: no keyframe named {keyframe!r} in {self.path}; "
+                                 + (f"it has {_list(names)}" if any(names) else "it has no named keyframes"))
+            q = np.array(m.key_qpos[names.index(keyframe)], dtype=float)
+        for name, v in (values or {}).items():
+            j = self.joints[self.joint_index(name, "--posture")]
+            if not math.isfinite(v):
+                raise InputError(f"--posture: {name} = {v}; give a finite number ({j.unit})")
+            lo, hi = j.range
+            if j.limited and not (lo - RANGE_SLACK <= v <= hi + RANGE_SLACK):
+                raise InputError(f"--posture: {name} = {v:g} {j.unit} is outside its range "
+                                 f"[{lo:.6g}, {hi:.6g}] {j.unit} (MuJoCo units: radians for hinges)")
+            q[j.qpos] = v
+        return q
+
+    def posture_dict(self, q: np.ndarray) -> dict[str, float]:
+        return {j.name: float(q[j.qpos]) for j in self.joints}
+
+    # ---- Jacobians -----------------------------------------------------------------------
+    def _sparsity(self):
+        """(row, col) index arrays of ``ten_J``'s stored entries, or None for dense storage."""
+        m, d = self.model, self.data
+        src = m if hasattr(m, "ten_J_rownnz") else (d if hasattr(d, "ten_J_rownnz") else None)
+        if src is None:
+            return None
+        mj = require_mujoco()
+        if src is d and not mj.mj_isSparse(m):
+            return None
+        return ten_J_indices(np.asarray(src.ten_J_rownnz), np.asarray(src.ten_J_rowadr),
+                             np.asarray(src.ten_J_colind))
+
+    def tendon_jacobian(self) -> np.ndarray:
+        """Dense ∂L/∂q (ntendon × nv) from ``data.ten_J`` after the position stage."""
+        return tendon_jacobian(self.model, self.data)
+
+    def _position_stage(self, q: np.ndarray) -> None:
+        mj = require_mujoco()
+        self.data.qpos[:] = q
+        mj.mj_kinematics(self.model, self.data)
+        mj.mj_comPos(self.model, self.data)
+        mj.mj_tendon(self.model, self.data)
+
+    def element_matrix(self) -> np.ndarray:
+        """(nelements, ntendon) selection with the signed gear: B = (S·J)[:, rows]ᵀ."""
+        S = np.zeros((len(self.elements), self.model.ntendon))
+        for k, e in enumerate(self.elements):
+            S[k, e.tendon] = e.force_sign * e.gear
+        return S
+
+    def structure_matrix(self, q: np.ndarray | None = None, rows=None, cols=None) -> np.ndarray:
+        """B at posture ``q`` (default qpos0) after ``mj_forward``: rows × pulling elements."""
+        mj = require_mujoco()
+        self.data.qpos[:] = self.model.qpos0 if q is None else q
+        mj.mj_forward(self.model, self.data)
+        J = self.tendon_jacobian()
+        return self._assemble(J[None], rows, cols)[0]
+
+    def structure_matrices(self, Q: np.ndarray, rows=None, cols=None, deadline: float | None = None,
+                           progress=None) -> np.ndarray:
+        """B at every posture (rows of ``Q`` are full qpos vectors): (N, n, m).
+
+        Runs only the position stage (kinematics, com, tendons), which is all
+        ``ten_J`` depends on; stops early at ``deadline`` (time.monotonic) and
+        returns the postures done.
+        """
+        import time
+        Q = np.atleast_2d(Q)
+        idx = self._sparsity()
+        nt, nv = self.model.ntendon, self.model.nv
+        sel = self._rows(rows)
+        dofs = np.array([self.joints[i].dof for i in sel], dtype=np.intp)
+        if idx is not None:
+            r, c = idx
+            keep = np.isin(c, dofs)
+            nnz = len(r)
+        out = np.zeros((len(Q), nt, len(dofs)))
+        pos = np.full(nv, -1, dtype=np.intp)
+        pos[dofs] = np.arange(len(dofs))
+        done = len(Q)
+        for k in range(len(Q)):
+            if deadline is not None and k % 64 == 0 and time.monotonic() > deadline:
+                done = k
+                break
+            self._position_stage(Q[k])
+            if idx is None:
+                out[k] = np.asarray(self.data.ten_J).reshape(nt, nv)[:, dofs]
+            else:
+                out[k, r[keep], pos[c[keep]]] = np.asarray(self.data.ten_J)[:nnz][keep]
+            if progress is not None and k % 256 == 0:
+                progress(k)
+        out = out[:done]
+        Sg = self.element_matrix()[self._cols(cols)]
+        B = np.einsum("et,ntj->nje", Sg, out)
+        return _clean(B)
+
+    def _rows(self, rows):
+        return list(range(len(self.joints))) if rows is None else list(rows)
+
+    def _cols(self, cols):
+        return list(range(len(self.elements))) if cols is None else list(cols)
+
+    def _assemble(self, J: np.ndarray, rows, cols) -> np.ndarray:
+        dofs = [self.joints[i].dof for i in self._rows(rows)]
+        Sg = self.element_matrix()[self._cols(cols)]
+        return _clean(np.einsum("et,ntj->nje", Sg, J[:, :, dofs]))
+
+    def ball_free_moments(self, q: np.ndarray | None = None) -> dict[str, float]:
+        """Largest |moment arm| of any pulling element on each ball/free joint's dofs at q."""
+        mj = require_mujoco()
+        self.data.qpos[:] = self.model.qpos0 if q is None else q
+        mj.mj_forward(self.model, self.data)
+        J = self.tendon_jacobian()
+        Sg = self.element_matrix()
+        out = {}
+        for name, _, dofs in self.other_dofs:
+            M = Sg @ J[:, list(dofs)]
+            scale = np.abs(Sg @ J).max(initial=0.0)
+            v = float(np.abs(M).max(initial=0.0))
+            out[name] = 0.0 if v <= MOMENT_ZERO * max(scale, 1e-300) else v
+        return out
+
+    def crossing(self, rows, q: np.ndarray | None = None, B: np.ndarray | None = None) -> list[int]:
+        """Pulling elements with a nonzero moment arm on one of ``rows`` at posture q."""
+        if B is None:
+            B = self.structure_matrix(q, rows=rows)
+        return [j for j in range(B.shape[-1]) if np.any(B[..., j] != 0)]
+
+
+def _list(names, k: int = 12) -> str:
+    names = [n for n in names if n]
+    s = ", ".join(names[:k])
+    return s + (f", … ({len(names)} in all)" if len(names) > k else "") if names else "none"
+
+
+def _clean(B: np.ndarray) -> np.ndarray:
+    """Moment arms below MOMENT_ZERO of their column's largest set to exactly 0 (per posture)."""
+    B = np.array(B, dtype=float)
+    col = np.abs(B).max(axis=-2, keepdims=True)
+    B[np.abs(B) <= MOMENT_ZERO * col] = 0.0
+    return B + 0.0        # no −0.0
+
+
+def ten_J_indices(rownnz: np.ndarray, rowadr: np.ndarray, colind: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(row, column) of every stored entry of a compressed-row matrix, in storage order.
+
+    >>> r, c = ten_J_indices(np.array([2, 1]), np.array([0, 2]), np.array([0, 3, 1]))
+    >>> r.tolist(), c.tolist()
+    ([0, 0, 1], [0, 3, 1])
+    """
+    nnz = int(rowadr[-1] + rownnz[-1]) if len(rownnz) else 0
+    rows = np.empty(nnz, dtype=np.intp)
+    for t, (k, a) in enumerate(zip(rownnz.tolist(), rowadr.tolist())):
+        rows[a:a + k] = t
+    return rows, np.asarray(colind[:nnz], dtype=np.intp)
+
+
+def sparse_to_dense(values, rownnz, rowadr, colind, shape) -> np.ndarray:
+    """Dense matrix of a MuJoCo compressed-row matrix (rows may be stored out of order)."""
+    out = np.zeros(shape)
+    for t in range(shape[0]):
+        a, k = int(rowadr[t]), int(rownnz[t])
+        out[t, np.asarray(colind[a:a + k], dtype=np.intp)] = values[a:a + k]
+    return out
+
+
+def tendon_jacobian(model, data) -> np.ndarray:
+    """Dense ten_J (ntendon × nv) for either storage."""
+    nt, nv = model.ntendon, model.nv
+    vals = np.asarray(data.ten_J).ravel()
+    for src in (model, data):
+        if hasattr(src, "ten_J_rownnz"):
+            if src is data:
+                mj = require_mujoco()
+                if not mj.mj_isSparse(model):
+                    break
+            return sparse_to_dense(vals, src.ten_J_rownnz, src.ten_J_rowadr, src.ten_J_colind, (nt, nv))
+    return vals[:nt * nv].reshape(nt, nv).copy()
+
+
+def actuator_moment(model, data) -> np.ndarray:
+    """Dense actuator_moment (nu × nv): sparse (moment_rownnz/…) in MuJoCo ≥ 3.0, dense before."""
+    nu, nv = model.nu, model.nv
+    vals = np.asarray(data.actuator_moment).ravel()
+    if hasattr(data, "moment_rownnz"):
+        return sparse_to_dense(vals, data.moment_rownnz, data.moment_rowadr, data.moment_colind, (nu, nv))
+    return vals[:nu * nv].reshape(nu, nv).copy()
+
+
+def load_model_file(path: str | Path):
+    """MjModel from an MJCF (.xml/.mjcf) or compiled (.mjb) file, with one-line errors."""
+    mj = require_mujoco()
+    p = Path(path)
+    if not p.exists():
+        raise InputError(f"{p}: no such file; give the path of a MuJoCo model (.xml, .mjcf or .mjb)")
+    if not p.is_file():
+        raise InputError(f"{p}: not a file; give the path of a MuJoCo model (.xml, .mjcf or .mjb)")
+    size = p.stat().st_size
+    if size > MAX_MODEL_BYTES:
+        raise InputError(f"{p}: {size / 2**20:.0f} MB is more than the {MAX_MODEL_BYTES // 2**20} MB a model "
+                         "file may have; is this a MuJoCo model?")
+    suffix = p.suffix.lower()
+    try:
+        if suffix == ".mjb":
+            return mj.MjModel.from_binary_path(str(p))
+        if suffix not in (".xml", ".mjcf"):
+            raise InputError(f"{p}: unknown model type {suffix or '(no suffix)'}; expected .xml, .mjcf or .mjb")
+        return mj.MjModel.from_xml_path(str(p))
+    except InputError:
+        raise
+    except Exception as e:   # mujoco raises ValueError (XML, compile) and others for broken files
+        msg = re.sub(r"\s+", " ", str(e)).strip() or type(e).__name__
+        raise InputError(f"{p}: MuJoCo cannot load this model ({msg[:300]})") from None
+
+
+def read_model(path_or_model, data=None, name: str = "") -> TendonModel:
+    """Read a model (path, or a loaded ``MjModel``) as a tendon-driven manipulator.
+
+    Raises
+    ------
+    InputError
+        The file cannot be loaded, has no hinge/slide joint, or has no pulling element
+        (the message lists what was left out and why).
+    """
+    mj = require_mujoco()
+    if isinstance(path_or_model, (str, Path)):
+        model, where = load_model_file(path_or_model), str(path_or_model)
+    else:
+        model, where = path_or_model, name or "model"
+    data = data if data is not None else mj.MjData(model)
+    O = mj.mjtObj
+    joints, other, left = [], [], []
+    for j in range(model.njnt):
+        kind = _JNT.get(int(model.jnt_type[j]), "unknown")
+        nm = _name(mj, model, O.mjOBJ_JOINT, j, "joint")
+        if kind in ("hinge", "slide"):
+            lim = bool(model.jnt_limited[j])
+            rng = tuple(float(x) for x in model.jnt_range[j]) if lim else (
+                HINGE_DEFAULT_RANGE if kind == "hinge" else (-math.inf, math.inf))
+            joints.append(Joint(nm, j, kind, int(model.jnt_qposadr[j]), int(model.jnt_dofadr[j]), lim, rng))
+        else:
+            nd = 6 if kind == "free" else 3
+            a = int(model.jnt_dofadr[j])
+            other.append((nm, kind, tuple(range(a, a + nd))))
+            left.append(LeftOut("joint", nm, f"{kind} joint: not a row (synth's rows are hinge and slide "
+                                             "joints); held at the posture"))
+    elements, used = [], set()
+    T = mj.mjtTrn
+    trn_names = {int(T.mjTRN_JOINT): "joint", int(T.mjTRN_JOINTINPARENT): "joint",
+                 int(T.mjTRN_SLIDERCRANK): "slider-crank", int(T.mjTRN_SITE): "site", int(T.mjTRN_BODY): "body"}
+    for a in range(model.nu):
+        nm = _name(mj, model, O.mjOBJ_ACTUATOR, a, "actuator")
+        trn = int(model.actuator_trntype[a])
+        if trn != int(T.mjTRN_TENDON):
+            left.append(LeftOut("actuator", nm, f"acts on a {trn_names.get(trn, 'non-tendon')} "
+                                                "transmission, not on a tendon"))
+            continue
+        t = int(model.actuator_trnid[a, 0])
+        used.add(t)
+        tn = _name(mj, model, O.mjOBJ_TENDON, t, "tendon")
+        g = float(model.actuator_gear[a, 0])
+        sg, why = force_signs(mj, model, a)
+        if g == 0 or not sg:
+            left.append(LeftOut("actuator", nm, "its gear is 0" if g == 0 else f"its force is always 0 ({why})"))
+            continue
+        if len(sg) == 2:
+            left.append(LeftOut("actuator", nm, f"bidirectional on tendon {tn}: {why} (a tendon only pulls; "
+                                                "give it ctrlrange/forcerange of one sign)"))
+            continue
+        s = next(iter(sg))
+        if s * g > 0:
+            left.append(LeftOut("actuator", nm, f"pushes on tendon {tn}: force sign {s:+d} with gear {g:g} "
+                                                "lengthens it (a pull needs force sign opposite to the gear)"))
+            continue
+        gain = int(model.actuator_gaintype[a])
+        kind = ("muscle" if gain == int(mj.mjtGain.mjGAIN_MUSCLE) else
+                "motor" if (gain == int(mj.mjtGain.mjGAIN_FIXED) and model.actuator_gainprm[a, 0] == 1
+                            and int(model.actuator_biastype[a]) == 0 and int(model.actuator_dyntype[a]) == 0)
+                else "general")
+        elements.append(PullingElement(nm, a, t, tn, kind, s, g))
+    pulled = {e.tendon for e in elements}
+    for t in range(model.ntendon):
+        if t not in used:
+            left.append(LeftOut("tendon", _name(mj, model, O.mjOBJ_TENDON, t, "tendon"),
+                                "passive (no actuator pulls on it)"))
+    # tendons reached only by left-out actuators are named there already
+    _ = pulled
+    if not joints:
+        raise InputError(f"{where}: no hinge or slide joint; synth analyses the hinge and slide joints a "
+                         "model's tendons cross")
+    if not elements:
+        why = "; ".join(str(x) for x in left if x.what != "joint")[:400] or "the model has no actuators"
+        raise InputError(f"{where}: no pulling elements (muscles, or motors/general actuators on a tendon that "
+                         f"only pull); left out: {why}")
+    names = [e.name for e in elements]
+    dup = sorted({s for s in names if names.count(s) > 1})
+    if dup:
+        elements = [PullingElement(f"{e.name}#{e.actuator}" if e.name in dup else e.name, e.actuator, e.tendon,
+                                   e.tendon_name, e.kind, e.force_sign, e.gear) for e in elements]
+    return TendonModel(where, model, data, tuple(joints), tuple(elements), tuple(left), tuple(other))
+
+
+def parse_posture(text: str | None) -> dict[str, float]:
+    """``"a=0.3, b=-1"`` → {"a": 0.3, "b": -1.0}; one-line errors.
+
+    >>> parse_posture("mcp=0.5, pip = -0.25")
+    {'mcp': 0.5, 'pip': -0.25}
+    """
+    if text is None:
+        return {}
+    out: dict[str, float] = {}
+    for part in [p for p in text.split(",") if p.strip()]:
+        if "=" not in part:
+            raise InputError(f"--posture: {part.strip()!r} is not name=value; e.g. --posture \"mcp=0.5,pip=0.2\"")
+        k, v = (s.strip() for s in part.split("=", 1))
+        try:
+            x = float(v)
+        except ValueError:
+            raise InputError(f"--posture: {k} = {v!r} is not a number (MuJoCo units: radians or metres)") from None
+        if not math.isfinite(x):
+            raise InputError(f"--posture: {k} = {v}; give a finite number")
+        if k in out:
+            raise InputError(f"--posture: joint {k!r} given twice")
+        out[k] = x
+    if not out:
+        raise InputError("--posture: empty; give name=value pairs, e.g. --posture \"mcp=0.5,pip=0.2\"")
+    return out
+
+
+def parse_names(text: str | None, flag: str) -> list[str] | None:
+    if text is None:
+        return None
+    names = [s.strip() for s in text.split(",") if s.strip()]
+    if not names:
+        raise InputError(f"{flag}: empty; give joint names separated by commas, e.g. {flag} mcp,pip,dip")
+    if len(set(names)) != len(names):
+        raise InputError(f"{flag}: a joint is named twice ({text})")
+    return names
+
+
+def is_model_path(path: str | None) -> bool:
+    return bool(path) and Path(path).suffix.lower() in (".xml", ".mjcf", ".mjb")
