@@ -30,6 +30,11 @@ def _set(S) -> str:
     return "{" + ",".join(str(i + 1) for i in S) + "}" if len(S) else "none"
 
 
+def _named_set(S, names=()) -> str:
+    """A tendon set by the design's tendon names when it has them, else by 1-based numbers."""
+    return "{" + ",".join(names[i] for i in S) + "}" if names and len(S) else _set(S)
+
+
 def _vec(v) -> str:
     return "(" + ", ".join(fmt(q) for q in v) + ")"
 
@@ -63,6 +68,7 @@ def check_text(a: Analysis, show_minors: bool = True, max_fatal: int = 12, max_c
     """The ``synth check`` report: verdict, certificate, fatal sets, capacity, paper criterion, minors."""
     n, m = a.dof, a.tendons
     L = []
+    tn = a.design.tendon_names if a.design is not None else ()
     title = a.design.name if a.design is not None and a.design.name else \
         f"{_plural(n, 'joint')}, {_plural(m, 'tendon')}"
     L.append(title)
@@ -79,7 +85,7 @@ def check_text(a: Analysis, show_minors: bool = True, max_fatal: int = 12, max_c
         fs = a.fatal_failures
         if fs:
             sizes = sorted({len(S) for S in fs})
-            shown = [_set(S) for S in fs[:max_fatal]]
+            shown = [_named_set(S, tn) for S in fs[:max_fatal]]
             if len(fs) > max_fatal:
                 shown.append(f"… ({len(fs)} in all; --json lists them)")
             if not a.fatal_complete:
@@ -101,7 +107,7 @@ def check_text(a: Analysis, show_minors: bool = True, max_fatal: int = 12, max_c
     if a.faults and a.controllable:
         wf = a.capacity.worst_failure
         row("", f"after any {_plural(a.faults, 'failure')}: {a.fault_tolerant_capacity:.4g}"
-                + (f" (worst: {_set(wf)} broken)" if wf else ""))
+                + (f" (worst: {_named_set(wf, tn)} broken)" if wf else ""))
     if lim.radius_min > 0 or lim.radius_max is not None:
         bad = a.extra.get("radius_violations", [])
         rng = f"[{lim.radius_min:g}, {'∞' if lim.radius_max is None else f'{lim.radius_max:g}'}]"
