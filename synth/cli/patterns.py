@@ -37,6 +37,12 @@ def register(sub) -> None:
     p.add_argument("--compare-paper", action="store_true",
                    help="exact criterion: count the patterns the paper's criterion also accepts, and ask z3 "
                         "whether any chirotope passes the paper's test without being fault tolerant")
+    p.add_argument("--realise", action="store_true",
+                   help="exact criterion: decide every class — an exact realising matrix, a certificate that no "
+                        "matrix exists, or undecided (the realisability atlas, docs/atlas.md)")
+    p.add_argument("--certificates", metavar="DIR", default=None,
+                   help="with --realise: write each class's matrix or certificate to DIR/class-NNNNN.json "
+                        "(re-check with 'synth certify FILE')")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
@@ -78,8 +84,16 @@ def run(args) -> int:
             print(f"{args.criterion} criterion, {n} joints, {m} tendons, {f} fault(s):")
             print(text)
             print()
+    if args.realise or args.certificates is not None:    # checked before the (long) classification
+        from synth.atlas.atlas import check_request
+        check_request(args.criterion, m, args.certificates)
     r = enumerate_patterns(spec, criterion=args.criterion, drop=args.drop, backend=args.backend,
                            limit=args.limit, progress=progress, method=args.method)
+    atlas = None
+    if args.realise or args.certificates is not None:   # the realisability atlas (synth.atlas)
+        from synth.atlas import decide_classes
+        left = None if spec.time_limit is None else max(spec.time_limit - r.elapsed, 1e-3)
+        atlas = decide_classes(r, time_limit=left, certificates=args.certificates, progress=progress)
     cmp = None
     if args.compare_paper:
         if args.criterion != "exact":
@@ -90,6 +104,8 @@ def run(args) -> int:
         j = r.to_json()
         if cmp is not None:
             j["paper_comparison"] = cmp.to_json()
+        if atlas is not None:
+            j.update(atlas.to_json())
         print_json(j)
         return 0
     verdict = "complete" if r.complete else f"INCOMPLETE (stopped by {r.stopped_by})"
@@ -111,6 +127,9 @@ def run(args) -> int:
                                      f"exact adds {cmp.exact_only}"))
         rows.append(("unsound cases", "chirotopes passing the paper's test but not fault tolerant: "
                                       + sound[cmp.paper_chirotope_not_tolerant]))
+    if atlas is not None:
+        from synth.atlas.text import atlas_rows
+        rows += atlas_rows(atlas, args.certificates)
     named = _named(r)
     if named:
         rows.append(("paper's", "; ".join(f"{k} {v}" for k, v in named.items())))
@@ -121,5 +140,6 @@ def run(args) -> int:
         shown = r.representatives[:args.show]
         print(f"representatives ({len(shown)} of {r.classes}; class size in brackets):")
         for i, p in enumerate(shown):
-            print(f"  [{r.orbit_sizes[i]}] {_pattern_text(p, m)}")
+            real = f" ({atlas.entries[i].realisation})" if atlas is not None and i < len(atlas.entries) else ""
+            print(f"  [{r.orbit_sizes[i]}]{real} {_pattern_text(p, m)}")
     return 0

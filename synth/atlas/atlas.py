@@ -1,0 +1,305 @@
+"""The realisability atlas: every class of fault-tolerant uniform chirotopes decided.
+
+:func:`build_atlas` classifies the f-fault-tolerant uniform chirotopes of
+n × m (:func:`synth.search.enumerate_patterns`, exact criterion, classes up to
+tendon renumbering and global sign — both preserve realisability: permute the
+columns, negate a row) and runs :func:`synth.atlas.decide` on each class
+representative: an exact integer matrix, a certificate of non-realisability,
+or ``undecided`` (never counted either way). The labelled counts add the
+class sizes.
+
+With ``certificates=DIR`` each decided class is written to
+``DIR/class-00001.json`` … (atomically, as soon as it is decided) in the
+format :func:`certificate_json` documents, which ``synth certify`` re-checks
+without this package; ``DIR/atlas.json`` holds the totals.
+"""
+from __future__ import annotations
+
+import json
+import os
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from synth.atlas.decide import CERTIFICATE, MATRIX, UNDECIDED, Decision, decide
+from synth.errors import InputError
+from synth.signs.combinatorics import label
+from synth.signs.exact import fmt
+
+FORMAT = "synth-realisability-certificate"
+FORMAT_VERSION = 1
+TERM_NAMES = ("ab|cd", "ac|bd", "ad|bc")
+#: Default seconds for one class's decision inside an atlas (an undecided class is reported as such).
+CLASS_TIME = 30.0
+
+
+@dataclass(frozen=True)
+class ClassEntry:
+    """One class of the atlas: 1-based index, labelled size, representative, decision."""
+
+    index: int
+    size: int
+    pattern: dict
+    decision: Decision
+
+    @property
+    def realisation(self) -> str:
+        return self.decision.status
+
+
+@dataclass(frozen=True)
+class Atlas:
+    """Result of :func:`build_atlas`.
+
+    ``complete``: the classification is complete and no class is undecided.
+    Counts: ``*_classes`` classes, ``*_count`` labelled patterns.
+    """
+
+    dof: int
+    tendons: int
+    faults: int
+    entries: tuple[ClassEntry, ...]
+    classes: int                       # classes found by the classification
+    labelled: int
+    classification_complete: bool
+    elapsed: float
+    stopped_by: str | None = None
+    written: int = 0                   # certificate files written
+    counts: dict = field(default_factory=dict)
+
+    def _tally(self, status):
+        es = [e for e in self.entries if e.decision.status == status]
+        return len(es), sum(e.size for e in es)
+
+    @property
+    def realisable_classes(self) -> int:
+        return self._tally(MATRIX)[0]
+
+    @property
+    def realisable_count(self) -> int:
+        return self._tally(MATRIX)[1]
+
+    @property
+    def nonrealisable_classes(self) -> int:
+        return self._tally(CERTIFICATE)[0]
+
+    @property
+    def nonrealisable_count(self) -> int:
+        return self._tally(CERTIFICATE)[1]
+
+    @property
+    def undecided_classes(self) -> int:
+        """Classes found but not decided, including those the time limit left untried."""
+        return self.classes - self.realisable_classes - self.nonrealisable_classes
+
+    @property
+    def undecided_count(self) -> int:
+        return self.labelled - self.realisable_count - self.nonrealisable_count
+
+    @property
+    def complete(self) -> bool:
+        return self.classification_complete and self.undecided_classes == 0
+
+    def to_json(self, per_class: bool = True) -> dict[str, Any]:
+        out = {
+            "realisable_classes": self.realisable_classes,
+            "realisable_count": self.realisable_count,
+            "nonrealisable_classes": self.nonrealisable_classes,
+            "nonrealisable_count": self.nonrealisable_count,
+            "undecided_classes": self.undecided_classes,
+            "undecided_count": self.undecided_count,
+            "atlas_complete": self.complete,
+            "atlas_stopped_by": self.stopped_by,
+            "atlas_elapsed_s": round(self.elapsed, 3),
+        }
+        if per_class:
+            out["atlas"] = [entry_json(e, self.tendons, with_pattern=False) for e in self.entries]
+        return out
+
+
+def entry_json(e: ClassEntry, m: int, with_pattern: bool = True) -> dict[str, Any]:
+    d = e.decision
+    out: dict[str, Any] = {"class": e.index, "class_size": e.size, "realisation": d.status, "method": d.method}
+    if with_pattern:
+        out["pattern"] = {label(S, m): int(s) for S, s in sorted(e.pattern.items())}
+    if d.status == MATRIX:
+        out["matrix"] = [[fmt(q) for q in r] for r in d.matrix]
+    elif d.status == CERTIFICATE:
+        out["certificate"] = certificate_body(d)
+    else:
+        out["reason"] = d.reason()
+    return out
+
+
+def certificate_body(d: Decision) -> dict[str, Any]:
+    """The certificate part of a file: 1-based tendons, terms named ab|cd, ac|bd, ad|bc."""
+    if d.gp_violation is not None:
+        A, abcd = d.gp_violation
+        return {"kind": "grassmann-plucker", "A": [i + 1 for i in A], "abcd": [i + 1 for i in abcd]}
+    rows = [{"A": [i + 1 for i in r.A], "abcd": [i + 1 for i in r.abcd], "big": TERM_NAMES[r.big],
+             "small": TERM_NAMES[r.small], "weight": w} for r, w in d.final_polynomial.rows]
+    return {"kind": "biquadratic final polynomial", "rows": rows}
+
+
+def certificate_json(e: ClassEntry, n: int, m: int, f: int) -> dict[str, Any]:
+    """One class as a self-contained file.
+
+    Keys: ``format`` ("synth-realisability-certificate"), ``version`` (1), ``dof``,
+    ``tendons``, ``faults`` (the class is claimed ``faults``-fault tolerant), ``class``,
+    ``class_size``, ``pattern`` (every minor: label → ±1), ``realisation``
+    ("matrix" | "certificate"), then ``matrix`` (rows of exact numbers as strings) or
+    ``certificate``: ``{"kind": "biquadratic final polynomial", "rows": [{"A", "abcd",
+    "big", "small", "weight"}]}`` — for the (n−2)-set A and a<b<c<d (1-based), the
+    terms ab|cd = [Aab][Acd], ac|bd = −[Aac][Abd], ad|bc = [Aad][Abc] ([Axy] the
+    determinant of the columns in that order) sum to zero, so the term ``big``, of
+    the sign opposite to the other two, has |big| > |small|; the rows, weighted,
+    must cancel — or ``{"kind": "grassmann-plucker", "A", "abcd"}``: three terms of
+    one sign.
+    """
+    out = {"format": FORMAT, "version": FORMAT_VERSION, "dof": n, "tendons": m, "faults": f}
+    out.update(entry_json(e, m, with_pattern=True))
+    return out
+
+
+def check_request(criterion: str, m: int, certificates=None) -> None:
+    """Refuse an atlas request that cannot work, before any classification is run."""
+    from synth.signs.symmetry import MAX_TABULATED_TENDONS
+    if criterion != "exact":
+        raise InputError("--realise: the atlas decides uniform chirotopes; add --criterion exact")
+    if m > MAX_TABULATED_TENDONS:
+        raise InputError(f"--realise: the atlas needs the classes of the orbit enumeration, which is tabulated for "
+                         f"at most {MAX_TABULATED_TENDONS} tendons (got --tendons {m})")
+    if certificates is not None:
+        _check_dir(certificates)
+
+
+def _check_dir(path) -> Path:
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise InputError(f"--certificates {p}: exists and is not a directory; name a directory")
+    if not p.exists():
+        if not p.parent.exists():
+            raise InputError(f"--certificates {p}: parent directory {p.parent} does not exist; create it first")
+        p.mkdir()
+    return p
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    """Temp file in the same directory, then rename: a reader never sees half a file.
+
+    (No fsync per file, unlike :func:`synth.problem.design.atomic_write_text`: an atlas writes
+    thousands of files and a rename is already atomic for every other process.)
+    """
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except OSError as e:
+        Path(tmp).unlink(missing_ok=True)
+        raise InputError(f"{path}: cannot write the certificate file ({e.strerror})") from None
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_certificate(directory: Path, e: ClassEntry, n: int, m: int, f: int) -> Path:
+    path = directory / f"class-{e.index:05d}.json"
+    _atomic_write(path, json.dumps(certificate_json(e, n, m, f), indent=1) + "\n")
+    return path
+
+
+class _Progress:
+    def __init__(self, on: bool, what: str):
+        self.on, self.what, self.last, self.t0 = on, what, 0.0, time.monotonic()
+
+    def __call__(self, i: int, total: int, r: int, c: int, u: int, force: bool = False):
+        now = time.monotonic()
+        if self.on and (force or now - self.last > 0.5):
+            self.last = now
+            sys.stderr.write(f"\r{self.what}: {i}/{total} classes decided: {r} realised, {c} refuted, "
+                             f"{u} undecided, {now - self.t0:.1f} s   ")
+            sys.stderr.flush()
+
+    def done(self):
+        if self.on:
+            sys.stderr.write("\n")
+
+
+def decide_classes(search, *, time_limit: float | None = None, class_time: float | None = CLASS_TIME,
+                   seed: int = 0, certificates=None, progress: bool = False, started: float | None = None,
+                   decider=decide) -> Atlas:
+    """Decide every class representative of an exact-criterion :class:`PatternSearch`.
+
+    ``time_limit`` (seconds from now) bounds the decisions; ``started`` (time.monotonic) is when the
+    whole run began, for ``elapsed``.
+    """
+    t0 = time.monotonic()
+    started = t0 if started is None else started
+    if search.criterion != "exact":
+        raise InputError("--realise: the atlas decides uniform chirotopes; add --criterion exact")
+    if search.method != "orbits" or search.classes is None:
+        raise InputError("--realise: needs the classes of the orbit enumeration (at most 9 tendons)")
+    n, m, f = search.dof, search.tendons, search.faults
+    directory = _check_dir(certificates) if certificates is not None else None
+    deadline = None if time_limit is None else t0 + time_limit
+    prog = _Progress(progress, f"atlas ({n},{m},{f})")
+    entries, written, stopped = [], 0, search.stopped_by
+    tally = {MATRIX: 0, CERTIFICATE: 0, UNDECIDED: 0}
+    total = len(search.representatives)
+    try:
+        for i, (rep, size) in enumerate(zip(search.representatives, search.orbit_sizes)):
+            if deadline is not None and time.monotonic() >= deadline:
+                stopped = "time"
+                break
+            d = decider(rep, n, m, time_limit=class_time, seed=seed + i, deadline=deadline)
+            e = ClassEntry(i + 1, int(size), dict(rep), d)
+            entries.append(e)
+            tally[d.status] += 1
+            if directory is not None and d.status != UNDECIDED:
+                write_certificate(directory, e, n, m, f)
+                written += 1
+            prog(i + 1, total, tally[MATRIX], tally[CERTIFICATE], tally[UNDECIDED])
+    finally:
+        prog(len(entries), total, tally[MATRIX], tally[CERTIFICATE], tally[UNDECIDED], force=True)
+        prog.done()
+    atlas = Atlas(n, m, f, tuple(entries), classes=total, labelled=search.count,
+                  classification_complete=search.complete, elapsed=time.monotonic() - started,
+                  stopped_by=stopped, written=written)
+    if directory is not None:
+        summary = {"format": FORMAT + "-index", "version": FORMAT_VERSION, "dof": n, "tendons": m, "faults": f,
+                   "classes": total, "labelled": search.count, "classification_complete": search.complete,
+                   **atlas.to_json(per_class=False),
+                   "files": [f"class-{e.index:05d}.json" for e in entries if e.decision.status != UNDECIDED]}
+        _atomic_write(directory / "atlas.json", json.dumps(summary, indent=1) + "\n")
+    return atlas
+
+
+def build_atlas(n: int, m: int, faults: int = 1, *, time_limit: float | None = None,
+                class_time: float | None = CLASS_TIME, seed: int = 0, certificates=None,
+                progress: bool = False, backend: str = "auto") -> Atlas:
+    """Classify the f-fault-tolerant uniform chirotopes of n × m and decide every class.
+
+    ``time_limit`` covers both the classification and the decisions (what is not decided by then
+    is ``undecided``); ``class_time`` caps one class.
+
+    Examples
+    --------
+    >>> a = build_atlas(3, 6, 1)
+    >>> a.classes, a.realisable_classes, a.nonrealisable_classes, a.complete
+    (1, 1, 0, True)
+    """
+    from synth.search.enumerate import enumerate_patterns
+    t0 = time.monotonic()
+    if certificates is not None:
+        _check_dir(certificates)
+    ps = enumerate_patterns(n, m, faults, criterion="exact", backend=backend, time_limit=time_limit,
+                            progress=progress, keep=0)
+    left = None if time_limit is None else max(time_limit - (time.monotonic() - t0), 1e-3)
+    return decide_classes(ps, time_limit=left, class_time=class_time, seed=seed, certificates=certificates,
+                          progress=progress, started=t0)
