@@ -485,6 +485,11 @@ def enumerate_patterns(problem: ProblemSpec | int, m: int | None = None, faults:
             raise InputError(f"drop: minor(s) {', '.join('D' + b for b in bad)} do not occur in the paper "
                              f"criterion for {n} joints, {m} tendons, {faults} fault(s) (see synth patterns "
                              f"--print-criterion)", params=("drop",))
+        piv = sorted({tuple(fc.pivot) for fc in paper_formula(n, m, faults)} & set(drop))
+        if piv:
+            raise InputError(f"drop: D{label(piv[0], m)} is a pivot of the paper criterion (the minor the others "
+                             "are compared with) and cannot be disregarded; only minors that appear in its "
+                             "conditions can be (see synth patterns --print-criterion)", params=("drop",))
         enc = encode_paper(n, m, faults, drop)
         if method == "orbits":
             raise InputError("method: orbit enumeration needs the exact criterion (the paper's is not symmetric)",

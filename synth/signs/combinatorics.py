@@ -35,13 +35,13 @@ def parse_label(text: str, m: int) -> tuple[int, ...]:
     ((0, 2, 4), (0, 9, 11))
     """
     t = text.strip().upper().removeprefix("D")
-    if "," in t or " " in t:
-        parts = [p for p in t.replace(",", " ").split()]
-        idx = tuple(int(p) - 1 for p in parts)
-    else:
-        if m >= 10:
-            raise ValueError(f"minor label {text!r} is ambiguous for {m} tendons: separate tendon numbers by commas")
-        idx = tuple(int(c) - 1 for c in t)
+    parts = t.replace(",", " ").split() if ("," in t or " " in t) else list(t)
+    if not parts or not all(p.isascii() and p.isdigit() and len(p) <= 6 for p in parts):
+        raise ValueError(f"minor label {text!r} is not a list of tendon numbers (e.g. 123 or D123; "
+                         "1,10,12 from 10 tendons)")
+    if "," not in t and " " not in t and m >= 10:
+        raise ValueError(f"minor label {text!r} is ambiguous for {m} tendons: separate tendon numbers by commas")
+    idx = tuple(int(p) - 1 for p in parts)
     if any(i < 0 or i >= m for i in idx):
         raise ValueError(f"minor label {text!r} names a tendon outside 1..{m}")
     if list(idx) != sorted(set(idx)):
