@@ -10,7 +10,7 @@ import sys
 
 from synth.errors import SynthError
 
-COMMANDS = ["check", "patterns", "bound", "solve", "tensions", "plot", "export"]
+COMMANDS = ["check", "patterns", "bound", "solve", "tensions", "plot", "export", "certify"]
 
 
 class _Parser(argparse.ArgumentParser):
