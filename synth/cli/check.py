@@ -1,4 +1,4 @@
-"""``synth check``: analyse a design file or an inline matrix exactly."""
+"""``synth check``: analyse a design file, an inline matrix, or a MuJoCo model (at a posture or over its workspace)."""
 from __future__ import annotations
 
 from dataclasses import replace
@@ -12,6 +12,7 @@ from synth.cli.common import (
     print_json,
 )
 from synth.errors import InputError
+from synth.problem.design import Limits
 from synth.report.text import check_text
 
 
@@ -31,11 +32,76 @@ def register(sub) -> None:
                    help="list every inclusion-minimal fatal failure set, not only the smallest")
     p.add_argument("--limit", type=nonneg_int("--limit"), default=1000,
                    help="list at most this many fatal sets (default 1000)")
+    p.add_argument("--method", default="auto",
+                   help="exact (hyperplane test) | lp (LP/MILP with exact certificates, for sizes past the exact "
+                        "test) | auto (exact when it fits; default)")
+    g = p.add_argument_group("MuJoCo models (give MODEL.xml, .mjcf or .mjb in place of the design file)")
+    g.add_argument("--posture", help='joint values in MuJoCo units (radians, metres), e.g. "mcp=0.5,pip=0.3"; '
+                                     "the rest from --keyframe or qpos0")
+    g.add_argument("--keyframe", help="start from this keyframe's qpos (default qpos0)")
+    g.add_argument("--joints", help="analyse a sub-chain: these joints (rows) and the tendons crossing them")
+    g.add_argument("--workspace", action="store_true", help="sample the joint ranges and analyse every posture")
+    g.add_argument("--samples", type=nonneg_int("--samples"), default=None,
+                   help="postures of the workspace (scrambled Sobol; default 1024)")
+    g.add_argument("--grid", type=nonneg_int("--grid"), default=None, help="K points per joint instead of Sobol")
+    g.add_argument("--seed", type=nonneg_int("--seed"), default=0, help="Sobol seed (default 0)")
+    g.add_argument("--out", metavar="FILE.csv", help="workspace: write one row per posture")
+    g.add_argument("--time-limit", type=finite_float("--time-limit"), default=None,
+                   help="seconds; a workspace returns what was sampled, marked incomplete (default 600)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
 
+_MODEL_ONLY = ("posture", "keyframe", "joints", "workspace", "samples", "grid", "out")
+
+
+def run_model(args, lim) -> int:
+    from synth.models.check import check_model
+    from synth.models.report import model_text
+    from synth.problem.design import atomic_write_text
+
+    if args.matrix:
+        raise InputError("give either a model file or --matrix, not both")
+    if args.samples is not None and args.grid is not None:
+        raise InputError("--samples and --grid: give one of them")
+    if not args.workspace and any(getattr(args, k) is not None for k in ("samples", "grid", "out")):
+        raise InputError("--samples/--grid/--out describe a workspace: add --workspace")
+    if args.time_limit is not None and args.time_limit <= 0:
+        raise InputError(f"--time-limit: expected a positive number of seconds, got {args.time_limit:g}")
+    if args.out:
+        try:
+            from synth.problem.design import check_output_path
+            check_output_path(args.out, "workspace table", "--out")
+        except ImportError:  # pragma: no cover - older design module
+            pass
+    mc = check_model(args.design, posture=args.posture, keyframe=args.keyframe, joints=args.joints,
+                     method=args.method, faults=args.faults, limits=lim, all_fatal=args.all_fatal,
+                     fatal_limit=args.limit, workspace=args.workspace, samples=args.samples, grid=args.grid,
+                     seed=args.seed, time_limit=args.time_limit)
+    if args.out and mc.workspace is not None:
+        atomic_write_text(args.out, mc.workspace.csv_text(), "workspace table")
+    if args.json:
+        print_json(mc.to_json())
+    else:
+        print(model_text(mc))
+        if args.out:
+            print(f"wrote {args.out}: {mc.workspace.count} postures")
+    return 0
+
+
 def run(args) -> int:
+    from synth.models.mujoco import is_model_path
+
+    if is_model_path(args.design):
+        lim = Limits()
+        if args.tension_min is not None or args.tension_max is not None:
+            lim = replace(lim, tension_min=lim.tension_min if args.tension_min is None else args.tension_min,
+                          tension_max=lim.tension_max if args.tension_max is None else args.tension_max)
+        return run_model(args, lim.validate("--tension-min/--tension-max"))
+    used = [k for k in _MODEL_ONLY if getattr(args, k) not in (None, False)]
+    if used:
+        raise InputError(f"--{used[0].replace('_', '-')} needs a MuJoCo model (.xml, .mjcf or .mjb), not a design "
+                         "file or --matrix")
     d = design_from_args(args)
     if args.faults is not None and args.faults > d.tendons - d.dof:
         raise InputError(f"--faults {args.faults}: with {d.tendons} tendons and {d.dof} joints at most "
@@ -46,9 +112,31 @@ def run(args) -> int:
     if args.tension_max is not None:
         lim = replace(lim, tension_max=args.tension_max)
     lim = lim.validate("--tension-min/--tension-max" if lim is not d.limits else "limits")
+    from synth.models.check import choose_method
+
+    if choose_method(args.method, d.dof, d.tendons) == "lp":
+        from synth.analysis.lp import analyse_lp
+        from synth.models.report import lp_text
+
+        r = analyse_lp(d, limits=lim, time_limit=args.time_limit)
+        jn = d.joint_names or tuple(f"joint{i + 1}" for i in range(d.dof))
+        tn = d.tendon_names or tuple(str(j + 1) for j in range(d.tendons))
+        out = r.to_json()
+        if d.joint_names or d.tendon_names:
+            out.update(joint_names=list(jn), tendon_names=list(tn))
+        if args.json:
+            print_json(out)
+        else:
+            print("\n".join([d.name or f"{d.dof} joints, {d.tendons} tendons",
+                             f"  {'method':<16} LP/MILP (HiGHS), every verdict re-proved with exact rationals"]
+                            + lp_text(r, jn, tn)))
+        return 0
     a = analyse(d, faults=args.faults, limits=lim, all_fatal=args.all_fatal, fatal_limit=args.limit)
     if args.json:
-        print_json(a.to_json())
+        out = a.to_json()
+        if d.joint_names or d.tendon_names:
+            out = {"joint_names": list(d.joint_names), "tendon_names": list(d.tendon_names), **out}
+        print_json(out)
     else:
         print(check_text(a))
     return 0

@@ -1,0 +1,157 @@
+"""``synth check MODEL.xml``: a MuJoCo model analysed at a posture or over its workspace.
+
+The driver: read the model → choose rows (``--joints``) and the pulling
+elements crossing them → B at the posture → exact hyperplane test or the LP
+method (``--method exact|lp|auto``) → report with the model's names.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from math import comb
+from typing import Any
+
+import numpy as np
+
+from synth.errors import InputError
+from synth.models.mujoco import TendonModel, parse_names, parse_posture, read_model
+from synth.problem.design import Design, Limits, as_exact_matrix
+from synth.signs.exact import fmt
+
+
+@dataclass(frozen=True)
+class ModelCheck:
+    """The result of checking a model at one posture (and optionally over a workspace)."""
+
+    model: TendonModel
+    rows: tuple[int, ...]
+    cols: tuple[int, ...]
+    posture: dict[str, float]
+    keyframe: str | None
+    method: str                      # "exact" | "lp"
+    analysis: Any                    # Analysis (exact) or LPAnalysis
+    matrix: np.ndarray
+    workspace: Any = None
+    notes: tuple[str, ...] = ()
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(self.model.joints[i].name for i in self.rows)
+
+    @property
+    def tendon_names(self) -> tuple[str, ...]:
+        return tuple(self.model.elements[j].name for j in self.cols)
+
+    @property
+    def fault_tolerance(self) -> int:
+        return self.analysis.fault_tolerance
+
+    @property
+    def controllable(self) -> bool:
+        return self.analysis.controllable
+
+    def fatal_named(self) -> list[list[str]]:
+        a = self.analysis
+        sets = a.fatal_failures if self.method == "exact" else ([a.smallest_fatal] if a.controllable else [])
+        return [[self.tendon_names[j] for j in S] for S in sets]
+
+    def witness_named(self) -> dict[str, str] | None:
+        w = self.analysis.witness
+        return None if w is None else {nm: fmt(q) for nm, q in zip(self.joint_names, w)}
+
+    def to_json(self) -> dict[str, Any]:
+        out = {"model": self.model.path, "method": self.method, "posture": self.posture,
+               "keyframe": self.keyframe, "joint_names": list(self.joint_names),
+               "tendon_names": list(self.tendon_names),
+               "structure_matrix": [[float(x) for x in r] for r in self.matrix],
+               "left_out": [{"kind": x.what, "name": x.name, "reason": x.reason} for x in self.model.left_out],
+               "notes": list(self.notes)}
+        out.update(self.analysis.to_json())
+        out["fatal_failures_named"] = self.fatal_named()
+        out["witness_named"] = self.witness_named()
+        if self.method == "lp":
+            fw = self.analysis.fatal_witness
+            out["fatal_witness_named"] = None if fw is None else {nm: fmt(q) for nm, q in zip(self.joint_names, fw)}
+            out["joint_ranges_named"] = {nm: v for nm, v in zip(self.joint_names, out.pop("joint_ranges"))}
+        if self.workspace is not None:
+            out["workspace"] = self.workspace.to_json()
+        return out
+
+
+def choose_method(method: str, n: int, m: int) -> str:
+    from synth.analysis.analyse import MAX_HYPERPLANE_ENTRIES
+    if method not in ("exact", "lp", "auto"):
+        raise InputError(f"--method: expected exact, lp or auto, got {method!r}")
+    big = comb(m, n - 1) * m > MAX_HYPERPLANE_ENTRIES
+    if method == "exact" and big:
+        raise InputError(f"--method exact: {n} joints × {m} tendons has {comb(m, n - 1):,} hyperplanes, more than "
+                         "the exact test handles; use --method lp or auto")
+    if method == "auto":
+        return "lp" if big else "exact"
+    return method
+
+
+def select(tm: TendonModel, joints: list[str] | None, q: np.ndarray) -> tuple[list[int], list[int], list[str]]:
+    """Rows (hinge/slide joints) and columns (pulling elements crossing them) at posture q."""
+    notes = []
+    if joints is None:
+        rows = list(range(len(tm.joints)))
+        bf = tm.ball_free_moments(q)
+        acted = [k for k, v in bf.items() if v > 0]
+        if acted:
+            raise InputError(f"{tm.path}: pulling elements act on the ball/free joint(s) {', '.join(acted)}; synth's "
+                             "rows are hinge and slide joints: pick a hinge/slide sub-chain with --joints")
+        B = tm.structure_matrix(q, rows=rows)
+        cols = list(range(len(tm.elements)))
+        idle = [tm.elements[j].name for j in range(B.shape[1]) if not B[:, j].any()]
+        if idle:
+            notes.append(f"zero moment arm on every joint at this posture: {', '.join(idle)}")
+    else:
+        rows = [tm.joint_index(nm) for nm in joints]
+        cols = tm.crossing(rows, q)
+        if not cols:
+            raise InputError(f"--joints {','.join(joints)}: no pulling element has a moment arm on these joints at "
+                             "this posture")
+    return rows, cols, notes
+
+
+def check_model(path, posture: str | dict | None = None, keyframe: str | None = None,
+                joints: str | list[str] | None = None, method: str = "auto", faults: int | None = None,
+                limits: Limits | None = None, all_fatal: bool = False, fatal_limit: int = 1000,
+                workspace: bool = False, samples: int | None = None, grid: int | None = None, seed: int = 0,
+                time_limit: float | None = None, progress: bool = True) -> ModelCheck:
+    """Check a MuJoCo model: B at a posture with the model's names, optionally over the workspace.
+
+    >>> r = check_model("problems/finger_3joint.xml")
+    >>> r.method, r.joint_names
+    ('exact', ('mcp', 'pip', 'dip'))
+    """
+    tm = path if isinstance(path, TendonModel) else read_model(path)
+    vals = parse_posture(posture) if isinstance(posture, str) else (posture or {})
+    q = tm.posture(vals, keyframe)
+    jn = parse_names(joints, "--joints") if isinstance(joints, str) else joints
+    rows, cols, notes = select(tm, jn, q)
+    B = tm.structure_matrix(q, rows=rows, cols=cols)
+    n, m = B.shape
+    if n > m:
+        raise InputError(f"{tm.path}: {n} joints but only {m} pulling elements cross them; a controllable "
+                         f"chain needs at least {n + 1} (pick fewer joints with --joints)")
+    lim = (limits or Limits()).validate("limits")
+    f = 1 if faults is None else faults
+    f = max(0, min(f, m - n))
+    d = Design(matrix=as_exact_matrix(B, where=f"{tm.path}: structure matrix"), faults=f, limits=lim,
+               name=f"{tm.path}", joint_names=tuple(tm.joints[i].name for i in rows),
+               tendon_names=tuple(tm.elements[j].name for j in cols), source=tm.path)
+    meth = choose_method(method, n, m)
+    if meth == "exact":
+        from synth.analysis.analyse import analyse
+        a = analyse(d, faults=f, limits=lim, all_fatal=all_fatal, fatal_limit=fatal_limit)
+    else:
+        from synth.analysis.lp import analyse_lp
+        a = analyse_lp(d, limits=lim, time_limit=time_limit)
+    ws = None
+    if workspace:
+        from synth.models.workspace import map_workspace
+        ws = map_workspace(tm, rows, cols, q, samples=samples, grid=grid, seed=seed, t_min=lim.tension_min,
+                           t_max=lim.tension_max, faults=f, time_limit=time_limit, progress=progress)
+    return ModelCheck(tm, tuple(rows), tuple(cols), tm.posture_dict(q), keyframe, meth, a, B, ws, tuple(notes))

@@ -1,0 +1,125 @@
+"""Text reports of model checks: the model's names, the posture, what was left out, the verdict."""
+from __future__ import annotations
+
+from synth.signs.exact import fmt
+
+
+def _named_vec(names, v, k: int = 8) -> str:
+    if max(len(fmt(q)) for q in v) <= 12:
+        parts = [f"{nm} {fmt(q)}" for nm, q in zip(names, v)]
+    else:
+        parts = [f"{nm} {float(q):.4g}" for nm, q in zip(names, v)]
+    nz = [p for p, q in zip(parts, v) if q != 0]
+    if len(parts) > k:
+        return ", ".join(nz[:k]) + (f", … ({len(nz)} nonzero; exact in --json)" if len(nz) > k else
+                                    " (others 0)")
+    return ", ".join(parts)
+
+
+def _wrap(L, key, items, width=100):
+    line, first = "", True
+    for t in items:
+        if line and len(line) + 2 + len(t) > width - 19:
+            L.append(f"  {key if first else '':<16} {line}")
+            line, first = t, False
+        else:
+            line = f"{line}  {t}" if line else t
+    L.append(f"  {key if first else '':<16} {line}")
+
+
+def lp_text(r, joint_names, tendon_names) -> list[str]:
+    """Rows of the LP method's report."""
+    from synth.report.text import _plural
+    L = []
+    row = lambda k, v: L.append(f"  {k:<16} {v}")  # noqa: E731
+    n = r.dof
+    if not r.controllable:
+        row("verdict", "NOT controllable")
+    elif r.fault_tolerance == 0:
+        row("verdict", "controllable, not fault tolerant (some single broken tendon is fatal)")
+    else:
+        k = r.fault_tolerance
+        row("verdict", f"controllable, {k}-fault tolerant (survives any {_plural(k, 'broken tendon')})")
+    row("rank", f"{r.rank} of {n}")
+    if r.positive_null_vector is not None:
+        row("certificate", "ξ > 0 with Bξ = 0  [exact rationals checked; in --json]")
+    if r.witness is not None:
+        row("witness", f"torque d = ({_named_vec(joint_names, r.witness)}) is never produced: dᵀb_j ≤ 0 for "
+                       "every tendon  [checked exactly]")
+    if r.controllable:
+        F = "{" + ",".join(tendon_names[j] for j in r.smallest_fatal) + "}"
+        row("smallest fatal", f"{F}: {_plural(len(r.smallest_fatal), 'tendon')}")
+        if r.fatal_witness is not None:
+            row("", f"after it, d = ({_named_vec(joint_names, r.fatal_witness)}) is never produced  "
+                    "[checked exactly]")
+        how = {"trivial": "one tendon; the intact matrix is controllable (exact)",
+               "lp": f"no fatal set of {len(r.smallest_fatal) - 1}: one LP per set ({r.lower_sets:,} sets)",
+               "milp": "no smaller fatal set: rests on the MILP's optimality (too many sets for one LP each"
+                       + ("" if r.complete else "; the time limit stopped the LPs") + ")"}[r.lower_bound]
+        row("lower side", how)
+    if r.joint_ranges:
+        lim = r.limits
+        row("joint torques", f"largest ± torque at each joint, others held at 0, tensions in "
+                             f"[{lim.tension_min:g}, {lim.tension_max:g}] (after the worst single failure)")
+        w = max(len(s) for s in joint_names)
+        for nm, jr in zip(joint_names, r.joint_ranges):
+            def one(v, a, f):
+                s = f"{v:+.4g}"
+                if a is not None:
+                    s += f" ({a:+.4g} without {tendon_names[f]})" if f is not None else f" ({a:+.4g})"
+                return s
+            L.append(f"    {nm:<{w}}  {one(jr.positive, jr.positive_after, jr.worst_positive)}   "
+                     f"{one(jr.negative, jr.negative_after, jr.worst_negative)}")
+    return L
+
+
+def model_text(mc) -> str:
+    """The report of ``synth check MODEL.xml``."""
+    from synth.report.text import check_text
+    tm = mc.model
+    L = [f"{tm.path}: {len(mc.rows)} joints, {len(mc.cols)} pulling elements"]
+    row = lambda k, v: L.append(f"  {k:<16} {v}")  # noqa: E731
+    _wrap(L, "joints", list(mc.joint_names))
+    _wrap(L, "tendons", [f"{e.name}" + (f" ({e.kind} on {e.tendon_name})" if e.tendon_name != e.name else
+                                        f" ({e.kind})") for e in (tm.elements[j] for j in mc.cols)])
+    where = f"keyframe {mc.keyframe}" if mc.keyframe else "qpos0 unless set"
+    _wrap(L, "posture", [f"{k}={v:.4g}" for k, v in mc.posture.items() if k in mc.joint_names] + [f"({where})"])
+    if tm.left_out:
+        _wrap(L, "left out", [f"{x.what} {x.name}: {x.reason};" for x in tm.left_out])
+    for note in mc.notes:
+        row("note", note)
+    row("method", "exact hyperplane test" if mc.method == "exact" else
+        "LP/MILP (HiGHS), every verdict re-proved with exact rationals")
+    if mc.method == "exact":
+        body = check_text(mc.analysis, show_minors=False).splitlines()[1:]
+        L += body
+        if mc.analysis.witness is not None:
+            row("", f"d by joint: {_named_vec(mc.joint_names, mc.analysis.witness)}")
+    else:
+        L += lp_text(mc.analysis, mc.joint_names, mc.tendon_names)
+    if mc.workspace is not None:
+        L += workspace_text(mc.workspace)
+    return "\n".join(L)
+
+
+def workspace_text(ws) -> list[str]:
+    from synth.report.text import check_text
+    L = [""]
+    done = "" if ws.complete else f"  INCOMPLETE: stopped at the time limit after {ws.count} of {ws.requested}"
+    L.append(f"workspace: {ws.count} postures over {', '.join(ws.sampled_joints)} ({ws.sampler}){done}")
+    row = lambda k, v: L.append(f"  {k:<16} {v}")  # noqa: E731
+    if not ws.count:
+        row("", "no posture analysed")
+        return L
+    lv = {-1: "not controllable", 0: "level 0"}
+    row("levels", "   ".join(f"{lv.get(k, f'level {k}')}: {100 * v:.1f}%" for k, v in ws.level_fractions().items()))
+    b = ws.batch
+    row("capacity", f"radius min {b.capacity.min():.4g}, median {float(__import__('numpy').median(b.capacity)):.4g};"
+                    f" after any single failure min {b.ft_capacity.min():.4g}")
+    fr = sorted(ws.single_fatal_fractions().items(), key=lambda kv: -kv[1])
+    _wrap(L, "fatal alone", [f"{t} {100 * v:.1f}%" for t, v in fr if v > 0] or ["no single loss is fatal anywhere"])
+    row("worst posture", ", ".join(f"{k}={v:.4g}" for k, v in ws.worst_posture.items())
+        + f"  (level {int(b.levels[ws.worst])}, fault-tolerant capacity {b.ft_capacity[ws.worst]:.4g})")
+    if ws.worst_analysis is not None:
+        L += ["    " + s for s in check_text(ws.worst_analysis, show_minors=False).splitlines()[1:]]
+    return L
