@@ -138,13 +138,13 @@
         <joint name="index_mcp" type="hinge" axis="0 1 0" range="-0.3 1.57"/>
         <geom type="capsule" fromto="0 0 0 0.04 0 0" size="0.007"/>
         <site name="FDP_index_1b" pos="0.006 0 -0.006" size="0.001"/>
-        <site name="FDP_index_2a" pos="0.034 0 -0.0048" size="0.001"/>
+        <site name="FDP_index_2a" pos="0.034 0 -0.0036" size="0.001"/>
         <site name="FDS_index_1b" pos="0.006 0 -0.0072" size="0.001"/>
         <site name="FDS_index_2a" pos="0.034 0 -0.006" size="0.001"/>
         <site name="EDC_index_1b" pos="0.006 0 0.0048" size="0.001"/>
         <site name="EDC_index_2a" pos="0.034 0 0.003" size="0.001"/>
         <site name="LUM_index_0b" pos="0.006 0.0012 -0.003" size="0.001"/>
-        <site name="LUM_index_1a" pos="0.034 0 0.0024" size="0.001"/>
+        <site name="LUM_index_1a" pos="0.034 0 0.0012" size="0.001"/>
         <site name="DI_index_0b" pos="0.006 0.0054 -0.0018" size="0.001"/>
         <site name="DI_index_i" pos="0.024 0.0054 -0.0018" size="0.001"/>
         <site name="PI_index_0b" pos="0.006 -0.0054 -0.0018" size="0.001"/>
@@ -154,25 +154,25 @@
         <body name="index_mid" pos="0.04 0 0">
           <joint name="index_pip" type="hinge" axis="0 1 0" range="0 1.75"/>
           <geom type="capsule" fromto="0 0 0 0.025 0 0" size="0.007"/>
-          <site name="FDP_index_2b" pos="0.006 0 -0.0048" size="0.001"/>
-          <site name="FDP_index_3a" pos="0.019 0 -0.0036" size="0.001"/>
+          <site name="FDP_index_2b" pos="0.006 0 -0.0036" size="0.001"/>
+          <site name="FDP_index_3a" pos="0.019 0 -0.0048" size="0.001"/>
           <site name="FDS_index_2b" pos="0.006 0 -0.006" size="0.001"/>
           <site name="FDS_index_i" pos="0.015 0 -0.006" size="0.001"/>
           <site name="EDC_index_2b" pos="0.006 0 0.003" size="0.001"/>
-          <site name="EDC_index_3a" pos="0.019 0 0.0024" size="0.001"/>
-          <site name="LUM_index_1b" pos="0.006 0 0.0024" size="0.001"/>
-          <site name="LUM_index_2a" pos="0.019 0 0.0018" size="0.001"/>
+          <site name="EDC_index_3a" pos="0.019 0 0.0018" size="0.001"/>
+          <site name="LUM_index_1b" pos="0.006 0 0.0012" size="0.001"/>
+          <site name="LUM_index_2a" pos="0.019 0 0.003" size="0.001"/>
           <site name="EIP_2b" pos="0.006 0 0.003" size="0.001"/>
           <site name="EIP_3a" pos="0.019 0 0.0024" size="0.001"/>
           <body name="index_dist" pos="0.025 0 0">
             <joint name="index_dip" type="hinge" axis="0 1 0" range="0 1.4"/>
             <geom type="capsule" fromto="0 0 0 0.02 0 0" size="0.007"/>
-            <site name="FDP_index_3b" pos="0.006 0 -0.0036" size="0.001"/>
-            <site name="FDP_index_i" pos="0.012 0 -0.0036" size="0.001"/>
-            <site name="EDC_index_3b" pos="0.006 0 0.0024" size="0.001"/>
-            <site name="EDC_index_i" pos="0.012 0 0.0024" size="0.001"/>
-            <site name="LUM_index_2b" pos="0.006 0 0.0018" size="0.001"/>
-            <site name="LUM_index_i" pos="0.012 0 0.0018" size="0.001"/>
+            <site name="FDP_index_3b" pos="0.006 0 -0.0048" size="0.001"/>
+            <site name="FDP_index_i" pos="0.012 0 -0.0048" size="0.001"/>
+            <site name="EDC_index_3b" pos="0.006 0 0.0018" size="0.001"/>
+            <site name="EDC_index_i" pos="0.012 0 0.0018" size="0.001"/>
+            <site name="LUM_index_2b" pos="0.006 0 0.003" size="0.001"/>
+            <site name="LUM_index_i" pos="0.012 0 0.003" size="0.001"/>
             <site name="EIP_3b" pos="0.006 0 0.0024" size="0.001"/>
             <site name="EIP_i" pos="0.012 0 0.0024" size="0.001"/>
           </body>
@@ -183,13 +183,13 @@
         <joint name="middle_mcp" type="hinge" axis="0 1 0" range="-0.3 1.57"/>
         <geom type="capsule" fromto="0 0 0 0.045 0 0" size="0.007"/>
         <site name="FDP_middle_1b" pos="0.006 0 -0.006" size="0.001"/>
-        <site name="FDP_middle_2a" pos="0.039 0 -0.0048" size="0.001"/>
+        <site name="FDP_middle_2a" pos="0.039 0 -0.0036" size="0.001"/>
         <site name="FDS_middle_1b" pos="0.006 0 -0.0072" size="0.001"/>
         <site name="FDS_middle_2a" pos="0.039 0 -0.006" size="0.001"/>
         <site name="EDC_middle_1b" pos="0.006 0 0.0048" size="0.001"/>
         <site name="EDC_middle_2a" pos="0.039 0 0.003" size="0.001"/>
         <site name="LUM_middle_0b" pos="0.006 0.0012 -0.003" size="0.001"/>
-        <site name="LUM_middle_1a" pos="0.039 0 0.0024" size="0.001"/>
+        <site name="LUM_middle_1a" pos="0.039 0 0.0012" size="0.001"/>
         <site name="DI_middle_0b" pos="0.006 0.0054 -0.0018" size="0.001"/>
         <site name="DI_middle_i" pos="0.027 0.0054 -0.0018" size="0.001"/>
         <site name="PI_middle_0b" pos="0.006 -0.0054 -0.0018" size="0.001"/>
@@ -197,23 +197,23 @@
         <body name="middle_mid" pos="0.045 0 0">
           <joint name="middle_pip" type="hinge" axis="0 1 0" range="0 1.75"/>
           <geom type="capsule" fromto="0 0 0 0.028 0 0" size="0.007"/>
-          <site name="FDP_middle_2b" pos="0.006 0 -0.0048" size="0.001"/>
-          <site name="FDP_middle_3a" pos="0.022 0 -0.0036" size="0.001"/>
+          <site name="FDP_middle_2b" pos="0.006 0 -0.0036" size="0.001"/>
+          <site name="FDP_middle_3a" pos="0.022 0 -0.0048" size="0.001"/>
           <site name="FDS_middle_2b" pos="0.006 0 -0.006" size="0.001"/>
           <site name="FDS_middle_i" pos="0.0168 0 -0.006" size="0.001"/>
           <site name="EDC_middle_2b" pos="0.006 0 0.003" size="0.001"/>
-          <site name="EDC_middle_3a" pos="0.022 0 0.0024" size="0.001"/>
-          <site name="LUM_middle_1b" pos="0.006 0 0.0024" size="0.001"/>
-          <site name="LUM_middle_2a" pos="0.022 0 0.0018" size="0.001"/>
+          <site name="EDC_middle_3a" pos="0.022 0 0.0018" size="0.001"/>
+          <site name="LUM_middle_1b" pos="0.006 0 0.0012" size="0.001"/>
+          <site name="LUM_middle_2a" pos="0.022 0 0.003" size="0.001"/>
           <body name="middle_dist" pos="0.028 0 0">
             <joint name="middle_dip" type="hinge" axis="0 1 0" range="0 1.4"/>
             <geom type="capsule" fromto="0 0 0 0.022 0 0" size="0.007"/>
-            <site name="FDP_middle_3b" pos="0.006 0 -0.0036" size="0.001"/>
-            <site name="FDP_middle_i" pos="0.0132 0 -0.0036" size="0.001"/>
-            <site name="EDC_middle_3b" pos="0.006 0 0.0024" size="0.001"/>
-            <site name="EDC_middle_i" pos="0.0132 0 0.0024" size="0.001"/>
-            <site name="LUM_middle_2b" pos="0.006 0 0.0018" size="0.001"/>
-            <site name="LUM_middle_i" pos="0.0132 0 0.0018" size="0.001"/>
+            <site name="FDP_middle_3b" pos="0.006 0 -0.0048" size="0.001"/>
+            <site name="FDP_middle_i" pos="0.0132 0 -0.0048" size="0.001"/>
+            <site name="EDC_middle_3b" pos="0.006 0 0.0018" size="0.001"/>
+            <site name="EDC_middle_i" pos="0.0132 0 0.0018" size="0.001"/>
+            <site name="LUM_middle_2b" pos="0.006 0 0.003" size="0.001"/>
+            <site name="LUM_middle_i" pos="0.0132 0 0.003" size="0.001"/>
           </body>
         </body>
       </body>
@@ -222,13 +222,13 @@
         <joint name="ring_mcp" type="hinge" axis="0 1 0" range="-0.3 1.57"/>
         <geom type="capsule" fromto="0 0 0 0.042 0 0" size="0.007"/>
         <site name="FDP_ring_1b" pos="0.006 0 -0.006" size="0.001"/>
-        <site name="FDP_ring_2a" pos="0.036 0 -0.0048" size="0.001"/>
+        <site name="FDP_ring_2a" pos="0.036 0 -0.0036" size="0.001"/>
         <site name="FDS_ring_1b" pos="0.006 0 -0.0072" size="0.001"/>
         <site name="FDS_ring_2a" pos="0.036 0 -0.006" size="0.001"/>
         <site name="EDC_ring_1b" pos="0.006 0 0.0048" size="0.001"/>
         <site name="EDC_ring_2a" pos="0.036 0 0.003" size="0.001"/>
         <site name="LUM_ring_0b" pos="0.006 0.0012 -0.003" size="0.001"/>
-        <site name="LUM_ring_1a" pos="0.036 0 0.0024" size="0.001"/>
+        <site name="LUM_ring_1a" pos="0.036 0 0.0012" size="0.001"/>
         <site name="DI_ring_0b" pos="0.006 0.0054 -0.0018" size="0.001"/>
         <site name="DI_ring_i" pos="0.0252 0.0054 -0.0018" size="0.001"/>
         <site name="PI_ring_0b" pos="0.006 -0.0054 -0.0018" size="0.001"/>
@@ -236,23 +236,23 @@
         <body name="ring_mid" pos="0.042 0 0">
           <joint name="ring_pip" type="hinge" axis="0 1 0" range="0 1.75"/>
           <geom type="capsule" fromto="0 0 0 0.026 0 0" size="0.007"/>
-          <site name="FDP_ring_2b" pos="0.006 0 -0.0048" size="0.001"/>
-          <site name="FDP_ring_3a" pos="0.02 0 -0.0036" size="0.001"/>
+          <site name="FDP_ring_2b" pos="0.006 0 -0.0036" size="0.001"/>
+          <site name="FDP_ring_3a" pos="0.02 0 -0.0048" size="0.001"/>
           <site name="FDS_ring_2b" pos="0.006 0 -0.006" size="0.001"/>
           <site name="FDS_ring_i" pos="0.0156 0 -0.006" size="0.001"/>
           <site name="EDC_ring_2b" pos="0.006 0 0.003" size="0.001"/>
-          <site name="EDC_ring_3a" pos="0.02 0 0.0024" size="0.001"/>
-          <site name="LUM_ring_1b" pos="0.006 0 0.0024" size="0.001"/>
-          <site name="LUM_ring_2a" pos="0.02 0 0.0018" size="0.001"/>
+          <site name="EDC_ring_3a" pos="0.02 0 0.0018" size="0.001"/>
+          <site name="LUM_ring_1b" pos="0.006 0 0.0012" size="0.001"/>
+          <site name="LUM_ring_2a" pos="0.02 0 0.003" size="0.001"/>
           <body name="ring_dist" pos="0.026 0 0">
             <joint name="ring_dip" type="hinge" axis="0 1 0" range="0 1.4"/>
             <geom type="capsule" fromto="0 0 0 0.021 0 0" size="0.007"/>
-            <site name="FDP_ring_3b" pos="0.006 0 -0.0036" size="0.001"/>
-            <site name="FDP_ring_i" pos="0.0126 0 -0.0036" size="0.001"/>
-            <site name="EDC_ring_3b" pos="0.006 0 0.0024" size="0.001"/>
-            <site name="EDC_ring_i" pos="0.0126 0 0.0024" size="0.001"/>
-            <site name="LUM_ring_2b" pos="0.006 0 0.0018" size="0.001"/>
-            <site name="LUM_ring_i" pos="0.0126 0 0.0018" size="0.001"/>
+            <site name="FDP_ring_3b" pos="0.006 0 -0.0048" size="0.001"/>
+            <site name="FDP_ring_i" pos="0.0126 0 -0.0048" size="0.001"/>
+            <site name="EDC_ring_3b" pos="0.006 0 0.0018" size="0.001"/>
+            <site name="EDC_ring_i" pos="0.0126 0 0.0018" size="0.001"/>
+            <site name="LUM_ring_2b" pos="0.006 0 0.003" size="0.001"/>
+            <site name="LUM_ring_i" pos="0.0126 0 0.003" size="0.001"/>
           </body>
         </body>
       </body>
@@ -261,13 +261,13 @@
         <joint name="little_mcp" type="hinge" axis="0 1 0" range="-0.3 1.57"/>
         <geom type="capsule" fromto="0 0 0 0.033 0 0" size="0.007"/>
         <site name="FDP_little_1b" pos="0.006 0 -0.006" size="0.001"/>
-        <site name="FDP_little_2a" pos="0.027 0 -0.0048" size="0.001"/>
+        <site name="FDP_little_2a" pos="0.027 0 -0.0036" size="0.001"/>
         <site name="FDS_little_1b" pos="0.006 0 -0.0072" size="0.001"/>
         <site name="FDS_little_2a" pos="0.027 0 -0.006" size="0.001"/>
         <site name="EDC_little_1b" pos="0.006 0 0.0048" size="0.001"/>
         <site name="EDC_little_2a" pos="0.027 0 0.003" size="0.001"/>
         <site name="LUM_little_0b" pos="0.006 0.0012 -0.003" size="0.001"/>
-        <site name="LUM_little_1a" pos="0.027 0 0.0024" size="0.001"/>
+        <site name="LUM_little_1a" pos="0.027 0 0.0012" size="0.001"/>
         <site name="DI_little_0b" pos="0.006 0.0054 -0.0018" size="0.001"/>
         <site name="DI_little_i" pos="0.0198 0.0054 -0.0018" size="0.001"/>
         <site name="PI_little_0b" pos="0.006 -0.0054 -0.0018" size="0.001"/>
@@ -277,25 +277,25 @@
         <body name="little_mid" pos="0.033 0 0">
           <joint name="little_pip" type="hinge" axis="0 1 0" range="0 1.75"/>
           <geom type="capsule" fromto="0 0 0 0.02 0 0" size="0.007"/>
-          <site name="FDP_little_2b" pos="0.006 0 -0.0048" size="0.001"/>
-          <site name="FDP_little_3a" pos="0.014 0 -0.0036" size="0.001"/>
+          <site name="FDP_little_2b" pos="0.006 0 -0.0036" size="0.001"/>
+          <site name="FDP_little_3a" pos="0.014 0 -0.0048" size="0.001"/>
           <site name="FDS_little_2b" pos="0.006 0 -0.006" size="0.001"/>
           <site name="FDS_little_i" pos="0.012 0 -0.006" size="0.001"/>
           <site name="EDC_little_2b" pos="0.006 0 0.003" size="0.001"/>
-          <site name="EDC_little_3a" pos="0.014 0 0.0024" size="0.001"/>
-          <site name="LUM_little_1b" pos="0.006 0 0.0024" size="0.001"/>
-          <site name="LUM_little_2a" pos="0.014 0 0.0018" size="0.001"/>
+          <site name="EDC_little_3a" pos="0.014 0 0.0018" size="0.001"/>
+          <site name="LUM_little_1b" pos="0.006 0 0.0012" size="0.001"/>
+          <site name="LUM_little_2a" pos="0.014 0 0.003" size="0.001"/>
           <site name="EDM_2b" pos="0.006 0 0.003" size="0.001"/>
           <site name="EDM_3a" pos="0.014 0 0.0024" size="0.001"/>
           <body name="little_dist" pos="0.02 0 0">
             <joint name="little_dip" type="hinge" axis="0 1 0" range="0 1.4"/>
             <geom type="capsule" fromto="0 0 0 0.018 0 0" size="0.007"/>
-            <site name="FDP_little_3b" pos="0.006 0 -0.0036" size="0.001"/>
-            <site name="FDP_little_i" pos="0.0108 0 -0.0036" size="0.001"/>
-            <site name="EDC_little_3b" pos="0.006 0 0.0024" size="0.001"/>
-            <site name="EDC_little_i" pos="0.0108 0 0.0024" size="0.001"/>
-            <site name="LUM_little_2b" pos="0.006 0 0.0018" size="0.001"/>
-            <site name="LUM_little_i" pos="0.0108 0 0.0018" size="0.001"/>
+            <site name="FDP_little_3b" pos="0.006 0 -0.0048" size="0.001"/>
+            <site name="FDP_little_i" pos="0.0108 0 -0.0048" size="0.001"/>
+            <site name="EDC_little_3b" pos="0.006 0 0.0018" size="0.001"/>
+            <site name="EDC_little_i" pos="0.0108 0 0.0018" size="0.001"/>
+            <site name="LUM_little_2b" pos="0.006 0 0.003" size="0.001"/>
+            <site name="LUM_little_i" pos="0.0108 0 0.003" size="0.001"/>
             <site name="EDM_3b" pos="0.006 0 0.0024" size="0.001"/>
             <site name="EDM_i" pos="0.0108 0 0.0024" size="0.001"/>
           </body>
@@ -391,28 +391,28 @@
     <spatial name="EDM"><site site="EDM_o"/><site site="EDM_0a"/><site site="EDM_0b"/><site site="EDM_1a"/><site site="EDM_1b"/><site site="EDM_2a"/><site site="EDM_2b"/><site site="EDM_3a"/><site site="EDM_3b"/><site site="EDM_i"/></spatial>
   </tendon>
   <actuator>
-    <muscle name="FDP_index" tendon="FDP_index" lengthrange="0.186537 0.231158"/>
+    <muscle name="FDP_index" tendon="FDP_index" lengthrange="0.18679 0.231224"/>
     <muscle name="FDS_index" tendon="FDS_index" lengthrange="0.168906 0.212281"/>
-    <muscle name="EDC_index" tendon="EDC_index" lengthrange="0.213785 0.237127"/>
-    <muscle name="LUM_index" tendon="LUM_index" lengthrange="0.123825 0.135262"/>
+    <muscle name="EDC_index" tendon="EDC_index" lengthrange="0.213822 0.236785"/>
+    <muscle name="LUM_index" tendon="LUM_index" lengthrange="0.122648 0.135363"/>
     <muscle name="DI_index" tendon="DI_index" lengthrange="0.0720649 0.0815604"/>
     <muscle name="PI_index" tendon="PI_index" lengthrange="0.071994 0.0816229"/>
-    <muscle name="FDP_middle" tendon="FDP_middle" lengthrange="0.19526 0.236971"/>
+    <muscle name="FDP_middle" tendon="FDP_middle" lengthrange="0.195453 0.236974"/>
     <muscle name="FDS_middle" tendon="FDS_middle" lengthrange="0.173465 0.215722"/>
-    <muscle name="EDC_middle" tendon="EDC_middle" lengthrange="0.221705 0.242751"/>
-    <muscle name="LUM_middle" tendon="LUM_middle" lengthrange="0.133326 0.144243"/>
+    <muscle name="EDC_middle" tendon="EDC_middle" lengthrange="0.220978 0.242383"/>
+    <muscle name="LUM_middle" tendon="LUM_middle" lengthrange="0.131819 0.144503"/>
     <muscle name="DI_middle" tendon="DI_middle" lengthrange="0.0750334 0.0846248"/>
     <muscle name="PI_middle" tendon="PI_middle" lengthrange="0.0750657 0.0846101"/>
-    <muscle name="FDP_ring" tendon="FDP_ring" lengthrange="0.188275 0.231123"/>
+    <muscle name="FDP_ring" tendon="FDP_ring" lengthrange="0.188543 0.231086"/>
     <muscle name="FDS_ring" tendon="FDS_ring" lengthrange="0.168544 0.211686"/>
-    <muscle name="EDC_ring" tendon="EDC_ring" lengthrange="0.21653 0.237456"/>
-    <muscle name="LUM_ring" tendon="LUM_ring" lengthrange="0.127388 0.138831"/>
+    <muscle name="EDC_ring" tendon="EDC_ring" lengthrange="0.215821 0.237148"/>
+    <muscle name="LUM_ring" tendon="LUM_ring" lengthrange="0.126117 0.138998"/>
     <muscle name="DI_ring" tendon="DI_ring" lengthrange="0.0732934 0.0827807"/>
     <muscle name="PI_ring" tendon="PI_ring" lengthrange="0.0732076 0.0828311"/>
-    <muscle name="FDP_little" tendon="FDP_little" lengthrange="0.172826 0.220511"/>
+    <muscle name="FDP_little" tendon="FDP_little" lengthrange="0.173493 0.220525"/>
     <muscle name="FDS_little" tendon="FDS_little" lengthrange="0.15888 0.203522"/>
-    <muscle name="EDC_little" tendon="EDC_little" lengthrange="0.201202 0.225722"/>
-    <muscle name="LUM_little" tendon="LUM_little" lengthrange="0.111017 0.122242"/>
+    <muscle name="EDC_little" tendon="EDC_little" lengthrange="0.200499 0.22529"/>
+    <muscle name="LUM_little" tendon="LUM_little" lengthrange="0.10908 0.122401"/>
     <muscle name="DI_little" tendon="DI_little" lengthrange="0.0678177 0.0774055"/>
     <muscle name="PI_little" tendon="PI_little" lengthrange="0.0677951 0.0774396"/>
     <muscle name="FPL" tendon="FPL" lengthrange="0.160323 0.193906"/>

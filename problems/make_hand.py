@@ -167,11 +167,11 @@ def hand(lengthranges: dict[str, tuple[float, float]] | None = None) -> str:
 
     for f, y in fingers.items():
         P, M, D = f"{f}_prox", f"{f}_mid", f"{f}_dist"
-        m(f"FDP_{f}", forearm(y / 3, -r), [("palm", (y / 3, -r)), (P, (0, -r)), (M, (0, -0.8 * r)), (D, (0, -0.6 * r))])
+        m(f"FDP_{f}", forearm(y / 3, -r), [("palm", (y / 3, -r)), (P, (0, -r)), (M, (0, -0.6 * r)), (D, (0, -0.8 * r))])
         m(f"FDS_{f}", forearm(y / 3, -1.3 * r), [("palm", (y / 3, -1.3 * r)), (P, (0, -1.2 * r)), (M, (0, -r))])
         m(f"EDC_{f}", forearm(y / 3, r), [("palm", (y / 3, r)), (P, (0, 0.8 * r)), (M, (0, 0.5 * r)),
-                                          (D, (0, 0.4 * r))])
-        m(f"LUM_{f}", palm(y, -0.5 * r), [(P, (0.2 * r, -0.5 * r)), (M, (0, 0.4 * r)), (D, (0, 0.3 * r))])
+                                          (D, (0, 0.3 * r))])
+        m(f"LUM_{f}", palm(y, -0.5 * r), [(P, (0.2 * r, -0.5 * r)), (M, (0, 0.2 * r)), (D, (0, 0.5 * r))])
         m(f"DI_{f}", palm(y, -0.2 * r), [(P, (0.9 * r, -0.3 * r))])
         m(f"PI_{f}", palm(y, -0.2 * r), [(P, (-0.9 * r, -0.3 * r))])
     TM, TP, TD = "thumb_meta", "thumb_prox", "thumb_dist"

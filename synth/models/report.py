@@ -64,9 +64,9 @@ def lp_text(r, joint_names, tendon_names) -> list[str]:
         w = max(len(s) for s in joint_names)
         for nm, jr in zip(joint_names, r.joint_ranges):
             def one(v, a, f):
-                s = f"{v:+.4g}"
+                s = f"{v + 0.0:+.4g}"
                 if a is not None:
-                    s += f" ({a:+.4g} without {tendon_names[f]})" if f is not None else f" ({a:+.4g})"
+                    s += f" ({a + 0.0:+.4g} without {tendon_names[f]})" if f is not None else f" ({a + 0.0:+.4g})"
                 return s
             L.append(f"    {nm:<{w}}  {one(jr.positive, jr.positive_after, jr.worst_positive)}   "
                      f"{one(jr.negative, jr.negative_after, jr.worst_negative)}")
@@ -83,7 +83,9 @@ def model_text(mc) -> str:
     _wrap(L, "tendons", [f"{e.name}" + (f" ({e.kind} on {e.tendon_name})" if e.tendon_name != e.name else
                                         f" ({e.kind})") for e in (tm.elements[j] for j in mc.cols)])
     where = f"keyframe {mc.keyframe}" if mc.keyframe else "qpos0 unless set"
-    _wrap(L, "posture", [f"{k}={v:.4g}" for k, v in mc.posture.items() if k in mc.joint_names] + [f"({where})"])
+    held = [k for k in mc.posture if k not in mc.joint_names]
+    _wrap(L, "posture", [f"{k}={v:.4g}" for k, v in mc.posture.items()] + [f"({where}"
+          + (f"; held: {', '.join(held)})" if held else ")")])
     if tm.left_out:
         _wrap(L, "left out", [f"{x.what} {x.name}: {x.reason};" for x in tm.left_out])
     for note in mc.notes:
