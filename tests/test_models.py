@@ -1,0 +1,325 @@
+"""MuJoCo models in: pulling elements, B(q) and its sign, postures, sub-chains, workspaces, bad input.
+
+Moment arms are checked against MuJoCo's own ``actuator_moment`` and
+``qfrc_actuator`` and against finite differences of ``ten_length``; verdicts
+against the exact analysis of the same matrix and against the design files.
+"""
+from itertools import combinations
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+
+from synth import load_design  # noqa: E402
+from synth.analysis.analyse import analyse  # noqa: E402
+from synth.analysis.capacity import capacity_profile  # noqa: E402
+from synth.analysis.lp import lp_per_failure_set  # noqa: E402
+from synth.cli.main import main  # noqa: E402
+from synth.errors import InputError  # noqa: E402
+from synth.models import mujoco as M  # noqa: E402
+from synth.models.check import check_model  # noqa: E402
+from synth.models.workspace import analyse_batch, map_workspace  # noqa: E402
+from synth.verify.certificates import check_witness  # noqa: E402
+
+ROOT = Path(__file__).parent.parent
+FINGER = ROOT / "problems" / "finger_3joint.xml"
+HAND = ROOT / "problems" / "hand_23joint.xml"
+PAPER = ROOT / "problems" / "paper_3dof.xml"
+
+MIXED = """<mujoco><compiler angle="radian"/><worldbody>
+<body><joint name="a" type="hinge" axis="0 1 0" range="-1 1"/><geom size=".1"/><site name="s0" pos=".1 0 .02"/>
+<body pos=".3 0 0"><joint name="b" type="hinge" axis="0 1 0" range="-1 1"/><geom size=".1"/>
+<site name="s1" pos=".1 0 .03"/><site name="s2" pos=".05 0 -.02"/>
+<body pos=".3 0 0"><joint name="c" type="slide" axis="1 0 0" range="-.05 .05"/><geom size=".05"/>
+<site name="s3" pos=".1 0 .01"/></body></body></body></worldbody>
+<tendon><spatial name="t"><site site="s0"/><site site="s1"/></spatial>
+<spatial name="u"><site site="s0"/><site site="s2"/><site site="s3"/></spatial>
+<fixed name="f"><joint joint="a" coef="2"/><joint joint="b" coef="-0.5"/></fixed>
+<fixed name="p"><joint joint="b" coef="1"/></fixed><fixed name="w"><joint joint="c" coef="1"/></fixed></tendon>
+<actuator>
+<motor name="pull_t" tendon="t" gear="-2" ctrlrange="0 1"/>
+<motor name="pull_u" tendon="u" gear="1.5" ctrlrange="-1 0"/>
+<muscle name="mus_f" tendon="f" lengthrange="-3 3"/>
+<general name="pull_w" tendon="w" gear="-1" forcelimited="true" forcerange="0 5"/>
+<motor name="bi" tendon="t" ctrlrange="-1 1"/>
+<motor name="push" tendon="t" ctrlrange="0 1"/>
+<motor name="on_joint" joint="a"/>
+<position name="servo" tendon="u" kp="10"/>
+</actuator></mujoco>"""
+
+
+@pytest.fixture
+def mixed(tmp_path):
+    p = tmp_path / "mixed.xml"
+    p.write_text(MIXED)
+    return M.read_model(p)
+
+
+def test_pulling_elements_and_what_is_left_out(mixed):
+    assert mixed.tendon_names == ("pull_t", "pull_u", "mus_f", "pull_w")
+    assert [e.force_sign for e in mixed.elements] == [1, -1, -1, 1]
+    why = {x.name: x.reason for x in mixed.left_out}
+    assert set(why) == {"bi", "push", "on_joint", "servo", "p"}
+    assert why["bi"].startswith("bidirectional") and why["push"].startswith("pushes")
+    assert "joint transmission" in why["on_joint"] and why["servo"].startswith("bidirectional")
+    assert why["p"].startswith("passive")
+    assert mixed.joint_names == ("a", "b", "c")
+
+
+def _fd_lengths(tm, q, h=1e-6):
+    """−∂L/∂q by central differences of MuJoCo's ten_length (rows: hinge/slide joints)."""
+    m, d = tm.model, tm.data
+    out = np.zeros((len(tm.joints), m.ntendon))
+    for i, j in enumerate(tm.joints):
+        Ls = []
+        for s in (1, -1):
+            d.qpos[:] = q
+            d.qpos[j.qpos] += s * h
+            mujoco.mj_forward(m, d)
+            Ls.append(d.ten_length.copy())
+        out[i] = (Ls[0] - Ls[1]) / (2 * h)
+    return out
+
+
+@pytest.mark.parametrize("q", [[0.0, 0.0, 0.0], [0.4, -0.7, 0.02], [-0.9, 0.8, -0.04]])
+def test_columns_are_torque_per_unit_pull(mixed, q):
+    q = np.array(q)
+    B = mixed.structure_matrix(q)
+    m, d = mixed.model, mixed.data
+    # 1. MuJoCo's own moment: b_j = force sign · actuator_moment row
+    mom = M.actuator_moment(m, d)
+    for k, e in enumerate(mixed.elements):
+        assert np.allclose(B[:, k], e.force_sign * mom[e.actuator, [j.dof for j in mixed.joints]], atol=1e-12)
+    # 2. a pull shortens the tendon: b_j = −|gear| ∂L/∂q (finite differences of ten_length)
+    dL = _fd_lengths(mixed, q)
+    for k, e in enumerate(mixed.elements):
+        assert np.allclose(B[:, k], -abs(e.gear) * dL[:, e.tendon], atol=1e-6)
+    # 3. the physics: motor forces of the allowed sign add B |f| to qfrc_actuator (the servo and
+    #    the muscle's passive force are there either way: compare with all controls at 0)
+    d.qpos[:] = q
+    d.ctrl[:] = 0
+    mujoco.mj_forward(m, d)
+    base = d.qfrc_actuator.copy()
+    mags = np.array([0.3, 0.7])
+    for k, e in enumerate(mixed.elements[:2]):
+        d.ctrl[e.actuator] = e.force_sign * mags[k]
+    mujoco.mj_forward(m, d)
+    assert np.allclose(d.qfrc_actuator - base, B[:, :2] @ mags, atol=1e-12)
+
+
+def test_muscle_force_is_a_pull(mixed):
+    """A muscle's force is ≤ 0 and its joint force is −|f|·(its column's direction) = B·|f|."""
+    m, d = mixed.model, mixed.data
+    k = mixed.tendon_names.index("mus_f")
+    d.qpos[:] = 0
+    d.ctrl[:] = 0
+    d.act[:] = 0
+    a = mixed.elements[k].actuator
+    mujoco.mj_forward(m, d)
+    f0, base = d.actuator_force[a], d.qfrc_actuator.copy()      # passive muscle force, the servo
+    d.act[m.actuator_actadr[a]] = 1.0
+    mujoco.mj_forward(m, d)
+    f1 = d.actuator_force[a]
+    assert f1 < f0 <= 0                                          # activation pulls harder: more negative
+    B = mixed.structure_matrix(np.zeros(m.nq))
+    assert np.allclose(d.qfrc_actuator - base, B[:, k] * abs(f1 - f0), atol=1e-9)
+
+
+def test_dense_and_sparse_storage_agree(mixed):
+    m, d = mixed.model, mixed.data
+    q = np.array([0.3, -0.2, 0.01])
+    B = mixed.structure_matrix(q)
+    J = M.tendon_jacobian(m, d)
+    # the dense branch: an old-style data object with ten_J as ntendon × nv and no sparsity arrays
+    fake_m = SimpleNamespace(ntendon=m.ntendon, nv=m.nv)
+    assert np.array_equal(M.tendon_jacobian(fake_m, SimpleNamespace(ten_J=J.copy())), J)
+    # the sparse branch against MuJoCo's own converter, for the same storage
+    if hasattr(m, "ten_J_rownnz"):
+        dense = np.zeros((m.ntendon, m.nv))
+        mujoco.mju_sparse2dense(dense, np.asarray(d.ten_J), m.ten_J_rownnz, m.ten_J_rowadr, m.ten_J_colind)
+        assert np.array_equal(dense, J)
+    # the batch path (position stage only, stored entries scattered) equals mj_forward
+    assert np.allclose(mixed.structure_matrices(q[None])[0], B, atol=0)
+    # the Jacobian type setting does not change the answer
+    m.opt.jacobian = mujoco.mjtJacobian.mjJAC_SPARSE
+    assert np.allclose(mixed.structure_matrix(q), B, atol=1e-14)
+    m.opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
+    assert np.allclose(mixed.structure_matrix(q), B, atol=1e-14)
+
+
+def test_finger_at_qpos0_is_the_paper_design():
+    d = load_design(ROOT / "problems" / "paper_3dof.toml")
+    tm = M.read_model(FINGER)
+    B = tm.structure_matrix()
+    assert np.allclose(B, 0.004 * d.as_array(), atol=1e-12)
+    r = check_model(FINGER)
+    assert (r.method, r.fault_tolerance) == ("exact", analyse(d).fault_tolerance) == ("exact", 1)
+    assert r.joint_names == ("mcp", "pip", "dip") and len(r.tendon_names) == 7
+
+
+@pytest.mark.parametrize("q", [[0.3, 0.5, 0.2], [0.9, 1.1, 0.9], [-0.2, 0.05, 0.6]])
+def test_finger_moment_arms_change_with_posture_and_match_finite_differences(q):
+    tm = M.read_model(FINGER)
+    q = np.array(q)
+    B = tm.structure_matrix(q)
+    assert np.allclose(B, -_fd_lengths(tm, q), atol=1e-7)          # gear −1: b = −∂L/∂q
+    assert not np.allclose(B, tm.structure_matrix())
+
+
+def test_finger_level_changes_over_the_workspace_and_batch_equals_exact():
+    tm = M.read_model(FINGER)
+    ws = map_workspace(tm, [0, 1, 2], list(range(7)), tm.posture(), samples=256, progress=False)
+    lv = set(ws.batch.levels.tolist())
+    assert {0, 1} <= lv                                              # the level changes somewhere
+    Q = np.repeat(tm.posture()[None], 40, axis=0)
+    Q[:, :3] = ws.values[:40]
+    Bs = tm.structure_matrices(Q)
+    b = analyse_batch(Bs, 0.0, 1.0, 1)
+    for k in range(40):
+        a = analyse(Bs[k])
+        assert b.levels[k] == a.fault_tolerance
+        single = {F[0] for F in a.fatal_failures if len(F) == 1} if a.controllable else set()
+        assert set(np.flatnonzero(b.single_fatal[k]).tolist()) == single
+        ref = capacity_profile(Bs[k], 0.0, 1.0, 1)
+        assert b.capacity[k] == pytest.approx(ref.capacity_radius, rel=1e-9, abs=1e-15)
+        assert b.ft_capacity[k] == pytest.approx(ref.fault_tolerant_capacity, rel=1e-9, abs=1e-15)
+    # the worst posture is the lowest level, then the lowest fault-tolerant capacity, and re-analysed
+    w = ws.worst
+    assert ws.batch.levels[w] == ws.batch.levels.min()
+    same = ws.batch.levels == ws.batch.levels[w]
+    assert ws.batch.ft_capacity[w] == ws.batch.ft_capacity[same].min()
+    assert ws.worst_analysis.fault_tolerance == ws.batch.levels[w]
+    fr = ws.level_fractions()
+    assert sum(fr.values()) == pytest.approx(1.0)
+
+
+def test_sub_chain_rows_and_crossing_tendons():
+    r = check_model(FINGER, joints="pip,dip", posture="mcp=0.5")
+    assert r.joint_names == ("pip", "dip")
+    full = M.read_model(FINGER).structure_matrix(r.model.posture({"mcp": 0.5}))
+    crossing = [j for j in range(7) if np.any(full[1:, j] != 0)]
+    assert list(r.cols) == crossing
+    assert np.array_equal(r.matrix, full[1:][:, crossing])
+    r2 = check_model(FINGER, joints="dip")
+    assert list(r2.cols) == [j for j in range(7) if full[2, j] != 0]
+    assert r.posture["mcp"] == 0.5
+
+
+def test_paper_export_gives_the_designs_verdict():
+    d = load_design(ROOT / "problems" / "paper_3dof.toml")
+    r = check_model(PAPER)
+    assert np.allclose(r.matrix, d.as_array(), rtol=1e-9, atol=1e-12)
+    a = analyse(d)
+    assert (r.controllable, r.fault_tolerance) == (a.controllable, a.fault_tolerance)
+    assert [tuple(F) for F in r.analysis.fatal_failures] == [tuple(F) for F in a.fatal_failures]
+
+
+def test_hand_model_lp_method_and_its_certificates():
+    tm = M.read_model(HAND)
+    assert len(tm.joints) == 23 and len(tm.elements) == 39
+    assert all(e.kind == "muscle" for e in tm.elements)
+    r = check_model(HAND)
+    assert r.method == "lp"
+    a = r.analysis
+    B = r.model.structure_matrix(None)
+    Bx = [list(row) for row in r.analysis.design.matrix]
+    assert a.controllable
+    keep = [j for j in range(39) if j not in a.smallest_fatal]
+    assert check_witness([[row[j] for j in keep] for row in Bx], list(a.fatal_witness))
+    level, G, _ = lp_per_failure_set(B, max_level=a.fault_tolerance + 1)
+    assert level == a.fault_tolerance
+    # moment arms of the hand against finite differences at a bent posture
+    q = tm.posture({"index_mcp": 0.6, "index_pip": 0.8, "thumb_cmc_flex": 0.3, "wrist_flex": -0.4})
+    Bq = tm.structure_matrix(q)
+    fd = _fd_lengths(tm, q)
+    for k, e in enumerate(tm.elements):
+        assert np.allclose(Bq[:, k], -abs(e.gear) * fd[:, e.tendon], atol=1e-7)
+
+
+def test_cli_names_everywhere(capsys, tmp_path):
+    import json
+    assert main(["check", str(FINGER), "--posture", "mcp=0.2,pip=0.4", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["joint_names"] == ["mcp", "pip", "dip"] and out["tendon_names"][0] == "t1"
+    assert out["posture"]["pip"] == 0.4 and out["method"] == "exact"
+    assert all(set(F) <= set(out["tendon_names"]) for F in out["fatal_failures_named"])
+    csv = tmp_path / "ws.csv"
+    assert main(["check", str(FINGER), "--workspace", "--samples", "64", "--out", str(csv), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    ws = out["workspace"]
+    assert ws["postures"] == 64 and ws["complete"] and set(ws["single_fatal_fractions"]) == set(out["tendon_names"])
+    lines = csv.read_text().splitlines()
+    assert len(lines) == 65 and lines[0].startswith("mcp,pip,dip,level")
+    assert main(["check", str(FINGER), "--joints", "pip,dip"]) == 0
+    text = capsys.readouterr().out
+    assert "pip  dip" in text and "held: mcp" in text
+
+
+def test_time_limit_returns_what_was_sampled():
+    tm = M.read_model(FINGER)
+    ws = map_workspace(tm, [0, 1, 2], list(range(7)), tm.posture(), samples=5000, time_limit=1e-9, progress=False)
+    assert not ws.complete and ws.count < 5000 and ws.requested == 5000
+
+
+BAD = [
+    (["--posture", "knuckle=0.1"], "no hinge or slide joint named 'knuckle'"),
+    (["--posture", "mcp=3"], "outside its range"),
+    (["--posture", "mcp"], "not name=value"),
+    (["--keyframe", "home"], "no keyframe named 'home'"),
+    (["--joints", "wrist"], "no hinge or slide joint named 'wrist'"),
+    (["--samples", "10"], "add --workspace"),
+    (["--workspace", "--grid", "2000"], "postures is more than"),
+    (["--method", "fast"], "expected exact, lp or auto"),
+]
+
+
+@pytest.mark.parametrize("args,msg", BAD)
+def test_bad_flags_one_line_exit_2(args, msg, capsys):
+    assert main(["check", str(FINGER), *args]) == 2
+    err = capsys.readouterr().err
+    assert msg in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_bad_model_files(tmp_path, capsys, monkeypatch):
+    broken = tmp_path / "broken.xml"
+    broken.write_text("<mujoco><worldbody><body><joint type='hinge'/></worldbody></mujoco>")
+    none = tmp_path / "none.xml"
+    none.write_text(MIXED.replace('<actuator>', '<actuator><!--').replace('</actuator>', '--></actuator>'))
+    wrong = tmp_path / "model.txt"
+    wrong.write_text("x")
+    cases = [(broken, "MuJoCo cannot load this model"), (none, "no pulling elements"),
+             (wrong, "not a design file"), (tmp_path / "missing.xml", "no such file")]
+    for path, msg in cases:
+        code = main(["check", str(path)])
+        err = capsys.readouterr().err
+        if path is wrong:       # a .txt goes to the design reader, which refuses it in its own words
+            assert code == 2
+            continue
+        assert code == 2 and msg in err and err.count("\n") == 1, (path, err)
+    monkeypatch.setattr(M, "MAX_MODEL_BYTES", 100)
+    assert main(["check", str(FINGER)]) == 2
+    assert "MB a model file may have" in capsys.readouterr().err
+
+
+def test_ball_joint_with_tendons_needs_joints(tmp_path):
+    xml = MIXED.replace('<joint name="b" type="hinge" axis="0 1 0" range="-1 1"/>', '<joint name="b" type="ball"/>')
+    xml = xml.replace('<joint joint="b" coef="-0.5"/>', "").replace('<fixed name="p"><joint joint="b" coef="1"/>'
+                                                                    '</fixed>', "")
+    p = tmp_path / "ball.xml"
+    p.write_text(xml)
+    with pytest.raises(InputError, match="ball/free joint"):
+        check_model(p)
+    r = check_model(p, joints="a,c")
+    assert r.joint_names == ("a", "c")
+
+
+def test_sparse_decoder_on_out_of_order_rows():
+    vals = np.array([5.0, 1.0, 2.0])
+    dense = M.sparse_to_dense(vals, np.array([2, 1]), np.array([1, 0]), np.array([3, 0, 2]), (2, 4))
+    assert dense.tolist() == [[1, 0, 2, 0], [0, 0, 0, 5]]
+    r, c = M.ten_J_indices(np.array([1, 2]), np.array([0, 1]), np.array([3, 0, 2]))
+    assert list(zip(r.tolist(), c.tolist())) == [(0, 3), (1, 0), (1, 2)]
+    _ = combinations
