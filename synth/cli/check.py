@@ -132,11 +132,15 @@ def run(args) -> int:
                             + lp_text(r, jn, tn)))
         return 0
     a = analyse(d, faults=args.faults, limits=lim, all_fatal=args.all_fatal, fatal_limit=args.limit)
+    from synth.verify.tolerance import tolerance_for_check   # issue 11: radius_tolerance
+    tol_json, tol_text = tolerance_for_check(d.matrix, lim)
     if args.json:
         out = a.to_json()
         if d.joint_names or d.tendon_names:
             out = {"joint_names": list(d.joint_names), "tendon_names": list(d.tendon_names), **out}
+        out["radius_tolerance"] = tol_json
         print_json(out)
     else:
         print(check_text(a))
+        print(tol_text)
     return 0
