@@ -88,6 +88,7 @@ class ToleranceReport:
     witness: tuple[Fraction, ...] | None       # y with yᵀb'_j <= 0 for the other tendons
     capacity: float | None                     # nominal fault-tolerant capacity
     capacity_guaranteed: float | None          # lower bound for every B' within ε
+    capacity_slope: float | None               # capacity >= nominal − slope·e for every error e < ε
     cases: int                                 # (F, σ) pairs certified
     seconds: float
 
@@ -103,6 +104,7 @@ class ToleranceReport:
                 "fatal_set": None if self.fatal_set is None else [j + 1 for j in self.fatal_set],
                 "witness": None if self.witness is None else [X.fmt(q) for q in self.witness],
                 "fault_tolerant_capacity": self.capacity, "capacity_guaranteed": self.capacity_guaranteed,
+                "capacity_slope": self.capacity_slope,
                 "cases": self.cases, "seconds": round(self.seconds, 3)}
 
 
@@ -163,7 +165,7 @@ def radius_tolerance(B, tension_min: float = 0.0, tension_max: float = 1.0, leve
     k = _level(Bq) if level is None else level
     Bf = np.array([[float(q) for q in r] for r in Bq])
     if k < 0:
-        return ToleranceReport(k, None, None, None, None, None, None, None, None, 0, time.monotonic() - t0)
+        return ToleranceReport(k, None, None, None, None, None, None, None, None, None, 0, time.monotonic() - t0)
     cases = math.comb(m, k) * 2 ** n
     if cases > MAX_CASES:
         raise InputError(f"radius_tolerance: C({m}, {k})·2^{n} = {cases} failure-set/orthant cases, more than "
@@ -198,8 +200,8 @@ def radius_tolerance(B, tension_min: float = 0.0, tension_max: float = 1.0, leve
     F, sigma = best_hi.F, best_hi.sigma
     up, Bp, lvl, y = (best_hi.hi, best_hi.perturbed, _level(best_hi.perturbed), best_hi.y) \
         if best_hi.hi is not None else (None, None, None, None)
-    cap, guaranteed = _capacity(Bf, supp, k, best_lo, tension_min, tension_max)
-    return ToleranceReport(k, best_lo, up, Bp, lvl, F if Bp is not None else None, y, cap, guaranteed,
+    cap, guaranteed, slope = _capacity(Bf, supp, k, best_lo, tension_min, tension_max)
+    return ToleranceReport(k, best_lo, up, Bp, lvl, F if Bp is not None else None, y, cap, guaranteed, slope,
                            cases, time.monotonic() - t0)
 
 
@@ -275,22 +277,36 @@ def _capacity(Bf, supp, k, eps, t_min, t_max):
     root = [math.sqrt(sum(supp[i][j] for i in range(n))) for j in range(m)]
     scale = t_max * float(np.linalg.norm(Bf, axis=0).sum())
     e = float(eps)
-    low = min(r - e * t_max * sum(root[j] for j in range(m) if j not in F) - CAPACITY_REL_ERROR * scale
-              for F, r in rep.per_failure.items())
-    return rep.fault_tolerant_capacity, low
+    slopes = {F: t_max * sum(root[j] for j in range(m) if j not in F) for F in rep.per_failure}
+    low = min(r - e * slopes[F] - CAPACITY_REL_ERROR * scale for F, r in rep.per_failure.items())
+    return rep.fault_tolerant_capacity, low, max(slopes.values())
 
 
 def tolerance_text(t: ToleranceReport) -> str:
     """Lines for ``synth check``."""
     if t.epsilon is None:
         return "  radius tolerance  — (not controllable: no level to keep)"
-    L = [f"  radius tolerance  ε = {float(t.epsilon):.6g}: every nonzero b_ij may be off by less than ε (zeros "
+    pad = " " * 19
+    L = [f"  radius tolerance ε = {float(t.epsilon):.6g}: every nonzero b_ij may be off by less than ε (zeros "
          f"stay zero) and the design stays {t.level}-fault tolerant  [certified exactly, {t.cases} cases]"]
     if t.epsilon_upper is not None and t.perturbation is not None:
         fs = ", ".join(str(j + 1) for j in t.fatal_set)
-        L.append(f"                    upper side: errors of at most {float(t.epsilon_upper):.6g} lower it to "
+        L.append(f"{pad}upper side: errors of at most {float(t.epsilon_upper):.6g} lower it to "
                  f"{t.perturbed_level} (tendon(s) {fs} then fatal; checked exactly)")
     if t.capacity_guaranteed is not None:
-        L.append(f"                    fault-tolerant capacity guaranteed within ε: "
-                 f"{max(t.capacity_guaranteed, 0.0):.4g} (nominal {t.capacity:.4g})")
+        L.append(f"{pad}fault-tolerant capacity >= {t.capacity:.4g} - {t.capacity_slope:.4g}·e for errors e < ε "
+                 f"(guaranteed at e = ε: {max(t.capacity_guaranteed, 0.0):.4g})")
     return "\n".join(L)
+
+
+#: Seconds ``synth check`` gives the tolerance before reporting it as not computed.
+CHECK_TIME = 30.0
+
+
+def tolerance_for_check(matrix, limits) -> tuple[dict, str]:
+    """(JSON value, text lines) of ``radius_tolerance`` for ``synth check``; a note when too large or slow."""
+    try:
+        t = radius_tolerance(matrix, limits.tension_min, limits.tension_max, time_limit=CHECK_TIME)
+    except InputError as e:
+        return {"computed": False, "reason": str(e)}, f"  radius tolerance  not computed: {e}"
+    return {"computed": True, **t.to_json()}, tolerance_text(t)
