@@ -3,7 +3,14 @@ from __future__ import annotations
 
 import sys
 
-from synth.cli.common import finite_float, nonneg_int, print_json
+from synth.cli.common import (
+    DEFAULT_TIME_LIMIT,
+    guard_bound,
+    print_json,
+    time_limit_arg,
+    time_limit_of,
+    whole_number,
+)
 from synth.pipeline.bound import minimum_tendons
 from synth.problem.spec import ProblemSpec
 from synth.signs.exact import fmt
@@ -13,12 +20,13 @@ def register(sub) -> None:
     p = sub.add_parser("bound", help="smallest number of tendons that can tolerate F failures (proved)",
                        description="Search m = n+1, n+2, ...: the solver proves every smaller m impossible "
                                    "(exhaustive over uniform chirotopes) and a verified matrix proves m.")
-    p.add_argument("--dof", type=nonneg_int("--dof"), required=True, help="joints n")
-    p.add_argument("--faults", type=nonneg_int("--faults"), default=1, help="tendon failures to tolerate (default 1)")
-    p.add_argument("--max-tendons", type=nonneg_int("--max-tendons"), default=None,
+    p.add_argument("--dof", type=whole_number("--dof"), required=True, help="joints n")
+    p.add_argument("--faults", type=whole_number("--faults"), default=1, help="tendon failures to tolerate (default 1)")
+    p.add_argument("--max-tendons", type=whole_number("--max-tendons"), default=None,
                    help="give up above this many tendons (default dof + 2·faults + 6)")
     p.add_argument("--backend", choices=["auto", "z3", "sat"], default="auto", help="solver (auto = sat)")
-    p.add_argument("--time-limit", type=finite_float("--time-limit"), default=None, help="seconds in all")
+    p.add_argument("--time-limit", type=time_limit_arg(), default=None,
+                   help=f"seconds in all (default {DEFAULT_TIME_LIMIT:g}; 0: no limit)")
     p.add_argument("--progress", action="store_true", help="progress on stderr (default: when stderr is a terminal)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
@@ -26,11 +34,12 @@ def register(sub) -> None:
 
 def run(args) -> int:
     progress = args.progress or (sys.stderr.isatty() and not args.json)
-    spec = ProblemSpec(args.dof, faults=args.faults, max_tendons=args.max_tendons, time_limit=args.time_limit)
+    mt = guard_bound(args.dof, args.faults, args.max_tendons)
+    spec = ProblemSpec(args.dof, faults=args.faults, max_tendons=mt, time_limit=time_limit_of(args.time_limit))
     r = minimum_tendons(spec, backend=args.backend, progress=progress)
     if args.json:
         print_json(r.to_json())
-        return 0
+        return 0 if r.min_tendons is not None else 1
     n, f = r.dof, r.faults
     if r.min_tendons is not None:
         head = f"{r.min_tendons} tendons: the fewest for {n} joints to tolerate {f} failure(s)"
@@ -57,4 +66,4 @@ def run(args) -> int:
             print("  [" + "  ".join(c.rjust(cw) for c in row) + "]")
         for c in r.verification:
             print(f"  {c}")
-    return 0
+    return 0 if r.min_tendons is not None else 1

@@ -147,3 +147,143 @@ def flag_message(err: Exception) -> str:
         if len(name) > 1:
             msg = re.sub(rf"(?<![\w-]){re.escape(name)}(?![\w-])", flag, msg)
     return msg
+
+
+# ---------------------------------------------------------------- hardening: one set of flag rules
+
+def whole_number(name: str):
+    """Any whole number (the range is the problem's rule, checked once by :class:`synth.ProblemSpec`).
+
+    ``--dof 0`` and ``--dof -1`` therefore get the same message. Numbers of more than 18
+    digits are refused here (no size synth can handle needs them).
+    """
+    def conv(s: str) -> int:
+        t = s.strip()
+        if not re.fullmatch(r"[-+]?\d{1,18}", t):
+            if re.fullmatch(r"[-+]?\d+", t):
+                raise ArgumentError(f"{t} is far too large")
+            raise ArgumentError(f"expected a whole number, got {s!r}")
+        return int(t)
+    return conv
+
+
+#: The longest time budget a flag accepts (about 116 days): beyond it timers overflow
+#: (``--time-limit 1e308`` once crashed a solver thread) and no run needs more.
+MAX_TIME_LIMIT = 1e7
+#: Default time budget of the commands whose work can explode (patterns, bound, solve), in
+#: seconds; ``--time-limit 0`` removes it.
+DEFAULT_TIME_LIMIT = 600.0
+
+
+def time_limit_arg(name: str = "--time-limit"):
+    """Seconds: a positive finite number up to :data:`MAX_TIME_LIMIT`; 0 means no limit."""
+    def conv(s: str) -> float:
+        try:
+            v = float(s)
+        except ValueError:
+            raise ArgumentError(f"expected a number of seconds, got {s!r}") from None
+        if not math.isfinite(v) or v < 0:
+            raise ArgumentError(f"expected a positive number of seconds (0: no limit), got {s!r}")
+        if v > MAX_TIME_LIMIT:
+            raise ArgumentError(f"at most {MAX_TIME_LIMIT:g} seconds (about 116 days), got {s!r}; "
+                                "use 0 for no limit")
+        return v
+    return conv
+
+
+def time_limit_of(value: float | None) -> float | None:
+    """The budget a command runs with: the flag's value, 0 → none, absent → :data:`DEFAULT_TIME_LIMIT`."""
+    if value is None:
+        return DEFAULT_TIME_LIMIT
+    return None if value == 0 else value
+
+
+# ---------------------------------------------------------------- size guards (before any work)
+
+#: The exact criterion's SAT encoding has about 14 clauses per three-term Grassmann–Plücker
+#: relation (C(m, n−2)·C(m−n+2, 4) of them) and takes about 250 bytes and 30 µs a clause to
+#: build: 125 000 relations are 1.7 M clauses, ~450 MB and ~1 min before the solver starts
+#: ((5, 14) and (4, 16) fit; (6, 14), (4, 17) do not).
+MAX_GP_RELATIONS = 125_000
+#: The paper criterion is generated per failure set: C(m, f)·C(m−f, n) is its work (about
+#: 0.3 ms a unit; (6, 14, 1) is 24 024 units, 6.5 s).
+MAX_PAPER_WORK = 100_000
+#: Minors the solver's variables stand for (one Boolean each).
+MAX_MINORS = 20_000
+
+
+def _c(a: int, b: int) -> int:
+    return math.comb(a, b) if 0 <= b <= a else 0
+
+
+def search_size_problem(n: int, m: int, f: int, criterion: str) -> str | None:
+    """Why (n, m, f) is too big for the sign search (exact or paper criterion), or None."""
+    minors = _c(m, n)
+    if minors > MAX_MINORS:
+        return f"{minors:,} minors (the search handles up to {MAX_MINORS:,})"
+    if criterion == "exact":
+        gp = _c(m, n - 2) * _c(m - n + 2, 4)
+        if gp > MAX_GP_RELATIONS:
+            return (f"{gp:,} Grassmann–Plücker relations to encode (the exact search handles up to "
+                    f"{MAX_GP_RELATIONS:,}, e.g. 5 × 14 or 4 × 16)")
+    else:
+        work = _c(m, f) * _c(m - f, n)
+        if work > MAX_PAPER_WORK:
+            return (f"{work:,} failure-set × minor terms in the paper criterion (it handles up to "
+                    f"{MAX_PAPER_WORK:,}, e.g. 6 × 14 with 1 fault)")
+    return None
+
+
+def guard_patterns(n: int, m: int, f: int, criterion: str) -> None:
+    """Refuse, before any work, a classification that cannot finish in memory."""
+    why = search_size_problem(n, m, f, criterion)
+    if why:
+        raise InputError(f"--dof {n} --tendons {m}: too large to enumerate: {why}; use fewer tendons or joints")
+
+
+def guard_solve(n: int, m: int, f: int) -> None:
+    """Refuse, before any work, a design whose exact verification cannot run.
+
+    Every design is verified by the exact analysis (C(m, n−1) hyperplanes × m tendons,
+    :data:`synth.analysis.analyse.MAX_HYPERPLANE_ENTRIES`), so that is the largest size.
+    """
+    from synth.analysis.analyse import MAX_HYPERPLANE_ENTRIES
+
+    work = _c(m, n - 1) * m
+    if work > MAX_HYPERPLANE_ENTRIES:
+        raise InputError(f"--dof {n} --tendons {m}: too large: the exact verification of a design would check "
+                         f"{_c(m, n - 1):,} hyperplanes × {m} tendons (up to {MAX_HYPERPLANE_ENTRIES:,} pairs, "
+                         f"e.g. 8 × 24 or 10 × 22); use fewer tendons or joints")
+
+
+def guard_bound(n: int, f: int, max_tendons: int | None) -> int:
+    """The largest number of tendons ``bound`` may try (the search grows with m); refuse if none.
+
+    At least n + f + 1 tendons are needed (after f breaks, n + 1 must remain), so that size
+    must be searchable. Returns ``max_tendons`` (given or default n + 2f + 6) lowered to the
+    largest searchable m when it was not given; a given one above it is refused.
+    """
+    if n < 1 or f < 0:
+        return max_tendons if max_tendons is not None else n + 2 * max(f, 0) + 6   # the spec says why
+    low = n + f + 1
+    why = search_size_problem(n, low, f, "exact")
+    if why:
+        raise InputError(f"--dof {n} --faults {f}: too large: the smallest candidate, {low} tendons, has {why}")
+    top = low
+    while top < low + 200 and search_size_problem(n, top + 1, f, "exact") is None:
+        top += 1
+    if max_tendons is None:
+        return min(n + 2 * f + 6, top)
+    if max_tendons > top:
+        raise InputError(f"--max-tendons {max_tendons}: the search handles up to {top} tendons for {n} joints "
+                         f"and {f} fault(s) ({search_size_problem(n, top + 1, f, 'exact')} at {top + 1})")
+    return max_tendons
+
+
+def check_output_arg(path: str | None, flag: str, what: str):
+    """The output path checked before the work starts (see :func:`synth.problem.design.check_output_path`)."""
+    if path is None:
+        return None
+    from synth.problem.design import check_output_path
+
+    return check_output_path(path, what, flag)

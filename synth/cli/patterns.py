@@ -3,7 +3,15 @@ from __future__ import annotations
 
 import sys
 
-from synth.cli.common import finite_float, nonneg_int, print_json
+from synth.cli.common import (
+    DEFAULT_TIME_LIMIT,
+    guard_patterns,
+    nonneg_int,
+    print_json,
+    time_limit_arg,
+    time_limit_of,
+    whole_number,
+)
 from synth.criteria.exact import format_exact_criterion
 from synth.criteria.generate import format_paper_criterion
 from synth.errors import InputError
@@ -16,9 +24,9 @@ def register(sub) -> None:
     p = sub.add_parser("patterns", help="enumerate fault-tolerant minor-sign patterns (paper or exact criterion)",
                        description="Enumerate every minor-sign pattern a criterion accepts, count them and "
                                    "classify them up to tendon renumbering and global sign.")
-    p.add_argument("--dof", type=nonneg_int("--dof"), required=True, help="joints n")
-    p.add_argument("--tendons", type=nonneg_int("--tendons"), required=True, help="tendons m")
-    p.add_argument("--faults", type=nonneg_int("--faults"), default=1, help="tendon failures to tolerate (default 1)")
+    p.add_argument("--dof", type=whole_number("--dof"), required=True, help="joints n")
+    p.add_argument("--tendons", type=whole_number("--tendons"), required=True, help="tendons m")
+    p.add_argument("--faults", type=whole_number("--faults"), default=1, help="tendon failures to tolerate (default 1)")
     p.add_argument("--criterion", choices=["paper", "exact"], default="paper",
                    help="paper: the generated rational-basis criterion (sufficient); exact: chirotope + "
                         "hyperplane counts (necessary and sufficient)")
@@ -28,8 +36,8 @@ def register(sub) -> None:
                    help="plain: one solver call per labelled pattern; orbits: one per class (exact criterion)")
     p.add_argument("--limit", type=nonneg_int("--limit"), default=None,
                    help="stop after this many labelled patterns (complete: false)")
-    p.add_argument("--time-limit", type=finite_float("--time-limit"), default=None,
-                   help="seconds; return what was found with complete: false")
+    p.add_argument("--time-limit", type=time_limit_arg(), default=None,
+                   help=f"seconds (default {DEFAULT_TIME_LIMIT:g}; 0: no limit); return what was found with complete: false")
     p.add_argument("--progress", action="store_true", help="progress on stderr (default: when stderr is a terminal)")
     p.add_argument("--print-criterion", action="store_true", help="print the generated criterion first")
     p.add_argument("--show", type=nonneg_int("--show"), default=4,
@@ -71,8 +79,9 @@ def _named(r) -> dict[str, str]:
 
 
 def run(args) -> int:
-    spec = ProblemSpec(args.dof, args.tendons, faults=args.faults, time_limit=args.time_limit)
+    spec = ProblemSpec(args.dof, args.tendons, faults=args.faults, time_limit=time_limit_of(args.time_limit))
     n, m, f = spec.n, spec.m, spec.faults
+    guard_patterns(n, m, f, args.criterion)
     progress = args.progress or (sys.stderr.isatty() and not args.json)
     if args.print_criterion:
         drop = parse_drop(args.drop, n, m)

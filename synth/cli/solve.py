@@ -4,7 +4,17 @@ from __future__ import annotations
 import re
 import sys
 
-from synth.cli.common import finite_float, nonneg_int, print_json
+from synth.cli.common import (
+    DEFAULT_TIME_LIMIT,
+    check_output_arg,
+    finite_float,
+    guard_solve,
+    nonneg_int,
+    print_json,
+    time_limit_arg,
+    time_limit_of,
+    whole_number,
+)
 from synth.errors import InputError
 from synth.pipeline.solve import solve, solve_text
 from synth.problem.design import Limits, write_design
@@ -20,9 +30,9 @@ def register(sub) -> None:
         description="Design an n-joint, m-tendon manipulator that stays controllable after any f tendon breaks: "
                     "generated sign criterion, pattern search, numeric realisation with margins by sequential "
                     "LP (cvxpy + Clarabel), and an independent exact check of the result.")
-    p.add_argument("--dof", type=nonneg_int("--dof"), required=True, help="joints n")
-    p.add_argument("--tendons", type=nonneg_int("--tendons"), required=True, help="tendons m")
-    p.add_argument("--faults", type=nonneg_int("--faults"), default=1, help="broken tendons to survive (default 1)")
+    p.add_argument("--dof", type=whole_number("--dof"), required=True, help="joints n")
+    p.add_argument("--tendons", type=whole_number("--tendons"), required=True, help="tendons m")
+    p.add_argument("--faults", type=whole_number("--faults"), default=1, help="broken tendons to survive (default 1)")
     p.add_argument("--criterion", choices=["paper", "exact"], default="paper",
                    help="paper (default): Sheu & Lee's generated criterion; exact: every fault-tolerant class, "
                         "best by fault-tolerant capacity")
@@ -45,8 +55,9 @@ def register(sub) -> None:
     p.add_argument("--seed", type=nonneg_int("--seed"), default=0, help="seed of the random starts (default 0)")
     p.add_argument("--starts", type=nonneg_int("--starts"), default=None,
                    help="random starts per pattern class (default: by size)")
-    p.add_argument("--time-limit", type=finite_float("--time-limit"), default=None,
-                   help="seconds for the whole run; the best verified design so far is returned")
+    p.add_argument("--time-limit", type=time_limit_arg(), default=None,
+                   help=f"seconds for the whole run (default {DEFAULT_TIME_LIMIT:g}; 0: no limit); the best verified design "
+                        "so far is returned")
     p.add_argument("-o", "--output", default=None, help="write the design file (TOML) that synth check reads")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
@@ -65,7 +76,10 @@ def run(args) -> int:
     spec = ProblemSpec(args.dof, args.tendons, faults=args.faults,
                        limits=Limits(tension_min=args.tension_min, tension_max=args.tension_max,
                                      radius_min=args.radius_min, radius_max=args.radius_max),
-                       margin=args.margin, routing=args.routing, seed=args.seed, time_limit=args.time_limit)
+                       margin=args.margin, routing=args.routing, seed=args.seed,
+                       time_limit=time_limit_of(args.time_limit))
+    guard_solve(spec.n, spec.m, spec.faults)
+    check_output_arg(args.output, "-o", "design file")
     r = solve(spec, criterion=args.criterion, pattern=args.pattern, starts=args.starts, progress=say)
     written = None
     if args.output and r.ok:
