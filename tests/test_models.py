@@ -323,3 +323,11 @@ def test_sparse_decoder_on_out_of_order_rows():
     r, c = M.ten_J_indices(np.array([1, 2]), np.array([0, 1]), np.array([3, 0, 2]))
     assert list(zip(r.tolist(), c.tolist())) == [(0, 3), (1, 0), (1, 2)]
     _ = combinations
+
+
+def test_plot_workspace_over_two_joints(tmp_path, capsys):
+    out = tmp_path / "ws.png"
+    assert main(["plot", str(FINGER), "--workspace", "--axes", "mcp,pip", "--grid", "9", "-o", str(out)]) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and "81 postures" in capsys.readouterr().out
+    assert main(["plot", str(FINGER), "--workspace", "--axes", "mcp", "-o", str(out)]) == 2
+    assert "exactly two joints" in capsys.readouterr().err

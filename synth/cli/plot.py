@@ -27,12 +27,58 @@ def register(sub) -> None:
     p.add_argument("--tension-max", type=finite_float("--tension-max"), default=None)
     p.add_argument("--dpi", type=nonneg_int("--dpi"), default=None, help="resolution (default 130)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    g = p.add_argument_group("MuJoCo models (MODEL.xml in place of the design file)")
+    g.add_argument("--workspace", action="store_true", help="draw the level and fault-tolerant capacity over two joints")
+    g.add_argument("--axes", help="the two joints, e.g. --axes mcp,pip (the others stay at the posture)")
+    g.add_argument("--grid", type=nonneg_int("--grid"), default=41, help="points per axis (default 41)")
+    g.add_argument("--posture", help='the other joints, e.g. "dip=0.3" (default qpos0)')
+    g.add_argument("--keyframe", help="start from this keyframe")
+    g.add_argument("--joints", help="rows analysed (default all hinge/slide joints)")
     p.set_defaults(func=run)
 
 
+def run_model(args) -> int:
+    from synth.models.check import select
+    from synth.models.mujoco import parse_names, parse_posture, read_model
+    from synth.models.workspace import map_workspace
+    from synth.report.workspace import plot_workspace
+
+    if not args.workspace:
+        raise InputError("plotting a MuJoCo model needs --workspace --axes j1,j2")
+    axes = parse_names(args.axes, "--axes") if args.axes else None
+    if not axes or len(axes) != 2:
+        raise InputError("--axes: name exactly two joints, e.g. --axes mcp,pip")
+    if not 2 <= args.grid <= 400:
+        raise InputError(f"--grid: expected 2 to 400 points per axis, got {args.grid}")
+    tm = read_model(args.design)
+    q = tm.posture(parse_posture(args.posture), args.keyframe)
+    rows, cols, _ = select(tm, parse_names(args.joints, "--joints") if args.joints else None, q)
+    ax = [tm.joint_index(a, "--axes") for a in axes]
+    lo = Limits()
+    if args.tension_min is not None or args.tension_max is not None:
+        lo = Limits(tension_min=lo.tension_min if args.tension_min is None else args.tension_min,
+                    tension_max=lo.tension_max if args.tension_max is None else args.tension_max)
+    lo = lo.validate("--tension-min/--tension-max")
+    ws = map_workspace(tm, rows, cols, q, grid=args.grid, sample_rows=ax, t_min=lo.tension_min,
+                       t_max=lo.tension_max, faults=1 if args.faults is None else args.faults, analyse_worst=False)
+    r = plot_workspace(ws, args.output, dpi=args.dpi or 130)
+    if args.json:
+        print_json({"path": r.path, "kind": "workspace", "width": r.width, "height": r.height,
+                    "panels": list(r.panels), "postures": ws.count})
+    else:
+        print(f"wrote {r.path} ({r.width}×{r.height} px): {', '.join(r.panels)} over {', '.join(axes)}, "
+              f"{ws.count} postures")
+    return 0
+
+
 def run(args) -> int:
+    from synth.models.mujoco import is_model_path
     from synth.report.plot import DPI, KINDS, plot
 
+    if is_model_path(args.design):
+        return run_model(args)
+    if args.workspace:
+        raise InputError("--workspace needs a MuJoCo model (.xml, .mjcf or .mjb)")
     d = design_from_args(args)
     if args.kind not in KINDS:
         raise InputError(f"--kind: expected one of {', '.join(KINDS)}, got {args.kind!r}")
