@@ -1,0 +1,88 @@
+"""Benchmark: the realisability atlas, and the literature's counts of non-realisable classes.
+
+Two tables, in one run:
+
+1. *Atlases* — ``synth patterns --criterion exact --realise`` for each case:
+   classes, realised, refuted, undecided (each class decided or reported as
+   such), labelled patterns, seconds (classification and decisions, each
+   inside the row's time limit), peak memory of the process so far.
+2. *Reorientation classes* (uniform oriented matroids up to relabelling,
+   global sign and reorientation, :func:`synth.atlas.reorientation_classes`),
+   each decided: the literature's counts are rank 3 on 8 elements 135 (all
+   realisable), rank 4 on 8: 2628 (24 not realisable), rank 3 on 9: 4382 (1
+   not realisable, Ringel's). Computed here, not quoted: the table prints
+   what was found.
+
+    python benchmarks/bench_atlas.py                         # everything, 600 s per row
+    python benchmarks/bench_atlas.py --cases "3,8,1" --orientations "3,8"   # shorter
+"""
+from __future__ import annotations
+
+import argparse
+import resource
+import time
+
+
+def peak_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def table(head, rows):
+    w = [max(len(str(x[i])) for x in rows + [head]) for i in range(len(head))]
+    print("  ".join(str(v).ljust(w[i]) if i in (0, len(head) - 1) else str(v).rjust(w[i]) for i, v in enumerate(head)))
+    print("  ".join("-" * k for k in w))
+    for x in rows:
+        print("  ".join(str(v).ljust(w[i]) if i in (0, len(head) - 1) else str(v).rjust(w[i]) for i, v in enumerate(x)))
+
+
+def main(argv=None):
+    from synth.atlas import build_atlas, decide
+    from synth.atlas.reorientation import reorientation_classes
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--time-limit", type=float, default=600.0, help="seconds per row (default 600)")
+    ap.add_argument("--cases", default="3,8,1;4,8,1;3,9,2;3,9,1;4,9,1", help="n,m,f;... atlases")
+    ap.add_argument("--orientations", default="3,8;4,8;3,9", help="n,m;... reorientation classes ('' for none)")
+    a = ap.parse_args(argv)
+
+    rows = []
+    for case in [c for c in a.cases.split(";") if c]:
+        n, m, f = (int(v) for v in case.split(","))
+        t = time.monotonic()
+        at = build_atlas(n, m, f, time_limit=a.time_limit)
+        el = time.monotonic() - t
+        note = "complete" if at.complete else \
+            (f"classification stopped by time at {at.classes:,} classes" if not at.classification_complete
+             else f"stopped by {at.stopped_by or 'limits'}")
+        rows.append((f"({n},{m},{f})", f"{at.classes:,}", f"{at.realisable_classes:,}", f"{at.nonrealisable_classes:,}",
+                     f"{at.undecided_classes:,}", f"{at.labelled:,}", f"{at.nonrealisable_count:,}", f"{el:.1f}",
+                     f"{peak_mb():.0f}", note))
+        print(f"# {rows[-1]}", flush=True)
+    if rows:
+        table(("case", "classes", "realised", "refuted", "undecided", "labelled", "labelled refuted", "seconds",
+               "peak MB", "note"), rows)
+        print()
+
+    rows = []
+    for case in [c for c in a.orientations.split(";") if c]:
+        n, m = (int(v) for v in case.split(","))
+        t = time.monotonic()
+        rc = reorientation_classes(n, m, time_limit=a.time_limit)
+        te = time.monotonic() - t
+        real = cert = und = 0
+        for x in rc.representatives:
+            d = decide(x, n, m, time_limit=60.0)
+            real += d.status == "matrix"
+            cert += d.status == "certificate"
+            und += d.status == "undecided"
+        el = time.monotonic() - t
+        rows.append((f"rank {n}, {m} elements", rc.kind, f"{sum(rc.members):,}", f"{len(rc.representatives):,}",
+                     f"{real:,}", f"{cert:,}", f"{und:,}", "yes" if rc.complete else "no", f"{te:.1f}", f"{el:.1f}",
+                     f"{peak_mb():.0f}", ""))
+        print(f"# {rows[-1]}", flush=True)
+    if rows:
+        table(("oriented matroids", "enumerated", "their classes", "reorientation classes", "realised", "refuted",
+               "undecided", "complete", "enum s", "total s", "peak MB", ""), rows)
+
+
+if __name__ == "__main__":
+    main()
