@@ -1,5 +1,7 @@
-"""``synth export``: write a design as a MuJoCo model (MJCF)."""
+"""``synth export``: write a design as a MuJoCo model (MJCF); and the mechanism flags of ``synth solve``."""
 from __future__ import annotations
+
+import sys
 
 from synth.cli.common import add_design_args, design_from_args, finite_float, print_json
 from synth.errors import InputError
@@ -78,3 +80,122 @@ def run(args) -> int:
         if loaded:
             print(f"  {loaded}")
     return 0
+
+
+# ------------------------------------------------ synth solve --radii/--grid/--tolerance (issue 11)
+def add_buildable_args(p) -> None:
+    """The mechanism flags of ``synth solve``: buildable pulley sizes and tolerance to manufacturing error."""
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--radii", default=None, metavar="R1,R2,...",
+                   help="buildable pulley sizes: every entry 0 or ± one of these (exact: 0.1 is 1/10); the best "
+                        "fault-tolerant capacity under that restriction, verified exactly")
+    g.add_argument("--grid", default=None, metavar="G",
+                   help="buildable pulley sizes: every entry a multiple of G with |b| <= --radius-max")
+    p.add_argument("--tolerance", type=finite_float("--tolerance"), default=None, metavar="EPS",
+                   help="require a design that keeps its fault tolerance for every error < EPS of each nonzero "
+                        "entry (certified by radius_tolerance; re-solved with larger margins/other seeds if not)")
+
+
+def buildable_requested(args) -> bool:
+    return any(getattr(args, k, None) is not None for k in ("radii", "grid", "tolerance"))
+
+
+def _catalogue(args, spec):
+    from synth.realise.discrete import grid_catalogue, radii_catalogue
+
+    L = spec.limits
+    if args.radii is not None:
+        return radii_catalogue(args.radii, L.radius_min, L.radius_max)
+    if args.grid is not None:
+        return grid_catalogue(args.grid, L.radius_max, L.radius_min)
+    return None
+
+
+def run_buildable(args, r, spec, rerun, say) -> int:
+    """After ``solve``: tolerance re-solves, discrete sizes, report and -o. ``rerun(spec)`` solves again."""
+    import dataclasses
+    import time as _time
+
+    from synth.pipeline.solve import solve_text
+    from synth.problem.design import Design, write_design
+    from synth.realise.discrete import discrete_text, discretise
+    from synth.verify.tolerance import TOLERANCE_ATTEMPTS, radius_tolerance, tolerance_text
+
+    t0 = _time.monotonic()
+    cat = _catalogue(args, spec)        # validated before any long work would be wasted
+    eps = args.tolerance
+    if eps is not None and not eps > 0:
+        raise InputError(f"--tolerance: expected a positive error bound, got {eps:g}")
+    L = spec.limits
+    lines, out, ok = [], {}, r.ok
+    tol = None
+    if ok and eps is not None and cat is None:
+        tol = radius_tolerance(r.matrix, L.tension_min, L.tension_max)
+        tries = [(4 ** a, spec.seed + a) for a in range(1, TOLERANCE_ATTEMPTS)]
+        for factor, seed in tries:
+            if tol.epsilon is not None and tol.epsilon > eps:
+                break
+            if spec.time_limit is not None and _time.monotonic() - t0 > spec.time_limit:
+                break
+            if say:
+                say(f"tolerance {float(tol.epsilon or 0):.4g} <= {eps:g}: solving again with margin x{factor}, "
+                    f"seed {seed}")
+            r2 = rerun(dataclasses.replace(spec, margin=spec.delta * factor, seed=seed))
+            if r2.ok:
+                t2 = radius_tolerance(r2.matrix, L.tension_min, L.tension_max)
+                if (t2.epsilon or 0) > (tol.epsilon or 0):
+                    r, tol = r2, t2
+    final = r.design() if r.ok else None
+    disc = None
+    if ok and cat is not None:
+        disc = discretise(r.matrix, r.faults, cat, L.tension_min, L.tension_max, time_limit=spec.time_limit,
+                          seed=spec.seed, continuous_capacity=r.fault_tolerant_capacity, progress=say)
+        out["discrete"] = disc.to_json()
+        lines.append(discrete_text(disc))
+        ok = disc.ok
+        final = Design(matrix=disc.matrix, faults=r.faults, limits=r.limits,
+                       name=f"synth solve: {r.dof} joints, {r.tendons} tendons, {r.faults}-fault tolerant, "
+                            f"{cat.label}") if ok else None
+        if ok and eps is not None:
+            tol = radius_tolerance(disc.matrix, L.tension_min, L.tension_max)
+    if final is not None and tol is None:
+        tol = radius_tolerance(final.matrix, L.tension_min, L.tension_max)
+    if tol is not None:
+        out["radius_tolerance"] = tol.to_json()
+        lines.append(tolerance_text(tol))
+        if eps is not None and not (tol.epsilon is not None and tol.epsilon > eps):
+            ok = False
+            lines.append(f"  not met: --tolerance {eps:g} asked, the best certified tolerance found is "
+                         f"{float(tol.epsilon or 0):.6g}")
+    written = None
+    if args.output and ok and final is not None:
+        note = f"buildable sizes {cat.label}; " if cat is not None else ""
+        write_design(final, args.output,
+                     comment=f"written by synth solve --dof {r.dof} --tendons {r.tendons} --faults {r.faults} "
+                             f"--seed {r.seed}\n{note}verified exactly: "
+                             f"{disc.fault_tolerance if disc else r.fault_tolerance}-fault tolerant, "
+                             f"fault-tolerant capacity "
+                             f"{(disc.fault_tolerant_capacity if disc else r.fault_tolerant_capacity):.6g}"
+                             + (f"; radius tolerance {float(tol.epsilon):.6g}" if tol and tol.epsilon else ""))
+        written = args.output
+    if args.json:
+        js = r.to_json()
+        js.update(out)
+        js["written"] = written
+        js["ok"] = ok
+        print_json(js)
+    else:
+        print(solve_text(r, None if disc else written))
+        print("\n".join(lines))
+        if written and disc:
+            print(f"  written           {written}  (the buildable design; read it back with: synth check {written})")
+    if args.output and not ok:
+        sys.stderr.write(f"synth solve: no design meets the request, so {args.output} was not written\n")
+    return 0 if ok else 1
+
+
+def check_buildable_args(args, spec) -> None:
+    """Validate --radii/--grid/--tolerance before the long work (one-line errors, exit 2)."""
+    _catalogue(args, spec)
+    if args.tolerance is not None and not args.tolerance > 0:
+        raise InputError(f"--tolerance: expected a positive error bound, got {args.tolerance:g}")

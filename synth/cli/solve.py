@@ -19,6 +19,7 @@ from synth.errors import InputError
 from synth.pipeline.solve import solve, solve_text
 from synth.problem.design import Limits, write_design
 from synth.problem.spec import ProblemSpec
+from synth.cli.export import add_buildable_args, buildable_requested, check_buildable_args, run_buildable
 
 _NEGATIVE_OR_MASK = re.compile(r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$|^-[-+0*;,\s]+$")
 
@@ -64,6 +65,7 @@ def register(sub) -> None:
     # let "--routing -+0;..." through: argparse takes any "-..." for an option unless it looks like a
     # negative number, so masks (only + - 0 * ; , and spaces) are treated like one
     p._negative_number_matcher = _NEGATIVE_OR_MASK
+    add_buildable_args(p)             # --radii/--grid/--tolerance (issue 11)
     p.set_defaults(func=run)
 
 
@@ -80,7 +82,12 @@ def run(args) -> int:
                        time_limit=time_limit_of(args.time_limit))
     guard_solve(spec.n, spec.m, spec.faults)
     check_output_arg(args.output, "-o", "design file")
+    if buildable_requested(args):
+        check_buildable_args(args, spec)
     r = solve(spec, criterion=args.criterion, pattern=args.pattern, starts=args.starts, progress=say)
+    if buildable_requested(args):
+        return run_buildable(args, r, spec, lambda s: solve(s, criterion=args.criterion, pattern=args.pattern,
+                                                             starts=args.starts, progress=say), say)
     written = None
     if args.output and r.ok:
         write_design(r.design(), args.output,

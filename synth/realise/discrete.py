@@ -445,3 +445,27 @@ def exhaustive(n: int, m: int, faults: int, catalogue: Catalogue, tension_min: f
     M = tuple(tuple(vals_exact[int(grid[c][i])] for c in best) for i in range(n))
     return _verified(M, catalogue, faults, tension_min, tension_max, None, ev.count, time.monotonic() - t0,
                      "exhaustive")
+
+
+def discrete_text(d: DiscreteResult) -> str:
+    """Lines for ``synth solve --radii/--grid``."""
+    M = d.matrix
+    cells = [[X.fmt(q) for q in r] for r in M]
+    w = max(len(c) for r in cells for c in r)
+    L = [f"  buildable sizes   {d.catalogue.label}: every entry 0 or ± a listed size"]
+    L += ["      [ " + "  ".join(c.rjust(w) for c in r) + " ]" for r in cells]
+    status = "verified exactly" if d.verified else "NOT verified"
+    if d.fault_tolerance >= d.faults:
+        L.append(f"                    {d.fault_tolerance}-fault tolerant [{status}]; fault-tolerant capacity "
+                 f"{d.fault_tolerant_capacity:.4g} (radius {d.capacity_radius:.4g} with no failure)")
+    else:
+        L.append(f"                    no {d.faults}-fault-tolerant design found with these sizes (best level "
+                 f"{d.fault_tolerance}) [{status}]")
+    if d.continuous_capacity is not None:
+        g = d.given_up
+        word = "given up" if g >= 0 else "gained (the discrete search found a better optimum)"
+        L.append(f"                    against the unrestricted design's {d.continuous_capacity:.4g}: "
+                 f"{abs(g):.4g} {word}")
+    L.append(f"                    search: rounding + exact-checked local search, {d.evaluations} evaluations, "
+             f"{d.seconds:.2f} s ({d.stopped})")
+    return "\n".join(L)

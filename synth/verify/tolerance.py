@@ -299,6 +299,8 @@ def tolerance_text(t: ToleranceReport) -> str:
     return "\n".join(L)
 
 
+#: ``synth solve --tolerance``: solves tried (the first, then larger minor margins ×4, ×16, … and new seeds).
+TOLERANCE_ATTEMPTS = 4
 #: Seconds ``synth check`` gives the tolerance before reporting it as not computed.
 CHECK_TIME = 30.0
 
