@@ -1,0 +1,351 @@
+"""Time-budgeted global search for the strongest design when no sign pattern is fixed.
+
+:func:`global_search` is what :func:`synth.pipeline.solve.solve` runs at sizes whose
+pattern classes cannot be listed in seconds ("direct" mode). It is a multi-start over a
+**fixed candidate sequence**, each candidate polished by the sequential-LP / SQP realiser
+(:func:`synth.realise.realise` with no pattern, so the polish may cross onto
+non-uniform sign patterns: zero minors are allowed, and every result is then checked by the
+exact analysis below):
+
+0. *screen* — structured candidates (:mod:`synth.realise.structured`: Sylvester–Hadamard
+   rows, the moment-curve start and its projection onto the faces of the radius box, random
+   balanced ±1 vertices of the box, cyclic designs) are ranked by the float fault-tolerant
+   capacity; the best of them is checked exactly as it is (a ±1 matrix is exact), so that a
+   verified design exists after the first second;
+1. *structured polish* — the best STRUCTURED_KEEP screened candidates, polished;
+2. *alternating polish* / *random polish*, interleaved — starts with the alternating
+   chirotope (every one maximally fault tolerant; the only ones that reach f ≥ 2 reliably)
+   and uniform random matrices (often better for f = 1), polished.
+
+**Determinism and "more time never gives a worse design".** The sequence depends only on
+(n, m, f, limits, mask, seed). A step either completes — then its result is a deterministic
+function of the seed — or is cut by the deadline, and then its result is discarded. The
+best design is the best exact result over the completed steps, ties kept by the earlier
+step, so a longer budget runs a superset (a longer prefix) of the same steps and can only
+return the same design or a better one.
+
+**Exact check of every candidate.** A candidate counts only if its exact minor signs give
+fault-tolerance level ≥ f (:func:`synth.signs.chirotope.fault_tolerance_from_signs` on the
+signs of :func:`synth.signs.minors.compute_minors`) and its figures are those of
+:func:`synth.analysis.capacity.capacity_profile` with those exact signs. The caller
+(``solve``) re-verifies the winner independently.
+
+:func:`capacity_upper_bound` gives a bound no design within the limits can beat (see its
+docstring), so ``solve`` can report the gap.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+from fractions import Fraction
+from itertools import product
+from math import comb
+from typing import Callable
+
+import numpy as np
+
+from synth.problem.design import Limits
+from synth.problem.spec import ProblemSpec, as_problem
+from synth.realise import structured as ST
+from synth.status import Status
+
+
+@dataclass(frozen=True)
+class SearchSettings:
+    """The candidate schedule of :func:`global_search` (defaults in one place)."""
+
+    #: Structured candidates polished after the screening (best screening figure first).
+    structured_keep: int = 3
+    #: Random balanced ±1 vertices and cyclic designs screened (each kind).
+    pool: int = 512
+    #: Alternating + uniform random starts polished after the structured ones; None: by size
+    #: (:meth:`random_starts_for`).
+    random_starts: int | None = None
+    #: Seconds for the whole search when the caller gives no time limit (the schedule normally
+    #: ends well before; this only bounds a very slow machine).
+    default_budget: float = 300.0
+
+    #: Float elements (matrices × hyperplanes × tendons) screened at most: the pool shrinks at
+    #: large sizes so that the screening takes seconds ((7, 16): 8008 hyperplanes × 16 tendons).
+    screen_elements: int = 10_000_000
+
+    def random_starts_for(self, n: int, m: int) -> int:
+        """Polished random starts (alternating and uniform, interleaved) for an n × m problem."""
+        if self.random_starts is not None:
+            return self.random_starts
+        work = comb(m, n - 1) * m          # facet rows x tendons: the cost of one evaluation
+        if work <= 1_000:
+            return 8
+        if work <= 3_000:
+            return 4
+        if work <= 20_000:
+            return 2
+        return 1
+
+    def pool_for(self, n: int, m: int) -> int:
+        """Random vertices (and cyclic designs) screened for an n × m problem."""
+        per = comb(m, n - 1) * m
+        return max(8, min(self.pool, self.screen_elements // max(1, 2 * per)))
+
+
+DEFAULT_SETTINGS = SearchSettings()
+
+
+@dataclass(frozen=True)
+class StepRecord:
+    """One step of the schedule: what it started from and what it gave (exact figures)."""
+
+    index: int                      # 0-based position in the schedule
+    kind: str                       # "screen" | "structured" | "alternating" | "random"
+    source: str                     # where the start came from
+    start_capacity: float | None    # float screening figure of the start (user units)
+    fault_tolerance: int | None     # exact level of the result
+    fault_tolerant_capacity: float | None
+    seconds: float
+    completed: bool
+    improved: bool = False
+
+
+@dataclass(frozen=True)
+class GlobalSearchResult:
+    """Best design over the completed steps (``best`` is a realisation with an exact matrix)."""
+
+    best: object | None             # synth.realise.Realisation
+    steps: tuple[StepRecord, ...]
+    planned: int                    # steps in the full schedule
+    completed: int                  # steps completed (a prefix of the schedule)
+    bound: float | None             # capacity_upper_bound for these limits
+    seconds: float
+
+    @property
+    def complete(self) -> bool:
+        return self.completed == self.planned
+
+
+# ------------------------------------------------------------------ exact figures
+def exact_figures(M, n: int, m: int, faults: int, limits: Limits):
+    """(fault-tolerance level, capacity report, minor margin) of an exact matrix, all decided exactly."""
+    from synth.analysis.capacity import capacity_profile
+    from synth.signs.chirotope import fault_tolerance_from_signs
+    from synth.signs.minors import compute_minors
+
+    Bx = [list(r) for r in M]
+    Bf = np.array([[float(q) for q in r] for r in M])
+    mn = compute_minors(Bx, Bf)
+    level = fault_tolerance_from_signs(mn.signs, n, m)
+    cap = capacity_profile(Bf, limits.tension_min, limits.tension_max, faults, mn.values, mn.signs)
+    return level, cap, float(np.abs(mn.values).min())
+
+
+def _exact_matrix(Bf: np.ndarray, R: Fraction) -> tuple[tuple[Fraction, ...], ...]:
+    """A screened candidate (units of r_max, entries in [−1, 1]) as an exact matrix in user units;
+    ±1 and 0 stay exact, other entries are read by their shortest decimal and clipped to ±R."""
+    from synth.signs.exact import to_fraction
+
+    rows = []
+    for r in Bf:
+        row = []
+        for x in r:
+            q = Fraction(int(x)) if float(x) in (-1.0, 0.0, 1.0) else to_fraction(float(x))
+            row.append(max(-Fraction(1), min(Fraction(1), q)) * R)
+        rows.append(tuple(row))
+    return tuple(rows)
+
+
+# ------------------------------------------------------------------ upper bound
+def capacity_upper_bound(n: int, m: int, faults: int, limits: Limits = Limits(), radius_max: float = 1.0,
+                         mask: np.ndarray | None = None) -> float:
+    """An upper bound on the fault-tolerant capacity of every n × m matrix with |b_ij| ≤ r_max
+    (and the routing mask's zeros), tensions in [t_min, t_max].
+
+    Derivation (a mean-width relaxation). If the ball of radius ρ lies in the zonotope Z_F of
+    the tendons left after the failures F, then ρ ≤ h_F(u) for every unit u, where
+    h_F(u) = Σ_{j∉F} c_j(u) and c_j(u) = max(t_max·uᵀb_j, t_min·uᵀb_j). The worst F for u
+    removes the f largest positive c_j(u), which is at least f/m of Σ_j c_j(u) when that is
+    positive, so min_F h_F(u) ≤ (1 − f/m)·h(u) for every u (also when h(u) ≤ 0). Average over
+    any symmetric set of directions ±u_k with weights w_k/2 (Σ w_k = 1):
+    c_j(u) + c_j(−u) = (t_max − t_min)|uᵀb_j|, so
+
+        ρ_f ≤ (1 − f/m)(t_max − t_min) Σ_j Σ_k (w_k/2)|u_kᵀb_j|
+            ≤ (1 − f/m)(t_max − t_min) Σ_j max_{v ∈ vertices of column j's box} Σ_k (w_k/2)|u_kᵀv|
+
+    (a convex function of b_j is largest at a vertex of its box). The weights over the
+    directions with entries in {−1, 0, 1} (at most three nonzero for n > 7) are chosen by an
+    LP; the bound is then recomputed from those weights directly, so it holds whatever the LP
+    solver's accuracy. It is loose (a mean width, not a minimum), but correct.
+    """
+    from scipy.optimize import linprog
+
+    R = float(radius_max)
+    dt = float(limits.tension_max) - float(limits.tension_min)
+    if faults >= m:
+        return 0.0
+    dirs = [d for d in product((-1, 0, 1), repeat=n) if any(d)]
+    dirs = [d for d in dirs if next(x for x in d if x) > 0]                 # one of ±u
+    if n > 7:
+        dirs = [d for d in dirs if sum(map(abs, d)) <= 3]
+    U = np.array(dirs, float)
+    U /= np.linalg.norm(U, axis=1)[:, None]
+    # column boxes: free entries in [−R, R], masked zeros 0, masked sides [0, R] / [−R, 0]
+    boxes: dict[tuple, int] = {}
+    for j in range(m):
+        key = tuple("*" if mask is None else str(mask[i, j]) for i in range(n))
+        boxes[key] = boxes.get(key, 0) + 1
+    verts = {}
+    for key in boxes:
+        opts = [{"*": (-R, R), "0": (0.0,), "+": (0.0, R), "-": (-R, 0.0)}[c] for c in key]
+        verts[key] = np.array(list(product(*opts)), float)
+    keys = list(boxes)
+    K = len(U)
+    nb = len(keys)
+    # LP: min Σ_b count_b·t_b  s.t.  Σ_k w_k |u_k·v|/2 − t_b ≤ 0 (v vertex of box b), Σ w = 1, w ≥ 0
+    A, rhs = [], []
+    for b, key in enumerate(keys):
+        Vb = np.abs(verts[key] @ U.T) / 2.0                                 # (V, K)
+        row = np.zeros((len(Vb), K + nb))
+        row[:, :K] = Vb
+        row[:, K + b] = -1.0
+        A.append(row)
+        rhs.append(np.zeros(len(Vb)))
+    c = np.concatenate([np.zeros(K), np.array([boxes[k] for k in keys], float)])
+    res = linprog(c, A_ub=np.vstack(A), b_ub=np.concatenate(rhs), A_eq=np.concatenate([np.ones(K), np.zeros(nb)])[None],
+                  b_eq=[1.0], bounds=[(0, None)] * (K + nb), method="highs")
+    w = np.full(K, 1.0 / K) if res.status != 0 else np.clip(res.x[:K], 0.0, None)
+    w = w / w.sum()
+    total = sum(boxes[key] * float((np.abs(verts[key] @ U.T) / 2.0 @ w).max()) for key in keys)
+    return (1.0 - faults / m) * dt * total * (1.0 + 1e-12)
+
+
+# ------------------------------------------------------------------ the search
+def _schedule(n, m, faults, limits, mask, seed, settings: SearchSettings, rmin: float):
+    """Screened structured candidates and the list of polish starts, deterministic for a seed."""
+    rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x9E12]))
+    parts, sources = [], []
+
+    def add(X, src):
+        X = np.asarray(X, float)
+        if rmin > 0:        # nonzero entries at least r_min (units of r_max); zeros only where masked
+            small = (np.abs(X) < rmin) & ((mask != "0")[None] if mask is not None else True)
+            X = np.where(small, np.where(X >= 0, rmin, -rmin), X)
+        parts.append(X)
+        sources.extend([src] * len(X))
+
+    add(ST.hadamard_starts(n, m, mask), "hadamard")
+    cheb = ST.chebyshev_starts(n, m, rmin)
+    add(ST._apply_mask(cheb[1:], mask) if mask is not None else cheb, "chebyshev" if mask is None else "faces")
+    pool = settings.pool_for(n, m)
+    add(ST.vertex_pool(n, m, pool, rng, mask), "vertex")
+    add(ST.cyclic_pool(n, m, pool, rng, mask), "cyclic")
+    X = np.concatenate(parts)
+    tr = limits.tension_min / limits.tension_max
+    top = ST.screen(X, sources, faults, tr, 1.0, settings.structured_keep)
+    k = settings.random_starts_for(n, m)
+    alt = ST.alternating_starts(n, m, k, rng)
+    if mask is not None:
+        alt = np.where(mask[None] == "0", 0.0, alt)
+    low = max(rmin, 0.2)
+    uni = rng.uniform(low, 1.0, (k, n, m)) * np.where(rng.random((k, n, m)) < 0.5, -1.0, 1.0)
+    if mask is not None:
+        uni = ST._apply_mask(np.sign(uni), mask) * np.abs(uni)
+    starts = [("structured", c.source, c.matrix, c.score) for c in top]
+    for i in range(k):
+        starts.append(("alternating", "alternating", alt[i], None))
+        if faults < 2:          # uniform random matrices seldom reach f >= 2; alternating ones always start there
+            starts.append(("random", "uniform", uni[i], None))
+    return top, starts, len(X)
+
+
+def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings: SearchSettings = DEFAULT_SETTINGS,
+                  progress: Callable[[str], None] | None = None, **problem_fields) -> GlobalSearchResult:
+    """The strongest f-fault-tolerant design found by the fixed schedule within the time limit.
+
+    ``problem`` is a :class:`synth.problem.spec.ProblemSpec` (or n, with m and its fields as
+    keywords, as for :func:`synth.realise.realise`); no pattern is fixed. Its ``time_limit``
+    (default ``settings.default_budget``) bounds the whole search; the best design over the
+    completed steps is returned (see the module docstring for why a longer limit never gives
+    a worse one). ``best`` is None only if no step produced an f-fault-tolerant matrix.
+
+    Examples
+    --------
+    >>> g = global_search(2, 5, faults=1, settings=SearchSettings(structured_keep=1, random_starts=0, pool=16))
+    >>> g.best.fault_tolerant_capacity <= g.bound, g.completed == g.planned
+    (True, True)
+    """
+    from synth.realise import Realisation, realise
+
+    t0 = time.monotonic()
+    spec = as_problem(problem, m, **problem_fields)
+    say = progress or (lambda s: None)
+    n, m, faults, limits = spec.n, spec.m, spec.faults, spec.limits
+    budget = settings.default_budget if spec.time_limit is None else float(spec.time_limit)
+    deadline = t0 + budget
+    mask = spec.mask
+    R = float(limits.radius_max)
+    Rq = Fraction(repr(R))
+    rmin = float(limits.radius_min) / R
+    scale = R * float(limits.tension_max)
+    bound = capacity_upper_bound(n, m, faults, limits, R, mask)
+    steps: list[StepRecord] = []
+    best = None                 # (capacity, Realisation)
+
+    def consider(M, kind, source, start_cap, t1, iters=0, msg=""):
+        nonlocal best
+        level, cap, mg = exact_figures(M, n, m, faults, limits)
+        ok = level >= faults and _in_limits(M, Rq, Fraction(repr(float(limits.radius_min))), mask)
+        ftc = cap.fault_tolerant_capacity if ok else None
+        improved = ok and (best is None or ftc > best[0])
+        if improved:
+            best = (ftc, Realisation(status=Status.REALISED, dof=n, tendons=m, pattern={}, matrix=M,
+                                     minor_margin=mg, capacity_radius=cap.capacity_radius,
+                                     fault_tolerant_capacity=ftc, torque_box_scale=None, objective="capacity",
+                                     faults=faults, limits=limits, seed=spec.seed, starts_tried=len(steps) + 1,
+                                     iterations=iters, seconds=time.monotonic() - t0,
+                                     message=msg or f"global search, {kind} start"))
+        steps.append(StepRecord(len(steps), kind, source, start_cap, level, ftc, time.monotonic() - t1, True,
+                                improved))
+        return ftc
+
+    t1 = time.monotonic()
+    top, starts, screened = _schedule(n, m, faults, limits, mask, spec.seed, settings, rmin)
+    planned = 1 + len(starts)
+    if top:
+        c = top[0]
+        consider(_exact_matrix(c.matrix, Rq), "screen", c.source, c.score * scale, t1)
+        say(f"screened {screened} structured candidates: best {c.source}, "
+            f"fault-tolerant capacity {c.score * scale:.4g}")
+    else:
+        steps.append(StepRecord(0, "screen", "", None, None, None, time.monotonic() - t1, True))
+    for kind, source, X0, sc in starts:
+        if time.monotonic() >= deadline:
+            break
+        t1 = time.monotonic()
+        sub = replace(spec, time_limit=max(1e-3, deadline - time.monotonic()))
+        r = realise({}, sub, starts=1, initial=[np.asarray(X0) * R])
+        sc_user = None if sc is None else sc * scale
+        if time.monotonic() >= deadline:          # cut by the deadline: not a deterministic result
+            steps.append(StepRecord(len(steps), kind, source, sc_user, None, None, time.monotonic() - t1, False))
+            break
+        if r.matrix is not None and r.status == Status.REALISED:
+            v = consider(r.matrix, kind, source, sc_user, t1, r.iterations, r.message)
+        else:
+            steps.append(StepRecord(len(steps), kind, source, sc_user, None, None, time.monotonic() - t1, True))
+            v = None
+        say(f"start {len(steps) - 1}/{planned - 1} ({kind}): "
+            + ("no f-fault-tolerant matrix" if v is None else f"fault-tolerant capacity {v:.4g}")
+            + (f"; best {best[0]:.4g}" if best else ""))
+    done = sum(1 for s in steps if s.completed)
+    return GlobalSearchResult(None if best is None else best[1], tuple(steps), planned, done, bound,
+                              time.monotonic() - t0)
+
+
+def _in_limits(M, R: Fraction, rmin: Fraction, mask) -> bool:
+    """Exact: |b_ij| ≤ r_max, nonzero |b_ij| ≥ r_min, and the mask's zeros and sides."""
+    for i, row in enumerate(M):
+        for j, q in enumerate(row):
+            if abs(q) > R or (q != 0 and abs(q) < rmin):
+                return False
+            if mask is not None:
+                ch = mask[i, j]
+                if (ch == "0" and q != 0) or (ch == "+" and q <= 0) or (ch == "-" and q >= 0):
+                    return False
+    return True
