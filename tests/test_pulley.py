@@ -21,6 +21,7 @@ from synth import load_design  # noqa: E402
 from synth.cli.main import main  # noqa: E402
 from synth.errors import InputError  # noqa: E402
 from synth.pipeline.solve import solve  # noqa: E402
+from synth.problem.design import write_design  # noqa: E402
 from synth.report.mjcf import (  # noqa: E402
     MAX_JOINT_RANGE_DEG,
     WRAP_HALF_ANGLE_DEG,
@@ -212,3 +213,43 @@ def test_cli_export_pulley_default_fixed_option_and_errors(tmp_path, capsys):
     assert main(["export", str(ROOT / "problems" / "fig2.toml"), "--mjcf", str(bad), "--tendon-model", "fixed",
                  "--scale", "0.01"]) == 2
     assert "--scale" in capsys.readouterr().err and not bad.exists()
+
+
+def _check_json(argv, capsys):
+    import json
+    assert main(["check", *argv, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+@pytest.mark.parametrize("source", ["fig2", "paper_3dof", "solve"])
+def test_round_trip_check_of_the_exported_model(source, tmp_path, capsys):
+    # synth check reads the exported pulley model back through MuJoCo (issue 10's reader) and must find
+    # the design's level and capacity — at the straight posture and at every sampled posture
+    from synth.analysis.capacity import capacity_profile
+    from synth.signs.chirotope import fault_tolerance_from_signs
+    from synth.signs.minors import compute_minors
+
+    if source == "solve":
+        r = solve(2, 5, seed=2)
+        assert r.ok
+        d = r.design()
+    else:
+        d = load_design(ROOT / "problems" / f"{source}.toml")
+    B = d.as_array()
+    level = fault_tolerance_from_signs(compute_minors([list(x) for x in d.matrix]).signs, d.dof, d.tendons)
+    cap = capacity_profile(B, d.limits.tension_min, d.limits.tension_max, level).fault_tolerant_capacity
+    xml, toml = tmp_path / "exported.xml", tmp_path / "design.toml"
+    write_design(d, toml)
+    assert main(["export", str(toml), "--mjcf", str(xml)]) == 0
+    capsys.readouterr()
+    js = _check_json([str(xml), "--faults", str(level), "--tension-min", str(d.limits.tension_min),
+                      "--tension-max", str(d.limits.tension_max)], capsys)
+    assert js["tendon_names"] == exported_names(d.dof, d.tendons)["tendons"]
+    assert np.allclose(js["structure_matrix"], B, rtol=0, atol=1e-12 * max(1.0, np.abs(B).max()))
+    assert js["fault_tolerance"] == level
+    assert js["fault_tolerant_capacity"] == pytest.approx(cap, rel=1e-9)
+    w = _check_json([str(xml), "--workspace", "--samples", "32", "--faults", str(level), "--tension-min",
+                     str(d.limits.tension_min), "--tension-max", str(d.limits.tension_max)], capsys)["workspace"]
+    assert w["complete"] and w["postures"] == 32
+    assert w["lowest_level"] == level and w["level_fractions"] == {str(level): 1.0}
+    assert w["fault_tolerant_capacity_min"] == pytest.approx(cap, rel=1e-9)
