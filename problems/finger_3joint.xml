@@ -6,61 +6,61 @@
   <worldbody>
     <geom type="box" pos="-0.02 0 0" size="0.02 0.01 0.01"/>
     <site name="t1_o" pos="-0.02 0 0.0016" size="0.001"/>
-    <site name="t1_0a" pos="-0.006 0 0.0016" size="0.001"/>
+    <site name="t1_0a" pos="-0.003 0 0.0016" size="0.001"/>
     <site name="t2_o" pos="-0.02 0 -0.004" size="0.001"/>
-    <site name="t2_0a" pos="-0.006 0 -0.004" size="0.001"/>
+    <site name="t2_0a" pos="-0.003 0 -0.004" size="0.001"/>
     <site name="t4_o" pos="-0.02 0 0.0028" size="0.001"/>
-    <site name="t4_0a" pos="-0.006 0 0.0028" size="0.001"/>
+    <site name="t4_0a" pos="-0.003 0 0.0028" size="0.001"/>
     <site name="t5_o" pos="-0.02 0 -0.0028" size="0.001"/>
-    <site name="t5_0a" pos="-0.006 0 -0.0028" size="0.001"/>
+    <site name="t5_0a" pos="-0.003 0 -0.0028" size="0.001"/>
     <site name="t7_o" pos="-0.02 0 -0.0032" size="0.001"/>
-    <site name="t7_0a" pos="-0.006 0 -0.0032" size="0.001"/>
+    <site name="t7_0a" pos="-0.003 0 -0.0032" size="0.001"/>
     <body name="proximal" pos="0 0 0">
       <joint name="mcp" type="hinge" axis="0 1 0" range="-0.3 1"/>
       <geom type="capsule" fromto="0 0 0 0.045 0 0" size="0.007"/>
-      <site name="t1_0b" pos="0.006 0 0.0016" size="0.001"/>
-      <site name="t1_1a" pos="0.039 0 0.008" size="0.001"/>
-      <site name="t2_0b" pos="0.006 0 -0.004" size="0.001"/>
-      <site name="t2_1a" pos="0.039 0 -0.004" size="0.001"/>
+      <site name="t1_0b" pos="0.003 0 0.0016" size="0.001"/>
+      <site name="t1_1a" pos="0.042 0 0.008" size="0.001"/>
+      <site name="t2_0b" pos="0.003 0 -0.004" size="0.001"/>
+      <site name="t2_1a" pos="0.042 0 -0.004" size="0.001"/>
       <site name="t3_o" pos="0.0135 0 -0.0048" size="0.001"/>
-      <site name="t3_0a" pos="0.039 0 -0.0048" size="0.001"/>
-      <site name="t4_0b" pos="0.006 0 0.0028" size="0.001"/>
-      <site name="t4_1a" pos="0.039 0 0.004" size="0.001"/>
-      <site name="t5_0b" pos="0.006 0 -0.0028" size="0.001"/>
-      <site name="t5_1a" pos="0.039 0 -0.008" size="0.001"/>
+      <site name="t3_0a" pos="0.042 0 -0.0048" size="0.001"/>
+      <site name="t4_0b" pos="0.003 0 0.0028" size="0.001"/>
+      <site name="t4_1a" pos="0.042 0 0.004" size="0.001"/>
+      <site name="t5_0b" pos="0.003 0 -0.0028" size="0.001"/>
+      <site name="t5_1a" pos="0.042 0 -0.008" size="0.001"/>
       <site name="t6_o" pos="0.0135 0 -0.004" size="0.001"/>
-      <site name="t6_0a" pos="0.039 0 -0.004" size="0.001"/>
-      <site name="t7_0b" pos="0.006 0 -0.0032" size="0.001"/>
-      <site name="t7_1a" pos="0.039 0 -0.004" size="0.001"/>
+      <site name="t6_0a" pos="0.042 0 -0.004" size="0.001"/>
+      <site name="t7_0b" pos="0.003 0 -0.0032" size="0.001"/>
+      <site name="t7_1a" pos="0.042 0 -0.004" size="0.001"/>
       <body name="middle" pos="0.045 0 0">
         <joint name="pip" type="hinge" axis="0 1 0" range="0 1.2"/>
         <geom type="capsule" fromto="0 0 0 0.03 0 0" size="0.007"/>
-        <site name="t1_1b" pos="0.006 0 0.008" size="0.001"/>
-        <site name="t1_2a" pos="0.024 0 0.004" size="0.001"/>
-        <site name="t2_1b" pos="0.006 0 -0.004" size="0.001"/>
-        <site name="t2_2a" pos="0.024 0 -0.004" size="0.001"/>
-        <site name="t3_0b" pos="0.006 0 -0.0048" size="0.001"/>
-        <site name="t3_1a" pos="0.024 0 -0.0048" size="0.001"/>
-        <site name="t4_1b" pos="0.006 0 0.004" size="0.001"/>
+        <site name="t1_1b" pos="0.003 0 0.008" size="0.001"/>
+        <site name="t1_2a" pos="0.027 0 0.004" size="0.001"/>
+        <site name="t2_1b" pos="0.003 0 -0.004" size="0.001"/>
+        <site name="t2_2a" pos="0.027 0 -0.004" size="0.001"/>
+        <site name="t3_0b" pos="0.003 0 -0.0048" size="0.001"/>
+        <site name="t3_1a" pos="0.027 0 -0.0048" size="0.001"/>
+        <site name="t4_1b" pos="0.003 0 0.004" size="0.001"/>
         <site name="t4_i" pos="0.018 0 0.004" size="0.001"/>
-        <site name="t5_1b" pos="0.006 0 -0.008" size="0.001"/>
+        <site name="t5_1b" pos="0.003 0 -0.008" size="0.001"/>
         <site name="t5_i" pos="0.018 0 -0.008" size="0.001"/>
-        <site name="t6_0b" pos="0.006 0 -0.004" size="0.001"/>
-        <site name="t6_1a" pos="0.024 0 0.012" size="0.001"/>
-        <site name="t7_1b" pos="0.006 0 -0.004" size="0.001"/>
-        <site name="t7_2a" pos="0.024 0 0.002" size="0.001"/>
+        <site name="t6_0b" pos="0.003 0 -0.004" size="0.001"/>
+        <site name="t6_1a" pos="0.027 0 0.012" size="0.001"/>
+        <site name="t7_1b" pos="0.003 0 -0.004" size="0.001"/>
+        <site name="t7_2a" pos="0.027 0 0.002" size="0.001"/>
         <body name="distal" pos="0.03 0 0">
           <joint name="dip" type="hinge" axis="0 1 0" range="0 1"/>
           <geom type="capsule" fromto="0 0 0 0.025 0 0" size="0.007"/>
-          <site name="t1_2b" pos="0.006 0 0.004" size="0.001"/>
+          <site name="t1_2b" pos="0.003 0 0.004" size="0.001"/>
           <site name="t1_i" pos="0.015 0 0.004" size="0.001"/>
-          <site name="t2_2b" pos="0.006 0 -0.004" size="0.001"/>
+          <site name="t2_2b" pos="0.003 0 -0.004" size="0.001"/>
           <site name="t2_i" pos="0.015 0 -0.004" size="0.001"/>
-          <site name="t3_1b" pos="0.006 0 -0.0048" size="0.001"/>
+          <site name="t3_1b" pos="0.003 0 -0.0048" size="0.001"/>
           <site name="t3_i" pos="0.015 0 -0.0048" size="0.001"/>
-          <site name="t6_1b" pos="0.006 0 0.012" size="0.001"/>
+          <site name="t6_1b" pos="0.003 0 0.012" size="0.001"/>
           <site name="t6_i" pos="0.015 0 0.012" size="0.001"/>
-          <site name="t7_2b" pos="0.006 0 0.002" size="0.001"/>
+          <site name="t7_2b" pos="0.003 0 0.002" size="0.001"/>
           <site name="t7_i" pos="0.015 0 0.002" size="0.001"/>
         </body>
       </body>

@@ -31,7 +31,7 @@ import sys
 from pathlib import Path
 
 HERE = Path(__file__).parent
-DELTA = 0.006          # m: via sites this far before/after each joint along the link
+DELTA = 0.003          # m: via sites this far before/after each joint along the link
 PAPER_B = [[-0.4, 1, 0, -0.7, 0.7, 0, 0.8],
            [-2, 1, 1.2, -1, 2, 1, 1],
            [-1, 1, 1.2, 0, 0, -3, -0.5]]

@@ -84,8 +84,15 @@ def model_text(mc) -> str:
                                         f" ({e.kind})") for e in (tm.elements[j] for j in mc.cols)])
     where = f"keyframe {mc.keyframe}" if mc.keyframe else "qpos0 unless set"
     held = [k for k in mc.posture if k not in mc.joint_names]
-    _wrap(L, "posture", [f"{k}={v:.4g}" for k, v in mc.posture.items()] + [f"({where}"
-          + (f"; held: {', '.join(held)})" if held else ")")])
+    shown = [f"{k}={v:.4g}" for k, v in mc.posture.items() if k in mc.joint_names or v != 0]
+    hidden = len(mc.posture) - len(shown)
+    if not held:
+        tail = ")"
+    elif len(held) <= 6:
+        tail = f"; held: {', '.join(held)})"
+    else:
+        tail = f"; {len(held)} other joints held" + (", at 0 unless shown)" if hidden else ")")
+    _wrap(L, "posture", shown + [f"({where}{tail}"])
     if tm.left_out:
         _wrap(L, "left out", [f"{x.what} {x.name}: {x.reason};" for x in tm.left_out])
     for note in mc.notes:
@@ -94,9 +101,12 @@ def model_text(mc) -> str:
         "LP/MILP (HiGHS), every verdict re-proved with exact rationals")
     if mc.method == "exact":
         body = check_text(mc.analysis, show_minors=False).splitlines()[1:]
-        L += body
+        cut = next((k for k, s in enumerate(body) if s.startswith("  paper")), len(body))
+        body = body[:cut]              # the paper's patterns and criterion are about designs, not models
         if mc.analysis.witness is not None:
-            row("", f"d by joint: {_named_vec(mc.joint_names, mc.analysis.witness)}")
+            k = next(k for k, s in enumerate(body) if s.startswith("  witness"))
+            body.insert(k + 1, f"  {'':<16} d by joint: {_named_vec(mc.joint_names, mc.analysis.witness)}")
+        L += body
     else:
         L += lp_text(mc.analysis, mc.joint_names, mc.tendon_names)
     if mc.workspace is not None:
@@ -123,5 +133,7 @@ def workspace_text(ws) -> list[str]:
     row("worst posture", ", ".join(f"{k}={v:.4g}" for k, v in ws.worst_posture.items())
         + f"  (level {int(b.levels[ws.worst])}, fault-tolerant capacity {b.ft_capacity[ws.worst]:.4g})")
     if ws.worst_analysis is not None:
-        L += ["    " + s for s in check_text(ws.worst_analysis, show_minors=False).splitlines()[1:]]
+        body = check_text(ws.worst_analysis, show_minors=False).splitlines()[1:]
+        cut = next((k for k, s in enumerate(body) if s.startswith("  paper")), len(body))
+        L += ["    " + s for s in body[:cut]]
     return L
