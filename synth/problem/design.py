@@ -12,6 +12,8 @@ A design file (``problems/*.toml``) looks like::
     ]
     joint_names = ["base", "tip"]    # optional
     tendon_names = ["t1", ...]       # optional
+    # or: joints = ["base", "tip"] and tendons = ["t1", ...] (tendons as a list names them;
+    #     tendons as an integer is the count, as above)
 
     [limits]                         # all optional
     tension_min = 0.0
@@ -238,7 +240,21 @@ _BIDI = set("\u202a\u202b\u202c\u202d\u202e\u2066\u2067\u2068\u2069\u200e\u200f"
 
 
 _TOP_KEYS = {"name", "dof", "tendons", "faults", "structure_matrix", "joint_names", "tendon_names",
-             "limits", "expect", "description", "routing", "source"}
+             "limits", "expect", "description", "routing", "source", "joints"}
+
+
+def _name_aliases(data: dict[str, Any], where: str) -> dict[str, Any]:
+    """``joints = [...]`` names the joints; ``tendons = [...]`` (a list; an integer stays the count) names the tendons."""
+    data = dict(data)
+    for alias, key in (("joints", "joint_names"), ("tendons", "tendon_names")):
+        v = data.get(alias)
+        if isinstance(v, list):
+            if key in data:
+                raise InputError(f"{where}: give the names once: {alias} = [...] or {key} = [...], not both")
+            data[key] = data.pop(alias)
+        elif alias == "joints" and alias in data:
+            raise InputError(f"{where}: joints must be a list of names, e.g. joints = [\"mcp\", \"pip\"]; got {v!r}")
+    return data
 _LIMIT_KEYS = {"tension_min", "tension_max", "radius_min", "radius_max"}
 
 
@@ -255,6 +271,7 @@ def _num(d: dict, key: str, where: str, default=None):
 
 def design_from_dict(data: dict[str, Any], where: str = "design") -> Design:
     """Build and validate a :class:`Design` from parsed TOML."""
+    data = _name_aliases(data, where)
     unknown = set(data) - _TOP_KEYS
     if unknown:
         raise InputError(f"{where}: unknown field(s) {', '.join(sorted(unknown))}; "
@@ -310,7 +327,27 @@ def design_from_dict(data: dict[str, Any], where: str = "design") -> Design:
 
 
 def load_design(path: str | Path) -> Design:
-    """Read and validate a design file; errors name the file and the field."""
+    """Read and validate a design file (TOML, see the module docstring).
+
+    Parameters
+    ----------
+    path : the file, e.g. ``problems/fig2.toml``.
+
+    Returns
+    -------
+    Design : the exact matrix (entries read as rationals: ``1.4`` is 7/5), faults, limits, names.
+
+    Raises
+    ------
+    InputError : a missing or unreadable file, bad TOML, a wrong shape or value; the message
+        names the file and the field.
+
+    Examples
+    --------
+    >>> d = load_design("problems/fig2.toml")
+    >>> d.dof, d.tendons, d.matrix[0][2]
+    (2, 5, Fraction(3, 2))
+    """
     p = Path(path)
     text = read_text_file(p, what="design file (TOML, see problems/ for examples)")
     try:
@@ -489,5 +526,27 @@ def atomic_write_text(path: str | Path, text: str, what: str = "file", check=Non
 
 
 def write_design(d: Design, path: str | Path, comment: str = "") -> None:
-    """Write atomically (temp file, then rename): nothing is left half-written."""
+    """Write a design file that :func:`load_design` reads back exactly.
+
+    Written atomically (temp file, then rename): nothing is left half-written.
+
+    Parameters
+    ----------
+    d : the design.
+    path : the file to write.
+    comment : lines written as ``#`` comments at the top.
+
+    Raises
+    ------
+    InputError : the path cannot be written (the message says why).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> d = load_design("problems/fig2.toml")
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "copy.toml"
+    >>> write_design(d, p, comment="a copy")
+    >>> load_design(p).matrix == d.matrix
+    True
+    """
     atomic_write_text(path, design_to_toml(d, comment), "design file")
