@@ -331,3 +331,30 @@ def test_plot_workspace_over_two_joints(tmp_path, capsys):
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and "81 postures" in capsys.readouterr().out
     assert main(["plot", str(FINGER), "--workspace", "--axes", "mcp", "-o", str(out)]) == 2
     assert "exactly two joints" in capsys.readouterr().err
+
+
+def test_design_files_take_joints_and_tendons_names(tmp_path, capsys):
+    import json
+
+    from synth.problem.design import load_design as ld
+    p = tmp_path / "named.toml"
+    p.write_text('structure_matrix = [[1, 1, -2], [-1, 1, 0]]\njoints = ["base", "tip"]\ntendons = ["a", "b", "c"]\n')
+    d = ld(p)
+    assert d.joint_names == ("base", "tip") and d.tendon_names == ("a", "b", "c")
+    assert main(["check", str(p), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["joint_names"] == ["base", "tip"] and out["tendon_names"] == ["a", "b", "c"]
+    assert main(["check", str(p)]) == 0
+    assert "{a} {b} {c}" in capsys.readouterr().out
+    # tendons as an integer is still the count; both spellings of the names at once are refused
+    p.write_text('structure_matrix = [[1, 1, -2], [-1, 1, 0]]\ntendons = 3\ntendon_names = ["a", "b", "c"]\n')
+    assert ld(p).tendon_names == ("a", "b", "c")
+    p.write_text('structure_matrix = [[1, 1, -2], [-1, 1, 0]]\ntendons = ["a", "b", "c"]\ntendon_names = ["a", "b", "c"]\n')
+    with pytest.raises(InputError, match="give the names once"):
+        ld(p)
+    p.write_text('structure_matrix = [[1, 1, -2], [-1, 1, 0]]\njoints = 2\n')
+    with pytest.raises(InputError, match="joints must be a list of names"):
+        ld(p)
+    p.write_text('structure_matrix = [[1, 1, -2], [-1, 1, 0]]\ntendons = ["a", "b"]\n')
+    with pytest.raises(InputError, match="2 names but there are 3"):
+        ld(p)
