@@ -358,3 +358,93 @@ def test_design_files_take_joints_and_tendons_names(tmp_path, capsys):
     p.write_text('structure_matrix = [[1, 1, -2], [-1, 1, 0]]\ntendons = ["a", "b"]\n')
     with pytest.raises(InputError, match="2 names but there are 3"):
         ld(p)
+
+
+TWO_JOINTS_ONE_PULL = """<mujoco><worldbody><body><joint name="a" type="hinge" axis="0 1 0" range="-1 1"/>
+<geom size=".1"/><body pos=".3 0 0"><joint name="s" type="slide" axis="1 0 0"/><geom size=".05"/></body></body>
+</worldbody><tendon><fixed name="f"><joint joint="a" coef="1"/><joint joint="s" coef="1"/></fixed>
+<fixed name="g"><joint joint="a" coef="-1"/></fixed></tendon>
+<actuator><motor name="m" tendon="f" gear="-1" ctrlrange="0 1"/><motor name="n" tendon="g" gear="-1" ctrlrange="0 1"/>
+</actuator><keyframe><key name="bent" qpos="0.5 0.01"/></keyframe></mujoco>"""
+
+
+def test_more_guards(tmp_path, capsys):
+    p = tmp_path / "two.xml"
+    p.write_text(TWO_JOINTS_ONE_PULL)
+    # a keyframe is a posture; an unlimited slide is fine at a posture but not for a workspace
+    r = check_model(p, keyframe="bent")
+    assert r.posture == {"a": 0.5, "s": 0.01} and r.keyframe == "bent"
+    with pytest.raises(InputError, match="slide joint s has no range"):
+        check_model(p, workspace=True, samples=8)
+    # fewer pulling elements than joints in the sub-chain
+    q = tmp_path / "one.xml"
+    q.write_text(TWO_JOINTS_ONE_PULL.replace('<motor name="n" tendon="g" gear="-1" ctrlrange="0 1"/>', ""))
+    with pytest.raises(InputError, match="2 joints but only 1 pulling elements"):
+        check_model(q)
+    # --joints naming a joint nothing crosses
+    z = tmp_path / "zero.xml"
+    z.write_text(TWO_JOINTS_ONE_PULL.replace('<joint joint="s" coef="1"/>', ""))
+    with pytest.raises(InputError, match="no pulling element has a moment arm"):
+        check_model(z, joints="s")
+    with pytest.raises(InputError, match="give a finite number"):
+        check_model(p, posture="a=nan")
+    with pytest.raises(InputError, match="unknown model type"):
+        M.load_model_file(tmp_path / "x.txt") if (tmp_path / "x.txt").write_text("x") else None
+    nojoint = tmp_path / "nojoint.xml"
+    nojoint.write_text("<mujoco><worldbody><body><freejoint/><geom size='.1'/></body></worldbody></mujoco>")
+    with pytest.raises(InputError, match="no hinge or slide joint"):
+        M.read_model(nojoint)
+
+
+@pytest.mark.parametrize("args,msg", [
+    (["--workspace", "--samples", "2000000"], "expected 1 to 1,000,000 postures"),
+    (["--workspace", "--samples", "10", "--grid", "3"], "give one of them"),
+    (["--workspace", "--time-limit", "0"], "positive number of seconds"),
+])
+def test_workspace_flag_guards(args, msg, capsys):
+    assert main(["check", str(FINGER), *args]) == 2
+    assert msg in capsys.readouterr().err
+
+
+def test_model_flags_need_a_model_and_big_models_need_lp(capsys):
+    assert main(["check", str(ROOT / "problems" / "fig2.toml"), "--posture", "a=1"]) == 2
+    assert "needs a MuJoCo model" in capsys.readouterr().err
+    assert main(["check", str(HAND), "--method", "exact"]) == 2
+    assert "use --method lp or auto" in capsys.readouterr().err
+    assert main(["check", str(HAND), "--workspace", "--samples", "4"]) == 2
+    assert "too big for the exact test at every posture" in capsys.readouterr().err
+
+
+def test_rounding_noise_in_ten_J_is_zero(mixed):
+    """pull_t runs from body a to body b: its length does not depend on joint a (MuJoCo gives ~1e-17)."""
+    B = mixed.structure_matrix(np.array([0.3, 0.2, 0.0]))
+    raw = M.actuator_moment(mixed.model, mixed.data)[mixed.elements[0].actuator, 0]
+    assert abs(raw) < 1e-15
+    assert B[0, 0] == 0.0
+
+
+def test_progress_bar_only_on_a_terminal():
+    import io
+
+    from synth.models.workspace import Progress
+
+    class TTY(io.StringIO):
+        def isatty(self):
+            return True
+    s = TTY()
+    bar = Progress(100, "workspace", s)
+    bar(100)
+    bar.done()
+    assert "100/100" in s.getvalue()
+    quiet = io.StringIO()
+    Progress(100, "workspace", quiet)(100)
+    assert quiet.getvalue() == ""
+
+
+def test_lp_method_prints_nothing_to_stdout():
+    """HiGHS prints a banner on fd 1 when its first model is made; --json output must stay clean."""
+    import subprocess
+    import sys
+    code = "from synth.analysis.lp import analyse_lp; r = analyse_lp([[1, -1, 2], [0, 1, -1]])"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout == ""

@@ -109,3 +109,13 @@ def test_joint_ranges_against_one_lp_per_failure(t_min):
     rad = capacity_profile(B, t_min, 1.0, 1).capacity_radius
     assert all(r.positive >= rad - 1e-9 and -r.negative >= rad - 1e-9 for r in jr if rad > 0)
     _ = combinations
+
+
+def test_lower_side_beyond_the_limit_rests_on_the_milp_and_the_time_limit_is_honoured():
+    B = load_design(ROOT / "problems" / "paper_3dof.toml").as_array()      # level 1: lower side = 7 LPs
+    r = analyse_lp(B, ranges=False)
+    assert (r.fault_tolerance, r.lower_bound, r.lower_sets, r.complete) == (1, "lp", 7, True)
+    r = analyse_lp(B, ranges=False, lower_limit=6)
+    assert (r.fault_tolerance, r.lower_bound) == (1, "milp")
+    r = analyse_lp(B, ranges=False, time_limit=1e-9)
+    assert r.lower_bound == "milp" and not r.complete and r.fault_tolerance == 1
