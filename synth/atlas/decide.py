@@ -136,13 +136,8 @@ def _attempt(x, n, m, k, rng):
 
 
 def _lp_realiser():
-    import synth.realise as R
-    fn = getattr(R, "realise", None)
-    if fn is not None and not callable(fn):          # the package still holds the module realise.py
-        fn = getattr(fn, "realise", None)
-    if fn is None:
-        from synth.realise.realise import realise as fn   # noqa: F811
-    return fn
+    from synth.realise.api import realise
+    return realise
 
 
 def decide(pattern, n: int, m: int, *, time_limit: float | None = DECIDE_TIME, seed: int = 0,
