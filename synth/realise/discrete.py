@@ -22,7 +22,8 @@ Method — rounding plus an exact-checked local search:
    one vectorised batch (:func:`batch_capacity`: all hyperplane normals of
    every candidate at once); when no single change helps, pairs of entries
    moved to neighbouring values; then random kicks of a few entries followed
-   by the same ascent (iterated local search) while the time budget lasts.
+   by an ascent over single changes (the full one when it finds a better design), while the
+   time budget lasts.
 3. **Exact check** of the winner: its entries are rationals from the
    catalogue, its fault-tolerance level is decided from exact minor signs and
    re-checked by the independent verifier (one exact certificate per failure
@@ -292,7 +293,7 @@ class _Search:
     def value(self, codes):
         return float(self.ev(self.vals[codes][None])[0])
 
-    def ascend(self, codes: np.ndarray, f: float) -> tuple[np.ndarray, float, bool]:
+    def ascend(self, codes: np.ndarray, f: float, pairs: bool = True) -> tuple[np.ndarray, float, bool]:
         """Steepest ascent over single-entry changes, then neighbouring pair moves; True if converged."""
         n, m = codes.shape
         while True:
@@ -311,6 +312,8 @@ class _Search:
             if vals[k] > f * (1 + 1e-12) + 1e-15:
                 codes, f = cands[k], float(vals[k])
                 continue
+            if not pairs:
+                return codes, f, True
             # pairs: both entries moved by one step (or to zero / sign flip) at once
             cands = []
             flat = [(i, j) for i in range(n) for j in range(m)]
@@ -373,8 +376,9 @@ def discretise(B0, faults: int, catalogue: Catalogue, tension_min: float = 0.0, 
             converged = False
             break
         c0 = search.kick(best_codes, 2 + r % 3)
-        c, f, conv = search.ascend(c0, search.value(c0))
+        c, f, conv = search.ascend(c0, search.value(c0), pairs=False)    # cheap ascent after a kick ...
         if f > best_f:
+            c, f, conv = search.ascend(c, f)                              # ... the full one only if it helps
             best_codes, best_f = c, f
             if progress:
                 progress(f"discrete search: fault-tolerant capacity {best_f:.6g} after {ev.count} evaluations")
