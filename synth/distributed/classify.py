@@ -47,6 +47,28 @@ class SplitClassification:
         return j
 
 
+def check_split_request(criterion: str, method: str = "auto", limit=None, drop="") -> None:
+    """The split classification's preconditions, as one-line errors (before any work)."""
+    if criterion != "exact":
+        raise InputError("--workers/--scheduler/--resume/--split-bits: the split classification needs the exact "
+                         "criterion (add --criterion exact; the paper's criterion is not symmetric)")
+    if method == "plain":
+        raise InputError("--method plain: the split classification uses the orbit method (drop --method)")
+    if limit is not None:
+        raise InputError("--limit: not available with the split classification (use --time-limit)")
+    if drop:
+        raise InputError("--drop: only the paper criterion disregards minors")
+
+
+def split_row(s: "SplitClassification") -> tuple[str, str]:
+    """The ``split`` line of ``synth patterns``' text output."""
+    run = s.run
+    done = run.finished + s.resumed
+    text = (f"{s.tasks} prefix tasks of {s.bits} key bits ({s.empty} own no class), {done} finished"
+            + (f" ({s.resumed} from {s.checkpoint})" if s.resumed else "") + f", {run.where}")
+    return "split", text
+
+
 def sort_key(G, x: np.ndarray) -> bytes:
     """Sort key of a sign vector: its key bits (colex "negative" bits) as bytes."""
     return (np.asarray(x)[G.key_order] < 0).astype(np.uint8).tobytes()
@@ -116,7 +138,7 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
     backend : ``"sat"``/``"auto"`` or ``"z3"``.
     time_limit : seconds; unfinished tasks are cancelled, ``complete`` False.
     resume : checkpoint file (JSON lines): created if missing, else its finished tasks are skipped.
-    keep : labelled patterns listed (default PATTERN_LIST_CAP).
+    keep : labelled patterns listed (default ``SearchSettings.pattern_list_cap``).
 
     Examples
     --------
@@ -124,18 +146,18 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
     >>> s.result.classes, s.result.count, s.result.complete
     (2, 1680, True)
     """
-    from synth.search.enumerate import BACKENDS, PATTERN_LIST_CAP, PatternSearch, check_sizes
+    from synth.problem.spec import ProblemSpec
+    from synth.search.enumerate import BACKENDS, PatternSearch
+    from synth.settings import SearchSettings
     from synth.signs.symmetry import MAX_TABULATED_TENDONS, symmetry_group
     t0 = time.monotonic()
-    check_sizes(n, m, faults)
+    ProblemSpec(n, m, faults=faults, time_limit=time_limit)      # the size rules, one wording
     check_where(workers, scheduler)
     if m > MAX_TABULATED_TENDONS:
-        raise InputError(f"--tendons {m}: the split classification uses the orbit method, tabulated for at most "
-                         f"{MAX_TABULATED_TENDONS} tendons")
+        raise InputError(f"m: the split classification uses the orbit method, tabulated for at most "
+                         f"{MAX_TABULATED_TENDONS} tendons, got {m}", params=("m",))
     if backend not in BACKENDS:
         raise InputError(f"--backend: expected one of {', '.join(BACKENDS)}, got {backend!r}")
-    if time_limit is not None and not (time_limit > 0):
-        raise InputError(f"--time-limit: expected a positive number of seconds, got {time_limit!r}")
     if keep is not None and keep < 0:
         raise InputError(f"keep: expected a count >= 0, got {keep}")
     ck = None
@@ -207,7 +229,7 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
     stopped = None if complete else (run.stopped_by or "time")
     from synth.signs.combinatorics import minor_index
     variables = [tuple(S) for S in minor_index(n, m).sets.tolist()]
-    cap = keep if keep is not None else PATTERN_LIST_CAP
+    cap = keep if keep is not None else SearchSettings().pattern_list_cap
     listed: list = []
     for x in X:
         if len(listed) >= cap:

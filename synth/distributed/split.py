@@ -8,45 +8,51 @@ the "negative" bits of the minors in colex order, and the canonical
 representative of a class is its image with the smallest key
 (:mod:`synth.signs.symmetry`).
 
-**A task is a prefix.** Fix the first ``k`` key bits to a bit string P. The
-first C(j, n) key bits are the minors inside tendons {1..j}, so P speaks of the
-first j tendons only (j = the tendons its k bits touch). A task searches
+**A task is a prefix.** Fix the first ``k`` key bits to a bit string P (unit
+clauses). The first C(j, n) key bits are the minors inside tendons {1..j}, so P
+speaks of the first j tendons only (j = the tendons its k bits touch). The
+task P *owns* the classes whose canonical form starts with P, and counts only
+those. The k-prefix of the canonical form is the smallest k-prefix of any
+image of the pattern (the canonical form is the smallest image, and
+lexicographic order compares prefixes first): call it P(x); it is the same for
+the whole class.
 
-    lex-leader constraints  ∧  key(x)[:k] = P  ∧  key(±π·x)[:k] ≥ P for every renumbering π
+*Each class is counted by exactly one task.* Its canonical form c has one
+k-prefix P(c), so at most one task counts it. That task finds it: c satisfies
+the lex-leader constraints and the units of P(c); the clauses a task adds
+(blocking clauses, and the cuts below) exclude only patterns of classes the
+task has already met, or patterns with an image whose prefix is below P —
+never c, none of whose images goes below P(c). So c remains a solution of
+task P(c) until its class is found there, exactly once (when it is found,
+all its lex-leader images are blocked, as in-process). The union of the
+tasks' classes is the in-process classification, without duplicates; each
+merged class is checked to lie in the task owning its prefix.
 
-and owns the classes whose canonical representative starts with P.
-
-*Why each class is counted by exactly one task.* The k-prefix of the canonical
-form is the smallest k-prefix of any image (the canonical form is the smallest
-image, and lexicographic order compares prefixes first): call it P(x); it is
-the same for the whole class. (a) A pattern x in task P has prefix P and no
-image with a smaller prefix, so P(x) = P: a task only ever meets classes it
-owns, and it checks this (the canonical form it computes must start with P, or
-it raises). (b) The canonical form c of a class with P(c) = P satisfies every
-constraint of task P (it is the smallest image, so it satisfies the lex-leader
-constraints and has no image with a smaller prefix). Blocking clauses only
-remove images of classes already found in the task, so c stays a solution until
-its class is found: the task finds every class it owns, once (all its
-lex-leader images are blocked when it is found, as in-process). Hence the
-union of the tasks' classes is the in-process classification, without
-duplicates, and no task wastes solver calls on another task's classes.
-
-The third constraint depends on π only through the tendons π⁻¹ sends to
-{1..j}: it is one clause set per injection q of j tendons into m and per
-global sign, "image prefix ≥ P", i.e. for every position i with P_i = 1,
-"the image agrees with P before i ⇒ its bit i is 1". Clauses are deduplicated
-by the tendons they involve; the all-zero prefix needs none.
+*Foreign classes cost little.* Task P can also meet a pattern x of a class
+owned by a smaller prefix (an image of x goes below P). It is not counted;
+its lex-leader images are blocked and, lazily, cuts are added for every image
+of x that goes below P: for the injection q of j tendons (the tendons π⁻¹
+sends to {1..j}) and global sign s of that image, first below P at position i,
+"the image agrees with P before i ⇒ its bit i is 1" (:func:`below_prefix_clauses`).
+A cut removes every pattern whose same image goes below P in the same way, so
+a task meets few foreign classes (about 5 % of its solver calls at (3, 8, 1)).
+Adding all such cuts up front (for every injection) is the eager version of
+the same constraint: hundreds of thousands of clauses at m = 9, seconds per
+task, and slower solver calls.
 
 **Which prefixes.** The k-prefix of a canonical form is the k-prefix of the
 canonical form of a uniform chirotope on j elements (restriction to j tendons
 keeps the chirotope axioms). :func:`candidate_prefixes` classifies the uniform
 rank-n chirotopes on j elements (small: j ≤ 7) and keeps their distinct
-k-prefixes, so prefixes that no chirotope has are never tried. Some candidates
-still extend to no f-fault-tolerant pattern: their task ends with one
-unsatisfiable solver call.
+k-prefixes; :func:`plan` drops the candidates no pattern satisfying the
+criterion and the lex-leader constraints starts with (one SAT call each under
+assumptions). Canonical forms start with long runs of zeros (most patterns
+contain an "alternating" sub-configuration of many tendons), so k must reach
+into the seventh tendon before the classes spread over many tasks:
+:func:`choose_bits` takes the fewest bits giving :data:`TARGET_TASKS` candidates.
 
 The task function :func:`classify_prefix` is a pure function of its inputs
-(sizes, prefix, backend, time budget), so Dask may rerun it on another worker
+(sizes, prefix, backend, deadline), so Dask may rerun it on another worker
 when one dies.
 """
 from __future__ import annotations
@@ -62,9 +68,10 @@ import numpy as np
 from synth.errors import InputError, SolverError
 from synth.signs.combinatorics import minor_index
 
-#: Tasks the automatic split aims for at least: enough that two to a few dozen workers stay busy while
-#: the largest tasks (the prefixes of the most common smallest sub-configurations) finish.
-TARGET_TASKS = 24
+#: Candidate prefixes the automatic split asks for (about a third of them own classes at (4, 8, 1) and
+#: (3, 9, 2)): enough that the largest task holds about a fifth of the work, so two to a few dozen
+#: workers stay busy; fewer bits leave one prefix (the alternating sub-configuration) most of it.
+TARGET_TASKS = 60
 
 #: Largest number of tendons whose sub-configurations are classified to list the candidate prefixes
 #: (rank-n uniform chirotopes on j ≤ 7 elements: at most a few thousand classes, seconds).
@@ -180,44 +187,41 @@ def _image_literals(n: int, m: int, t: int) -> np.ndarray:
     return -(pos + 1) * sgn
 
 
-def prefix_clauses(n: int, m: int, prefix: str) -> list[list[int]]:
-    """Clauses of task ``prefix``: the pattern's own key starts with it, and no image's key starts lower.
-
-    Simplified by the prefix's own unit clauses (satisfied clauses dropped, false literals removed);
-    ``[[]]`` (unsatisfiable) when an image of every such pattern has a smaller prefix.
-    """
+def prefix_units(n: int, m: int, prefix: str) -> list[list[int]]:
+    """Unit clauses: the pattern's own key starts with ``prefix``."""
     from synth.signs.symmetry import symmetry_group
-    k = len(prefix)
-    P = np.array([c == "1" for c in prefix], dtype=bool)
     G = symmetry_group(n, m)
-    own = [-(int(G.key_order[p]) + 1) if P[p] else int(G.key_order[p]) + 1 for p in range(k)]
-    clauses: list[list[int]] = [[lit] for lit in own]
-    own_arr = np.array(own, dtype=np.int64)
-    for i in np.flatnonzero(P).tolist():
-        t = key_tendons(n, i + 1)          # tendons key positions 0..i involve
-        base = _image_literals(n, m, t)[:, :i + 1]
-        for s in (1, -1):
-            L = base * s
-            # "image bit u differs from P_u" for u < i (the bit literal where P_u = 0, else its
-            # negation), then "image bit i is 1": the image does not go below P at position i
-            R = np.concatenate([np.where(P[None, :i], -L[:, :i], L[:, :i]), L[:, i:i + 1]], axis=1)
-            R = np.where(np.isin(R, -own_arr), 0, R)     # literals the prefix makes false
-            R = np.sort(R, axis=1)
-            A = np.abs(R)
-            same = (A[:, 1:] == A[:, :-1]) & (A[:, 1:] > 0)   # a minor twice: repeat or tautology
-            taut = (same & (R[:, 1:] != R[:, :-1])).any(axis=1)
-            sat = np.isin(R, own_arr).any(axis=1)
-            R = R[~taut & ~sat]
-            if not len(R):
-                continue
-            if not (R != 0).any(axis=1).all():
-                return [[]]          # the prefix has an image with a smaller prefix: no class owns it
-            R = np.where(np.concatenate([np.zeros((len(R), 1), bool), R[:, 1:] == R[:, :-1]], axis=1), 0, R)
-            BIG = np.iinfo(np.int32).max                  # zeros (removed literals) sorted to the end
-            R = np.unique(np.sort(np.where(R == 0, BIG, R), axis=1).astype(np.int32), axis=0)
-            width = (R != BIG).sum(axis=1)
-            clauses.extend(r[:w] for r, w in zip(R.tolist(), width.tolist()))
-    return clauses
+    return [[-(int(G.key_order[p]) + 1) if c == "1" else int(G.key_order[p]) + 1] for p, c in enumerate(prefix)]
+
+
+def below_prefix_clauses(n: int, m: int, prefix: str, x: np.ndarray) -> list[list[int]]:
+    """Clauses "no image's key starts below ``prefix``" for the images of x that do (lazily added).
+
+    For each injection q of j tendons and global sign s whose image of ``x`` has a k-prefix below P,
+    first differing at position i (image bit 0, P_i = 1): the clause "the image agrees with P
+    before i ⇒ its bit i is 1" over the literals of that image. Every pattern of a class owned by
+    P satisfies all of them (no image of it goes below P); ``x`` violates each.
+    """
+    k = len(prefix)
+    j = key_tendons(n, k)
+    L = _image_literals(n, m, j)[:, :k]
+    P = np.array([c == "1" for c in prefix], dtype=bool)
+    x = np.asarray(x)
+    truth = (x[np.abs(L) - 1] > 0) == (L > 0)            # image bit ("negative") for s = +1
+    out: set = set()
+    for s in (1, -1):
+        bits = truth if s == 1 else ~truth
+        diff = bits != P[None, :]
+        first = diff.argmax(axis=1)
+        rows = np.flatnonzero(diff.any(axis=1) & P[first])   # first difference: image 0 where P has 1
+        if not len(rows):
+            continue
+        Ls = L[rows] * s
+        D = np.where(P[None, :], -Ls, Ls)                 # "image bit u differs from P_u"
+        for r, i in zip(range(len(rows)), first[rows].tolist()):
+            c = tuple(sorted(set(D[r, :i].tolist()) | {int(Ls[r, i])}))
+            out.add(c)
+    return [list(c) for c in sorted(out)]
 
 
 # ---------------------------------------------------------------------------
@@ -239,11 +243,14 @@ class TaskResult:
     elapsed: float = 0.0
     stopped_by: str | None = None
     worker: str = ""
+    foreign: int = 0
+
 
     def to_json(self) -> dict:
         return {"prefix": self.prefix, "complete": self.complete, "representatives": list(self.representatives),
                 "orbit_sizes": list(self.orbit_sizes), "solver_calls": self.solver_calls,
-                "elapsed_s": round(self.elapsed, 3), "stopped_by": self.stopped_by}
+                "elapsed_s": round(self.elapsed, 3), "stopped_by": self.stopped_by,
+                "foreign": self.foreign}
 
 
 def classify_prefix(n: int, m: int, faults: int, prefix: str, backend: str = "sat",
@@ -256,25 +263,20 @@ def classify_prefix(n: int, m: int, faults: int, prefix: str, backend: str = "sa
     """
     import socket
 
-    from synth.search.enumerate import (
-        KERNEL_LOAD_MARGIN,
-        KERNEL_SWITCH_AFTER,
-        add_symmetry_breaking,
-        encode_exact,
-        make_backend,
-    )
-    from synth.signs.symmetry import kernel_ready, symmetry_group
+    from synth.search.enumerate import OrbitAnalyser, add_symmetry_breaking, encode_exact, make_backend
+    from synth.settings import SearchSettings
+    from synth.signs.symmetry import symmetry_group
     t0 = time.monotonic()
     deadline = None if deadline_epoch is None else t0 + (deadline_epoch - time.time())
     enc = encode_exact(n, m, faults)
     add_symmetry_breaking(enc, n, m)
-    enc.clauses.extend(prefix_clauses(n, m, prefix))
+    enc.clauses.extend(prefix_units(n, m, prefix))
     G = symmetry_group(n, m)
     k = len(prefix)
     be = make_backend(enc, backend)
     reps, sizes, seen = [], [], set()
-    calls, complete, stopped = 0, False, None
-    numpy_spent, compiled = 0.0, None
+    calls, complete, stopped, foreign = 0, False, None, 0
+    analyse = OrbitAnalyser(G, SearchSettings())
     try:
         while True:
             calls += 1
@@ -285,25 +287,27 @@ def classify_prefix(n: int, m: int, faults: int, prefix: str, backend: str = "sa
             if x is False:
                 complete = True
                 break
-            if compiled is None and not kernel_ready() and deadline is not None \
-                    and deadline - time.monotonic() < KERNEL_LOAD_MARGIN:
-                compiled = False
-            use = compiled
-            if use is None and not kernel_ready() and numpy_spent < KERNEL_SWITCH_AFTER:
-                use = False
-            ta = time.monotonic()
-            got = G.analyse(x, compiled=use, deadline=deadline)
-            if use is False:
-                numpy_spent += time.monotonic() - ta
+            got = analyse(x, deadline)
             if got is None:
                 stopped = "time"
                 break
             canon, stab, members = got
-            if bits_text(canon[G.key_order[:k]] < 0) != prefix:
-                raise SolverError(f"internal: task {prefix} met a class whose canonical form starts with "
-                                  f"{bits_text(canon[G.key_order[:k]] < 0)} (the prefix constraints are wrong)")
             for y in members:
                 be.block(y)
+            own = bits_text(canon[G.key_order[:k]] < 0)
+            if own != prefix:
+                if own > prefix:
+                    raise SolverError(f"internal: task {prefix} met a class whose canonical form starts with "
+                                      f"{own}, above the task's prefix (the symmetry tables are wrong)")
+                # another task's class: exclude every pattern with an image below the prefix like this one
+                cuts = below_prefix_clauses(n, m, prefix, x)
+                if not cuts:
+                    raise SolverError(f"internal: task {prefix}: no image of a pattern whose class starts "
+                                      f"with {own} goes below the prefix")
+                for c in cuts:
+                    _add_clause(be, c)
+                foreign += 1
+                continue
             key = canon.tobytes()
             if key in seen:
                 raise SolverError("internal: a class was found twice in one task")
@@ -313,21 +317,50 @@ def classify_prefix(n: int, m: int, faults: int, prefix: str, backend: str = "sa
     finally:
         be.close()
     return TaskResult(n, m, faults, prefix, tuple(reps), tuple(sizes), complete, calls,
-                      time.monotonic() - t0, stopped, socket.gethostname())
+                      time.monotonic() - t0, stopped, socket.gethostname(), foreign)
+
+
+def _add_clause(be, clause: list[int]) -> None:
+    """Add one clause (DIMACS literals over the sign variables) to a backend of :func:`make_backend`."""
+    if be.name == "sat":
+        be.s.add_clause(clause)
+    else:
+        z3 = be.z3
+        be.s.add(z3.Or([be.v[v] if v > 0 else z3.Not(be.v[-v]) for v in clause]))
 
 
 @dataclass(frozen=True)
 class SplitPlan:
-    """The tasks of one classification: sizes and the prefixes (ascending)."""
+    """The tasks of one classification: sizes, key bits, the candidate prefixes and the tasks (ascending).
+
+    ``prefixes``: candidates that some pattern satisfying the lex-leader constraints and the
+    criterion starts with (the others own no class and are not run); ``candidates``: how many
+    prefixes the sub-configurations allowed.
+    """
 
     dof: int
     tendons: int
     faults: int
     bits: int
     prefixes: tuple = field(default_factory=tuple)
+    candidates: int = 0
 
 
 def plan(n: int, m: int, faults: int, bits: int | None = None) -> SplitPlan:
-    """The prefix tasks for (n, m, faults): ``bits`` key bits (default :func:`choose_bits`)."""
+    """The prefix tasks for (n, m, faults): ``bits`` key bits (default :func:`choose_bits`).
+
+    A candidate prefix is kept when the criterion with the lex-leader constraints has a pattern
+    starting with it (one SAT call under assumptions each): the canonical form of a class owned by
+    the prefix would be such a pattern, so a dropped prefix owns nothing.
+    """
+    from synth.search.enumerate import add_symmetry_breaking, encode_exact, make_backend
     k = choose_bits(n, m) if bits is None else bits
-    return SplitPlan(n, m, faults, k, candidate_prefixes(n, m, k))
+    cands = candidate_prefixes(n, m, k)
+    enc = encode_exact(n, m, faults)
+    add_symmetry_breaking(enc, n, m)
+    be = make_backend(enc, "sat")
+    try:
+        keep = tuple(p for p in cands if be.s.solve(assumptions=[u[0] for u in prefix_units(n, m, p)]))
+    finally:
+        be.close()
+    return SplitPlan(n, m, faults, k, keep, len(cands))
