@@ -51,6 +51,16 @@ def register(sub) -> None:
     p.add_argument("--certificates", metavar="DIR", default=None,
                    help="with --realise: write each class's matrix or certificate to DIR/class-NNNNN.json "
                         "(re-check with 'synth certify FILE')")
+    p.add_argument("--workers", type=nonneg_int("--workers"), default=None, metavar="N",
+                   help="exact criterion: split the classification into prefix tasks run on a local Dask "
+                        "cluster of N worker processes (docs/distributed.md)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="exact criterion: run the prefix tasks on a running Dask cluster (tcp://host:8786)")
+    p.add_argument("--resume", default=None, metavar="FILE",
+                   help="exact criterion: checkpoint each finished prefix task to FILE (JSON lines) and skip "
+                        "the tasks it already holds")
+    p.add_argument("--split-bits", type=nonneg_int("--split-bits"), default=None, metavar="K",
+                   help="key bits fixed per prefix task (default: automatic)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
@@ -96,8 +106,16 @@ def run(args) -> int:
     if args.realise or args.certificates is not None:    # checked before the (long) classification
         from synth.atlas.atlas import check_request
         check_request(args.criterion, m, args.certificates)
-    r = enumerate_patterns(spec, criterion=args.criterion, drop=args.drop, backend=args.backend,
-                           limit=args.limit, progress=progress, method=args.method)
+    split = None
+    if args.workers is not None or args.scheduler or args.resume or args.split_bits is not None:
+        from synth.distributed.classify import check_split_request, classify   # prefix tasks (docs/distributed.md)
+        check_split_request(args.criterion, args.method, args.limit, args.drop)
+        split = classify(n, m, f, workers=args.workers, scheduler=args.scheduler, bits=args.split_bits,
+                         backend=args.backend, time_limit=spec.time_limit, progress=progress, resume=args.resume)
+        r = split.result
+    else:
+        r = enumerate_patterns(spec, criterion=args.criterion, drop=args.drop, backend=args.backend,
+                               limit=args.limit, progress=progress, method=args.method)
     atlas = None
     if args.realise or args.certificates is not None:   # the realisability atlas (synth.atlas)
         from synth.atlas import decide_classes
@@ -115,6 +133,8 @@ def run(args) -> int:
             j["paper_comparison"] = cmp.to_json()
         if atlas is not None:
             j.update(atlas.to_json())
+        if split is not None:
+            j["split"] = split.to_json()["split"]
         print_json(j)
         return 0
     verdict = "complete" if r.complete else f"INCOMPLETE (stopped by {r.stopped_by})"
@@ -130,6 +150,9 @@ def run(args) -> int:
         ("symmetry", r.symmetry),
         ("solver", f"{r.backend}, {r.method}, {r.solver_calls} calls, {r.elapsed:.2f} s"),
     ]
+    if split is not None:
+        from synth.distributed.classify import split_row
+        rows.append(split_row(split))
     if cmp is not None:
         sound = {False: "none (z3: unsat)", True: "SOME (z3: sat)", None: "unknown (time limit)"}
         rows.append(("paper's test", f"accepts {cmp.paper_count} of these {cmp.exact_count}; "
