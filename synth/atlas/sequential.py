@@ -33,6 +33,9 @@ from synth.signs.exact import det_int
 CONE_MIN_SLACK = 1e-9
 #: Largest integer scale tried when rounding a cone's centre (entries up to this in absolute value).
 ROUND_MAX_SCALE = 4096
+#: Rank 3 cones with at most this many pairs of rows are found from their extreme rays (numpy,
+#: about 20 times cheaper than an LP); larger ones, and every other rank, by the LP.
+RAY_MAX_COMBOS = 1000
 
 
 def _sort_sign(S: tuple[int, ...], e: int) -> int:
@@ -42,6 +45,12 @@ def _sort_sign(S: tuple[int, ...], e: int) -> int:
 
 def _cofactor(cols: list[list[int]], n: int) -> list[int]:
     """Integer normal u with u·x = det[cols, x] (cols: n−1 integer columns of length n)."""
+    if n == 3:          # det[a, b, x] = (a × b)·x
+        (a0, a1, a2), (b0, b1, b2) = cols
+        return [a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0]
+    if n == 2:          # det[a, x] = a0 x1 − a1 x0
+        (a0, a1), = cols
+        return [-a1, a0]
     u = []
     for i in range(n):
         sub = [[cols[j][r] for j in range(n - 1)] for r in range(n) if r != i]
@@ -66,6 +75,36 @@ def _round_into_cone(c: np.ndarray, rows_int: list[list[int]]) -> list[int] | No
                     return qi
         s = s + 1 if s < 16 else int(s * 1.25) + 1
     return None
+
+
+def _cone_point(An: np.ndarray, n: int):
+    """A well-inside point c of the open cone {p : An p > 0} (rows of An unit), and its smallest slack.
+
+    Few rows (at most RAY_MAX_COMBOS sets of n−1 rows): the cone's extreme rays are among the
+    normals of n−1 rows; the normalised sum of the feasible ones lies inside. Otherwise (or when that
+    point is too close to a face), one LP: maximise t with An p ≥ t, −1 ≤ p ≤ 1. None: empty cone.
+    """
+    k = len(An)
+    if n == 3 and k * (k - 1) // 2 <= RAY_MAX_COMBOS:
+        i, j = np.triu_indices(k, 1)
+        R = np.cross(An[i], An[j])
+        R = R[np.linalg.norm(R, axis=1) > 1e-12]
+        R = R / np.linalg.norm(R, axis=1)[:, None]
+        R = np.concatenate([R, -R])
+        ok = (R @ An.T > -1e-12).all(axis=1)
+        if ok.any():
+            c = R[ok].sum(axis=0)
+            nc = np.abs(c).max()
+            if nc > 0:
+                c = c / nc
+                slack = float((An @ c).min())
+                if slack > 1e-6:
+                    return c, slack
+    res = linprog(np.r_[np.zeros(n), -1.0], A_ub=np.c_[-An, np.ones(k)], b_ub=np.zeros(k),
+                  bounds=[(-1, 1)] * n + [(None, 1)], method="highs")
+    if res.status != 0 or -res.fun < CONE_MIN_SLACK:
+        return None
+    return res.x[:n], float(-res.fun)
 
 
 def realise_sequential(signs: np.ndarray, n: int, m: int, order: list[int] | None = None,
@@ -107,19 +146,16 @@ def realise_sequential(signs: np.ndarray, n: int, m: int, order: list[int] | Non
         A = np.array(rows, dtype=float)
         norms = np.linalg.norm(A, axis=1)
         An = A / norms[:, None]
-        # maximise t: An p ≥ t, −1 ≤ p ≤ 1   (variables p, t; minimise −t)
-        k = len(rows)
-        res = linprog(np.r_[np.zeros(n), -1.0], A_ub=np.c_[-An, np.ones(k)], b_ub=np.zeros(k),
-                      bounds=[(-1, 1)] * n + [(None, 1)], method="highs")
-        if res.status != 0 or -res.fun < CONE_MIN_SLACK:
+        got = _cone_point(An, n)
+        if got is None:
             return None
-        c = res.x[:n]
+        c, slack = got
         if rng is not None:
             # a random point of the cone: a random direction, clipped back into the slack region
             r = rng.uniform(-1, 1, size=n)
             lam = rng.uniform(0.0, 0.6)
             cand = (1 - lam) * c + lam * r
-            if (An @ cand > 0.25 * (-res.fun)).all():
+            if (An @ cand > 0.25 * slack).all():
                 c = cand
         q = _round_into_cone(c, rows)
         if q is None:
