@@ -31,9 +31,9 @@ def matrices(draw):
     return np.array(vals, dtype=float).reshape(n, m)
 
 
-def _agree(B):
+def _agree(B, climb=None):
     a = analyse(B)
-    r = analyse_lp(B, ranges=False)
+    r = analyse_lp(B, ranges=False) if climb is None else analyse_lp(B, ranges=False, climb=climb)
     Bx = [list(row) for row in as_exact_matrix(B)]
     assert (r.controllable, r.fault_tolerance, r.rank) == (a.controllable, a.fault_tolerance, a.rank)
     if r.controllable:
@@ -54,6 +54,7 @@ def _agree(B):
 @given(matrices())
 def test_lp_and_exact_agree_on_random_matrices(B):
     _agree(B)
+    _agree(B, climb=0)          # the MILP alone (no sets tried first)
 
 
 @pytest.mark.parametrize("name", ["fig2", "fig4", "fig6", "paper_3dof", "nplus1_3dof", "antagonistic_3dof",
@@ -61,6 +62,7 @@ def test_lp_and_exact_agree_on_random_matrices(B):
 def test_lp_and_exact_agree_on_the_problem_files(name):
     d = load_design(ROOT / "problems" / f"{name}.toml")
     _agree(d.as_array())
+    _agree(d.as_array(), climb=0)
 
 
 def test_antagonistic_pairs_are_level_0_and_a_pair_member_is_fatal():
@@ -74,10 +76,11 @@ def test_lp_level_matches_one_lp_per_failure_set_beyond_the_exact_sizes(seed):
     rng = np.random.default_rng(seed)
     A = rng.normal(size=(9, 16))
     B = np.round(A - A.mean(axis=1, keepdims=True), 3)
-    r = analyse_lp(B, ranges=False)
     level, G, _ = lp_per_failure_set(B)
-    assert r.fault_tolerance == level
-    assert r.lower_bound in ("lp", "trivial")
+    for climb in (0, 1000):
+        r = analyse_lp(B, ranges=False, climb=climb)
+        assert r.fault_tolerance == level
+        assert r.lower_bound in ("exact", "trivial")
 
 
 def _brute_range(B, i, sgn, t_min, t_max, broken=()):
@@ -113,9 +116,11 @@ def test_joint_ranges_against_one_lp_per_failure(t_min):
 
 def test_lower_side_beyond_the_limit_rests_on_the_milp_and_the_time_limit_is_honoured():
     B = load_design(ROOT / "problems" / "paper_3dof.toml").as_array()      # level 1: lower side = 7 LPs
-    r = analyse_lp(B, ranges=False)
-    assert (r.fault_tolerance, r.lower_bound, r.lower_sets, r.complete) == (1, "lp", 7, True)
-    r = analyse_lp(B, ranges=False, lower_limit=6)
+    r = analyse_lp(B, ranges=False)               # the climb: 7 single failures survive, a pair is fatal
+    assert (r.fault_tolerance, r.lower_bound, r.complete) == (1, "exact", True) and r.lower_sets >= 8
+    r = analyse_lp(B, ranges=False, climb=0)      # the MILP, then the 7 single failures
+    assert (r.fault_tolerance, r.lower_bound, r.lower_sets, r.complete) == (1, "exact", 7, True)
+    r = analyse_lp(B, ranges=False, climb=0, lower_limit=6)
     assert (r.fault_tolerance, r.lower_bound) == (1, "milp")
-    r = analyse_lp(B, ranges=False, time_limit=1e-9)
+    r = analyse_lp(B, ranges=False, climb=0, time_limit=1e-9)
     assert r.lower_bound == "milp" and not r.complete and r.fault_tolerance == 1

@@ -27,9 +27,10 @@ The hyperplane test costs C(m, n−1)·(m−n+1); a 23-joint, 39-tendon hand has
   (a subset of F). The lower side — no fatal set with fewer tendons — is
   proved by one LP per failure set of size |F| − 1 (fatality is monotone: a
   superset of a fatal set is fatal, so sets of size |F| − 1 cover all smaller
-  ones) when there are at most :data:`MAX_LOWER_LPS` of them, each LP finding a
-  positive null vector of the remaining columns; beyond that the level rests
-  on the MILP's optimality and the report says so. Should an LP find a
+  ones) when there are at most :data:`MAX_LOWER_LPS` of them, each LP point
+  made an exact positive null vector of the remaining columns, with their
+  exact rank, in integer arithmetic (:class:`_ExactSurvivors`); beyond that
+  the level rests on the MILP's optimality and the report says so. Should an LP find a
   smaller fatal set, it is proved exactly and the search continues below it.
 * **Capacity per joint** — with tensions in [t_min, t_max], the largest
   positive and negative torque at joint i with the other joints' torques 0
@@ -45,7 +46,7 @@ tests in ``tests/test_models_lp.py``).
 >>> r.controllable, r.fault_tolerance, [j + 1 for j in r.smallest_fatal]
 (True, 1, [1, 3])
 >>> r.lower_bound
-'lp'
+'exact'
 """
 from __future__ import annotations
 
@@ -77,6 +78,11 @@ MILP_ETA = 1e-2
 
 #: HiGHS's MIP feasibility tolerance (default 1e-6), see MILP_ETA.
 MILP_FEAS_TOL = 1e-7
+
+#: Failure sets tried one LP each before the MILP runs (all sets of size 1, 2, … while the
+#: total stays within it): for 39 tendons, the 780 sets of size ≤ 2 (about 1 s with their
+#: exact certificates). A fatal set found this way needs no MILP and no further lower side.
+CLIMB_SETS = 1000
 
 #: Default time budget of the MILP (s); its answer is re-proved either way.
 MILP_TIME = 60.0
@@ -244,10 +250,12 @@ class LPAnalysis:
 
     ``smallest_fatal`` is one smallest fatal failure set with its exact witness
     ``fatal_witness`` (y ≠ 0, yᵀb_j ≤ 0 for every j outside it); ``lower_bound``
-    says how "no smaller set is fatal" rests: ``"lp"`` (one LP per failure set
-    of size |F| − 1, ``lower_sets`` of them), ``"trivial"`` (|F| = 1: the intact
-    matrix is controllable, exactly), or ``"milp"`` (too many sets: the MILP's
-    optimality).
+    says how "no smaller set is fatal" rests: ``"exact"`` (one LP per failure set
+    of size |F| − 1, ``lower_sets`` of them, each LP point turned into an exact
+    positive null vector of the remaining columns with their exact rank),
+    ``"lp"`` (the same, but ``lower_unproved`` sets were decided by the float LP
+    alone), ``"trivial"`` (|F| = 1: the intact matrix is controllable, exactly),
+    or ``"milp"`` (too many sets: the MILP's optimality).
     """
 
     dof: int
@@ -267,6 +275,7 @@ class LPAnalysis:
     complete: bool = True
     design: Design | None = None
     method: str = "lp"
+    lower_unproved: int = 0          # sets of size |F| − 1 decided by the float LP only
 
     def to_json(self) -> dict[str, Any]:
         one = lambda S: [i + 1 for i in S]  # noqa: E731
@@ -279,6 +288,7 @@ class LPAnalysis:
             "fatal_failures": [one(self.smallest_fatal)] if self.controllable else [],
             "fatal_witness": fx(self.fatal_witness),
             "lower_bound": self.lower_bound, "lower_bound_sets": self.lower_sets,
+            "lower_bound_float_only": self.lower_unproved,
             "complete": self.complete,
             "tension_min": self.limits.tension_min, "tension_max": self.limits.tension_max,
             "joint_ranges": [{
@@ -296,7 +306,7 @@ def _unit_columns(Bf: np.ndarray) -> np.ndarray:
     return np.divide(Bf, nrm, out=np.zeros_like(Bf), where=nrm > 0)
 
 
-def _milp_fatal(Bf: np.ndarray, time_limit: float) -> tuple[list[int], np.ndarray] | None:
+def _milp_fatal(Bf: np.ndarray, time_limit: float, at_least: int = 1) -> tuple[list[int], np.ndarray] | None:
     """Float proposal of a smallest fatal set and its y (see the module docstring)."""
     n, m = Bf.shape
     C = _unit_columns(Bf)                          # a zero column is on no side: C_j = 0, M_j = 0
@@ -308,6 +318,7 @@ def _milp_fatal(Bf: np.ndarray, time_limit: float) -> tuple[list[int], np.ndarra
         (np.hstack([-C.T, np.diag(M), I]), -np.inf, M),                # p_j − c_jᵀy + M_j z_j ≤ M_j
         (np.hstack([np.zeros((m, n)), -np.diag(M), I]), -np.inf, 0.0),  # p_j ≤ M_j z_j
         (np.hstack([np.zeros((1, n + m)), np.ones((1, m))]), MILP_ETA, np.inf),
+        (np.hstack([np.zeros((1, n)), np.ones((1, m)), np.zeros((1, m))]), float(at_least), np.inf),  # Σz ≥ k+1
     ]
     A = np.vstack([r[0] for r in rows])
     lo = np.concatenate([np.broadcast_to(r[1], r[0].shape[0]) for r in rows])
@@ -335,17 +346,78 @@ class _Survivors:
         self.count = 0
 
     def controllable(self, G) -> bool:
+        return self.point(G) is not None
+
+    def point(self, G) -> np.ndarray | None:
+        """The LP's ξ (≥ 1 outside G, 0 on G, Bξ = 0), or None when infeasible or rank-deficient."""
         n, m = self.Bf.shape
         keep = [j for j in range(m) if j not in set(G)]
         if len(keep) <= n or np.linalg.matrix_rank(self.Bf[:, keep]) < n:
-            return False
+            return None
         for j in G:
             self.lp.bounds(j, 0.0, 0.0)
-        status, _ = self.lp.solve()
+        status, x = self.lp.solve()
         for j in G:
             self.lp.bounds(j, 1.0, np.inf)
         self.count += 1
-        return status == "optimal"
+        return x if status == "optimal" else None
+
+
+class _ExactSurvivors:
+    """Exact proof that the tendons outside G still positively span, from the LP's float point.
+
+    A null vector of B is fixed by its free coordinates in B's reduced row echelon
+    form: ξ_P = −R ξ_F (pivot columns P). Each row of −R scaled by a positive
+    integer gives an integer linear form with the sign of ξ_p, so every column's
+    value is an integer form in ξ_F. For G: rank B_{−G} = n exactly iff the forms
+    of the columns in G are independent (dim null B_{−G} = m − n − rank of those
+    forms); then the LP point's free coordinates are rounded (× 1, 10, 100, …),
+    the ones the G-constraints pin are solved for exactly, and ξ_j > 0 is checked
+    in integers for every j ∉ G. A success is an exact positive null vector of
+    B_{−G} together with its rank: B_{−G} is controllable.
+    """
+
+    def __init__(self, B: X.Matrix):
+        from synth.signs.exact import integer_rows
+        n, m = len(B), len(B[0])
+        R, piv = X.rref(B)
+        self.ok = len(piv) == n
+        self.free = [j for j in range(m) if j not in piv]
+        A, _ = integer_rows([[-R[i][f] for f in self.free] for i in range(n)]) if self.free else ([], [])
+        d = len(self.free)
+        self.forms: list[list[int]] = [[0] * d for _ in range(m)]
+        for t, f in enumerate(self.free):
+            self.forms[f][t] = 1
+        for i, p in enumerate(piv):
+            self.forms[p] = A[i]
+        self.m = m
+
+    def certify(self, G, guess: np.ndarray) -> bool:
+        from math import lcm
+        if not self.ok or not self.free:
+            return False
+        G = sorted(G)
+        d = len(self.free)
+        C = [[Fraction(x) for x in self.forms[g]] for g in G]
+        if G:
+            Rc, pc = X.rref(C)
+            if len(pc) < len(G):
+                return False                       # rank B_{−G} < n
+        else:
+            Rc, pc = [], []
+        other = [t for t in range(d) if t not in pc]
+        rest = [j for j in range(self.m) if j not in set(G)]
+        for e in range(13):
+            x = [Fraction(0)] * d
+            for t in other:
+                x[t] = Fraction(round(float(guess[self.free[t]]) * 10 ** e))
+            for r, p in enumerate(pc):
+                x[p] = -sum((Rc[r][t] * x[t] for t in other), Fraction(0))
+            L = lcm(*[v.denominator for v in x])
+            xi = [int(v * L) for v in x]
+            if all(sum(a * b for a, b in zip(self.forms[j], xi)) > 0 for j in rest):
+                return True
+        return False
 
 
 def _lp_controllable(Bf: np.ndarray, keep: list[int]) -> bool:
@@ -459,12 +531,17 @@ def joint_ranges(Bf: np.ndarray, t_min: float, t_max: float, failures: bool = Tr
 
 
 def analyse_lp(design_or_matrix, limits: Limits | None = None, ranges: bool = True,
-               time_limit: float | None = None, lower_limit: int = MAX_LOWER_LPS) -> LPAnalysis:
+               time_limit: float | None = None, lower_limit: int = MAX_LOWER_LPS,
+               climb: int = CLIMB_SETS) -> LPAnalysis:
     """Controllability, fault-tolerance level and per-joint torque ranges by LP/MILP.
 
-    Every verdict is proved by an exact rational certificate; the lower side of
-    the level by one LP per failure set of size |F| − 1 (up to ``lower_limit``
-    of them), else stated as resting on the MILP (``lower_bound == "milp"``).
+    Every verdict is proved by an exact rational certificate. First every
+    failure set of size 1, 2, … is tried while their number stays within
+    ``climb`` (one warm-started LP each, made exact); the MILP is then told
+    that no smaller set is fatal (Σz ≥ k + 1), and only the sizes between are
+    left for the lower side: one LP per failure set of size |F| − 1 (up to
+    ``lower_limit`` of them), else stated as resting on the MILP
+    (``lower_bound == "milp"``). ``climb=0`` leaves everything to the MILP.
     """
     t0 = time.perf_counter()
     design = design_or_matrix if isinstance(design_or_matrix, Design) else \
@@ -488,57 +565,87 @@ def analyse_lp(design_or_matrix, limits: Limits | None = None, ranges: bool = Tr
     sec["controllability"] = time.perf_counter() - t0
     fatal: tuple[int, ...] = ()
     fy = None
-    lower, nlower, complete = "trivial", 0, True
+    lower, nlower, complete, float_only = "exact", 0, True, 0
     if controllable:
+        surv, ex = _Survivors(Bf), _ExactSurvivors(B)
+
+        def survives(G) -> tuple[bool, tuple | None]:
+            """(survives, proved fatal set) for one failure set; counts what only the float LP decided."""
+            nonlocal float_only
+            x = surv.point(G)
+            if x is not None:
+                if not ex.certify(G, x):
+                    float_only += 1
+                return True, None
+            found = _exact_fatal(B, Bf, list(G))
+            if found is None:
+                float_only += 1                # the LP calls it fatal, no exact witness: not proved
+                return True, None
+            return False, found
+
+        # 1. climb: every failure set of size 1, 2, … while they are few (each proved exactly)
         t1 = time.perf_counter()
-        left = MILP_TIME if deadline is None else max(1.0, deadline - time.monotonic())
-        prop = _milp_fatal(Bf, left)
-        proved = None
-        if prop is not None:
-            proved = _exact_fatal(B, Bf, prop[0], prop[1])
-            if proved is None:                    # a big-M slip: take every tendon not clearly below
-                s = _unit_columns(Bf).T @ prop[1]
-                loose = [j for j in range(m) if s[j] > -1e-7]
-                proved = _exact_fatal(B, Bf, loose, prop[1])
-        if proved is None:
-            # no usable MILP answer: the hyperplane through n−1 columns of a smallest one-side set
-            # is not known, so climb by LPs from single failures
-            proved = None
-            surv = _Survivors(Bf)
-            for k in range(1, m - n + 2):
-                for G in combinations(range(m), k):
-                    if not surv.controllable(G):
-                        proved = _exact_fatal(B, Bf, list(G))
-                        if proved is not None:
-                            break
-                if proved is not None:
+        proved, lower_k, budget = None, 0, climb
+        for k in range(1, m - n + 1):
+            if comb(m, k) > budget or (deadline is not None and time.monotonic() > deadline):
+                break
+            budget -= comb(m, k)
+            for G in combinations(range(m), k):
+                nlower += 1
+                ok, found = survives(G)
+                if not ok:
+                    proved = found
                     break
+            if proved is not None:
+                break
+            lower_k = k
+        sec["climb"] = time.perf_counter() - t1
+        # 2. the MILP, told that no set of size ≤ lower_k is fatal
+        t1 = time.perf_counter()
+        if proved is None:
+            left = MILP_TIME if deadline is None else max(1.0, deadline - time.monotonic())
+            prop = _milp_fatal(Bf, left, lower_k + 1)
+            if prop is not None:
+                proved = _exact_fatal(B, Bf, prop[0], prop[1])
+                if proved is None:                    # a big-M slip: take every tendon not clearly below
+                    sv = _unit_columns(Bf).T @ prop[1]
+                    proved = _exact_fatal(B, Bf, [j for j in range(m) if sv[j] > -1e-7], prop[1])
             if proved is None:
-                raise SolverError("LP method: no fatal failure set could be proved exactly")
+                # no usable MILP answer: climb on by LPs (m − n removed tendons are always fatal)
+                for k in range(lower_k + 1, m - n + 1):
+                    for G in combinations(range(m), k):
+                        ok, found = survives(G)
+                        if not ok:
+                            proved = found
+                            break
+                    if proved is not None:
+                        break
+                if proved is None:
+                    raise SolverError("LP method: no fatal failure set could be proved exactly")
+            sec["milp"] = time.perf_counter() - t1
         fatal, fy = proved
-        sec["milp"] = time.perf_counter() - t1
         t2 = time.perf_counter()
-        # lower side: every set of size |F| − 1 leaves a controllable matrix
-        while len(fatal) > 1:
+        # 3. lower side: every set of size |F| − 1 leaves a controllable matrix (monotone: enough)
+        while len(fatal) - 1 > lower_k:
             k = len(fatal) - 1
             if comb(m, k) > lower_limit:
                 lower = "milp"
                 break
-            lower, found = "lp", None
-            nlower = 0
-            surv = _Survivors(Bf)
+            found = None
             for G in combinations(range(m), k):
                 if deadline is not None and time.monotonic() > deadline:
                     lower, complete = "milp", False
                     break
                 nlower += 1
-                if not surv.controllable(G):
-                    found = _exact_fatal(B, Bf, list(G))
-                    if found is not None:
-                        break
+                ok, found = survives(G)
+                if not ok:
+                    break
             if found is None:
+                lower_k = k if lower != "milp" else lower_k
                 break
             fatal, fy = found                  # a smaller fatal set: the MILP was not optimal
+        if lower != "milp":
+            lower = "trivial" if len(fatal) == 1 else ("lp" if float_only else "exact")
         sec["lower_bound"] = time.perf_counter() - t2
     level = len(fatal) - 1 if controllable else -1
     t3 = time.perf_counter()
@@ -547,7 +654,7 @@ def analyse_lp(design_or_matrix, limits: Limits | None = None, ranges: bool = Tr
     sec["total"] = time.perf_counter() - t0
     return LPAnalysis(n, m, rank, controllable, level, None if xi is None else tuple(xi),
                       None if wit is None else tuple(wit), tuple(sorted(fatal)), fy, lower, nlower, jr,
-                      limits, sec, complete, design)
+                      limits, sec, complete, design, "lp", float_only)
 
 
 def lp_per_failure_set(Bf: np.ndarray, max_level: int | None = None) -> tuple[int, tuple[int, ...], int]:

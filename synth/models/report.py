@@ -53,7 +53,10 @@ def lp_text(r, joint_names, tendon_names) -> list[str]:
             row("", f"after it, d = ({_named_vec(joint_names, r.fatal_witness)}) is never produced  "
                     "[checked exactly]")
         how = {"trivial": "one tendon; the intact matrix is controllable (exact)",
-               "lp": f"no fatal set of {len(r.smallest_fatal) - 1}: one LP per set ({r.lower_sets:,} sets)",
+               "exact": f"no fatal set of ≤ {len(r.smallest_fatal) - 1} tendons: one LP per failure set "
+                        f"({r.lower_sets:,} sets), each made an exact certificate",
+               "lp": f"no fatal set of ≤ {len(r.smallest_fatal) - 1} tendons: one LP per failure set "
+                     f"({r.lower_sets:,} sets; {r.lower_unproved} of them by the float LP only)",
                "milp": "no smaller fatal set: rests on the MILP's optimality (too many sets for one LP each"
                        + ("" if r.complete else "; the time limit stopped the LPs") + ")"}[r.lower_bound]
         row("lower side", how)
