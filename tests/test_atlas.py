@@ -281,3 +281,30 @@ def test_certify_imports_nothing_of_the_atlas():
     mods = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)} | \
         {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
     assert not any(m and (m.startswith("synth.atlas") or m.startswith("synth.signs")) for m in mods)
+
+
+def test_solve_screen_drops_refuted_classes_and_starts_from_the_matrix(refuted):
+    from synth.atlas.hook import screen_candidates
+    x, _ = refuted
+    B = np.random.default_rng(0).integers(-5, 6, size=(4, 8)).tolist()
+    good = exact_minor_signs(B)
+    assert 0 not in good.values()
+    partial = {(0, 1, 2, 3): 1}
+    sc = screen_candidates([as_dict(x, 4, 8), good, partial], 4, 8, radius_max=2.0)
+    assert [i for i, _ in sc.refuted] == [0] and sc.kept == [1, 2]
+    start = sc.starts[1]
+    assert np.abs(start).max() == pytest.approx(2.0)
+    assert exact_minor_signs(start.tolist()) == good        # the start already has every sign
+    assert 2 not in sc.decisions                            # partial patterns are left to solve
+
+
+def test_sequential_cofactors_are_determinants():
+    from synth.atlas.sequential import _cofactor
+    from synth.signs.exact import det_int
+    rng = np.random.default_rng(7)
+    for n in (2, 3, 4, 5):
+        for _ in range(30):
+            C = rng.integers(-9, 10, size=(n - 1, n)).tolist()
+            v = rng.integers(-9, 10, size=n).tolist()
+            M = [[C[j][i] for j in range(n - 1)] + [v[i]] for i in range(n)]
+            assert sum(a * b for a, b in zip(_cofactor(C, n), v)) == det_int(M)

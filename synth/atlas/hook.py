@@ -1,0 +1,70 @@
+"""The atlas inside ``synth solve``: skip classes no matrix has, start from a realising matrix.
+
+:func:`screen_candidates` decides each class representative solve is about to
+realise (quick stages only: column-by-column attempts and the final-polynomial
+LP, no long searches — an undecided class is simply kept for solve's own
+realiser). A refuted class is dropped with its reason; a realised one brings
+its exact integer matrix, scaled into the radius limit (a positive scale keeps
+every minor's sign), as the first start of the optimisation.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from synth.atlas.decide import CERTIFICATE, MATRIX, Decision, decide
+from synth.signs.combinatorics import minor_index
+
+#: Seconds for one class inside solve (quick stages only).
+SOLVE_CLASS_TIME = 3.0
+#: Random column-by-column attempts inside solve, after the first and before the final-polynomial LP.
+SOLVE_QUICK_TRIES = 6
+#: ... and after it (solve's own realiser takes over for what is still undecided).
+SOLVE_MORE_TRIES = 20
+
+
+@dataclass
+class Screen:
+    """Outcome of :func:`screen_candidates`: indices kept, refuted (index, decision), starts by index."""
+
+    kept: list = field(default_factory=list)
+    refuted: list = field(default_factory=list)
+    starts: dict = field(default_factory=dict)
+    decisions: dict = field(default_factory=dict)
+    seconds: float = 0.0
+
+    def note(self) -> str:
+        r = sum(1 for d in self.decisions.values() if d.status == MATRIX)
+        return (f"atlas: {r} class(es) realised exactly, {len(self.refuted)} refuted and skipped"
+                + (f", {len(self.decisions) - r - len(self.refuted)} undecided (kept)"
+                   if len(self.decisions) - r - len(self.refuted) else "")
+                + f" ({self.seconds:.2f} s)")
+
+
+def is_full_pattern(p: dict, n: int, m: int) -> bool:
+    return len(p) == minor_index(n, m).size and all(v in (1, -1) for v in p.values())
+
+
+def screen_candidates(candidates, n: int, m: int, *, radius_max: float = 1.0, deadline: float | None = None,
+                      with_starts: bool = True, seed: int = 0) -> Screen:
+    """Decide the full uniform patterns among ``candidates`` quickly (others are kept untouched)."""
+    t0 = time.monotonic()
+    sc = Screen()
+    for i, p in enumerate(candidates):
+        if not is_full_pattern(p, n, m) or (deadline is not None and time.monotonic() >= deadline):
+            sc.kept.append(i)
+            continue
+        d: Decision = decide(p, n, m, time_limit=SOLVE_CLASS_TIME, deadline=deadline, seed=seed + i,
+                             quick_tries=SOLVE_QUICK_TRIES, more_tries=SOLVE_MORE_TRIES, lp_realiser=False)
+        sc.decisions[i] = d
+        if d.status == CERTIFICATE:
+            sc.refuted.append((i, d))
+            continue
+        sc.kept.append(i)
+        if d.status == MATRIX and with_starts:
+            B = np.array([[float(v) for v in r] for r in d.matrix])
+            sc.starts[i] = B * (float(radius_max) / np.abs(B).max())
+    sc.seconds = time.monotonic() - t0
+    return sc
