@@ -10,7 +10,7 @@ import sys
 
 from synth.errors import SynthError
 
-COMMANDS = ["check", "patterns", "bound", "solve", "tensions", "plot", "export", "certify"]
+COMMANDS = ["check", "patterns", "bound", "solve", "tensions", "plot", "export", "certify", "sweep"]
 
 
 class _Parser(argparse.ArgumentParser):

@@ -1,0 +1,95 @@
+"""``synth sweep``: ``solve`` over every combination of sizes and limits (in-process or on Dask), resumable."""
+from __future__ import annotations
+
+import sys
+
+from synth.cli.common import finite_float, nonneg_int, print_json, time_limit_arg, time_limit_of
+from synth.errors import InputError
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "sweep", help="run solve for every combination of sizes and limits; a CSV row per case, resumable",
+        description="Run 'synth solve' for every combination of the lists and ranges given (e.g. --tendons 6:12 "
+                    "--faults 1,2 --radius-max 0.5,1), one task per case, in-process or on Dask (--workers, "
+                    "--scheduler). Each finished case is appended at once to --out; rerunning with the same "
+                    "--out skips the cases it holds. Every solved row is re-checked exactly from its matrix. "
+                    "Plot the table with 'synth plot TABLE.csv -o FIG.png'.")
+    p.add_argument("--dof", required=True, help="joints: a value, list (2,3) or range (2:4)")
+    p.add_argument("--tendons", required=True, help="tendons: a value, list or range (6:12)")
+    p.add_argument("--faults", default="1", help="broken tendons to survive: value, list or range (default 1)")
+    p.add_argument("--radius-max", default="1", help="largest pulley radius: a value or list (0.5,1; default 1)")
+    p.add_argument("--criterion", default="paper", help="paper, exact or paper,exact (default paper)")
+    p.add_argument("--radius-min", type=finite_float("--radius-min"), default=0.0, help="smallest nonzero radius")
+    p.add_argument("--tension-min", type=finite_float("--tension-min"), default=0.0)
+    p.add_argument("--tension-max", type=finite_float("--tension-max"), default=1.0)
+    p.add_argument("--margin", type=finite_float("--margin"), default=None, help="minor margin δ (default 1 %% of r^n)")
+    p.add_argument("--seed", type=nonneg_int("--seed"), default=0)
+    p.add_argument("--starts", type=nonneg_int("--starts"), default=None, help="random starts per class")
+    p.add_argument("--time-limit", type=time_limit_arg(), default=None,
+                   help="seconds per case (default 600; 0: none)")
+    p.add_argument("--sweep-time-limit", type=time_limit_arg("--sweep-time-limit"), default=None,
+                   help="seconds for the whole sweep: cases not finished are left for a rerun (default: none)")
+    p.add_argument("--out", required=True, metavar="TABLE.csv", help="CSV table, one row per case (appended)")
+    p.add_argument("--designs", default=None, metavar="DIR", help="write each verified design to DIR/*.toml")
+    p.add_argument("--workers", type=nonneg_int("--workers"), default=None, metavar="N",
+                   help="run the cases on a local Dask cluster of N worker processes")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run the cases on a running Dask cluster")
+    p.add_argument("--progress", action="store_true", help="progress on stderr (default: when it is a terminal)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from synth.distributed.sweep import SweepSpec, parse_values, run_sweep
+    if args.starts == 0:
+        raise InputError("--starts: expected a whole number >= 1, got 0")
+    crit = [c.strip() for c in args.criterion.split(",") if c.strip()]
+    spec = SweepSpec(dof=tuple(parse_values(args.dof, "--dof")), tendons=tuple(parse_values(args.tendons, "--tendons")),
+                     faults=tuple(parse_values(args.faults, "--faults")),
+                     radius_max=tuple(parse_values(args.radius_max, "--radius-max", float)),
+                     criterion=tuple(dict.fromkeys(crit)), radius_min=args.radius_min, tension_min=args.tension_min,
+                     tension_max=args.tension_max, margin=args.margin, seed=args.seed, starts=args.starts,
+                     time_limit=time_limit_of(args.time_limit))
+    progress = args.progress or (sys.stderr.isatty() and not args.json)
+    total = None if not args.sweep_time_limit else args.sweep_time_limit
+    r = run_sweep(spec, args.out, designs=args.designs, workers=args.workers, scheduler=args.scheduler,
+                  time_limit=total, progress=progress)
+    bad = [row for row in r.rows if row["status"] == "solved" and row["rechecked"] != "true"]
+    if args.json:
+        print_json({"out": r.out, "cases": r.total, "finished": len(r.rows), "ran": r.ran, "skipped": r.skipped,
+                    "complete": r.complete, "stopped_by": r.run.stopped_by, "where": r.run.where,
+                    "rows": list(r.rows)})
+    else:
+        print(sweep_text(r))
+    if bad:
+        sys.stderr.write(f"synth sweep: {len(bad)} solved row(s) failed the exact re-check (column rechecked)\n")
+        return 1
+    return 0 if r.complete else 1
+
+
+def _num(s: str, digits: int = 4) -> str:
+    if s in ("", None):
+        return "–"
+    try:
+        return f"{float(s):.{digits}g}"
+    except ValueError:
+        return s
+
+
+def sweep_text(r) -> str:
+    """The table as text: a line per case, then how the run ended."""
+    head = ("n", "m", "f", "criterion", "r_max", "status", "checked", "FT", "capacity", "FT capacity", "s")
+    lines = []
+    for row in r.rows:
+        checked = {"true": "yes", "false": "NO", "": "–"}.get(row["rechecked"], row["rechecked"])
+        status = row["status"] + (f" ({row['reason']})" if row["status"] in ("impossible", "error") else "")
+        lines.append((row["dof"], row["tendons"], row["faults"], row["criterion"], _num(row["radius_max"]),
+                      status, checked, row["fault_tolerance"] or "–", _num(row["capacity_radius"]),
+                      _num(row["fault_tolerant_capacity"]), _num(row["seconds"], 3)))
+    w = [max(len(str(x[i])) for x in [head] + lines) for i in range(len(head) - 1)]
+    out = ["  ".join(f"{str(x[i]):<{w[i]}}" for i in range(len(w))) + f"  {x[-1]}" for x in [head] + lines]
+    state = "complete" if r.complete else f"INCOMPLETE ({r.run.stopped_by or 'stopped'}: rerun to continue)"
+    out.append(f"{len(r.rows)}/{r.total} cases in {r.out} ({r.ran} run now, {r.skipped} from before, "
+               f"{r.run.where}) — {state}")
+    return "\n".join(out)

@@ -1,0 +1,300 @@
+"""Design sweeps: ``solve`` for every combination of sizes and limits, one task per case, resumable.
+
+A sweep is the Cartesian product of its lists (``dof``, ``tendons``, ``faults``,
+``radius_max``, ``criterion``) with the other solve options fixed. Each case is
+one task (:func:`solve_case`, a pure function of the case) run in-process or on
+Dask (:mod:`synth.distributed.engine`); each finished case is appended at once
+to the CSV table (one line, ``os.write`` + ``fsync``: see
+:mod:`synth.distributed.checkpoint`), so a rerun with the same table skips the
+cases it already holds.
+
+Every row is re-checked in the driver from the design's exact matrix, without
+trusting the solver's report (:func:`recheck_row`): the fault tolerance
+by :func:`synth.verify.checks.verify_fault_tolerance` (exact positive null
+vectors for every failure set of the claimed size and an exact witness for a
+fatal one larger), the pulley-radius limits in rational arithmetic, and the
+capacities recomputed from the matrix by :func:`synth.analysis.analyse.analyse`
+(relative tolerance :data:`CAPACITY_RTOL`). A case whose sizes are impossible
+(too few tendons for the joints and faults) is a row with status
+``impossible`` and the reason, not an error.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import itertools
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from synth.errors import InputError
+
+#: Relative tolerance between the capacity solve reports and the one recomputed from the exact
+#: matrix: both are float LP/facet values of the same matrix, equal up to rounding (about 1e-15);
+#: 1e-9 leaves room for a different float summation order, nothing more.
+CAPACITY_RTOL = 1e-9
+
+#: Cases a sweep may have (each is a full solve run).
+MAX_CASES = 10_000
+
+#: Table columns: the case's inputs first (they identify it), then the outcome.
+INPUTS = ("dof", "tendons", "faults", "criterion", "radius_min", "radius_max", "tension_min", "tension_max",
+          "margin", "seed", "starts", "time_limit")
+OUTCOME = ("status", "verified", "rechecked", "fault_tolerance", "capacity_radius", "fault_tolerant_capacity",
+           "minor_margin", "seconds", "design", "reason")
+COLUMNS = INPUTS + OUTCOME
+
+
+def parse_values(text: str, flag: str, kind=int) -> list:
+    """``"6:12"`` (inclusive), ``"6:12:2"``, ``"1,2"`` or ``"0.5,1"`` → a list of values (sorted, no repeats)."""
+    text = str(text).strip()
+    if not text:
+        raise InputError(f"{flag}: empty; give a value, a list (1,2) or a range (6:12)")
+    out = []
+    for part in text.split(","):
+        part = part.strip()
+        try:
+            if ":" in part:
+                if kind is not int:
+                    raise ValueError
+                bits = [int(b) for b in part.split(":")]
+                if len(bits) not in (2, 3) or (len(bits) == 3 and bits[2] < 1) or bits[1] < bits[0]:
+                    raise ValueError
+                out.extend(range(bits[0], bits[1] + 1, bits[2] if len(bits) == 3 else 1))
+            else:
+                v = kind(part)
+                if kind is float and not math.isfinite(v):
+                    raise ValueError
+                out.append(v)
+        except ValueError:
+            what = "whole numbers, lists (1,2) or ranges (6:12, 6:12:2)" if kind is int else "numbers or lists (0.5,1)"
+            raise InputError(f"{flag}: expected {what}, got {part!r}") from None
+    return sorted(set(out))
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """The lists a sweep runs over and the options every case shares."""
+
+    dof: tuple
+    tendons: tuple
+    faults: tuple = (1,)
+    radius_max: tuple = (1.0,)
+    criterion: tuple = ("paper",)
+    radius_min: float = 0.0
+    tension_min: float = 0.0
+    tension_max: float = 1.0
+    margin: float | None = None
+    seed: int = 0
+    starts: int | None = None
+    time_limit: float | None = 600.0
+
+    def cases(self) -> list[dict]:
+        for c in self.criterion:
+            if c not in ("paper", "exact"):
+                raise InputError(f"--criterion: expected paper and/or exact, got {c!r}")
+        total = len(self.dof) * len(self.tendons) * len(self.faults) * len(self.radius_max) * len(self.criterion)
+        if total > MAX_CASES:
+            raise InputError(f"the sweep has {total:,} cases (at most {MAX_CASES:,}); use shorter lists")
+        out = []
+        for n, m, f, r, c in itertools.product(self.dof, self.tendons, self.faults, self.radius_max, self.criterion):
+            out.append({"dof": n, "tendons": m, "faults": f, "criterion": c, "radius_min": self.radius_min,
+                        "radius_max": r, "tension_min": self.tension_min, "tension_max": self.tension_max,
+                        "margin": self.margin, "seed": self.seed, "starts": self.starts,
+                        "time_limit": self.time_limit})
+        return out
+
+
+def _cell(v) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return repr(v)
+    return " ".join(str(v).split())      # one line per row: no newlines inside a cell
+
+
+def case_key(case: dict) -> tuple:
+    """What identifies a case in the table: its input cells as text."""
+    return tuple(_cell(case[k]) for k in INPUTS)
+
+
+def design_name(case: dict) -> str:
+    return (f"d{case['dof']}_m{case['tendons']}_f{case['faults']}_r{_cell(case['radius_max'])}_"
+            f"{case['criterion']}.toml")
+
+
+def solve_case(case: dict) -> dict:
+    """Run ``solve`` for one case (a pure task): the row's outcome cells and the design file text, if any."""
+    from synth.errors import InputError as _InputError
+    from synth.errors import SynthError
+    from synth.pipeline.solve import solve
+    from synth.problem.design import Limits, design_to_toml
+    from synth.problem.spec import ProblemSpec
+    t0 = time.monotonic()
+    row = {k: case[k] for k in INPUTS}
+    try:
+        spec = ProblemSpec(case["dof"], case["tendons"], faults=case["faults"],
+                           limits=Limits(tension_min=case["tension_min"], tension_max=case["tension_max"],
+                                         radius_min=case["radius_min"], radius_max=case["radius_max"]),
+                           margin=case["margin"], seed=case["seed"], time_limit=case["time_limit"])
+        _guard(spec.n, spec.m, spec.faults, case["criterion"])
+        r = solve(spec, criterion=case["criterion"], starts=case["starts"])
+    except SynthError as e:       # impossible sizes are rows with their reason, not errors
+        from synth.cli.common import flag_message
+        row.update(status="impossible" if isinstance(e, _InputError) else "error", verified=False,
+                   reason=flag_message(e), seconds=round(time.monotonic() - t0, 3))
+        return {"row": row, "design": None, "matrix": None}
+    row.update(status=str(r.status), verified=bool(r.verified), fault_tolerance=r.fault_tolerance,
+               capacity_radius=r.capacity_radius, fault_tolerant_capacity=r.fault_tolerant_capacity,
+               minor_margin=r.minor_margin, seconds=round(time.monotonic() - t0, 3),
+               reason="" if r.ok else r.message)
+    text = None
+    matrix = None
+    if r.ok:
+        text = design_to_toml(r.design(), comment=f"written by synth sweep: {design_name(case)[:-5]}")
+        from synth.signs import exact as X
+        matrix = [[X.fmt(q) for q in row_] for row_ in r.matrix]
+    return {"row": row, "design": text, "matrix": matrix}
+
+
+def _guard(n: int, m: int, f: int, criterion: str) -> None:
+    from synth.cli.common import guard_solve, search_size_problem
+    guard_solve(n, m, f)
+    why = search_size_problem(n, m, f, criterion)
+    if why:
+        raise InputError(f"--dof {n} --tendons {m}: too large to search: {why}")
+
+
+def recheck_row(case: dict, out: dict) -> bool:
+    """Re-check a solved row from its exact matrix (see the module docstring); False on any mismatch."""
+    row = out["row"]
+    if row["status"] != "solved" or out.get("matrix") is None:
+        return False
+    from fractions import Fraction
+
+    from synth.analysis.analyse import analyse
+    from synth.problem.design import Design, Limits
+    from synth.verify.checks import verify_fault_tolerance
+    B = [[Fraction(q) for q in r] for r in out["matrix"]]
+    if len(B) != case["dof"] or any(len(r) != case["tendons"] for r in B):
+        return False
+    ft = row["fault_tolerance"]
+    if ft is None or ft < case["faults"] or not verify_fault_tolerance(B, ft).ok:
+        return False
+    lo, hi = Fraction(str(case["radius_min"])), Fraction(str(case["radius_max"]))
+    if any(q != 0 and not (lo <= abs(q) <= hi) for r in B for q in r):
+        return False
+    lim = Limits(tension_min=case["tension_min"], tension_max=case["tension_max"],
+                 radius_min=case["radius_min"], radius_max=case["radius_max"])
+    a = analyse(Design(matrix=tuple(tuple(r) for r in B), faults=case["faults"], limits=lim), faults=case["faults"])
+    if a.fault_tolerance != ft:
+        return False
+    for got, said in ((a.capacity.capacity_radius, row["capacity_radius"]),
+                      (a.capacity.fault_tolerant_capacity, row["fault_tolerant_capacity"])):
+        scale = float(hi) ** case["dof"] * case["tension_max"]     # torques are tension × moment arm
+        if said is None or not math.isclose(got, said, rel_tol=CAPACITY_RTOL, abs_tol=CAPACITY_RTOL * scale):
+            return False
+    return True
+
+
+# ---------------------------------------------------------------------------
+# The table
+# ---------------------------------------------------------------------------
+
+def row_line(row: dict) -> str:
+    buf = io.StringIO()
+    csv.writer(buf, lineterminator="").writerow([_cell(row.get(k)) for k in COLUMNS])
+    return buf.getvalue()
+
+
+def read_table(lines: list[str], path) -> list[dict]:
+    """Rows (dicts of text cells) of a sweep table; its header must be :data:`COLUMNS`."""
+    rows = list(csv.reader(lines))
+    if not rows or tuple(rows[0]) != COLUMNS:
+        raise InputError(f"--out {path}: not a synth sweep table (its header is not {','.join(COLUMNS[:4])},…); "
+                         f"give a new file name")
+    out = []
+    for i, r in enumerate(rows[1:], start=2):
+        if len(r) != len(COLUMNS):
+            raise InputError(f"--out {path}: line {i} has {len(r)} cells, expected {len(COLUMNS)} (edited?)")
+        out.append(dict(zip(COLUMNS, r)))
+    return out
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """The table's rows (text cells, in case order), how many ran now, were skipped, and how the run ended."""
+
+    rows: tuple
+    ran: int
+    skipped: int
+    total: int
+    run: object
+    out: str
+    designs: str | None = None
+    notes: tuple = field(default_factory=tuple)
+
+    @property
+    def complete(self) -> bool:
+        return len(self.rows) == self.total
+
+
+def run_sweep(spec: SweepSpec, out: str, *, designs: str | None = None, workers: int | None = None,
+              scheduler: str | None = None, time_limit: float | None = None, progress: bool = False) -> SweepResult:
+    """Run (or resume) a sweep into the CSV table ``out``; returns its rows in case order.
+
+    ``time_limit``: seconds for the whole sweep (cases not started by then are left for a rerun);
+    each case has its own ``spec.time_limit``.
+    """
+    from synth.distributed.checkpoint import AppendFile
+    from synth.distributed.engine import Progress, check_where, run_tasks
+    check_where(workers, scheduler)
+    if time_limit is not None and not time_limit > 0:
+        raise InputError(f"--sweep-time-limit: expected a positive number of seconds, got {time_limit!r}")
+    cases = spec.cases()
+    ddir = None
+    if designs:
+        ddir = Path(designs)
+        if ddir.exists() and not ddir.is_dir():
+            raise InputError(f"--designs {designs}: exists and is not a folder")
+        if not ddir.parent.exists():
+            raise InputError(f"--designs {designs}: the folder {ddir.parent} does not exist")
+        ddir.mkdir(exist_ok=True)
+    table = AppendFile(out, ",".join(COLUMNS), "--out")
+    try:
+        have = {case_key(r): r for r in read_table(table.lines, out)}
+        todo = [c for c in cases if case_key(c) not in have]
+        skipped = len(cases) - len(todo)
+        prog = Progress(progress, "sweep")
+        by_key = {case_key(c): c for c in cases}
+
+        def on_result(name, res):
+            case = by_key[name]
+            row = dict(res["row"])
+            path = ""
+            if res.get("design") and ddir is not None:
+                from synth.problem.design import atomic_write_text
+                p = ddir / design_name(case)
+                atomic_write_text(p, res["design"])
+                path = str(p)
+            row["design"] = path
+            row["rechecked"] = recheck_row(case, res) if row["status"] == "solved" else ""
+            line = row_line(row)
+            table.append(line)
+            have[name] = dict(zip(COLUMNS, next(csv.reader([line]))))
+
+        tasks = [(case_key(c), solve_case, (c,)) for c in todo]
+        deadline = None if time_limit is None else time.time() + time_limit
+        prog(0, len(todo), f"{skipped} done before", force=True)
+        try:
+            run = run_tasks(tasks, on_result, workers=workers, scheduler=scheduler, deadline_epoch=deadline,
+                            progress=(lambda d, t: prog(d, t, f"{skipped} done before")) if progress else None)
+        finally:
+            prog.done()
+    finally:
+        table.close()
+    rows = tuple(have[case_key(c)] for c in cases if case_key(c) in have)
+    return SweepResult(rows, run.finished, skipped, len(cases), run, str(out), designs)
