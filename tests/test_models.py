@@ -411,8 +411,11 @@ def test_model_flags_need_a_model_and_big_models_need_lp(capsys):
     assert "needs a MuJoCo model" in capsys.readouterr().err
     assert main(["check", str(HAND), "--method", "exact"]) == 2
     assert "use --method lp or auto" in capsys.readouterr().err
-    assert main(["check", str(HAND), "--workspace", "--samples", "4"]) == 2
-    assert "too big for the exact test at every posture" in capsys.readouterr().err
+    # a workspace past the exact test runs the LP method per posture (capacities not computed)
+    assert main(["check", str(HAND), "--workspace", "--samples", "2", "--json"]) == 0
+    import json
+    ws = json.loads(capsys.readouterr().out)["workspace"]
+    assert ws["method"] == "lp" and ws["postures"] == 2 and ws["capacity_min"] is None
 
 
 def test_rounding_noise_in_ten_J_is_zero(mixed):
@@ -448,3 +451,21 @@ def test_lp_method_prints_nothing_to_stdout():
     code = "from synth.analysis.lp import analyse_lp; r = analyse_lp([[1, -1, 2], [0, 1, -1]])"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout == ""
+
+
+def test_lp_workspace_postures_agree_with_one_lp_per_failure_set():
+    from synth.analysis.lp import _lp_controllable
+    from synth.models.workspace import lp_posture
+    tm = M.read_model(HAND)
+    rows = list(range(23))
+    Q, V, _ = __import__("synth.models.workspace", fromlist=["x"]).sample_postures(tm, rows, tm.posture(), samples=3)
+    Bs = tm.structure_matrices(np.vstack([tm.posture()[None], Q]))
+    for B in Bs:
+        level, single = lp_posture(B, 0.0, 1.0)
+        ref, _, _ = lp_per_failure_set(B, max_level=1)
+        assert level == min(ref, 1) or (level >= 1 and ref >= 1)
+        if level == 0:
+            alone = [not _lp_controllable(B, [k for k in range(39) if k != j]) for j in range(39)]
+            assert single.tolist() == alone
+        else:
+            assert not single.any()

@@ -129,13 +129,20 @@ def workspace_text(ws) -> list[str]:
     lv = {-1: "not controllable", 0: "level 0"}
     row("levels", "   ".join(f"{lv.get(k, f'level {k}')}: {100 * v:.1f}%" for k, v in ws.level_fractions().items()))
     b = ws.batch
-    row("capacity", f"radius min {b.capacity.min():.4g}, median {float(__import__('numpy').median(b.capacity)):.4g};"
-                    f" after any single failure min {b.ft_capacity.min():.4g}")
+    lp = ws.extra.get("method") == "lp"
+    if lp:
+        row("capacity", "not computed per posture by the LP method (see the joint torques of the worst posture)")
+    else:
+        row("capacity", f"radius min {b.capacity.min():.4g}, median {float(__import__('numpy').median(b.capacity)):.4g};"
+                        f" after any single failure min {b.ft_capacity.min():.4g}")
     fr = sorted(ws.single_fatal_fractions().items(), key=lambda kv: -kv[1])
     _wrap(L, "fatal alone", [f"{t} {100 * v:.1f}%" for t, v in fr if v > 0] or ["no single loss is fatal anywhere"])
     row("worst posture", ", ".join(f"{k}={v:.4g}" for k, v in ws.worst_posture.items())
-        + f"  (level {int(b.levels[ws.worst])}, fault-tolerant capacity {b.ft_capacity[ws.worst]:.4g})")
-    if ws.worst_analysis is not None:
+        + (f"  (level {int(b.levels[ws.worst])})" if lp else
+           f"  (level {int(b.levels[ws.worst])}, fault-tolerant capacity {b.ft_capacity[ws.worst]:.4g})"))
+    if ws.worst_analysis is not None and lp:
+        L += ["    " + s for s in lp_text(ws.worst_analysis, ws.joint_names, ws.tendon_names)]
+    elif ws.worst_analysis is not None:
         body = check_text(ws.worst_analysis, show_minors=False).splitlines()[1:]
         cut = next((k for k, s in enumerate(body) if s.startswith("  paper")), len(body))
         L += ["    " + s for s in body[:cut]]

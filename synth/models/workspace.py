@@ -233,6 +233,7 @@ class Workspace:
             "worst_level": int(b.levels[self.worst]) if self.count else None,
             "worst_fault_tolerant_capacity": float(b.ft_capacity[self.worst]) if self.count else None,
             "minors_decided_exactly": int(b.recomputed),
+            "method": self.extra.get("method", "exact"),
             "seconds": round(self.seconds, 3),
         }
 
@@ -293,10 +294,11 @@ def map_workspace(tm, rows: list[int], cols: list[int], base_q: np.ndarray, samp
     if n > m:
         raise InputError(f"--workspace: {n} joints but only {m} pulling elements cross them")
     from synth.analysis.analyse import MAX_HYPERPLANE_ENTRIES
-    if comb(m, n - 1) * m > MAX_HYPERPLANE_ENTRIES:
-        raise InputError(f"--workspace: {n} joints × {m} tendons is too big for the exact test at every posture; "
-                         "map a sub-chain with --joints, or check single postures (--method lp)")
+    method = "lp" if comb(m, n - 1) * m > MAX_HYPERPLANE_ENTRIES else "exact"
     bar = Progress(len(Q), "workspace") if progress else None
+    if method == "lp":
+        return _lp_workspace(tm, rows, cols, Q, V, how, sample_rows, t_min, t_max, deadline, bar, t0,
+                             analyse_worst)
     chunk = max(64, min(4096, BATCH_ENTRIES // max(1, comb(m, n - 1) * m)))
     parts, done = [], 0
     for a in range(0, len(Q), chunk):
@@ -335,3 +337,63 @@ def map_workspace(tm, rows: list[int], cols: list[int], base_q: np.ndarray, samp
     return Workspace(tm.path, how, names, V[:N], tuple(tm.joints[i].name for i in rows),
                      tuple(tm.elements[j].name for j in cols), batch, len(Q), N == len(Q),
                      time.monotonic() - t0, worst, wpost, wa)
+
+
+def lp_posture(B: np.ndarray, t_min: float, t_max: float) -> tuple[int, np.ndarray]:
+    """Level and single fatal tendons of one matrix by the LP method, every flag proved exactly."""
+    from synth.analysis.lp import _exact_fatal, _ExactSurvivors, _Survivors, analyse_lp
+    from synth.problem.design import Design, Limits
+    n, m = B.shape
+    d = Design(matrix=as_exact_matrix(B), limits=Limits(tension_min=t_min, tension_max=t_max))
+    r = analyse_lp(d, ranges=False)
+    single = np.zeros(m, dtype=bool)
+    if r.controllable and r.fault_tolerance == 0:
+        Bx, Bf = d.exact(), d.as_array()
+        surv, ex = _Survivors(Bf), _ExactSurvivors(Bx)
+        for j in range(m):
+            x = surv.point((j,))
+            if x is not None and ex.certify((j,), x):
+                continue
+            proof = _exact_fatal(Bx, Bf, [j])
+            single[j] = proof is not None and proof[0] == (j,)
+    return r.fault_tolerance, single
+
+
+def _lp_workspace(tm, rows, cols, Q, V, how, sample_rows, t_min, t_max, deadline, bar, t0, analyse_worst):
+    """Workspace of a model past the exact test: the LP method at each posture (about 1 s each at 23 × 39).
+
+    Capacity radii need the zonotope's facets and are not computed (NaN); the
+    worst posture is the lowest level (first such posture).
+    """
+    from synth.analysis.lp import analyse_lp
+    from synth.problem.design import Design, Limits
+    m = len(cols)
+    levels, singles = [], []
+    for k in range(len(Q)):
+        if time.monotonic() > deadline:
+            break
+        B = tm.structure_matrices(Q[k:k + 1], rows=rows, cols=cols)[0]
+        lv, sf = lp_posture(B, t_min, t_max)
+        levels.append(lv)
+        singles.append(sf)
+        if bar:
+            bar(k + 1)
+    if bar:
+        bar.done()
+    N = len(levels)
+    nan = np.full(N, np.nan)
+    batch = BatchResult(np.array(levels, dtype=np.int64), np.array(singles, dtype=bool).reshape(N, m), nan, nan.copy(),
+                        0)
+    worst = int(np.argmin(batch.levels)) if N else 0
+    names = tuple(tm.joints[i].name for i in sample_rows)
+    wpost = {nm: float(V[worst, k]) for k, nm in enumerate(names)} if N else {}
+    wa = None
+    if N and analyse_worst:
+        B = tm.structure_matrices(Q[worst:worst + 1], rows=rows, cols=cols)[0]
+        d = Design(matrix=as_exact_matrix(B), limits=Limits(tension_min=t_min, tension_max=t_max),
+                   joint_names=tuple(tm.joints[i].name for i in rows),
+                   tendon_names=tuple(tm.elements[j].name for j in cols), source=tm.path)
+        wa = analyse_lp(d)
+    return Workspace(tm.path, how + ", LP method per posture", names, V[:N], tuple(tm.joints[i].name for i in rows),
+                     tuple(tm.elements[j].name for j in cols), batch, len(Q), N == len(Q),
+                     time.monotonic() - t0, worst, wpost, wa, {"method": "lp"})
