@@ -296,8 +296,7 @@ def build_atlas(n: int, m: int, faults: int = 1, *, time_limit: float | None = N
     """
     from synth.search.enumerate import enumerate_patterns
     t0 = time.monotonic()
-    if certificates is not None:
-        _check_dir(certificates)
+    check_request("exact", m, certificates)
     ps = enumerate_patterns(n, m, faults, criterion="exact", backend=backend, time_limit=time_limit,
                             progress=progress, keep=0)
     left = None if time_limit is None else max(time_limit - (time.monotonic() - t0), 1e-3)
