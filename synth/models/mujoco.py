@@ -252,16 +252,13 @@ class TendonModel:
 
     # ---- Jacobians -----------------------------------------------------------------------
     def _sparsity(self):
-        """(row, col) index arrays of ``ten_J``'s stored entries, or None for dense storage."""
-        m, d = self.model, self.data
-        src = m if hasattr(m, "ten_J_rownnz") else (d if hasattr(d, "ten_J_rownnz") else None)
-        if src is None:
+        """(row, col) index arrays of ``ten_J``'s stored entries when they are fixed by the model
+        (MuJoCo 4: the sparsity lives on the model), else None (dense storage, or MuJoCo 3's
+        per-posture sparsity on the data: decoded afresh at every posture)."""
+        m = self.model
+        if not hasattr(m, "ten_J_rownnz"):
             return None
-        mj = require_mujoco()
-        if src is d and not mj.mj_isSparse(m):
-            return None
-        return ten_J_indices(np.asarray(src.ten_J_rownnz), np.asarray(src.ten_J_rowadr),
-                             np.asarray(src.ten_J_colind))
+        return ten_J_indices(np.asarray(m.ten_J_rownnz), np.asarray(m.ten_J_rowadr), np.asarray(m.ten_J_colind))
 
     def tendon_jacobian(self) -> np.ndarray:
         """Dense ∂L/∂q (ntendon × nv) from ``data.ten_J`` after the position stage."""
@@ -317,7 +314,7 @@ class TendonModel:
                 break
             self._position_stage(Q[k])
             if idx is None:
-                out[k] = np.asarray(self.data.ten_J).reshape(nt, nv)[:, dofs]
+                out[k] = tendon_jacobian(self.model, self.data)[:, dofs]
             else:
                 out[k, r[keep], pos[c[keep]]] = np.asarray(self.data.ten_J)[:nnz][keep]
             if progress is not None and k % 256 == 0:
