@@ -77,6 +77,17 @@ def run(args) -> int:
 
     if is_model_path(args.design):
         return run_model(args)
+    if args.design and str(args.design).lower().endswith(".csv"):     # a sweep table (synth sweep)
+        from synth.distributed.plot import plot_sweep
+        if args.dpi is not None and not 20 <= args.dpi <= 1200:
+            raise InputError(f"--dpi: expected a value between 20 and 1200, got {args.dpi}")
+        fig = plot_sweep(args.design, args.output, dpi=args.dpi or 130)
+        if args.json:
+            print_json({"path": fig.path, "kind": "sweep", "width": fig.width, "height": fig.height,
+                        "lines": {f"{n},{f}": pts for (n, f), pts in fig.lines.items()}})
+        else:
+            print(f"wrote {fig.path}: best fault-tolerant capacity vs tendons, {len(fig.lines)} line(s)")
+        return 0
     if args.workspace:
         raise InputError("--workspace needs a MuJoCo model (.xml, .mjcf or .mjb)")
     d = design_from_args(args)
