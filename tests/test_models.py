@@ -141,8 +141,15 @@ def test_dense_and_sparse_storage_agree(mixed):
         dense = np.zeros((m.ntendon, m.nv))
         mujoco.mju_sparse2dense(dense, np.asarray(d.ten_J), m.ten_J_rownnz, m.ten_J_rowadr, m.ten_J_colind)
         assert np.array_equal(dense, J)
-    # the batch path (position stage only, stored entries scattered) equals mj_forward
+    # the batch path (position stage only, stored entries scattered) equals mj_forward, and so does
+    # its per-posture decoding (dense storage, or MuJoCo 3's sparsity on the data)
     assert np.allclose(mixed.structure_matrices(q[None])[0], B, atol=0)
+    orig = M.TendonModel._sparsity
+    try:
+        M.TendonModel._sparsity = lambda self: None
+        assert np.allclose(mixed.structure_matrices(q[None])[0], B, atol=0)
+    finally:
+        M.TendonModel._sparsity = orig
     # the Jacobian type setting does not change the answer
     m.opt.jacobian = mujoco.mjtJacobian.mjJAC_SPARSE
     assert np.allclose(mixed.structure_matrix(q), B, atol=1e-14)
