@@ -162,7 +162,7 @@ def run_buildable(args, r, spec, rerun, say) -> int:
         tol = radius_tolerance(final.matrix, L.tension_min, L.tension_max)
     if tol is not None:
         out["radius_tolerance"] = tol.to_json()
-        lines.append(tolerance_text(tol))
+        lines.append(tolerance_text(tol, column=20))
         if eps is not None and not (tol.epsilon is not None and tol.epsilon > eps):
             ok = False
             lines.append(f"  not met: --tolerance {eps:g} asked, the best certified tolerance found is "

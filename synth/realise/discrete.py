@@ -451,25 +451,27 @@ def exhaustive(n: int, m: int, faults: int, catalogue: Catalogue, tension_min: f
                      "exhaustive")
 
 
-def discrete_text(d: DiscreteResult) -> str:
-    """Lines for ``synth solve --radii/--grid``."""
-    M = d.matrix
-    cells = [[X.fmt(q) for q in r] for r in M]
+def discrete_text(d: DiscreteResult, width: int = 110) -> str:
+    """Lines for ``synth solve --radii/--grid`` (at most ``width`` characters but the matrix rows)."""
+    import textwrap
+
+    pad = " " * 20
+    cells = [[X.fmt(q) for q in r] for r in d.matrix]
     w = max(len(c) for r in cells for c in r)
     L = [f"  buildable sizes   {d.catalogue.label}: every entry 0 or ± a listed size"]
     L += ["      [ " + "  ".join(c.rjust(w) for c in r) + " ]" for r in cells]
     status = "verified exactly" if d.verified else "NOT verified"
     if d.fault_tolerance >= d.faults:
-        L.append(f"                    {d.fault_tolerance}-fault tolerant [{status}]; fault-tolerant capacity "
-                 f"{d.fault_tolerant_capacity:.4g} (radius {d.capacity_radius:.4g} with no failure)")
+        body = [f"{d.fault_tolerance}-fault tolerant [{status}]; fault-tolerant capacity "
+                f"{d.fault_tolerant_capacity:.4g} (radius {d.capacity_radius:.4g} with no failure)"]
     else:
-        L.append(f"                    no {d.faults}-fault-tolerant design found with these sizes (best level "
-                 f"{d.fault_tolerance}) [{status}]")
+        body = [f"no {d.faults}-fault-tolerant design found with these sizes (best level {d.fault_tolerance}) "
+                f"[{status}]"]
     if d.continuous_capacity is not None:
         g = d.given_up
-        word = "given up" if g >= 0 else "gained (the discrete search found a better optimum)"
-        L.append(f"                    against the unrestricted design's {d.continuous_capacity:.4g}: "
-                 f"{abs(g):.4g} {word}")
-    L.append(f"                    search: rounding + exact-checked local search, {d.evaluations} evaluations, "
-             f"{d.seconds:.2f} s ({d.stopped})")
+        word = "given up" if g >= 0 else "gained (a better optimum than the continuous one)"
+        body.append(f"against the unrestricted design's {d.continuous_capacity:.4g}: {abs(g):.4g} {word}")
+    body.append(f"search: rounding + exact-checked local search, {d.evaluations} evaluations, {d.seconds:.2f} s "
+                f"({d.stopped})")
+    L += [textwrap.fill(x, width=width, initial_indent=pad, subsequent_indent=pad) for x in body]
     return "\n".join(L)

@@ -282,21 +282,25 @@ def _capacity(Bf, supp, k, eps, t_min, t_max):
     return rep.fault_tolerant_capacity, low, max(slopes.values())
 
 
-def tolerance_text(t: ToleranceReport) -> str:
-    """Lines for ``synth check``."""
+def tolerance_text(t: ToleranceReport, width: int = 110, column: int = 19) -> str:
+    """Lines for ``synth check`` (values from ``column``, at most ``width`` characters)."""
+    import textwrap
+
+    pad = " " * column
     if t.epsilon is None:
-        return "  radius tolerance  — (not controllable: no level to keep)"
-    pad = " " * 19
-    L = [f"  radius tolerance ε = {float(t.epsilon):.6g}: every nonzero b_ij may be off by less than ε (zeros "
-         f"stay zero) and the design stays {t.level}-fault tolerant  [certified exactly, {t.cases} cases]"]
+        return "  radius tolerance".ljust(column) + "— (not controllable: no level to keep)"
+    parts = [("  radius tolerance".ljust(column), f"ε = {float(t.epsilon):.6g} [certified exactly, {t.cases} cases]: every "
+              f"nonzero b_ij may be off by less than ε (zeros stay zero) and the design stays {t.level}-fault "
+              "tolerant")]
     if t.epsilon_upper is not None and t.perturbation is not None:
         fs = ", ".join(str(j + 1) for j in t.fatal_set)
-        L.append(f"{pad}upper side: errors of at most {float(t.epsilon_upper):.6g} lower it to "
-                 f"{t.perturbed_level} (tendon(s) {fs} then fatal; checked exactly)")
+        parts.append((pad, f"upper side: errors of at most {float(t.epsilon_upper):.6g} lower it to "
+                           f"{t.perturbed_level} (tendon(s) {fs} then fatal; checked exactly)"))
     if t.capacity_guaranteed is not None:
-        L.append(f"{pad}fault-tolerant capacity >= {t.capacity:.4g} - {t.capacity_slope:.4g}·e for errors e < ε "
-                 f"(guaranteed at e = ε: {max(t.capacity_guaranteed, 0.0):.4g})")
-    return "\n".join(L)
+        parts.append((pad, f"fault-tolerant capacity >= {t.capacity:.4g} - {t.capacity_slope:.4g}·e for errors "
+                           f"e < ε (guaranteed at e = ε: {max(t.capacity_guaranteed, 0.0):.4g})"))
+    return "\n".join(textwrap.fill(body, width=width, initial_indent=first, subsequent_indent=pad)
+                     for first, body in parts)
 
 
 #: ``synth solve --tolerance``: solves tried (the first, then larger minor margins ×4, ×16, … and new seeds).
