@@ -294,8 +294,9 @@ def tolerance_text(t: ToleranceReport, width: int = 110, column: int = 19) -> st
               "tolerant")]
     if t.epsilon_upper is not None and t.perturbation is not None:
         fs = ", ".join(str(j + 1) for j in t.fatal_set)
+        what = f"tendon(s) {fs} then fatal" if t.fatal_set else "not controllable even intact"
         parts.append((pad, f"upper side: errors of at most {float(t.epsilon_upper):.6g} lower it to "
-                           f"{t.perturbed_level} (tendon(s) {fs} then fatal; checked exactly)"))
+                           f"{t.perturbed_level} ({what}; checked exactly)"))
     if t.capacity_guaranteed is not None:
         parts.append((pad, f"fault-tolerant capacity >= {t.capacity:.4g} - {t.capacity_slope:.4g}·e for errors "
                            f"e < ε (guaranteed at e = ε: {max(t.capacity_guaranteed, 0.0):.4g})"))
