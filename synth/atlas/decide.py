@@ -157,10 +157,11 @@ def decide(pattern, n: int, m: int, *, time_limit: float | None = DECIDE_TIME, s
 
     Examples
     --------
-    >>> from synth.criteria.named import NAMED_PATTERNS     # (10): 2 x 5, every minor given
-    >>> d = decide(NAMED_PATTERNS["(10)"][2], 2, 5)
-    >>> d.status, len(d.matrix), len(d.matrix[0])
-    ('matrix', 2, 5)
+    >>> from synth.verify.checks import exact_minor_signs
+    >>> fig2 = exact_minor_signs([[1, 1, 1.5, -1.4, -2], [-1, 1, 1, -1, -1]])   # the paper's Fig. 2
+    >>> d = decide(fig2, 2, 5)
+    >>> d.status, exact_minor_signs(d.matrix) == fig2
+    ('matrix', True)
     """
     t0 = time.monotonic()
     if not (isinstance(n, int) and isinstance(m, int)) or n < 1 or m < n:
