@@ -109,26 +109,24 @@ def test_random_designs_sound(seed):
     assert t.perturbation is not None and level(t.perturbation) < t.level
 
 
-def test_guaranteed_capacity_holds_inside_the_box():
+def test_guaranteed_capacity_holds_inside_the_box_and_is_attained():
     d = load_design(ROOT / "problems" / "fig4.toml")
     B = [list(r) for r in d.matrix]
-    t = T.radius_tolerance(B, level=None)
-    assert t.capacity_guaranteed < t.capacity
+    t = T.radius_tolerance(B)
     rng = np.random.default_rng(1)
     Bf = np.array(B, dtype=float)
-    eps = float(t.epsilon) * 0.999
     mask = Bf != 0
-    for _ in range(200):
-        Bp = Bf + mask * rng.uniform(-eps, eps, size=Bf.shape)
-        if rng.random() < 0.5:
-            Bp = Bf + mask * eps * rng.choice([-1, 1], size=Bf.shape)
-        got = capacity_profile(Bp, 0.0, 1.0, t.level).fault_tolerant_capacity
-        assert got >= t.capacity_guaranteed
-        # the slope form at a smaller error e, where the bound is positive
-        e = eps / 20
-        Bp = Bf + mask * e * rng.choice([-1, 1], size=Bf.shape)
-        low = t.capacity - t.capacity_slope * e
-        assert low > 0 and capacity_profile(Bp, 0.0, 1.0, t.level).fault_tolerant_capacity >= low - 1e-12
+    (e1, c1), (e2, c2), _, (e4, c4) = t.capacity_guaranteed
+    assert t.capacity > c1 > c2 > 0 and c4 == pytest.approx(0.0, abs=1e-9)
+    for e, c in ((e1, c1), (e2, c2)):
+        for _ in range(150):
+            Bp = Bf + mask * (rng.uniform(-e, e, size=Bf.shape) if rng.random() < 0.5 else
+                              e * rng.choice([-1, 1], size=Bf.shape))
+            assert capacity_profile(Bp, 0.0, 1.0, t.level).fault_tolerant_capacity >= c - 1e-12
+        # attained: the worst orthant corner B − e·σ∘S is a matrix of the box with exactly that capacity
+        corners = [capacity_profile(Bf - e * np.array(s)[:, None] * mask, 0.0, 1.0, t.level).fault_tolerant_capacity
+                   for s in ((1, 1), (1, -1), (-1, 1), (-1, -1))]
+        assert min(corners) == pytest.approx(c, rel=1e-12)
 
 
 def test_a_wrong_certificate_would_be_caught():

@@ -34,13 +34,14 @@ column outside F, with ε_up = max_{j∉F} yᵀb_j / s_jᵀ|y|, makes yᵀb'_j �
 for all j ∉ F, so F becomes fatal; synth re-checks that B' exactly (exact
 minor signs and the witness y).
 
-Guaranteed capacity. For a unit u, |uᵀ(b'_j − b_j)| ≤ ε·√|s_j| (Cauchy–Schwarz
-on the support), and the support function h_F(u) = Σ_{j∉F} max(t_max·uᵀb_j,
-t_min·uᵀb_j) is t_max-Lipschitz in each uᵀb_j, so every capacity radius of a
-failure set F drops by at most ε·t_max·Σ_{j∉F} √|s_j|. The guaranteed
-fault-tolerant capacity is min over |F| ≤ k of (capacity_F − that), with the
-nominal capacities from :func:`synth.analysis.capacity.capacity_profile`
-(floats, relative error ~1e-12, subtracted as well).
+Guaranteed capacity. For a unit u in the orthant σ the least uᵀb'_j over the
+box is uᵀ(b_j − e·σ∘s_j), and the zonotope's support function is nondecreasing
+in every uᵀb'_j, so the capacity of every B' with errors at most e is at least
+min over σ of the capacity of B^σ = B − e·σ∘S — a matrix of the box itself, so
+this worst case is attained (:func:`worst_capacity`; floats, from
+:func:`synth.analysis.capacity.capacity_profile`). It is reported at e = ε/4,
+ε/2, 3ε/4 and ε; at ε it is ~0, since ε is where some failure set stops being
+survivable.
 
 Why not interval bounds on the minors: the level depends on the signs of
 the minors, but a minor that is zero by coincidence (common with catalogue
@@ -71,8 +72,6 @@ MAX_CASES = 20_000
 #: step); refinement stops once hi − lo <= REL_GAP·hi or lo reaches the best upper bound found.
 ITERATIONS = 40
 REL_GAP = Fraction(1, 10**6)
-#: Relative error allowed for the float capacity radii (sums of ~m terms, see capacity.RADIUS_ZERO).
-CAPACITY_REL_ERROR = 1e-12
 
 
 @dataclass(frozen=True)
@@ -87,8 +86,8 @@ class ToleranceReport:
     fatal_set: tuple[int, ...] | None          # 0-based tendons whose loss kills B'
     witness: tuple[Fraction, ...] | None       # y with yᵀb'_j <= 0 for the other tendons
     capacity: float | None                     # nominal fault-tolerant capacity
-    capacity_guaranteed: float | None          # lower bound for every B' within ε
-    capacity_slope: float | None               # capacity >= nominal − slope·e for every error e < ε
+    capacity_guaranteed: tuple[tuple[float, float], ...] | None   # (e, worst fault-tolerant capacity
+                                                                  # over every error <= e), e = ε/4 … ε
     cases: int                                 # (F, σ) pairs certified
     seconds: float
 
@@ -103,8 +102,9 @@ class ToleranceReport:
                 "perturbed_level": self.perturbed_level,
                 "fatal_set": None if self.fatal_set is None else [j + 1 for j in self.fatal_set],
                 "witness": None if self.witness is None else [X.fmt(q) for q in self.witness],
-                "fault_tolerant_capacity": self.capacity, "capacity_guaranteed": self.capacity_guaranteed,
-                "capacity_slope": self.capacity_slope,
+                "fault_tolerant_capacity": self.capacity,
+                "capacity_guaranteed": None if self.capacity_guaranteed is None else
+                [{"error": e, "fault_tolerant_capacity": c} for e, c in self.capacity_guaranteed],
                 "cases": self.cases, "seconds": round(self.seconds, 3)}
 
 
@@ -165,7 +165,7 @@ def radius_tolerance(B, tension_min: float = 0.0, tension_max: float = 1.0, leve
     k = _level(Bq) if level is None else level
     Bf = np.array([[float(q) for q in r] for r in Bq])
     if k < 0:
-        return ToleranceReport(k, None, None, None, None, None, None, None, None, None, 0, time.monotonic() - t0)
+        return ToleranceReport(k, None, None, None, None, None, None, None, None, 0, time.monotonic() - t0)
     cases = math.comb(m, k) * 2 ** n
     if cases > MAX_CASES:
         raise InputError(f"radius_tolerance: C({m}, {k})·2^{n} = {cases} failure-set/orthant cases, more than "
@@ -200,8 +200,10 @@ def radius_tolerance(B, tension_min: float = 0.0, tension_max: float = 1.0, leve
     F, sigma = best_hi.F, best_hi.sigma
     up, Bp, lvl, y = (best_hi.hi, best_hi.perturbed, _level(best_hi.perturbed), best_hi.y) \
         if best_hi.hi is not None else (None, None, None, None)
-    cap, guaranteed, slope = _capacity(Bf, supp, k, best_lo, tension_min, tension_max)
-    return ToleranceReport(k, best_lo, up, Bp, lvl, F if Bp is not None else None, y, cap, guaranteed, slope,
+    cap = capacity_profile(Bf, tension_min, tension_max, k).fault_tolerant_capacity
+    guaranteed = tuple((float(best_lo) * q, worst_capacity(Bf, float(best_lo) * q, k, tension_min, tension_max))
+                       for q in GUARANTEE_AT)
+    return ToleranceReport(k, best_lo, up, Bp, lvl, F if Bp is not None else None, y, cap, guaranteed,
                            cases, time.monotonic() - t0)
 
 
@@ -271,15 +273,27 @@ def _upper(Bq, supp, F, sigma, z):
     return need, tuple(tuple(r) for r in Bp), tuple(y)
 
 
-def _capacity(Bf, supp, k, eps, t_min, t_max):
+#: Errors, as fractions of ε, at which the worst-case capacity is reported.
+GUARANTEE_AT = (0.25, 0.5, 0.75, 1.0)
+
+
+def worst_capacity(Bf: np.ndarray, e: float, faults: int, t_min: float = 0.0, t_max: float = 1.0) -> float:
+    """The smallest fault-tolerant capacity over every B' whose nonzero entries each differ by at most e.
+
+    For a unit u in the orthant σ, the least uᵀb'_j is uᵀ(b_j − e·σ∘s_j) and the support function is
+    nondecreasing in each uᵀb'_j, so every B' has h_{B'}(u) >= h_{B^σ}(u) with B^σ = B − e·σ∘S (S the
+    support); B^σ is itself in the box. Hence the worst capacity is min over σ of the capacity of
+    B^σ — exact whenever it is positive (0 inside every Z_σ: the minimum of the support function
+    is then at a facet normal); 0 is returned otherwise.
+    """
+    Bf = np.asarray(Bf, dtype=float)
     n, m = Bf.shape
-    rep = capacity_profile(Bf, t_min, t_max, k)
-    root = [math.sqrt(sum(supp[i][j] for i in range(n))) for j in range(m)]
-    scale = t_max * float(np.linalg.norm(Bf, axis=0).sum())
-    e = float(eps)
-    slopes = {F: t_max * sum(root[j] for j in range(m) if j not in F) for F in rep.per_failure}
-    low = min(r - e * slopes[F] - CAPACITY_REL_ERROR * scale for F, r in rep.per_failure.items())
-    return rep.fault_tolerant_capacity, low, max(slopes.values())
+    S = (Bf != 0).astype(float)
+    worst = np.inf
+    for sigma in product((1.0, -1.0), repeat=n):
+        Bs = Bf - e * np.array(sigma)[:, None] * S
+        worst = min(worst, capacity_profile(Bs, t_min, t_max, faults).fault_tolerant_capacity)
+    return max(float(worst), 0.0)
 
 
 def tolerance_text(t: ToleranceReport, width: int = 110, column: int = 19) -> str:
@@ -298,8 +312,9 @@ def tolerance_text(t: ToleranceReport, width: int = 110, column: int = 19) -> st
         parts.append((pad, f"upper side: errors of at most {float(t.epsilon_upper):.6g} lower it to "
                            f"{t.perturbed_level} ({what}; checked exactly)"))
     if t.capacity_guaranteed is not None:
-        parts.append((pad, f"fault-tolerant capacity >= {t.capacity:.4g} - {t.capacity_slope:.4g}·e for errors "
-                           f"e < ε (guaranteed at e = ε: {max(t.capacity_guaranteed, 0.0):.4g})"))
+        g = ", ".join(f"e = {e:.3g} → {max(c, 0.0):.4g}" for e, c in t.capacity_guaranteed)
+        parts.append((pad, f"worst fault-tolerant capacity over every error up to e (nominal {t.capacity:.4g}): "
+                           f"{g}"))
     return "\n".join(textwrap.fill(body, width=width, initial_indent=first, subsequent_indent=pad)
                      for first, body in parts)
 
