@@ -10,15 +10,11 @@ from synth import Limits, analyse
 from synth.analysis.capacity import capacity_profile
 from synth.criteria.named import NAMED_PATTERNS
 from synth.errors import InputError
-from synth.realise.realise import (
-    _cofactors,
-    _Facets,
-    cyclic_start,
-    fault_tolerant_capacity_fast,
-    grassmann_plucker_violation,
-    parse_routing,
-    realise,
-)
+from synth.problem.spec import parse_routing
+from synth.realise import Facets, cyclic_start, fault_tolerant_capacity_fast, realise
+from synth.realise.differentials import cofactors
+from synth.settings import RealiseSettings
+from synth.signs.chirotope import grassmann_plucker_violation
 from synth.signs.minors import exact_minor
 from synth.verify.checks import exact_minor_signs, verify_fault_tolerance
 
@@ -147,7 +143,7 @@ def test_facet_gradients_match_finite_differences(box):
     rng = np.random.default_rng(5)
     n, m, f = 3, 7, 1
     B = rng.uniform(-1, 1, (n, m))
-    fac = _Facets(n, m, f, 0.1, 1.0, box)
+    fac = Facets(n, m, f, 0.1, 1.0, box)
     v, aux = fac.evaluate(B)
     G = fac.gradients(B, np.arange(len(v)), v, aux)
     eps = 1e-6
@@ -207,14 +203,17 @@ def test_torque_box_scale_is_producible_after_any_failure():
     assert bad
 
 
-def test_bad_input_names_the_option():
+def test_bad_input_names_the_parameter():
     n, m, pat = NAMED_PATTERNS["(10)"]
-    with pytest.raises(InputError, match="--routing"):
+    with pytest.raises(InputError, match="^routing:"):
         realise(pat, n, m, routing="+x;++")
-    with pytest.raises(InputError, match="--radius-min"):
+    with pytest.raises(InputError, match="radius_min") as e:
         realise(pat, n, m, radius_min=2.0, radius_max=1.0)
-    with pytest.raises(InputError, match="--faults"):
+    assert "radius_min" in e.value.params
+    with pytest.raises(InputError, match="^faults:"):
         realise(pat, n, m, faults=4)
+    with pytest.raises(InputError, match="^lp_backend:"):
+        realise(pat, n, m, settings=RealiseSettings(lp_backend="nope"))
     with pytest.raises(InputError, match="pattern"):
         realise({(0, 0): 1}, n, m)
     with pytest.raises(InputError):
@@ -223,7 +222,7 @@ def test_bad_input_names_the_option():
 
 def test_lp_backends_agree():
     """The direct Clarabel LPs and the DPP-compiled cvxpy LPs have the same optimum."""
-    import synth.realise.realise as R
+    from synth.realise.lp import lp_backend
 
     rng = np.random.default_rng(3)
     N, K = 12, 30
@@ -231,14 +230,10 @@ def test_lp_backends_agree():
     E, e = rng.normal(size=(5, N)), np.abs(rng.normal(size=5))
     L, U = -0.3 * np.ones(N), 0.3 * np.ones(N)
     L[0] = U[0] = 0.1                      # a fixed entry
-    old = R.LP_BACKEND
-    try:
-        out = {}
-        for b in ("clarabel", "cvxpy"):
-            R.LP_BACKEND = b
-            out[b] = (R._solve_maxmin(A, c, L, U, E, e), R._solve_sum(A, c, np.full(K, 0.2), L, U))
-    finally:
-        R.LP_BACKEND = old
+    out = {}
+    for b in ("clarabel", "cvxpy"):
+        lp = lp_backend(b)
+        out[b] = (lp.maxmin(A, c, L, U, E, e), lp.penalty(A, c, np.full(K, 0.2), L, U))
     for k in range(2):
         (d1, v1), (d2, v2) = out["clarabel"][k], out["cvxpy"][k]
         assert v1 == pytest.approx(v2, abs=1e-6)
@@ -250,7 +245,7 @@ def test_lp_backends_agree():
 @pytest.mark.parametrize("n,m,f,tmin", [(2, 5, 1, 0.0), (3, 7, 1, 0.1), (3, 7, 2, 0.0), (4, 9, 2, 0.1)])
 def test_split_rows_give_the_same_capacity_and_their_gradients(n, m, f, tmin):
     rng = np.random.default_rng(n * 10 + m + f)
-    fac = _Facets(n, m, f, tmin, 1.0, None)
+    fac = Facets(n, m, f, tmin, 1.0, None)
     for extra in (1, 2, m):
         B = rng.uniform(-1, 1, (n, m))
         v, _ = fac.evaluate(B)
@@ -280,27 +275,24 @@ def test_cofactors_match_minor_expansion(n):
         for j in range(n):
             sub = M[:, idx != i][:, :, idx != j]
             ref[:, i, j] = (-1) ** (i + j) * (np.linalg.det(sub) if n > 2 else sub[:, 0, 0])
-    assert np.allclose(_cofactors(M), ref, atol=1e-12)
+    assert np.allclose(cofactors(M), ref, atol=1e-12)
 
 
-def test_vectorised_grassmann_plucker_check_agrees_with_the_scan(monkeypatch):
-    import synth.realise.realise as R
+def test_vectorised_grassmann_plucker_check_agrees_with_the_scan():
     rng = np.random.default_rng(3)
     for n, m in [(2, 5), (3, 6), (3, 7)]:
         sets = list(combinations(range(m), n))
         for _ in range(100):
             p = {S: int(rng.choice([-1, 1])) for S in sets if rng.random() < 0.9}
-            fast = grassmann_plucker_violation(p, n, m)
-            monkeypatch.setattr(R, "comb", lambda a, b: 10 ** 9)     # force the plain scan
-            slow = grassmann_plucker_violation(p, n, m)
-            monkeypatch.undo()
+            fast = grassmann_plucker_violation(p, n, m, vectorised=True)
+            slow = grassmann_plucker_violation(p, n, m, vectorised=False)     # the plain scan
             assert fast == slow
 
 
 def test_feasible_starts_have_the_signs_within_limits_and_mask():
     import numpy as np
 
-    from synth.realise.realise import feasible_starts
+    from synth.realise import feasible_starts
     from synth.search.enumerate import enumerate_patterns
 
     reps = enumerate_patterns(3, 7, 1, criterion="exact").representatives[:6]
@@ -321,11 +313,11 @@ def test_feasible_starts_have_the_signs_within_limits_and_mask():
 
 
 def test_screening_run_is_a_float_ranking_and_refines_to_a_checked_design():
-    from synth.realise.realise import realise
     from synth.search.enumerate import enumerate_patterns
 
     p = enumerate_patterns(3, 7, 1, criterion="exact").representatives[0]
-    s = realise(p, 3, 7, starts=1, max_iter=25, sqp_iters=10, sqp_rounds=1, screen=True, seed=0)
+    short = RealiseSettings(max_iter=25).with_(polish=RealiseSettings().polish.with_(iters=10, rounds=1))
+    s = realise(p, 3, 7, starts=1, settings=short, screen=True, seed=0)
     assert s.status == "screened" and s.matrix is None and s.float_matrix is not None and not s.ok
     assert s.fault_tolerant_capacity > 0 and s.minor_margin >= 0.01 * (1 - 1e-9)
     r = realise(p, 3, 7, starts=1, initial=s.matrix_float(), seed=0)

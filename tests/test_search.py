@@ -14,11 +14,8 @@ from synth.criteria.generate import (
 )
 from synth.criteria.named import NAMED_PATTERNS, PAPER_DROPPED_3_7
 from synth.errors import InputError
-from synth.search.enumerate import (
-    PATTERN_LIST_CAP,
-    compare_with_paper,
-    enumerate_patterns,
-)
+from synth.search.enumerate import compare_with_paper, enumerate_patterns
+from synth.settings import SearchSettings
 from synth.signs.chirotope import fault_tolerance_from_signs
 from synth.signs.combinatorics import minor_index
 from synth.signs.minors import float_minors
@@ -76,8 +73,9 @@ def test_exact_counts_equal_brute_force(n, m, f, backend):
     r = enumerate_patterns(n, m, f, criterion="exact", backend=backend)
     assert r.complete and r.count == len(truth)
     listed, want = as_set(r.patterns, r.variables), {tuple(x.tolist()) for x in truth}
-    assert len(listed) == min(r.count, PATTERN_LIST_CAP)
-    assert listed <= want and (r.count > PATTERN_LIST_CAP or listed == want)
+    cap = SearchSettings().pattern_list_cap
+    assert len(listed) == min(r.count, cap)
+    assert listed <= want and (r.count > cap or listed == want)
     # classes: orbits of the brute-force set under S_m × {±1}, computed here from the reference action
     seen, classes = set(), 0
     for x in truth:
@@ -297,7 +295,7 @@ def test_cli_patterns(capsys):
 def test_every_representative_realised_is_verified(n, m, f):
     """Realise each class representative; every matrix found has exactly the pattern's signs and the
     pattern's fault tolerance by the independent checker (unrealised ones are only counted)."""
-    from synth.realise.realise import realise
+    from synth.realise import realise
     from synth.verify.checks import verify_fault_tolerance, verify_signs
     r = enumerate_patterns(n, m, f, criterion="exact")
     realised = 0

@@ -9,7 +9,7 @@ from synth import InputError, analyse, load_design
 from synth.cli.main import main
 from synth.criteria.generate import paper_criterion_holds, paper_variables
 from synth.pipeline.solve import parse_pattern, solve, solve_text
-from synth.realise.realise import parse_routing
+from synth.problem.spec import parse_routing
 from synth.signs.combinatorics import parse_label
 from synth.verify.checks import exact_minor_signs, verify_fault_tolerance, verify_signs
 
@@ -207,6 +207,7 @@ def test_exact_criterion_does_not_depend_on_the_class_representatives(monkeypatc
 
     import numpy as np
 
+    import synth.pipeline.solve as solve_module
     import synth.search.enumerate as search
     from synth.signs.combinatorics import minor_index
     from synth.signs.symmetry import act
@@ -223,7 +224,8 @@ def test_exact_criterion_does_not_depend_on_the_class_representatives(monkeypatc
     rng = np.random.default_rng(3)
     for _ in range(2):
         reps = [relabel(p, rng.permutation(m).tolist(), int(rng.choice([-1, 1]))) for p in ps.representatives]
-        monkeypatch.setattr(search, "enumerate_patterns", lambda *a, _r=reps, **k: replace(ps, representatives=_r))
+        monkeypatch.setattr(solve_module, "enumerate_patterns",
+                            lambda *a, _r=reps, **k: replace(ps, representatives=_r))
         r = solve(n, m, criterion="exact", seed=0)
         independently_checked(r, 1)
         assert r.fault_tolerant_capacity == pytest.approx(ref, rel=2e-2)
@@ -232,7 +234,7 @@ def test_exact_criterion_does_not_depend_on_the_class_representatives(monkeypatc
 def test_entries_at_the_radius_limit_are_exact_and_long_entries_are_marked():
     from fractions import Fraction
 
-    from synth.pipeline.solve import SHOWN_DIGITS, _short, solve, solve_text
+    from synth.report.solve import SHOWN_DIGITS, short_entry as _short, solve_text
     r = solve(3, 7, faults=1, seed=0)
     for row in r.matrix:
         for q in row:
@@ -245,25 +247,25 @@ def test_entries_at_the_radius_limit_are_exact_and_long_entries_are_marked():
     assert ("…" in text) == ("shown to" in text)
 
 
-def test_direct_mode_polish_does_not_collapse_a_minor(monkeypatch):
+def test_direct_mode_polish_does_not_collapse_a_minor():
     """Direct optimisation (126 minors) fixes no signs; its final polish must not buy capacity by
     driving a minor to zero (it did at (6,13,1): margin 5e-15). A polish that returns a matrix with
     two equal columns (every minor holding both is zero) and claims more capacity is refused."""
     import numpy as np
 
-    import synth.realise.realise as R
+    from synth.realise.sqp import sqp_polish
+    from synth.settings import RealiseSettings, SolveSettings
 
     calls = []
-    original = R._sqp_polish
 
     def collapsing(x0, *a, **k):
-        xq, sq, nq = original(x0, *a, **k)
+        xq, sq, nq = sqp_polish(x0, *a, **k)
         bad = np.array(xq, dtype=float).reshape(4, 9)
         bad[:, 1] = bad[:, 0]
         calls.append(1)
         return bad.ravel(), sq + 1.0, nq
 
-    monkeypatch.setattr(R, "_sqp_polish", collapsing)
-    r = solve(4, 9, faults=1, seed=0)
+    rs = RealiseSettings()
+    r = solve(4, 9, faults=1, seed=0, settings=SolveSettings(realise=rs.with_(polish=rs.polish.with_(method=collapsing))))
     assert calls and r.method == "direct" and r.verified
     assert r.minor_margin > 1e-3

@@ -100,11 +100,33 @@ def capacity_profile(Bf: np.ndarray, t_min: float, t_max: float, max_faults: int
                      failure_sets=None, *, side_signs: np.ndarray | None = None) -> CapacityReport:
     """Capacity radius for every failure set of size ≤ ``max_faults`` (or for ``failure_sets``).
 
-    ``values``/``signs`` are the minors (lexicographic) if already known; with
-    exact ``signs`` (from :func:`synth.minors.compute_minors`) the rank and
-    independence decisions are exact, otherwise they are made in floating
-    point with :func:`synth.minors.sign_threshold`. ``side_signs`` are the
-    exact hyperplane sides if known (:attr:`synth.analysis.HyperplaneCounts.sides`).
+    The capacity radius is the radius of the largest origin-centred ball of torques the
+    tendons still produce with tensions in [t_min, t_max] (negative when the origin is
+    outside); the fault-tolerant capacity is its minimum over the failure sets.
+
+    Parameters
+    ----------
+    Bf : the structure matrix (n × m floats).
+    t_min, t_max : tension limits.
+    max_faults : failure sets of size 0 … max_faults are evaluated.
+    values, signs : the minors (lexicographic) if already known; with exact ``signs`` (from
+        :func:`synth.signs.minors.compute_minors`) the rank and independence decisions are
+        exact, otherwise they are made in floating point with
+        :func:`synth.signs.minors.sign_threshold`.
+    failure_sets : evaluate these (0-based tuples) instead.
+    side_signs : the exact hyperplane sides if known (:attr:`synth.signs.chirotope.HyperplaneCounts.sides`).
+
+    Returns
+    -------
+    CapacityReport : ``capacity_radius`` (nothing broken), ``fault_tolerant_capacity`` and
+        ``worst_failure``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> r = capacity_profile(np.array([[1.0, -1.0, 0.0, 0.0], [0.0, 0.0, 1.0, -1.0]]), 0.0, 1.0, 0)
+    >>> r.capacity_radius
+    1.0
     """
     Bf = np.asarray(Bf, dtype=float)
     if not (math.isfinite(t_min) and math.isfinite(t_max) and 0 <= t_min < t_max):

@@ -374,6 +374,12 @@ def distribute(design_or_matrix, tau, broken: Sequence[int] = (), limits: Limits
     ------
     InputError : wrong torque length, non-finite torque, a tendon index out
         of range or repeated, an unknown mode, inconsistent limits.
+
+    Examples
+    --------
+    >>> r = distribute([[1, -1, 0, 0], [0, 0, 1, -1]], [0.5, -0.25])
+    >>> r.feasible
+    True
     """
     if mode not in MODES:
         raise InputError(f"mode: expected one of {', '.join(MODES)}, got {mode!r}")

@@ -14,6 +14,7 @@ from synth.cli.common import (
 from synth.pipeline.bound import minimum_tendons
 from synth.problem.spec import ProblemSpec
 from synth.signs.exact import fmt
+from synth.status import Status
 
 
 def register(sub) -> None:
@@ -50,10 +51,10 @@ def run(args) -> int:
     print(head)
     rows = []
     for s in r.steps:
-        what = {"infeasible": "impossible (solver: no uniform chirotope, exhaustive)",
-                "realised": f"possible (pattern + exact matrix, tolerance {r.fault_tolerance})",
-                "unrealised": f"patterns exist, {s.patterns_tried} tried, none realised",
-                "timeout": "time limit reached"}[s.status]
+        what = {Status.INFEASIBLE: "impossible (solver: no uniform chirotope, exhaustive)",
+                Status.REALISED: f"possible (pattern + exact matrix, tolerance {r.fault_tolerance})",
+                Status.NOT_REALISED: f"patterns exist, {s.patterns_tried} tried, none realised",
+                Status.TIMEOUT: "time limit reached"}[s.status]
         rows.append((f"m = {s.tendons}", f"{what}  [{s.seconds:.2f} s]"))
     w = max((len(k) for k, _ in rows), default=0)
     for k, v in rows:

@@ -48,3 +48,11 @@ def match_named(signs_by_set: dict[tuple[int, ...], int], n: int, m: int) -> dic
         else:
             out[name] = "no"
     return out
+
+
+def pattern_name(pattern: dict, n: int, m: int) -> str:
+    """The paper's name of ``pattern`` ("(17)") when it is one of the printed patterns, else ""."""
+    for name, (pn, pm, pat) in NAMED_PATTERNS.items():
+        if (pn, pm) == (n, m) and pat == pattern:
+            return name
+    return ""

@@ -16,22 +16,24 @@ import numpy as np
 
 from synth.errors import InputError
 from synth.problem.spec import ProblemSpec, as_problem, check_choice
-from synth.realise.realise import realise
+from synth.realise import realise
 from synth.search.enumerate import BACKENDS, encode_exact, make_backend
+from synth.settings import BoundSettings
 from synth.signs.chirotope import fault_tolerance_from_signs
 from synth.signs.combinatorics import label, minor_index
 from synth.signs.exact import fmt
+from synth.status import Status
 from synth.verify.checks import exact_minor_signs, verify_fault_tolerance
 
 
 @dataclass(frozen=True)
 class BoundStep:
-    """One size tried: ``status`` is "infeasible" (solver: no f-FT uniform chirotope),
-    "realised" (pattern and verified matrix), "unrealised" (patterns exist, none realised),
-    or "timeout"."""
+    """One size tried: ``status`` is INFEASIBLE (solver: no f-FT uniform chirotope),
+    REALISED (pattern and verified matrix), NOT_REALISED (patterns exist, none realised),
+    or TIMEOUT."""
 
     tendons: int
-    status: str
+    status: Status
     seconds: float
     patterns_tried: int = 0
 
@@ -76,16 +78,19 @@ class BoundResult:
         }
 
 
-def _realise_and_verify(x: np.ndarray, n: int, m: int, faults: int, deadline: float | None, seed: int):
+def _realise_and_verify(x: np.ndarray, n: int, m: int, faults: int, deadline: float | None, seed: int,
+                        settings: BoundSettings):
     """(matrix, level, verification checked) for the sign vector x, or None."""
     mi = minor_index(n, m)
     pat = {tuple(S): int(s) for S, s in zip(mi.sets.tolist(), x.tolist())}
-    for attempt in range(3):
+    st = settings
+    for attempt in range(st.attempts):
         left = None if deadline is None else deadline - time.monotonic()
         if left is not None and left <= 0:
             return None
-        r = realise(pat, n, m, faults=faults, objective="margin", starts=8 * (attempt + 1),
-                    seed=seed + 1000 * attempt, time_limit=None if left is None else min(left, 120.0))
+        r = realise(pat, n, m, faults=faults, objective="margin", starts=st.starts * (attempt + 1),
+                    seed=seed + st.seed_stride * attempt, settings=st.realise,
+                    time_limit=None if left is None else min(left, st.attempt_time))
         if r.ok:
             B = [list(row) for row in r.matrix]
             signs = exact_minor_signs(B)
@@ -99,7 +104,7 @@ def _realise_and_verify(x: np.ndarray, n: int, m: int, faults: int, deadline: fl
 
 def minimum_tendons(problem: ProblemSpec | int, faults: int | None = None, max_tendons: int | None = None,
                     backend: str = "auto", time_limit: float | None = None, max_patterns: int = 5,
-                    progress: bool = False) -> BoundResult:
+                    progress: bool = False, settings: BoundSettings | None = None) -> BoundResult:
     """The fewest tendons for which an n-joint structure tolerates any ``faults`` failures.
 
     Tries m = n+1, n+2, … . For each m the solver decides whether an
@@ -125,6 +130,7 @@ def minimum_tendons(problem: ProblemSpec | int, faults: int | None = None, max_t
     backend : ``"sat"``, ``"z3"`` or ``"auto"`` (= sat).
     max_patterns : patterns tried for realisation at the first satisfiable m.
     progress : a line on stderr per size tried.
+    settings : :class:`synth.settings.BoundSettings` (realisation attempts per pattern).
 
     Returns
     -------
@@ -160,21 +166,22 @@ def minimum_tendons(problem: ProblemSpec | int, faults: int | None = None, max_t
             while True:
                 x = be.solve(deadline)
                 if x is None:
-                    steps.append(BoundStep(m, "timeout", time.monotonic() - ts, tried))
+                    steps.append(BoundStep(m, Status.TIMEOUT, time.monotonic() - ts, tried))
                     return BoundResult(n, faults, None, None, None, None, infeasible, False, tuple(steps),
                                        (), time.monotonic() - t0)
                 if x is False:
                     break
                 tried += 1
-                got = _realise_and_verify(x, n, m, faults, deadline, seed=spec.seed + tried)
+                got = _realise_and_verify(x, n, m, faults, deadline, seed=spec.seed + tried,
+                                          settings=settings or BoundSettings())
                 if got is not None:
                     B, level, checked = got
-                    steps.append(BoundStep(m, "realised", time.monotonic() - ts, tried))
+                    steps.append(BoundStep(m, Status.REALISED, time.monotonic() - ts, tried))
                     pat = {tuple(S): int(s) for S, s in zip(enc.variables, x.tolist())}
                     return BoundResult(n, faults, m, B, pat, level, m - 1, infeasible == m - 1, tuple(steps),
                                        tuple(checked), time.monotonic() - t0)
                 if tried >= max_patterns:
-                    steps.append(BoundStep(m, "unrealised", time.monotonic() - ts, tried))
+                    steps.append(BoundStep(m, Status.NOT_REALISED, time.monotonic() - ts, tried))
                     return BoundResult(n, faults, None, None, None, None, infeasible, False, tuple(steps),
                                        (), time.monotonic() - t0)
                 if m <= 9:
@@ -186,9 +193,9 @@ def minimum_tendons(problem: ProblemSpec | int, faults: int | None = None, max_t
         finally:
             be.close()
         if tried:        # patterns existed but the loop ended UNSAT after blocking: none realised
-            steps.append(BoundStep(m, "unrealised", time.monotonic() - ts, tried))
+            steps.append(BoundStep(m, Status.NOT_REALISED, time.monotonic() - ts, tried))
             return BoundResult(n, faults, None, None, None, None, infeasible, False, tuple(steps), (),
                                time.monotonic() - t0)
-        steps.append(BoundStep(m, "infeasible", time.monotonic() - ts))
+        steps.append(BoundStep(m, Status.INFEASIBLE, time.monotonic() - ts))
         infeasible = m
     return BoundResult(n, faults, None, None, None, None, infeasible, False, tuple(steps), (), time.monotonic() - t0)

@@ -1,63 +1,50 @@
 """End-to-end synthesis: criterion → patterns → realisation → independent verification.
 
-:func:`solve` is what ``synth solve`` runs:
+:func:`solve` is what ``synth solve`` runs, a short driver over named steps:
 
-1. **Patterns.** The generated criterion (``"paper"``: Sheu & Lee's
-   rational-basis condition, for (3, 7) with the paper's five disregarded
-   minors dropped, as the paper did; ``"exact"``: every f-fault-tolerant
-   uniform chirotope) is enumerated by :func:`synth.search.enumerate_patterns`,
-   one representative per class up to tendon renumbering and global sign.
-   Sizes with too many minors to enumerate are optimised directly instead
-   (step 2 without a fixed pattern) and the result says so.
-2. **Realisation.** Each representative is realised by
-   :func:`synth.realise.realise` with the margin, radius limits and routing
-   mask, maximising the fault-tolerant capacity; the best class wins.
-3. **Verification.** The winning exact matrix is analysed exactly
-   (:func:`synth.analysis.analyse`) and then checked by the independent
-   verifier: :func:`synth.verify.verify_fault_tolerance` (one LP per failure
-   set, exact certificates) and :func:`synth.verify.verify_signs` (exact
-   integer determinants). ``verified`` is true only when both agree.
+1. **Patterns** (:func:`find_candidates`). The generated criterion (``"paper"``: Sheu & Lee's
+   rational-basis condition, for (3, 7) with the paper's five disregarded minors dropped, as
+   the paper did; ``"exact"``: every f-fault-tolerant uniform chirotope) is enumerated by
+   :func:`synth.search.enumerate_patterns`, one representative per class up to tendon
+   renumbering and global sign. Sizes with too many minors to enumerate are optimised directly
+   instead (step 2 without a fixed pattern) and the result says so.
+2. **Realisation** (:func:`realise_direct`, or :func:`realise_classes` with its screening
+   schedule). Each representative is realised by :func:`synth.realise` with the margin,
+   radius limits and routing mask, maximising the fault-tolerant capacity; the best class wins.
+3. **Verification** (:func:`verified_result`). The winning exact matrix is analysed exactly
+   (:func:`synth.analysis.analyse`) and then checked by the independent verifier:
+   :func:`synth.verify.verify_fault_tolerance` (one LP per failure set, exact certificates) and
+   :func:`synth.verify.verify_signs` (exact integer determinants). ``verified`` is true only
+   when both agree.
+
+Tuning: :class:`synth.settings.SolveSettings` (screening schedule, search limits, and the
+realiser's settings).
 """
 from __future__ import annotations
 
-import math
 import time
-from dataclasses import dataclass
-from fractions import Fraction
+from dataclasses import dataclass, field, replace
 from math import comb
-from pathlib import Path
 from typing import Callable
 
+from synth.analysis.analyse import analyse
+from synth.criteria.named import PAPER_DROPPED_3_7, pattern_name
 from synth.errors import InputError
 from synth.problem.design import Design, Limits
+from synth.problem.patterns import parse_pattern, pattern_arg
 from synth.problem.spec import ProblemSpec, as_problem, check_choice, check_whole
-from synth.realise.realise import Realisation, feasible_starts, realise
+from synth.realise import Realisation, feasible_starts, realise
+from synth.report.solve import SHOWN_DIGITS, short_entry, solve_text
+from synth.search.enumerate import enumerate_patterns
+from synth.settings import SolveSettings
 from synth.signs import exact as X
-from synth.signs.combinatorics import label, parse_label
+from synth.signs.combinatorics import label
+from synth.status import FIGURES_PRESENT, Status
+from synth.verify.checks import verify_fault_tolerance, verify_signs
+
+__all__ = ["ClassTried", "SolveResult", "parse_pattern", "solve", "solve_text", "SHOWN_DIGITS", "short_entry"]
 
 CRITERIA = ("paper", "exact")
-#: Pattern enumeration is attempted only up to this many n×n minors (C(m, n)):
-#: beyond it the SAT encodings grow past what finishes in seconds, and the
-#: matrix is optimised directly from seeded starts instead.
-SEARCH_MAX_MINORS = 56
-#: At most this many classes are realised one by one; with more, direct optimisation.
-MAX_CLASSES = 60
-#: With more classes than this, each is first screened by SCREEN_STARTS short float run(s) (from
-#: :func:`synth.realise.feasible_starts`, at most SCREEN_ITERS LPs per phase and SCREEN_SQP_ITERS
-#: iterations of one SQP round; not rounded or checked: a ranking), the SCREEN_KEEP2 best get a
-#: second short run, and only the SCREEN_KEEP best are optimised in full and checked exactly.
-#: The ranking is a heuristic: a class ranked below its true place is not optimised in full.
-SCREEN_ABOVE, SCREEN_ITERS, SCREEN_SQP_ITERS, SCREEN_KEEP, SCREEN_STARTS = 6, 25, 10, 3, 1
-#: Starts for each class optimised in full after screening: the screening run's matrix (a warm
-#: start, continued to convergence) and REFINE_STARTS − 1 new random ones.
-REFINE_STARTS = 1
-#: Classes given a second short screening run before the SCREEN_KEEP best are optimised in full.
-SCREEN_KEEP2 = 8
-#: The best class after refinement is optimised once more from this many new starts (a class can
-#: have several local optima; the best of all its runs is kept).
-WINNER_STARTS = 1
-#: Seconds given to the pattern search (it returns what it has found by then).
-SEARCH_TIME = 20.0
 
 
 @dataclass(frozen=True)
@@ -67,7 +54,7 @@ class ClassTried:
     index: int                  # 1-based
     name: str                   # "(17)" when it is a printed pattern, else ""
     minors: int                 # number of minors the pattern fixes
-    status: str
+    status: Status
     fault_tolerant_capacity: float | None
     minor_margin: float | None
     seconds: float
@@ -79,7 +66,7 @@ class ClassTried:
 class SolveResult:
     """What ``synth solve`` prints; ``to_json`` gives the stable JSON keys."""
 
-    status: str                 # "solved" | "no_pattern" | "not_realised"
+    status: Status              # SOLVED | NO_PATTERN | NOT_REALISED
     dof: int
     tendons: int
     faults: int
@@ -108,7 +95,7 @@ class SolveResult:
 
     @property
     def ok(self) -> bool:
-        return self.status == "solved" and self.verified
+        return self.status == Status.SOLVED and self.verified
 
     def design(self, name: str = "") -> Design:
         if self.matrix is None:
@@ -157,66 +144,6 @@ class SolveResult:
         }
 
 
-# ----------------------------------------------------------------- input
-def parse_pattern(text: str, n: int, m: int, where: str = "pattern") -> dict[tuple[int, ...], int]:
-    """Minor signs from text: ``"123+,124-"`` or ``"D123>0 D124<0"`` (commas, spaces or lines).
-
-    For m ≥ 10 separate tendon numbers inside a label by '.', e.g. ``1.2.10+``.
-    '#' starts a comment.
-
-    >>> parse_pattern("12+, 13-", 2, 3)
-    {(0, 1): 1, (0, 2): -1}
-    """
-    lines = [ln.split("#", 1)[0] for ln in text.splitlines()]
-    toks = [t for t in " ".join(lines).replace(",", " ").replace(";", " ").split() if t]
-    if not toks:
-        raise InputError(f"{where}: no minor signs given; write e.g. \"123+,124-\" (1-based tendon numbers)", params=("pattern",))
-    out: dict[tuple[int, ...], int] = {}
-    for tok in toks:
-        t = tok.strip()
-        if t.endswith(">0"):
-            lab, s = t[:-2], 1
-        elif t.endswith("<0"):
-            lab, s = t[:-2], -1
-        elif t[-1:] in "+-":
-            lab, s = t[:-1], (1 if t[-1] == "+" else -1)
-        else:
-            raise InputError(f"{where}: {tok!r} has no sign; end each minor with + or - (e.g. 123+) or write D123>0", params=("pattern",))
-        try:
-            S = parse_label(lab.replace(".", ","), m) if lab else ()
-        except ValueError as e:
-            raise InputError(f"{where}: {e}", params=("pattern",)) from None
-        if len(S) != n:
-            raise InputError(f"{where}: {tok!r} names {len(S)} tendon(s); a minor of a {n}-joint matrix has {n}", params=("pattern",))
-        if S in out and out[S] != s:
-            raise InputError(f"{where}: D{label(S, m)} is given both signs", params=("pattern",))
-        out[S] = s
-    return out
-
-
-def _pattern_arg(pattern, n: int, m: int):
-    if pattern is None or isinstance(pattern, dict):
-        return pattern
-    if isinstance(pattern, Path) or (isinstance(pattern, str) and Path(pattern).is_file()):
-        p = Path(pattern)
-        try:
-            return parse_pattern(p.read_text(), n, m, where=f"pattern {p}")
-        except UnicodeDecodeError:
-            raise InputError(f"pattern {p}: not a text file; give labels like 123+,124-", params=("pattern",)) from None
-    if isinstance(pattern, str):
-        return parse_pattern(pattern, n, m)
-    raise InputError(f"pattern: expected labels like \"123+,124-\" or a file, got {type(pattern).__name__}", params=("pattern",))
-
-
-def _named(pattern: dict, n: int, m: int) -> str:
-    from synth.criteria.named import NAMED_PATTERNS
-
-    for name, (pn, pm, pat) in NAMED_PATTERNS.items():
-        if (pn, pm) == (n, m) and pat == pattern:
-            return name
-    return ""
-
-
 def _normalise_sign(p: dict) -> dict:
     """Global sign so that the first minor is +: the same class (negate one row of B)."""
     first = min(p)
@@ -225,7 +152,8 @@ def _normalise_sign(p: dict) -> dict:
 
 # ------------------------------------------------------------------ solve
 def solve(problem: ProblemSpec | int, m: int | None = None, *, criterion: str = "paper", pattern=None,
-          starts: int | None = None, progress: Callable[[str], None] | None = None,
+          starts: int | None = None, settings: SolveSettings | None = None,
+          progress: Callable[[str], None] | None = None,
           faults: int | None = None, margin: float | None = None, radius_min: float | None = None,
           radius_max: float | None = None, tension_min: float | None = None, tension_max: float | None = None,
           routing=None, seed: int | None = None, time_limit: float | None = None) -> SolveResult:
@@ -243,7 +171,10 @@ def solve(problem: ProblemSpec | int, m: int | None = None, *, criterion: str = 
     criterion : ``"paper"`` (default: the paper's generated criterion) or ``"exact"``
         (every fault-tolerant class, best by fault-tolerant capacity).
     pattern : minor signs to realise instead of searching (dict, ``"123+,124-"``, or a file).
-    starts : random starts per class (default: by size).
+    starts : random starts per class (default: by size, ``SolveSettings.default_starts``).
+    settings : :class:`synth.settings.SolveSettings` (screening schedule, search limits, the
+        realiser's settings).
+    progress : called with a line of text at each step.
 
     Returns
     -------
@@ -257,203 +188,289 @@ def solve(problem: ProblemSpec | int, m: int | None = None, *, criterion: str = 
     --------
     >>> r = solve(2, 5)
     >>> r.status, r.verified, r.fault_tolerance >= 1
-    ('solved', True, True)
+    (<Status.SOLVED: 'solved'>, True, True)
     """
     t0 = time.monotonic()
-    say = progress or (lambda s: None)
     spec = as_problem(problem, m, faults=faults, margin=margin, radius_min=radius_min, radius_max=radius_max,
                       tension_min=tension_min, tension_max=tension_max, routing=routing, seed=seed,
                       time_limit=time_limit)
-    n, m, faults, seed = spec.n, spec.m, spec.faults, spec.seed
+    settings = settings or SolveSettings()
     check_choice("criterion", criterion, CRITERIA)
-    if starts is not None:
-        starts = check_whole("starts", starts, 1)
-    limits, mask, mask_text, delta = spec.limits, spec.mask, spec.routing, spec.delta
-    pat_in = _pattern_arg(pattern, n, m)
-    deadline = None if spec.time_limit is None else t0 + spec.time_limit
-    if starts is None:
-        starts = 4 if n * m <= 40 else (3 if n * m <= 80 else 2)
+    starts = settings.default_starts(spec.n, spec.m) if starts is None else check_whole("starts", starts, 1)
+    run = Run(spec, settings, criterion, starts, t0, progress or (lambda s: None))
+    plan = find_candidates(run, pattern_arg(pattern, spec.n, spec.m))
+    if plan.status is not None:
+        return run.empty(plan, plan.status, plan.message)
+    outcome = realise_direct(run) if plan.method == "direct" else realise_classes(run, plan)
+    if outcome.best is None:
+        return run.empty(plan, Status.NOT_REALISED, outcome.failure(plan), classes=outcome.tried)
+    return verified_result(run, plan, outcome)
 
-    def remaining():
-        return None if deadline is None else max(0.05, deadline - time.monotonic())
 
-    common = dict(margin=delta, radius_max=limits.radius_max, radius_min=limits.radius_min, routing=mask,
-                  limits=limits, faults=faults, objective="capacity", seed=seed)
+@dataclass(frozen=True)
+class Run:
+    """One solve: the problem, its settings and its clock (plain data for the steps)."""
 
-    # ---------------- 1. patterns
-    candidates: list[dict] = []
-    method = "patterns"
-    search_note = ""
-    if pat_in is not None:
-        method = "given"
-        candidates = [pat_in]
-        search_note = f"pattern given: {len(pat_in)} minor sign(s)"
-    elif comb(m, n) > SEARCH_MAX_MINORS:
-        method = "direct"
-        search_note = (f"{comb(m, n)} minors: too many to enumerate the classes, so the matrix was optimised "
-                       f"directly from {starts} seeded start(s) (no fixed pattern; signs re-read at every step)")
-    else:
-        try:
-            from synth.search.enumerate import enumerate_patterns
-        except ImportError:      # pragma: no cover - the search module ships with synth
-            enumerate_patterns = None
-        drop = ()
-        if criterion == "paper" and (n, m, faults) == (3, 7, 1):
-            from synth.criteria.named import PAPER_DROPPED_3_7
-            drop = PAPER_DROPPED_3_7
-        if enumerate_patterns is None:
-            method = "direct"
-            search_note = "pattern search unavailable: optimised directly from seeded starts"
+    spec: ProblemSpec
+    settings: SolveSettings
+    criterion: str
+    starts: int
+    t0: float
+    say: Callable[[str], None]
+
+    @property
+    def deadline(self) -> float | None:
+        return None if self.spec.time_limit is None else self.t0 + self.spec.time_limit
+
+    def out_of_time(self) -> bool:
+        return self.deadline is not None and time.monotonic() > self.deadline
+
+    def remaining(self) -> float | None:
+        """Seconds left (at least ``SolveSettings.min_stage_time``), or None without a time limit."""
+        return None if self.deadline is None else max(self.settings.min_stage_time, self.deadline - time.monotonic())
+
+    def share(self, parts: int) -> float | None:
+        """The time left divided among ``parts`` stages (None without a time limit)."""
+        left = self.remaining()
+        return None if left is None else left / max(1, parts)
+
+    def within(self, time_limit: float | None) -> ProblemSpec:
+        """The problem with its own time limit (a stage's share)."""
+        return replace(self.spec, time_limit=time_limit)
+
+    def empty(self, plan: "Plan", status: Status, message: str, classes=()) -> SolveResult:
+        """A result without a design."""
+        spec = self.spec
+        return SolveResult(status=status, dof=spec.n, tendons=spec.m, faults=spec.faults, criterion=self.criterion,
+                           method=plan.method, pattern=dict(plan.candidates[0] if plan.method == "given" else {}),
+                           matrix=None, minor_signs={}, minor_margin=None, fault_tolerance=None,
+                           capacity_radius=None, fault_tolerant_capacity=None, worst_failure=(), verified=False,
+                           checks=(), named_patterns={}, classes=tuple(classes), search=plan.note,
+                           limits=spec.limits, margin=spec.delta, routing=spec.routing, seed=spec.seed,
+                           seconds=time.monotonic() - self.t0, message=message)
+
+
+# ------------------------------------------------------------------ 1. patterns
+@dataclass
+class Plan:
+    """How the patterns were obtained: the method, the classes to realise, a note; or a final status."""
+
+    method: str                        # "patterns" | "given" | "direct"
+    candidates: list = field(default_factory=list)
+    note: str = ""
+    status: Status | None = None       # NO_PATTERN: solve ends here
+    message: str = ""
+
+
+def find_candidates(run: Run, given: dict | None) -> Plan:
+    """The pattern classes to realise: the given pattern, the search's representatives, or none
+    (direct optimisation) when there are too many minors or classes."""
+    spec, st = run.spec, run.settings
+    n, m, faults, criterion = spec.n, spec.m, spec.faults, run.criterion
+    if given is not None:
+        return Plan("given", [given], f"pattern given: {len(given)} minor sign(s)")
+    if comb(m, n) > st.search_max_minors:
+        return Plan("direct", note=f"{comb(m, n)} minors: too many to enumerate the classes, so the matrix was "
+                                   f"optimised directly from {run.starts} seeded start(s) (no fixed pattern; signs "
+                                   f"re-read at every step)")
+    drop = PAPER_DROPPED_3_7 if criterion == "paper" and (n, m, faults) == (3, 7, 1) else ()
+    run.say(f"searching sign patterns ({criterion} criterion)")
+    left = run.remaining()
+    budget = st.search_time if left is None else max(st.search_min, min(st.search_time, st.search_share * left))
+    ps = enumerate_patterns(run.within(budget), criterion=criterion, drop=drop, keep=0, settings=st.search)
+    dropped = f", the paper's disregarded minors {' '.join('D' + d for d in drop)} dropped" if drop else ""
+    note = (f"{criterion} criterion{dropped}: {ps.count} labelled pattern(s) in {ps.classes} class(es)"
+            + ("" if ps.complete else " found before the search stopped (incomplete)"))
+    reps = [_normalise_sign(dict(p)) for p in ps.representatives]
+    if not reps and ps.complete:
+        if criterion == "paper":
+            msg = (f"the paper's criterion accepts no sign pattern for {n} joints, {m} tendons, "
+                   f"{faults} fault(s) (it is only sufficient): try --criterion exact")
         else:
-            say(f"searching sign patterns ({criterion} criterion)")
-            budget = SEARCH_TIME if deadline is None else max(0.5, min(SEARCH_TIME, 0.3 * remaining()))
-            ps = enumerate_patterns(n, m, faults, criterion=criterion, drop=drop, time_limit=budget, keep=0)
-            dropped = (f", the paper's disregarded minors {' '.join('D' + d for d in drop)} dropped" if drop else "")
-            search_note = (f"{criterion} criterion{dropped}: {ps.count} labelled pattern(s) in {ps.classes} class(es)"
-                           + ("" if ps.complete else " found before the search stopped (incomplete)"))
-            reps = [_normalise_sign(dict(p)) for p in ps.representatives]
-            if not reps:
-                if ps.complete:
-                    if criterion == "paper":
-                        msg = (f"the paper's criterion accepts no sign pattern for {n} joints, {m} tendons, "
-                               f"{faults} fault(s) (it is only sufficient): try --criterion exact")
-                    else:
-                        msg = (f"no {n}×{m} structure matrix is {faults}-fault tolerant: the exhaustive search "
-                               f"found no pattern (add tendons or lower --faults)")
-                    return _empty("no_pattern", n, m, faults, criterion, "patterns", search_note, limits, delta,
-                                  mask_text, seed, t0, msg)
-                method = "direct"
-                search_note += "; none found in time, so optimised directly from seeded starts"
-            elif len(reps) > MAX_CLASSES:
-                method = "direct"
-                search_note += f"; more than {MAX_CLASSES} classes, so optimised directly from seeded starts"
-            else:
-                candidates = reps
+            msg = (f"no {n}×{m} structure matrix is {faults}-fault tolerant: the exhaustive search "
+                   f"found no pattern (add tendons or lower --faults)")
+        return Plan("patterns", note=note, status=Status.NO_PATTERN, message=msg)
+    if not reps:
+        return Plan("direct", note=note + "; none found in time, so optimised directly from seeded starts")
+    if len(reps) > st.max_classes:
+        return Plan("direct", note=note + f"; more than {st.max_classes} classes, so optimised directly from "
+                                          f"seeded starts")
+    return Plan("patterns", reps, note)
 
-    # ---------------- 2. realise
-    tried: list[ClassTried] = []
+
+# ------------------------------------------------------------------ 2. realise
+@dataclass
+class Outcome:
+    """The realisations: the best (capacity, realisation, pattern), the classes tried, the last message."""
+
     best: tuple[float, Realisation, dict] | None = None
-    if method == "direct":
-        say(f"optimising the fault-tolerant capacity directly ({starts} start(s))")
+    tried: tuple = ()
+    last_msg: str = ""
+
+    def failure(self, plan: Plan) -> str:
+        msg = ("no matrix found: " + self.last_msg) if self.last_msg else "no matrix found"
+        if plan.method == "given" and self.tried and self.tried[0].status == Status.NOT_CHIROTOPE:
+            msg = self.last_msg
+        return msg
+
+
+def realise_direct(run: Run) -> Outcome:
+    """No pattern: optimise the fault-tolerant capacity from seeded starts, signs re-read at every step."""
+    run.say(f"optimising the fault-tolerant capacity directly ({run.starts} start(s))")
+    t1 = time.monotonic()
+    r = realise({}, run.within(run.remaining()), starts=run.starts, progress=run.say, settings=run.settings.realise)
+    row = ClassTried(1, "", 0, r.status, r.fault_tolerant_capacity, r.minor_margin, time.monotonic() - t1)
+    ok = r.ok and r.fault_tolerant_capacity is not None and r.fault_tolerant_capacity > 0
+    return Outcome((r.fault_tolerant_capacity, r, {}) if ok else None, (row,), r.message)
+
+
+@dataclass
+class Board:
+    """The classes while they are realised: a row and (when it has figures) a realisation per class."""
+
+    candidates: list
+    inits: list
+    rows: dict = field(default_factory=dict)       # class index → ClassTried
+    results: dict = field(default_factory=dict)    # class index → Realisation with figures
+    last_msg: str = ""
+
+    def ranked(self) -> list[int]:
+        """Classes with figures, best fault-tolerant capacity first."""
+        return sorted(self.results, key=lambda i: -self.results[i].fault_tolerant_capacity)
+
+    def update(self, i: int, t1: float, **changes) -> None:
+        """Class i's row, with the time since ``t1`` added and ``changes``."""
+        old = self.rows[i]
+        self.rows[i] = replace(old, seconds=old.seconds + time.monotonic() - t1, **changes)
+
+
+def realise_classes(run: Run, plan: Plan) -> Outcome:
+    """Realise every class; with many, the screening schedule of ``SolveSettings.screening``:
+    short float runs for all, a second for the best, full runs for the few best, and the winner
+    once more from new starts."""
+    sc, cands = run.settings.screening, plan.candidates
+    screen = len(cands) > sc.above
+    # every class's starts at once, already with the pattern's signs (batched Gauss-Newton, no LP)
+    k0 = sc.starts + max(sc.refine_starts - 1, sc.winner_starts) if screen else run.starts
+    board = Board(cands, feasible_starts(cands, run.spec, starts=k0, settings=run.settings.realise))
+    first_round(run, board, screen)
+    if screen and board.results:
+        second_round(run, board)
+        refine_round(run, board)
+    if screen:
+        winner_round(run, board)
+    best = None
+    for i, r in board.results.items():
+        if r.ok and (best is None or r.fault_tolerant_capacity > best[0]):
+            best = (r.fault_tolerant_capacity, r, cands[i])
+    if screen:
+        k = min(run.starts, sc.refine_starts)
+        plan.note += (f"; every class screened by {sc.starts} short float run(s) (the best {sc.keep2} "
+                      f"twice), the best {sc.keep} optimised in full from their screening matrix"
+                      + (f" and {k - 1} new start(s)" if k > 1 else "")
+                      + (f", the best class again from {sc.winner_starts} new start(s)" if sc.winner_starts else ""))
+    return Outcome(best, tuple(board.rows[i] for i in sorted(board.rows)), board.last_msg)
+
+
+def _screen_settings(run: Run):
+    """The realiser's settings for a short screening run."""
+    rs, sc = run.settings.realise, run.settings.screening
+    return rs.with_(max_iter=sc.iters, polish=rs.polish.with_(iters=sc.sqp_iters, rounds=1))
+
+
+def first_round(run: Run, board: Board, screen: bool) -> None:
+    """Every class once: in full, or (screening) a short float run."""
+    sc, cands, n, m = run.settings.screening, board.candidates, run.spec.n, run.spec.m
+    for i, p in enumerate(cands):
+        if run.out_of_time() and board.results:
+            break
         t1 = time.monotonic()
-        r = realise({}, n, m, starts=starts, time_limit=remaining(), progress=say, **common)
-        tried.append(ClassTried(1, "", 0, r.status, r.fault_tolerant_capacity, r.minor_margin,
-                                time.monotonic() - t1))
-        if r.ok and r.fault_tolerant_capacity is not None and r.fault_tolerant_capacity > 0:
-            best = (r.fault_tolerant_capacity, r, {})
-        last_msg = r.message
-    else:
-        screen = len(candidates) > SCREEN_ABOVE
-        last_msg = ""
-        rows: dict[int, ClassTried] = {}
-        results: dict[int, Realisation] = {}
-        # every class's starts at once, already with the pattern's signs (batched Gauss-Newton, no LP)
-        k0 = SCREEN_STARTS + max(REFINE_STARTS - 1, WINNER_STARTS) if screen else starts
-        inits = feasible_starts(candidates, n, m, starts=k0, margin=delta, radius_max=limits.radius_max,
-                                radius_min=limits.radius_min, routing=mask, seed=seed)
-        for i, p in enumerate(candidates):
-            if deadline is not None and time.monotonic() > deadline and results:
-                break
-            t1 = time.monotonic()
-            left = remaining()
-            tl = None if left is None else left / max(1, len(candidates) - i + (SCREEN_KEEP if screen else 0))
-            if screen:      # successive halving: short runs for every class, then the best few in full
-                r = realise(p, n, m, starts=SCREEN_STARTS, initial=inits[i][:SCREEN_STARTS] or None, max_iter=SCREEN_ITERS,
-                            sqp_iters=SCREEN_SQP_ITERS, sqp_rounds=1, screen=True, time_limit=tl, **common)
-            else:
-                r = realise(p, n, m, starts=starts, initial=inits[i] or None, time_limit=tl, **common)
-            name = _named(p, n, m)
-            rows[i] = ClassTried(i + 1, name, len(p), r.status, None if screen else r.fault_tolerant_capacity,
-                                 r.minor_margin, time.monotonic() - t1, r.fault_tolerant_capacity if screen else None)
-            say(f"class {i + 1}/{len(candidates)}{' ' + name if name else ''}: {r.status}"
+        tl = run.share(len(cands) - i + (sc.keep if screen else 0))
+        if screen:      # successive halving: short runs for every class, then the best few in full
+            r = realise(p, run.within(tl), starts=sc.starts, initial=board.inits[i][:sc.starts] or None,
+                        settings=_screen_settings(run), screen=True)
+        else:
+            r = realise(p, run.within(tl), starts=run.starts, initial=board.inits[i] or None,
+                        settings=run.settings.realise)
+        name = pattern_name(p, n, m)
+        board.rows[i] = ClassTried(i + 1, name, len(p), r.status, None if screen else r.fault_tolerant_capacity,
+                                   r.minor_margin, time.monotonic() - t1,
+                                   r.fault_tolerant_capacity if screen else None)
+        run.say(f"class {i + 1}/{len(cands)}{' ' + name if name else ''}: {r.status}"
                 + (f", fault-tolerant capacity {r.fault_tolerant_capacity:.4g}"
                    if r.fault_tolerant_capacity is not None else "")
                 + (" (screening run)" if screen else ""))
-            last_msg = r.message
-            if r.status in ("realised", "screened") and r.fault_tolerant_capacity is not None:
-                results[i] = r
-        if screen and results:
-            # second round: the SCREEN_KEEP2 best continue their short run from its matrix (a fresh
-            # quasi-Newton model, so another SCREEN_SQP_ITERS iterations) before the final cut
-            for i in sorted(results, key=lambda i: -results[i].fault_tolerant_capacity)[:SCREEN_KEEP2]:
-                if deadline is not None and time.monotonic() > deadline:
-                    break
-                t1 = time.monotonic()
-                r = realise(candidates[i], n, m, starts=1, initial=results[i].matrix_float(), max_iter=SCREEN_ITERS,
-                            sqp_iters=SCREEN_SQP_ITERS, sqp_rounds=1, screen=True, time_limit=remaining(), **common)
-                old = rows[i]
-                if r.status == "screened" and r.fault_tolerant_capacity > results[i].fault_tolerant_capacity:
-                    results[i] = r
-                rows[i] = ClassTried(old.index, old.name, old.minors, old.status, None, old.minor_margin,
-                                     old.seconds + time.monotonic() - t1, results[i].fault_tolerant_capacity)
-            top = sorted(results, key=lambda i: -results[i].fault_tolerant_capacity)[:SCREEN_KEEP]
-            for rank, i in enumerate(top):
-                if deadline is not None and time.monotonic() > deadline and any(r.ok for r in results.values()):
-                    break
-                t1 = time.monotonic()
-                left = remaining()
-                tl = None if left is None else left / max(1, len(top) - rank)
-                extra = [x for x in inits[i][SCREEN_STARTS:REFINE_STARTS - 1 + SCREEN_STARTS]]
-                r = realise(candidates[i], n, m, starts=REFINE_STARTS, time_limit=tl,
-                            initial=[results[i].matrix_float()] + extra, **common)
-                old = rows[i]
-                last_msg = r.message
-                if r.ok:
-                    results[i] = r
-                else:
-                    del results[i]
-                rows[i] = ClassTried(old.index, old.name, old.minors, r.status, r.fault_tolerant_capacity,
-                                     r.minor_margin, old.seconds + time.monotonic() - t1, old.screen_capacity,
-                                     refined=True)
-                say(f"class {i + 1} refined: {r.status}"
-                    + (f", fault-tolerant capacity {r.fault_tolerant_capacity:.4g}" if r.ok else ""))
-        done = [i for i, r in results.items() if r.ok]
-        if screen and done and WINNER_STARTS and (deadline is None or time.monotonic() < deadline):
-            # the best class again from new starts: a class can have more than one local optimum
-            i = max(done, key=lambda j: results[j].fault_tolerant_capacity)
-            new = inits[i][SCREEN_STARTS:SCREEN_STARTS + WINNER_STARTS]
-            if new:
-                t1 = time.monotonic()
-                r = realise(candidates[i], n, m, starts=len(new), initial=new, time_limit=remaining(), **common)
-                old = rows[i]
-                if r.ok and r.fault_tolerant_capacity > results[i].fault_tolerant_capacity:
-                    results[i] = r
-                rr = results[i]
-                rows[i] = ClassTried(old.index, old.name, old.minors, rr.status, rr.fault_tolerant_capacity,
-                                     rr.minor_margin, old.seconds + time.monotonic() - t1, old.screen_capacity,
-                                     refined=True)
-                say(f"class {i + 1} from {len(new)} new start(s): fault-tolerant capacity "
-                    f"{rr.fault_tolerant_capacity:.4g}")
-        tried = [rows[i] for i in sorted(rows)]
-        for i, r in results.items():
-            if r.ok and (best is None or r.fault_tolerant_capacity > best[0]):
-                best = (r.fault_tolerant_capacity, r, candidates[i])
-        if screen:
-            k = min(starts, REFINE_STARTS)
-            search_note += (f"; every class screened by {SCREEN_STARTS} short float run(s) (the best {SCREEN_KEEP2} "
-                            f"twice), the best {SCREEN_KEEP} optimised in full from their screening matrix"
-                            + (f" and {k - 1} new start(s)" if k > 1 else "")
-                            + (f", the best class again from {WINNER_STARTS} new start(s)" if WINNER_STARTS else ""))
-
-    if best is None:
-        msg = ("no matrix found: " + last_msg) if last_msg else "no matrix found"
-        if method == "given" and tried and tried[0].status == "not_chirotope":
-            msg = last_msg
-        return _empty("not_realised", n, m, faults, criterion, method, search_note, limits, delta, mask_text,
-                      seed, t0, msg, classes=tuple(tried), pattern=candidates[0] if method == "given" else {})
-
-    # ---------------- 3. verify independently
-    _, r, p = best
-    return _verified_result(r, p, n, m, faults, criterion, method, search_note, limits, delta, mask_text, seed,
-                            t0, tuple(tried), say)
+        board.last_msg = r.message
+        if r.status in FIGURES_PRESENT and r.fault_tolerant_capacity is not None:
+            board.results[i] = r
 
 
-def _verified_result(r: Realisation, p: dict, n, m, faults, criterion, method, search_note, limits, delta,
-                     mask_text, seed, t0, tried, say) -> SolveResult:
-    from synth.analysis.analyse import analyse
-    from synth.verify.checks import verify_fault_tolerance, verify_signs
+def second_round(run: Run, board: Board) -> None:
+    """The ``keep2`` best continue their short run from its matrix (a fresh quasi-Newton model,
+    so another ``sqp_iters`` iterations) before the final cut."""
+    for i in board.ranked()[:run.settings.screening.keep2]:
+        if run.out_of_time():
+            break
+        t1 = time.monotonic()
+        r = realise(board.candidates[i], run.within(run.remaining()), starts=1,
+                    initial=board.results[i].matrix_float(), settings=_screen_settings(run), screen=True)
+        if r.status == Status.SCREENED and r.fault_tolerant_capacity > board.results[i].fault_tolerant_capacity:
+            board.results[i] = r
+        board.update(i, t1, fault_tolerant_capacity=None,
+                     screen_capacity=board.results[i].fault_tolerant_capacity)
 
-    say("verifying exactly")
+
+def refine_round(run: Run, board: Board) -> None:
+    """The ``keep`` best optimised in full and checked exactly, from their screening matrix and
+    ``refine_starts`` − 1 new starts."""
+    sc = run.settings.screening
+    top = board.ranked()[:sc.keep]
+    for rank, i in enumerate(top):
+        if run.out_of_time() and any(r.ok for r in board.results.values()):
+            break
+        t1 = time.monotonic()
+        extra = list(board.inits[i][sc.starts:sc.refine_starts - 1 + sc.starts])
+        r = realise(board.candidates[i], run.within(run.share(len(top) - rank)), starts=sc.refine_starts,
+                    initial=[board.results[i].matrix_float()] + extra, settings=run.settings.realise)
+        board.last_msg = r.message
+        if r.ok:
+            board.results[i] = r
+        else:
+            del board.results[i]
+        board.update(i, t1, status=r.status, fault_tolerant_capacity=r.fault_tolerant_capacity,
+                     minor_margin=r.minor_margin, refined=True)
+        run.say(f"class {i + 1} refined: {r.status}"
+                + (f", fault-tolerant capacity {r.fault_tolerant_capacity:.4g}" if r.ok else ""))
+
+
+def winner_round(run: Run, board: Board) -> None:
+    """The best class again from ``winner_starts`` new starts: a class can have more than one local optimum."""
+    sc = run.settings.screening
+    done = [i for i, r in board.results.items() if r.ok]
+    if not (done and sc.winner_starts) or run.out_of_time():
+        return
+    i = max(done, key=lambda j: board.results[j].fault_tolerant_capacity)
+    new = board.inits[i][sc.starts:sc.starts + sc.winner_starts]
+    if not new:
+        return
+    t1 = time.monotonic()
+    r = realise(board.candidates[i], run.within(run.remaining()), starts=len(new), initial=new,
+                settings=run.settings.realise)
+    if r.ok and r.fault_tolerant_capacity > board.results[i].fault_tolerant_capacity:
+        board.results[i] = r
+    rr = board.results[i]
+    board.update(i, t1, status=rr.status, fault_tolerant_capacity=rr.fault_tolerant_capacity,
+                 minor_margin=rr.minor_margin, refined=True)
+    run.say(f"class {i + 1} from {len(new)} new start(s): fault-tolerant capacity {rr.fault_tolerant_capacity:.4g}")
+
+
+# ------------------------------------------------------------------ 3. verify
+def verified_result(run: Run, plan: Plan, outcome: Outcome) -> SolveResult:
+    """The winner, analysed exactly and re-checked by the independent verifier."""
+    spec = run.spec
+    n, m, faults, limits = spec.n, spec.m, spec.faults, spec.limits
+    _, r, p = outcome.best
+    run.say("verifying exactly")
     B = [list(row) for row in r.matrix]
     a = analyse(Design(matrix=r.matrix, faults=faults, limits=limits), faults=faults)
     checks: list[str] = []
@@ -467,14 +484,10 @@ def _verified_result(r: Realisation, p: dict, n, m, faults, criterion, method, s
         problems += vs.problems
     if a.fault_tolerance < faults:
         problems.append(f"the design is only {a.fault_tolerance}-fault tolerant, {faults} asked")
-    mask_ok = True
-    if mask_text is not None:
-        mk = [list(row) for row in mask_text.split(";")]
-        for i in range(n):
-            for j in range(m):
-                q, ch = r.matrix[i][j], mk[i][j]
-                if (ch == "0" and q != 0) or (ch == "+" and q <= 0) or (ch == "-" and q >= 0):
-                    mask_ok = False
+    if spec.routing is not None:
+        mk = spec.mask
+        mask_ok = not any((ch == "0" and q != 0) or (ch == "+" and q <= 0) or (ch == "-" and q >= 0)
+                          for i in range(n) for j in range(m) for q, ch in [(r.matrix[i][j], mk[i, j])])
         (checks if mask_ok else problems).append("routing mask " + ("respected exactly" if mask_ok else "violated"))
     rmax = X.to_fraction(limits.radius_max)
     rmin = X.to_fraction(limits.radius_min)
@@ -482,118 +495,18 @@ def _verified_result(r: Realisation, p: dict, n, m, faults, criterion, method, s
     (checks if lim_ok else problems).append(
         f"radius limits {limits.radius_min:g} <= |b_ij| <= {limits.radius_max:g} " + ("hold exactly" if lim_ok else "violated"))
     verified = not problems
-    if criterion == "paper" and method == "patterns" and not a.paper_criterion.passes:
+    if run.criterion == "paper" and plan.method == "patterns" and not a.paper_criterion.passes:
         problems.append("the design does not pass the paper's criterion")
         verified = False
     msg = (f"{n} joints, {m} tendons: survives any {a.fault_tolerance} broken tendon(s); fault-tolerant capacity "
            f"{a.fault_tolerant_capacity:.4g} after any {faults}" if verified else "verification failed: "
            + "; ".join(problems))
-    pos_margin = r.minor_margin
     return SolveResult(
-        status="solved" if verified else "not_realised", dof=n, tendons=m, faults=faults, criterion=criterion,
-        method=method, pattern=dict(p), matrix=r.matrix, minor_signs=a.minor_signs, minor_margin=pos_margin,
-        fault_tolerance=a.fault_tolerance, capacity_radius=a.capacity_radius,
+        status=Status.SOLVED if verified else Status.NOT_REALISED, dof=n, tendons=m, faults=faults,
+        criterion=run.criterion, method=plan.method, pattern=dict(p), matrix=r.matrix, minor_signs=a.minor_signs,
+        minor_margin=r.minor_margin, fault_tolerance=a.fault_tolerance, capacity_radius=a.capacity_radius,
         fault_tolerant_capacity=a.fault_tolerant_capacity, worst_failure=tuple(a.capacity.worst_failure),
         verified=verified, checks=tuple(checks + [f"PROBLEM: {x}" for x in problems]),
-        named_patterns=a.named_patterns, classes=tried, search=search_note, limits=limits, margin=delta,
-        routing=mask_text, seed=seed, seconds=time.monotonic() - t0, message=msg,
+        named_patterns=a.named_patterns, classes=outcome.tried, search=plan.note, limits=limits, margin=spec.delta,
+        routing=spec.routing, seed=spec.seed, seconds=time.monotonic() - run.t0, message=msg,
         paper_criterion=a.paper_criterion.passes)
-
-
-def _empty(status, n, m, faults, criterion, method, search_note, limits, delta, mask_text, seed, t0, msg,
-           classes=(), pattern=None) -> SolveResult:
-    return SolveResult(status=status, dof=n, tendons=m, faults=faults, criterion=criterion, method=method,
-                       pattern=dict(pattern or {}), matrix=None, minor_signs={}, minor_margin=None,
-                       fault_tolerance=None, capacity_radius=None, fault_tolerant_capacity=None, worst_failure=(),
-                       verified=False, checks=(), named_patterns={}, classes=tuple(classes), search=search_note,
-                       limits=limits, margin=delta, routing=mask_text, seed=seed, seconds=time.monotonic() - t0,
-                       message=msg)
-
-
-# ------------------------------------------------------------------ text
-def solve_text(r: SolveResult, written: str | None = None) -> str:
-    """The report ``synth solve`` prints: verdict first, then the matrix and figures."""
-    n, m = r.dof, r.tendons
-    L = []
-    row = lambda k, v: L.append(f"  {k:<17} {v}")  # noqa: E731
-    if r.matrix is None:
-        L.append(f"synth solve: {n} joints, {m} tendons, {r.faults} fault(s): NO DESIGN")
-        row("reason", r.message)
-        row("patterns", r.search)
-        if r.classes:
-            _class_table(r, L)
-        return "\n".join(L)
-    head = (f"{n} joints, {m} tendons: survives any {r.fault_tolerance} broken tendon"
-            f"{'s' if r.fault_tolerance != 1 else ''}")
-    L.append(head + ("   [verified exactly]" if r.verified else "   [NOT VERIFIED]"))
-    row("criterion", r.criterion + ("" if r.method != "direct" else " (not used: direct optimisation)"))
-    row("patterns", r.search)
-    if r.pattern:
-        sg = {1: "+", -1: "-"}
-        name = _named(r.pattern, n, m)
-        items = [f"D{label(S, m)}{sg[s]}" for S, s in sorted(r.pattern.items())]
-        shown = " ".join(items[:12]) + (f" … ({len(items)} minors)" if len(items) > 12 else "")
-        row("pattern", (name + "  " if name else "") + shown)
-    named = [f"{k} {v}" for k, v in r.named_patterns.items()]
-    if named:
-        row("paper patterns", "   ".join(named))
-    L.append("  structure matrix (rows: joints, columns: tendons)")
-    cells = [[_short(q) for q in rw] for rw in r.matrix]
-    w = max(len(c) for rw in cells for c in rw)
-    for rw in cells:
-        L.append("      [ " + "  ".join(c.rjust(w) for c in rw) + " ]")
-    if any(c.endswith("…") for rw in cells for c in rw):
-        L.append(f"      (… : shown to {SHOWN_DIGITS} digits; -o and --json give every entry exactly)")
-    lim = r.limits
-    if r.pattern:
-        row("minor margin", f"{r.minor_margin:.4g}  (smallest |D_S| over the pattern's minors; asked >= {r.margin:.4g})")
-    else:
-        row("minor margin", f"{r.minor_margin:.4g}  (smallest |D_S| over all minors; reported, NOT imposed: "
-                            f"direct optimisation fixes no signs, so --margin {r.margin:.4g} is not a constraint"
-                            + ("; this design is below it" if r.minor_margin < r.margin else "") + ")")
-    row("capacity", f"radius {r.capacity_radius:.4g} with tensions in [{lim.tension_min:g}, {lim.tension_max:g}]")
-    wf = r.worst_failure
-    row("", f"after any {r.faults} failure(s): {r.fault_tolerant_capacity:.4g}"
-        + (f"  (worst: tendon(s) {','.join(str(i + 1) for i in wf)} broken)" if wf else ""))
-    row("limits", f"|b_ij| <= {lim.radius_max:g}" + (f", nonzero |b_ij| >= {lim.radius_min:g}" if lim.radius_min else "")
-        + (f", routing {r.routing}" if r.routing else ""))
-    row("verified", "; ".join(c for c in r.checks))
-    if len(r.classes) > 1:
-        _class_table(r, L)
-    if written:
-        row("written", f"{written}  (read it back with: synth check {written})")
-    row("time", f"{r.seconds:.2f} s (seed {r.seed})")
-    return "\n".join(L)
-
-
-def _class_table(r: SolveResult, L: list) -> None:
-    screened = any(c.screen_capacity is not None for c in r.classes)
-    L.append(f"  classes tried      {'#':>3}  {'pattern':<8} {'minors':>6}  {'status':<13} "
-             + (f"{'screening':>9}  " if screened else "") + f"{'FT capacity':>11}  {'margin':>8}  {'time':>6}")
-    best = max((c.fault_tolerant_capacity for c in r.classes if c.fault_tolerant_capacity is not None), default=None)
-    for c in r.classes:
-        cap = "" if c.fault_tolerant_capacity is None else f"{c.fault_tolerant_capacity:.4g}"
-        mg = "" if c.minor_margin is None else f"{c.minor_margin:.3g}"
-        mark = "  <- best" if best is not None and c.fault_tolerant_capacity == best else ""
-        sc = "" if c.screen_capacity is None else f"{c.screen_capacity:.4g}"
-        if screened and not c.refined:
-            cap = ""       # only screened: its short-run figure is in the screening column
-        L.append(f"                     {c.index:>3}  {c.name or '-':<8} {c.minors:>6}  {c.status:<13} "
-                 + (f"{sc:>9}  " if screened else "") + f"{cap:>11}  {mg:>8}  {c.seconds:>5.2f}s{mark}")
-
-
-#: Significant digits of a matrix entry in the printed report (the design file and --json keep all).
-SHOWN_DIGITS = 8
-
-
-def _short(q: Fraction) -> str:
-    """An entry as printed: exact when short, else SHOWN_DIGITS significant digits and "…"."""
-    f = float(q)
-    if Fraction(repr(f)) == q:
-        s = repr(f)
-        s = s[:-2] if s.endswith(".0") else s
-    else:
-        s = X.fmt(q)
-    if len(s.lstrip("-").replace(".", "").lstrip("0")) > SHOWN_DIGITS:
-        return f"{f:.{SHOWN_DIGITS}g}…"
-    return s

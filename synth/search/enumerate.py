@@ -48,26 +48,16 @@ from synth.criteria.generate import (
     restrict_paper_formula,
 )
 from synth.errors import InputError, SolverError
-from synth.problem.spec import ProblemSpec, as_problem, check_choice, check_sizes, check_whole
+from synth.problem.spec import (
+    ProblemSpec,
+    as_problem,
+    check_choice,
+    check_sizes,
+    check_whole,
+)
+from synth.settings import SearchSettings
 from synth.signs.chirotope import gp_relations, hyperplane_sides
 from synth.signs.combinatorics import label, minor_index, parse_label
-
-#: Patterns kept in ``PatternSearch.patterns`` when no ``limit`` is given (the count is always complete).
-PATTERN_LIST_CAP = 10_000
-
-#: Seconds left before a time limit below which the orbit search does not load the compiled orbit
-#: kernel (about 1 s from numba's disk cache, a few seconds to compile) and uses numpy instead, so
-#: that ``time_limit`` is honoured.
-KERNEL_LOAD_MARGIN = 10.0
-
-#: Seconds of numpy orbit searches after which the compiled kernel is loaded (when it is not loaded
-#: already). Loading costs about 0.4 s even from numba's disk cache, more than a whole small
-#: classification in numpy ((3, 7, 1): 30 classes, 0.3 s), so small searches never pay it and large
-#: ones pay it once, after at most this much time (a rent-or-buy rule: never worse than 2x the better).
-KERNEL_SWITCH_AFTER = 0.4
-
-#: Above this many tendons the paper criterion's classes use the global sign only (m! renumberings to test).
-PAPER_SUBGROUP_MAX = 8
 
 CRITERIA = ("paper", "exact")
 BACKENDS = ("auto", "z3", "sat")
@@ -79,7 +69,7 @@ class PatternSearch:
     """All patterns a criterion accepts (or what was found before a limit).
 
     ``variables``: sorted 0-based minors; ``patterns``: labelled patterns
-    (minor → ±1), at most ``limit`` (or PATTERN_LIST_CAP); ``count``: labelled
+    (minor → ±1), at most ``limit`` (or ``SearchSettings.pattern_list_cap``); ``count``: labelled
     patterns found (a pattern and its negation counted apart, as the paper
     counts); ``classes``: classes up to symmetry among them;
     (None when not computed: exact criterion above 9 tendons);
@@ -252,6 +242,24 @@ def add_symmetry_breaking(enc: Encoding, n: int, m: int) -> None:
 # Backends
 # ---------------------------------------------------------------------------
 
+#: SAT solvers being used, so that Ctrl-C can interrupt one that is inside ``solve_limited``
+#: (there Python's own SIGINT handling waits until the solver returns); see
+#: :func:`interrupt_searches`.
+_ACTIVE_SAT: set = set()
+_ACTIVE_LOCK = threading.RLock()      # re-entrant: the SIGINT handler may run while it is held
+
+
+def interrupt_searches() -> bool:
+    """Interrupt every running SAT search (safe from another thread); True if there was one.
+
+    The interrupted search returns what it found so far, as on a time limit.
+    """
+    with _ACTIVE_LOCK:
+        for s in list(_ACTIVE_SAT):
+            s.interrupt()
+        return bool(_ACTIVE_SAT)
+
+
 class _SatBackend:
     name = "sat"
 
@@ -260,6 +268,8 @@ class _SatBackend:
         from pysat.solvers import Solver
         self.nv = len(enc.variables)
         self.s = Solver(name=solver)
+        with _ACTIVE_LOCK:
+            _ACTIVE_SAT.add(self.s)
         top = enc.top
         for c in enc.clauses:
             self.s.add_clause(c)
@@ -298,6 +308,8 @@ class _SatBackend:
         self.s.add_clause([-(i + 1) if x[i] > 0 else (i + 1) for i in range(self.nv)])
 
     def close(self):
+        with _ACTIVE_LOCK:
+            _ACTIVE_SAT.discard(self.s)
         self.s.delete()
 
 
@@ -401,7 +413,7 @@ class _Progress:
             sys.stderr.flush()
 
 
-def _paper_classes(n, m, variables, found):
+def _paper_classes(n, m, variables, found, subgroup_max: int):
     """Classes of paper-accepted patterns under global sign and the renumberings that map the variable set to itself."""
     from synth.signs.symmetry import action_tables, subgroup_preserving
     if not found:
@@ -410,8 +422,8 @@ def _paper_classes(n, m, variables, found):
     pos = np.array([mi.position(v) for v in variables], dtype=np.int64)
     where = np.full(mi.size, -1, dtype=np.int64)
     where[pos] = np.arange(len(pos))
-    # renumberings that keep the variable set (m! candidates: only tried up to PAPER_SUBGROUP_MAX tendons)
-    perms = np.array(subgroup_preserving(n, m, variables) if m <= PAPER_SUBGROUP_MAX else [tuple(range(m))],
+    # renumberings that keep the variable set (m! candidates: only tried up to ``subgroup_max`` tendons)
+    perms = np.array(subgroup_preserving(n, m, variables) if m <= subgroup_max else [tuple(range(m))],
                      dtype=np.int64).reshape(-1, m)
     src, sgn = action_tables(n, m, perms)
     X = np.array(found, dtype=np.int8)
@@ -439,7 +451,7 @@ def _paper_classes(n, m, variables, found):
 def enumerate_patterns(problem: ProblemSpec | int, m: int | None = None, faults: int | None = None,
                        criterion: str = "paper", drop=(), backend: str = "auto", limit: int | None = None,
                        time_limit: float | None = None, progress: bool = False, method: str = "auto",
-                       keep: int | None = None) -> PatternSearch:
+                       keep: int | None = None, settings: SearchSettings | None = None) -> PatternSearch:
     """Every sign pattern the criterion accepts, counted, and classified up to symmetry.
 
     Parameters
@@ -455,8 +467,19 @@ def enumerate_patterns(problem: ProblemSpec | int, m: int | None = None, faults:
     time_limit : seconds; on expiry returns what was found with ``complete`` False.
     method : ``"plain"`` (block each labelled pattern), ``"orbits"`` (exact criterion: one solver
         call per class), ``"auto"`` (orbits for the exact criterion with m ≤ 9).
-    keep : labelled patterns listed in ``patterns`` (default: ``limit``, else PATTERN_LIST_CAP);
-        ``0`` when only the count and the representatives are wanted (``synth solve``).
+    keep : labelled patterns listed in ``patterns`` (default: ``limit``, else
+        ``SearchSettings.pattern_list_cap``); ``0`` when only the count and the representatives
+        are wanted (``synth solve``).
+    settings : :class:`synth.settings.SearchSettings` (list cap, when to load the compiled kernel).
+
+    Returns
+    -------
+    PatternSearch : the count, the classes and their representatives; ``complete`` when the
+        solver proved there are no more.
+
+    Raises
+    ------
+    InputError : a parameter out of range (named in the message and in ``e.params``).
 
     Examples
     --------
@@ -466,7 +489,37 @@ def enumerate_patterns(problem: ProblemSpec | int, m: int | None = None, faults:
     """
     t0 = time.monotonic()
     spec = as_problem(problem, m, faults=faults, time_limit=time_limit)
-    n, m, faults, time_limit = spec.n, spec.m, spec.faults, spec.time_limit
+    st = settings or SearchSettings()
+    drop, method, limit, keep = _check_options(spec, criterion, drop, backend, limit, method, keep)
+    enc = encode(spec, criterion, drop, method)
+    deadline = None if spec.time_limit is None else t0 + spec.time_limit
+    n, m, faults = spec.n, spec.m, spec.faults
+    tally = _Tally(keep if keep is not None else (limit if limit is not None else st.pattern_list_cap), limit)
+    be = make_backend(enc, backend)
+    prog = _Progress(progress, f"{criterion} ({n},{m},{faults})")
+    try:
+        if method == "plain":
+            symmetry = _enumerate_plain(be, tally, deadline, prog, spec, criterion, enc.variables, st)
+        else:
+            symmetry = _enumerate_orbits(be, tally, deadline, prog, spec, st)
+    finally:
+        be.close()
+        prog(tally.count, len(tally.reps), force=True)
+        prog.done()
+    variables = list(enc.variables)
+    as_dict = lambda x: {S: int(s) for S, s in zip(variables, x.tolist())}  # noqa: E731
+    return PatternSearch(
+        criterion=criterion, dof=n, tendons=m, faults=faults, variables=variables,
+        patterns=[as_dict(x) for x in tally.listed[:tally.cap]], count=tally.count,
+        classes=None if (criterion == "exact" and method == "plain" and m > 9) else len(tally.reps),
+        representatives=[as_dict(x) for x in tally.reps], complete=tally.complete, drop=drop,
+        backend="sat" if backend == "auto" else backend, method=method, symmetry=symmetry,
+        orbit_sizes=tally.sizes, elapsed=time.monotonic() - t0, solver_calls=tally.calls, stopped_by=tally.stopped)
+
+
+def _check_options(spec: ProblemSpec, criterion, drop, backend, limit, method, keep):
+    """The search's own options, checked: (drop as 0-based tuples, the method in use, limit, keep)."""
+    n, m, faults = spec.n, spec.m, spec.faults
     if keep is not None:
         keep = check_whole("keep", keep)
     check_choice("criterion", criterion, CRITERIA)
@@ -490,121 +543,139 @@ def enumerate_patterns(problem: ProblemSpec | int, m: int | None = None, faults:
             raise InputError(f"drop: D{label(piv[0], m)} is a pivot of the paper criterion (the minor the others "
                              "are compared with) and cannot be disregarded; only minors that appear in its "
                              "conditions can be (see synth patterns --print-criterion)", params=("drop",))
-        enc = encode_paper(n, m, faults, drop)
         if method == "orbits":
             raise InputError("method: orbit enumeration needs the exact criterion (the paper's is not symmetric)",
                              params=("method",))
-        method = "plain"
-    else:
-        enc = encode_exact(n, m, faults)
-        from synth.signs.symmetry import MAX_TABULATED_TENDONS
-        if method == "auto":
-            method = "orbits" if m <= MAX_TABULATED_TENDONS else "plain"
-        if method == "orbits" and m > MAX_TABULATED_TENDONS:
-            raise InputError(f"method: orbit enumeration is tabulated for at most {MAX_TABULATED_TENDONS} tendons",
-                             params=("method",))
-        if method == "orbits":
-            add_symmetry_breaking(enc, n, m)
-    deadline = None if time_limit is None else t0 + time_limit
-    be = make_backend(enc, backend)
-    prog = _Progress(progress, f"{criterion} ({n},{m},{faults})")
-    variables = list(enc.variables)
-    cap = keep if keep is not None else (limit if limit is not None else PATTERN_LIST_CAP)
-    listed: list[np.ndarray] = []
-    reps: list[np.ndarray] = []
-    sizes: list[int] = []
-    count, calls, complete, stopped = 0, 0, False, None
-    try:
-        if method == "plain":
-            found = []
-            while True:
-                if limit is not None and count >= limit:
-                    stopped = "limit"
-                    break
-                calls += 1
-                x = be.solve(deadline)
-                if x is None:
-                    stopped = "time"
-                    break
-                if x is False:
-                    complete = True
-                    break
-                be.block(x)
-                found.append(x)
-                count += 1
-                if len(listed) < cap:
-                    listed.append(x)
-                prog(count, 0)
-            if criterion == "paper":
-                reps, sizes = _paper_classes(n, m, variables, found)
-                symmetry = ("global sign and the tendon renumberings that map the criterion's minors to themselves"
-                            if m <= PAPER_SUBGROUP_MAX else "global sign only")
-            else:
-                reps, sizes = _exact_classes(n, m, found)
-                from synth.signs.symmetry import MAX_TABULATED_TENDONS
-                symmetry = ("tendon renumbering and global sign" if m <= MAX_TABULATED_TENDONS
-                            else "none (classes not computed above 9 tendons)")
-        else:
-            from synth.signs.symmetry import kernel_ready, symmetry_group
-            G = symmetry_group(n, m)     # small tables only: nothing of size m! is built
-            seen = set()
-            compiled = None
-            numpy_spent = 0.0
-            while True:
-                if limit is not None and count >= limit:
-                    stopped = "limit"
-                    break
-                calls += 1
-                x = be.solve(deadline)
-                if x is None:
-                    stopped = "time"
-                    break
-                if x is False:
-                    complete = True
-                    break
-                if compiled is None and not kernel_ready() and deadline is not None \
-                        and deadline - time.monotonic() < KERNEL_LOAD_MARGIN:
-                    compiled = False      # too close to the time limit to load (or compile) the kernel
-                use = compiled
-                if use is None and not kernel_ready() and numpy_spent < KERNEL_SWITCH_AFTER:
-                    use = False           # a small search ends before loading the kernel would pay off
-                ta = time.monotonic()
-                got = G.analyse(x, compiled=use, deadline=deadline)
-                if use is False:
-                    numpy_spent += time.monotonic() - ta
-                if got is None:           # the limit passed inside the (numpy) orbit search
-                    stopped = "time"
-                    break
-                canon, stab, members = got
-                if not any((members == x).all(axis=1)):
-                    raise SolverError("internal: the solver's pattern violates the lex-leader constraints "
-                                      "it was given (encoding and symmetry tables disagree)")
-                for y in members:
-                    be.block(y)
-                key = canon.tobytes()
-                if key in seen:      # cannot happen when every lex-leader member is blocked
-                    raise SolverError("internal: a class was found twice")
-                seen.add(key)
-                reps.append(canon)
-                size = G.order // stab
-                sizes.append(size)
-                count += size
-                if len(listed) < cap:
-                    listed.extend(G.orbit(canon, cap - len(listed)))
-                prog(count, len(reps))
-            symmetry = "tendon renumbering and global sign"
-    finally:
-        be.close()
-        prog(count, len(reps), force=True)
-        prog.done()
-    as_dict = lambda x: {S: int(s) for S, s in zip(variables, x.tolist())}  # noqa: E731
-    return PatternSearch(
-        criterion=criterion, dof=n, tendons=m, faults=faults, variables=variables,
-        patterns=[as_dict(x) for x in listed[:cap]], count=count,
-        classes=None if (criterion == "exact" and method == "plain" and m > 9) else len(reps),
-        representatives=[as_dict(x) for x in reps], complete=complete, drop=drop,
-        backend="sat" if backend == "auto" else backend, method=method, symmetry=symmetry,
-        orbit_sizes=sizes, elapsed=time.monotonic() - t0, solver_calls=calls, stopped_by=stopped)
+        return drop, "plain", limit, keep
+    from synth.signs.symmetry import MAX_TABULATED_TENDONS
+    if method == "auto":
+        method = "orbits" if m <= MAX_TABULATED_TENDONS else "plain"
+    if method == "orbits" and m > MAX_TABULATED_TENDONS:
+        raise InputError(f"method: orbit enumeration is tabulated for at most {MAX_TABULATED_TENDONS} tendons",
+                         params=("method",))
+    return drop, method, limit, keep
+
+
+def encode(spec: ProblemSpec, criterion: str, drop=(), method: str = "plain") -> Encoding:
+    """The constraints of ``criterion`` (with the lex-leader constraints for the orbit method)."""
+    n, m, faults = spec.n, spec.m, spec.faults
+    if criterion == "paper":
+        return encode_paper(n, m, faults, drop)
+    enc = encode_exact(n, m, faults)
+    if method == "orbits":
+        add_symmetry_breaking(enc, n, m)
+    return enc
+
+
+@dataclass
+class _Tally:
+    """What an enumeration has found so far."""
+
+    cap: int                      # labelled patterns to list
+    limit: int | None             # stop after this many labelled patterns
+    listed: list = field(default_factory=list)
+    reps: list = field(default_factory=list)
+    sizes: list = field(default_factory=list)
+    count: int = 0
+    calls: int = 0
+    complete: bool = False
+    stopped: str | None = None
+
+    def next_model(self, be, deadline):
+        """The solver's next pattern, or None when the enumeration ends (and why)."""
+        if self.limit is not None and self.count >= self.limit:
+            self.stopped = "limit"
+            return None
+        self.calls += 1
+        x = be.solve(deadline)
+        if x is None:
+            self.stopped = "time"
+            return None
+        if x is False:
+            self.complete = True
+            return None
+        return x
+
+
+def _enumerate_plain(be, tally: _Tally, deadline, prog, spec: ProblemSpec, criterion: str, variables,
+                     st: SearchSettings) -> str:
+    """Block each labelled pattern in turn; classes afterwards. Returns the symmetry used."""
+    from synth.signs.symmetry import MAX_TABULATED_TENDONS
+    n, m = spec.n, spec.m
+    found = []
+    while (x := tally.next_model(be, deadline)) is not None:
+        be.block(x)
+        found.append(x)
+        tally.count += 1
+        if len(tally.listed) < tally.cap:
+            tally.listed.append(x)
+        prog(tally.count, 0)
+    if criterion == "paper":
+        tally.reps, tally.sizes = _paper_classes(n, m, list(variables), found, st.paper_subgroup_max)
+        return ("global sign and the tendon renumberings that map the criterion's minors to themselves"
+                if m <= st.paper_subgroup_max else "global sign only")
+    tally.reps, tally.sizes = _exact_classes(n, m, found)
+    return ("tendon renumbering and global sign" if m <= MAX_TABULATED_TENDONS
+            else "none (classes not computed above 9 tendons)")
+
+
+class OrbitAnalyser:
+    """:meth:`SymmetryGroup.analyse` with the rent-or-buy choice of the compiled kernel.
+
+    The kernel is not loaded within ``SearchSettings.kernel_load_margin`` seconds of the
+    deadline, nor before ``kernel_switch_after`` seconds have been spent in numpy searches.
+    """
+
+    def __init__(self, G, settings: SearchSettings):
+        self.G, self.st = G, settings
+        self.compiled = None
+        self.numpy_spent = 0.0
+
+    def __call__(self, x: np.ndarray, deadline: float | None):
+        from synth.signs.symmetry import kernel_ready
+        if self.compiled is None and not kernel_ready() and deadline is not None \
+                and deadline - time.monotonic() < self.st.kernel_load_margin:
+            self.compiled = False      # too close to the time limit to load (or compile) the kernel
+        use = self.compiled
+        if use is None and not kernel_ready() and self.numpy_spent < self.st.kernel_switch_after:
+            use = False                # a small search ends before loading the kernel would pay off
+        ta = time.monotonic()
+        got = self.G.analyse(x, compiled=use, deadline=deadline)
+        if use is False:
+            self.numpy_spent += time.monotonic() - ta
+        return got
+
+
+def _enumerate_orbits(be, tally: _Tally, deadline, prog, spec: ProblemSpec, st: SearchSettings) -> str:
+    """One solver call per class: canonical form, stabiliser and lex-leader images of each pattern
+    found, all blocked. Returns the symmetry used."""
+    from synth.signs.symmetry import symmetry_group
+    G = symmetry_group(spec.n, spec.m)     # small tables only: nothing of size m! is built
+    analyse = OrbitAnalyser(G, st)
+    seen = set()
+    while (x := tally.next_model(be, deadline)) is not None:
+        got = analyse(x, deadline)
+        if got is None:           # the limit passed inside the (numpy) orbit search
+            tally.stopped = "time"
+            break
+        canon, stab, members = got
+        if not any((members == x).all(axis=1)):
+            raise SolverError("internal: the solver's pattern violates the lex-leader constraints "
+                              "it was given (encoding and symmetry tables disagree)")
+        for y in members:
+            be.block(y)
+        key = canon.tobytes()
+        if key in seen:      # cannot happen when every lex-leader member is blocked
+            raise SolverError("internal: a class was found twice")
+        seen.add(key)
+        tally.reps.append(canon)
+        size = G.order // stab
+        tally.sizes.append(size)
+        tally.count += size
+        if len(tally.listed) < tally.cap:
+            tally.listed.extend(G.orbit(canon, tally.cap - len(tally.listed)))
+        prog(tally.count, len(tally.reps))
+    return "tendon renumbering and global sign"
 
 
 def _exact_classes(n, m, found):

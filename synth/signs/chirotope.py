@@ -10,7 +10,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
-from itertools import combinations
+from itertools import combinations, islice
+from math import comb
+from typing import Iterator, Mapping
 
 import numpy as np
 
@@ -41,11 +43,15 @@ class GPRelation:
     terms: tuple[tuple[int, tuple[int, ...], tuple[int, ...]], ...]
 
 
-def gp_relations(n: int, m: int) -> list[GPRelation]:
-    """All three-term GP relations of rank n on m elements (none when n < 2)."""
-    out = []
+def iter_gp_relations(n: int, m: int) -> Iterator[GPRelation]:
+    """The three-term GP relations of rank n on m elements, one at a time (none when n < 2).
+
+    The one place they are written: :func:`gp_relations`, :func:`gp_arrays` (vectorised checks),
+    the SAT encoding of :mod:`synth.search` and :func:`grassmann_plucker_violation` all read them
+    from here, in this order (A, then a < b < c < d, lexicographic).
+    """
     if n < 2:
-        return out
+        return
     for A in combinations(range(m), n - 2):
         rest = [e for e in range(m) if e not in A]
         for a, b, c, d in combinations(rest, 4):
@@ -54,8 +60,12 @@ def gp_relations(n: int, m: int) -> list[GPRelation]:
                 S, s1 = _sort_sign(A + (x, y))
                 T, s2 = _sort_sign(A + (z, w))
                 terms.append((coef * s1 * s2, S, T))
-            out.append(GPRelation(A, (a, b, c, d), tuple(terms)))
-    return out
+            yield GPRelation(A, (a, b, c, d), tuple(terms))
+
+
+def gp_relations(n: int, m: int) -> list[GPRelation]:
+    """All three-term GP relations of rank n on m elements (none when n < 2)."""
+    return list(iter_gp_relations(n, m))
 
 
 @lru_cache(maxsize=32)
@@ -79,6 +89,63 @@ def is_uniform_chirotope(signs: np.ndarray, n: int, m: int) -> bool:
         return True
     t = coef * signs[idx[:, :, 0]] * signs[idx[:, :, 1]]
     return bool(((t > 0).any(axis=1) & (t < 0).any(axis=1)).all())
+
+
+#: :func:`grassmann_plucker_violation` builds the relation tables (about C(m, n−2)·C(m−n+2, 4)
+#: rows) only up to this many minors, and scans the relations one by one above it.
+GP_TABLE_MAX_MINORS = 5000
+
+
+def grassmann_plucker_violation(pattern: Mapping[tuple[int, ...], int], n: int, m: int,
+                                vectorised: bool | None = None):
+    """A three-term Grassmann–Plücker relation the signs violate, or None.
+
+    For an (n−2)-set A and a<b<c<d outside it,
+    [Aab][Acd] − [Aac][Abd] + [Aad][Abc] = 0 for every real matrix, so its
+    three terms cannot all be ≥ 0 with one > 0 (or all ≤ 0 with one < 0).
+    Only relations whose six minors are all in ``pattern`` (sorted 0-based
+    tuple → ±1) are checked. Returns ``(A, a, b, c, d)`` (0-based) for the
+    first violation in the order of :func:`iter_gp_relations`. ``vectorised``:
+    check all relations at once through :func:`gp_arrays` (default: when
+    C(m, n) <= GP_TABLE_MAX_MINORS), else scan them one by one (same answer).
+
+    >>> grassmann_plucker_violation({(0, 1): 1, (2, 3): 1, (0, 2): -1, (1, 3): 1, (0, 3): 1, (1, 2): 1}, 2, 4)
+    ((), 0, 1, 2, 3)
+    """
+    if n < 2 or m < n + 2:
+        return None
+    pat = dict(pattern)
+    if vectorised is None:
+        vectorised = comb(m, n) <= GP_TABLE_MAX_MINORS
+    if vectorised:
+        idx, coef = gp_arrays(n, m)
+        if not len(idx):
+            return None
+        mi = minor_index(n, m)
+        x = np.zeros(mi.size, dtype=np.int64)
+        for S, s in pat.items():
+            x[mi.position(S)] = s
+        t = coef * x[idx[:, :, 0]] * x[idx[:, :, 1]]         # (R, 3); 0 where a minor is not given
+        have = (x[idx] != 0).all(axis=(1, 2))
+        bad = have & (((t > 0).all(axis=1)) | ((t < 0).all(axis=1)))
+        hit = np.flatnonzero(bad)
+        return _relation_tuple(gp_relation_at(n, m, int(hit[0]))) if len(hit) else None
+    for r in iter_gp_relations(n, m):
+        if any(S not in pat or T not in pat for _, S, T in r.terms):
+            continue
+        t = [c * pat[S] * pat[T] for c, S, T in r.terms]
+        if all(v > 0 for v in t) or all(v < 0 for v in t):
+            return _relation_tuple(r)
+    return None
+
+
+def _relation_tuple(r: GPRelation) -> tuple:
+    return (r.A,) + tuple(r.abcd)
+
+
+def gp_relation_at(n: int, m: int, k: int) -> GPRelation:
+    """The k-th relation of :func:`iter_gp_relations` (the row k of :func:`gp_arrays`)."""
+    return next(islice(iter_gp_relations(n, m), k, None))
 
 
 def chirotope_mask(X: np.ndarray, n: int, m: int) -> np.ndarray:

@@ -123,7 +123,25 @@ def _float(q: Fraction) -> float:
 
 
 def compute_minors(B: list[list[Fraction]], Bf: np.ndarray | None = None) -> Minors:
-    """All n×n minors of the exact matrix ``B`` (n rows, m columns), signs exact."""
+    """All n×n minors of the exact matrix ``B`` (n rows, m columns), signs exact.
+
+    Parameters
+    ----------
+    B : the exact matrix (rows of Fractions).
+    Bf : its float copy, if already at hand.
+
+    Returns
+    -------
+    Minors : ``values`` (floats, lexicographic order of the column sets) and ``signs`` (exact:
+        a float determinant is trusted only far from zero, see :data:`synth.tolerances.SIGN_TRUST`;
+        the rest are recomputed exactly).
+
+    Examples
+    --------
+    >>> from fractions import Fraction as F
+    >>> compute_minors([[F(1), F(0), F(-1)], [F(0), F(1), F(-1)]]).signs.tolist()
+    [1, -1, 1]
+    """
     n, m = len(B), len(B[0])
     if Bf is None:
         Bf = np.array([[float(x) for x in row] for row in B])

@@ -118,7 +118,30 @@ def controllable_exact(B: X.Matrix) -> tuple[bool, list[Fraction] | None]:
 
 
 def verify_fault_tolerance(B, claimed: int, fatal: list[tuple[int, ...]] | None = None) -> Verification:
-    """Check independently that B is exactly ``claimed``-fault tolerant (−1: not controllable)."""
+    """Check independently that B is exactly ``claimed``-fault tolerant (−1: not controllable).
+
+    Every failure set of size ``claimed`` must keep an exact positive null vector (with
+    rank n), checked in rational arithmetic, and some set of size ``claimed`` + 1 must be fatal,
+    with an exact witness y (yᵀb_j ≥ 0 for the surviving tendons). Shares no decision code
+    with :mod:`synth.analysis`.
+
+    Parameters
+    ----------
+    B : the exact matrix (rows of Fractions, ints or decimal strings).
+    claimed : the fault-tolerance level to confirm.
+    fatal : failure sets of size ``claimed`` + 1 claimed fatal, to confirm (default: the first
+        fatal one of all such sets is found).
+
+    Returns
+    -------
+    Verification : ``ok`` and the ``checked`` statements, or the ``problems`` found.
+
+    Examples
+    --------
+    >>> v = verify_fault_tolerance([["1/5", -1, -1, "1/2", 1], [-1, "-1/2", 1, 1, "-1/5"]], 1)
+    >>> v.ok, v.checked[0]
+    (True, 'all 5 failure sets of size 1 keep an exact positive null vector')
+    """
     B = [[X.to_fraction(x) for x in r] for r in B]
     n, m = len(B), len(B[0])
     checked, problems = [], []
@@ -164,7 +187,22 @@ def exact_minor_signs(B) -> dict[tuple[int, ...], int]:
 
 
 def verify_signs(B, pattern: dict[tuple[int, ...], int]) -> Verification:
-    """Check exactly that B's minors have the signs ``pattern`` gives (sorted 0-based tuples)."""
+    """Check exactly that B's minors have the signs ``pattern`` gives (sorted 0-based tuples).
+
+    Parameters
+    ----------
+    B : the exact matrix.
+    pattern : sorted 0-based column tuples → ±1.
+
+    Returns
+    -------
+    Verification : ``ok`` when every sign matches (exact integer determinants).
+
+    Examples
+    --------
+    >>> verify_signs([[1, 0, -1], [0, 1, -1]], {(0, 1): 1, (0, 2): -1}).ok
+    True
+    """
     B = [[X.to_fraction(x) for x in r] for r in B]
     Bi, _ = X.integer_rows(B)
     n = len(B)
