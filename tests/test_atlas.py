@@ -308,3 +308,58 @@ def test_sequential_cofactors_are_determinants():
             v = rng.integers(-9, 10, size=n).tolist()
             M = [[C[j][i] for j in range(n - 1)] + [v[i]] for i in range(n)]
             assert sum(a * b for a, b in zip(_cofactor(C, n), v)) == det_int(M)
+
+
+# ------------------------------------------------------------------ Ringel: rank 3 on 9 elements
+#: Input data: the perturbation signs of the nine Pappus lines (in the order pappus_perturbations lists
+#: the zero minors) that the full scan below finds refuted, with their negation. The default test only
+#: re-derives their certificates; the slow test (and benchmarks/bench_atlas.py) recomputes all 512.
+RINGEL_SIGNS = (1, -1, 1, 1, -1, -1, 1, 1, 1)
+
+
+def test_pappus_has_exactly_its_nine_lines():
+    from synth.atlas.examples import pappus_perturbations
+    zeros, _ = pappus_perturbations()
+    A, B, C = (0, 1, 2), (3, 4, 5), {(0, 1): 6, (0, 2): 7, (1, 2): 8}
+    lines = {A, B, (6, 7, 8)}
+    for (i, j), c in C.items():
+        lines |= {tuple(sorted((A[i], B[j], c))), tuple(sorted((A[j], B[i], c)))}
+    assert set(zeros) == lines and len(zeros) == 9
+
+
+def test_ringel_perturbation_of_pappus_is_refuted():
+    from synth.atlas.examples import pappus_perturbations
+    from synth.atlas.reorientation import reorientation_key
+    zeros, gen = pappus_perturbations()
+    xs = {tuple(int(x[minor_index(3, 9).position(S)]) for S in zeros): x for x in gen}
+    refuted = []
+    for sg in (RINGEL_SIGNS, tuple(-s for s in RINGEL_SIGNS)):
+        x = xs[sg]
+        assert is_uniform_chirotope(x, 3, 9)
+        d = decide(x, 3, 9)
+        assert d.status == "certificate" and d.final_polynomial is not None
+        assert check_final_polynomial(as_dict(x, 3, 9), 3, d.final_polynomial).ok
+        # a final polynomial holds for every reorientation (each relation's terms flip together):
+        # the same certificate, for a controllable reorientation, passes the independent checker
+        from synth.atlas.reorientation import reorientation_signs, totally_cyclic_mask
+        Y = reorientation_signs(3, 9) * x[None, :]
+        y = Y[totally_cyclic_mask(Y, 3, 9)][0]
+        assert check_certificate(certificate_file(d, y, 3, 9, fault_tolerance_from_signs(y, 3, 9))).ok
+        refuted.append(reorientation_key(x, 3, 9))
+    assert refuted[0] == refuted[1]                       # one reorientation class
+    # flipping the Pappus line's sign alone gives a realisable perturbation
+    other = RINGEL_SIGNS[:8] + (-RINGEL_SIGNS[8],)
+    d = decide(xs[other], 3, 9)
+    assert d.status == "matrix" and exact_minor_signs(d.matrix) == as_dict(xs[other], 3, 9)
+
+
+@pytest.mark.slow
+def test_all_512_pappus_perturbations_decided():
+    from synth.atlas.examples import pappus_perturbations
+    zeros, gen = pappus_perturbations()
+    got = {"matrix": [], "certificate": [], "undecided": []}
+    for x in gen:
+        assert is_uniform_chirotope(x, 3, 9)
+        got[decide(x, 3, 9).status].append(tuple(int(x[minor_index(3, 9).position(S)]) for S in zeros))
+    assert sorted(got["certificate"]) == sorted([RINGEL_SIGNS, tuple(-s for s in RINGEL_SIGNS)])
+    assert len(got["matrix"]) == 510 and not got["undecided"]

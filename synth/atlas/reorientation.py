@@ -155,3 +155,19 @@ def reorientation_classes(n: int, m: int, kind: str = "auto", time_limit: float 
     finally:
         be.close()
     return ReorientationClasses(n, m, kind, reps, members, complete, time.monotonic() - t0, calls)
+
+
+def reorientation_key(x, n: int, m: int, kind: str = "acyclic") -> bytes:
+    """Canonical form of the class of ``x`` under relabelling, global sign and reorientation.
+
+    The smallest relabelling-canonical form among the reorientations of x of the given kind (every
+    class has members of both kinds): two uniform sign vectors are in one reorientation class iff
+    their keys are equal.
+    """
+    from synth.signs.symmetry import symmetry_group
+    mask = acyclic_mask if kind == "acyclic" else totally_cyclic_mask
+    x = np.asarray(x, dtype=np.int8)
+    Y = np.unique(reorientation_signs(n, m) * x[None, :], axis=0)
+    Y = Y[mask(Y, n, m)]
+    G = symmetry_group(n, m)
+    return min(G.canonical(y).tobytes() for y in Y)
