@@ -363,3 +363,22 @@ def test_all_512_pappus_perturbations_decided():
         got[decide(x, 3, 9).status].append(tuple(int(x[minor_index(3, 9).position(S)]) for S in zeros))
     assert sorted(got["certificate"]) == sorted([RINGEL_SIGNS, tuple(-s for s in RINGEL_SIGNS)])
     assert len(got["matrix"]) == 510 and not got["undecided"]
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.sampled_from([(2, 4), (3, 6), (3, 7), (4, 7)]), st.integers(0, 2 ** 32 - 1))
+def test_acyclic_and_totally_cyclic_masks_against_lps(size, seed):
+    from scipy.optimize import linprog
+
+    from synth.atlas.reorientation import acyclic_mask, totally_cyclic_mask
+    n, m = size
+    B = np.random.default_rng(seed).integers(-6, 7, size=(n, m))
+    pat = exact_minor_signs(B.tolist())
+    if 0 in pat.values():
+        return
+    x = np.array([[pat[S] for S in sorted(pat)]], dtype=np.int8)
+    # acyclic: some y has yᵀb_j ≥ 1 for every column; totally cyclic: some ξ ≥ 1 has Bξ = 0
+    acyc = linprog(np.zeros(n), A_ub=-B.T, b_ub=-np.ones(m), bounds=[(None, None)] * n).status == 0
+    tcyc = linprog(np.zeros(m), A_eq=B, b_eq=np.zeros(n), bounds=[(1, None)] * m).status == 0
+    assert bool(acyclic_mask(x, n, m)[0]) == acyc
+    assert bool(totally_cyclic_mask(x, n, m)[0]) == tcyc

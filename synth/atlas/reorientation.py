@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from functools import lru_cache
 from itertools import combinations, product
 from math import comb
 
@@ -51,21 +52,31 @@ def _tope_count(r: int, m: int) -> int:
     return 2 * sum(comb(m - 1, i) for i in range(r))
 
 
+@lru_cache(maxsize=16)
 def reorientation_signs(n: int, m: int) -> np.ndarray:
     """(2^(m−1), C(m,n)) int8: Π_{e∈S} r_e for every reorientation r with r_1 = +1 (the rest are ∓ these)."""
     mi = minor_index(n, m)
     R = np.array([(1,) + r for r in product((1, -1), repeat=m - 1)], dtype=np.int8)
-    return np.prod(R[:, mi.sets], axis=2).astype(np.int8)
+    out = np.prod(R[:, mi.sets], axis=2).astype(np.int8)
+    out.setflags(write=False)       # cached: shared by every caller
+    return out
+
+
+@lru_cache(maxsize=16)
+def _circuit_index(n: int, m: int) -> np.ndarray:
+    """(C(m, n+1), n+1): positions of the minors T∖t_i for every (n+1)-set T."""
+    mi = minor_index(n, m)
+    return np.array([[mi.position(T[:i] + T[i + 1:]) for i in range(n + 1)]
+                     for T in combinations(range(m), n + 1)], dtype=np.int64)
 
 
 def acyclic_mask(Y: np.ndarray, n: int, m: int) -> np.ndarray:
-    """Rows of Y (uniform sign vectors) with no positive circuit."""
-    mi = minor_index(n, m)
-    ok = np.ones(len(Y), dtype=bool)
-    for T in combinations(range(m), n + 1):
-        c = np.stack([(-1) ** i * Y[:, mi.position(T[:i] + T[i + 1:])] for i in range(n + 1)], axis=1)
-        ok &= ~((c > 0).all(axis=1) | (c < 0).all(axis=1))
-    return ok
+    """Rows of Y (uniform sign vectors) with no positive circuit: for no (n+1)-set T are the signs
+    (−1)^i χ(T∖t_i) all equal."""
+    idx = _circuit_index(n, m)
+    alt = np.where(np.arange(n + 1) % 2 == 0, 1, -1).astype(np.int8)
+    c = np.asarray(Y, dtype=np.int8)[:, idx] * alt            # (rows, C(m, n+1), n+1)
+    return ~((c > 0).all(axis=2) | (c < 0).all(axis=2)).any(axis=1)
 
 
 def totally_cyclic_mask(Y: np.ndarray, n: int, m: int) -> np.ndarray:
@@ -76,7 +87,7 @@ def totally_cyclic_mask(Y: np.ndarray, n: int, m: int) -> np.ndarray:
 
 
 def _encoding(n: int, m: int, kind: str):
-    from synth.search.enumerate import Encoding, encode_exact
+    from synth.search import Encoding, encode_exact
     if kind == "totally cyclic":
         return encode_exact(n, m, 0)
     enc = encode_exact(n, m, 0)
@@ -105,7 +116,7 @@ def reorientation_classes(n: int, m: int, kind: str = "auto", time_limit: float 
     >>> len(reorientation_classes(3, 6).representatives)     # simple arrangements of 6 pseudolines
     4
     """
-    from synth.search.enumerate import add_symmetry_breaking, make_backend
+    from synth.search import add_symmetry_breaking, make_backend
     from synth.signs.symmetry import MAX_TABULATED_TENDONS, symmetry_group
     t0 = time.monotonic()
     if not (2 <= n < m <= MAX_TABULATED_TENDONS):
