@@ -11,7 +11,8 @@ Two tables, in one run:
    each decided: the literature's counts are rank 3 on 8 elements 135 (all
    realisable), rank 4 on 8: 2628 (24 not realisable), rank 3 on 9: 4382 (1
    not realisable, Ringel's). Computed here, not quoted: the table prints
-   what was found.
+   what was found. Between them, the 512 sign perturbations of the nine lines
+   of the Pappus configuration (:mod:`synth.atlas.examples`), each decided.
 
     python benchmarks/bench_atlas.py                         # everything, 600 s per row
     python benchmarks/bench_atlas.py --cases "3,8,1" --orientations "3,8"   # shorter
@@ -42,6 +43,8 @@ def main(argv=None):
     ap.add_argument("--time-limit", type=float, default=600.0, help="seconds per row (default 600)")
     ap.add_argument("--cases", default="3,8,1;4,8,1;3,9,2;3,9,1;4,9,1", help="n,m,f;... atlases")
     ap.add_argument("--orientations", default="3,8;4,8;3,9", help="n,m;... reorientation classes ('' for none)")
+    ap.add_argument("--no-pappus", dest="pappus", action="store_false",
+                    help="skip deciding the 512 perturbations of the Pappus configuration")
     a = ap.parse_args(argv)
 
     rows = []
@@ -50,16 +53,41 @@ def main(argv=None):
         t = time.monotonic()
         at = build_atlas(n, m, f, time_limit=a.time_limit)
         el = time.monotonic() - t
+        from synth.atlas.decide import as_sign_vector
+        from synth.atlas.reorientation import reorientation_key
+        keys = {reorientation_key(as_sign_vector(e.pattern, n, m), n, m)
+                for e in at.entries if e.realisation == "certificate"}
         note = "complete" if at.complete else \
             (f"classification stopped by time at {at.classes:,} classes" if not at.classification_complete
              else f"stopped by {at.stopped_by or 'limits'}")
         rows.append((f"({n},{m},{f})", f"{at.classes:,}", f"{at.realisable_classes:,}", f"{at.nonrealisable_classes:,}",
-                     f"{at.undecided_classes:,}", f"{at.labelled:,}", f"{at.nonrealisable_count:,}", f"{el:.1f}",
+                     f"{at.undecided_classes:,}", f"{len(keys)}", f"{at.labelled:,}", f"{at.nonrealisable_count:,}",
+                     f"{el:.1f}",
                      f"{peak_mb():.0f}", note))
         print(f"# {rows[-1]}", flush=True)
     if rows:
-        table(("case", "classes", "realised", "refuted", "undecided", "labelled", "labelled refuted", "seconds",
-               "peak MB", "note"), rows)
+        table(("case", "classes", "realised", "refuted", "undecided", "refuted reorient. classes", "labelled",
+               "labelled refuted", "seconds", "peak MB", "note"), rows)
+        print()
+
+    if a.pappus:
+        from synth.atlas.examples import pappus_perturbations
+        from synth.atlas.reorientation import reorientation_key
+        from synth.signs.chirotope import is_uniform_chirotope
+        t = time.monotonic()
+        _, gen = pappus_perturbations()
+        got = {"matrix": 0, "certificate": 0, "undecided": 0}
+        keys, chis = set(), 0
+        for x in gen:
+            chis += is_uniform_chirotope(x, 3, 9)
+            d = decide(x, 3, 9, time_limit=60.0)
+            got[d.status] += 1
+            if d.status == "certificate":
+                keys.add(reorientation_key(x, 3, 9))
+        table(("Pappus line perturbations", "chirotopes", "realised", "refuted", "undecided",
+               "refuted reorient. classes", "seconds", "peak MB"),
+              [("512 (3 x 9)", chis, got["matrix"], got["certificate"], got["undecided"], len(keys),
+                f"{time.monotonic() - t:.1f}", f"{peak_mb():.0f}")])
         print()
 
     rows = []
