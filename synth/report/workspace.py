@@ -19,11 +19,8 @@ def plot_workspace(ws, path: str, dpi: int = 130, check=None) -> WorkspacePlot:
 
     ``ws`` is a :class:`synth.models.workspace.Workspace` sampled on a K × K grid over two joints.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib.colors import BoundaryNorm, ListedColormap
+    from matplotlib.figure import Figure      # no pyplot: a notebook's inline backend is left alone
 
     from synth.problem.design import atomic_write_bytes
 
@@ -36,7 +33,8 @@ def plot_workspace(ws, path: str, dpi: int = 130, check=None) -> WorkspacePlot:
     cap = np.full((len(ys), len(xs)), np.nan)
     lev[iy, ix] = b.levels
     cap[iy, ix] = b.ft_capacity
-    fig, axs = plt.subplots(1, 2, figsize=(10, 4.2), constrained_layout=True)
+    fig = Figure(figsize=(10, 4.2), layout="constrained")
+    axs = fig.subplots(1, 2)
     lo, hi = int(np.nanmin(lev)), int(np.nanmax(lev))
     levels = list(range(lo, hi + 1))
     colours = {-1: "#b2182b", 0: "#f4a582", 1: "#92c5de", 2: "#2166ac", 3: "#053061"}
@@ -59,6 +57,5 @@ def plot_workspace(ws, path: str, dpi: int = 130, check=None) -> WorkspacePlot:
     fmt = path.rsplit(".", 1)[-1].lower() if "." in path else "png"
     fig.savefig(buf, dpi=dpi, format=fmt)
     w, h = (int(x) for x in fig.get_size_inches() * dpi)
-    plt.close(fig)
     atomic_write_bytes(path, buf.getvalue(), "figure")
     return WorkspacePlot(path, w, h, ("level", "fault-tolerant capacity"))
