@@ -1,14 +1,24 @@
 """Command-line entry point: ``synth COMMAND ...``.
 
-Errors a user can cause print one line ``synth: error: ...`` and exit 2.
+Errors a user can cause print one line ``synth: error: ...`` and exit 2. Exit statuses:
+0 answer found (and verified), 1 no verified answer (e.g. ``solve`` found no design),
+2 bad input, 3 internal error or out of memory (one line; ``SYNTH_DEBUG=1`` re-raises),
+130 interrupted (Ctrl-C, one line).
 """
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
+import signal
+import socket
 import sys
+import threading
 
 from synth.errors import SynthError
+
+#: Ctrl-C signals seen by the running command (commands may mark a partial result with it).
+INTERRUPTED: list[int] = []
 
 COMMANDS = ["check", "patterns", "bound", "solve", "tensions", "plot", "export", "certify", "sweep"]
 
@@ -41,20 +51,102 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
+    interrupted, restore = _catch_interrupts(soft=False)   # soft stops: see docs/limits.md
     try:
-        return int(args.func(args) or 0)
+        rc = int(args.func(args) or 0)
+        if interrupted():       # an enumeration stopped by Ctrl-C has printed what it found
+            sys.stderr.write("synth: interrupted (the result above is partial)\n")
+            return 130
+        return rc
+    except KeyboardInterrupt:
+        sys.stderr.write("synth: interrupted\n")
+        return 130
     except SynthError as e:
+        if interrupted():       # a backend turned Ctrl-C into its own error
+            sys.stderr.write("synth: interrupted\n")
+            return 130
         from synth.cli.common import flag_message
 
         msg = flag_message(e).replace("\n", " ")
         sys.stderr.write(f"synth: error: {msg}\n")
         return 2
-    except KeyboardInterrupt:
-        sys.stderr.write("synth: interrupted\n")
-        return 130
     except BrokenPipeError:
         return 0
+    except MemoryError:
+        sys.stderr.write("synth: error: out of memory; try a smaller size (see docs/limits.md)\n")
+        return 3
+    except Exception as e:  # the last line of defence: one line, never a traceback
+        if interrupted():       # pysat raises "pysolvers.error: Caught keyboard interrupt"
+            sys.stderr.write("synth: interrupted\n")
+            return 130
+        if os.environ.get("SYNTH_DEBUG"):
+            raise
+        msg = f"{type(e).__name__}: {e}".replace("\n", " ")[:300]
+        sys.stderr.write(f"synth: internal error: {msg} (a bug: please report it; SYNTH_DEBUG=1 shows "
+                         "the traceback)\n")
+        return 3
+    finally:
+        restore()
 
+
+def _catch_interrupts(soft: bool):
+    """Install the Ctrl-C handling of one command; returns (interrupted(), restore()).
+
+    Ctrl-C raises KeyboardInterrupt as usual, and is remembered, so a solver that turns it
+    into its own exception is still reported as an interruption (exit 130, one line). A SAT
+    search inside ``solve_limited`` does not return to Python on a signal, so a watcher thread
+    woken through :func:`signal.set_wakeup_fd` interrupts it. With ``soft`` (enumerations),
+    the first Ctrl-C only stops the searches, which return what they found (printed, and
+    written with ``--json``); a second one stops at once.
+    """
+    from synth.search import interrupt_searches
+
+    seen: list[int] = []
+    INTERRUPTED.clear()
+
+    def handler(signum, frame):
+        seen.append(signum)
+        INTERRUPTED.append(signum)
+        if soft and len(seen) == 1 and interrupt_searches():
+            return
+        raise KeyboardInterrupt
+
+    try:
+        old = signal.signal(signal.SIGINT, handler)
+    except ValueError:          # not the main thread (e.g. called from a worker): leave it alone
+        return (lambda: bool(seen)), (lambda: None)
+    r, w = socket.socketpair()
+    w.setblocking(False)
+    old_fd = signal.set_wakeup_fd(w.fileno(), warn_on_full_buffer=False)
+
+    def watch():
+        while True:
+            try:
+                data = r.recv(64)
+            except OSError:
+                return
+            if not data:
+                return
+            if signal.SIGINT in data:
+                interrupt_searches()     # brings the main thread back to Python, where handler runs
+
+    threading.Thread(target=watch, name="synth-sigint", daemon=True).start()
+
+    def restore():
+        if seen:     # a solver's deadline timer left running by the interruption would hold up the exit
+            for t in threading.enumerate():
+                if isinstance(t, threading.Timer):
+                    t.cancel()
+        signal.set_wakeup_fd(old_fd)
+        signal.signal(signal.SIGINT, old)
+        w.close()
+        try:
+            r.shutdown(socket.SHUT_RDWR)
+        except OSError:
+            pass
+        r.close()
+
+    return (lambda: bool(seen)), restore
 
 if __name__ == "__main__":
     sys.exit(main())
