@@ -382,3 +382,22 @@ def test_acyclic_and_totally_cyclic_masks_against_lps(size, seed):
     tcyc = linprog(np.zeros(m), A_eq=B, b_eq=np.zeros(n), bounds=[(1, None)] * m).status == 0
     assert bool(acyclic_mask(x, n, m)[0]) == acyc
     assert bool(totally_cyclic_mask(x, n, m)[0]) == tcyc
+
+
+def test_certificate_lines_multiply_to_x_greater_than_x(refuted):
+    import re
+    from collections import Counter
+
+    from synth.atlas.decide import certificate_lines
+    _, d = refuted
+    lines = certificate_lines(d, 8, limit=10_000)
+    assert len(lines) == len(d.final_polynomial)
+    left, right = Counter(), Counter()
+    for line in lines:
+        w = int(line.split(" × ")[0]) if " × " in line else 1
+        lhs, rhs = line.split(" > ")
+        for k in re.findall(r"D\d+", lhs):
+            left[k] += w
+        for k in re.findall(r"D\d+", rhs):
+            right[k] += w
+    assert left == right and left

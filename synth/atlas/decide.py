@@ -89,6 +89,35 @@ class Decision:
         return self.message or "undecided within the limits"
 
 
+def certificate_lines(d: Decision, m: int, limit: int = 8) -> list[str]:
+    """The certificate as inequalities a reader can follow: ``3 × |D124·D135| > |D125·D134|`` …
+
+    Each line is one row |big term| > |small term| of a Grassmann–Plücker relation (with its weight);
+    multiplied together (each to the power of its weight) the left sides equal the right sides, so
+    the product of the inequalities reads X > X.
+    """
+    from synth.signs.combinatorics import label
+    if d.gp_violation is not None:
+        A, (a, b, c, d_) = d.gp_violation
+        t = [tuple(sorted(A + p)) for p in ((a, b), (c, d_), (a, c), (b, d_), (a, d_), (b, c))]
+        L = ["D" + label(S, m) for S in t]
+        return [f"{L[0]}·{L[1]} − {L[2]}·{L[3]} + {L[4]}·{L[5]} = 0 has three terms of one sign"]
+    if d.final_polynomial is None:
+        return []
+    out = []
+    for row, w in d.final_polynomial.rows[:limit]:
+        a, b, c, e = row.abcd
+        pairs = (((a, b), (c, e)), ((a, c), (b, e)), ((a, e), (b, c)))
+
+        def term(k):
+            (x, y), (z, v) = pairs[k]
+            return "·".join("D" + label(tuple(sorted(row.A + q)), m) for q in ((x, y), (z, v)))
+        out.append(f"{'' if w == 1 else f'{w} × '}|{term(row.big)}| > |{term(row.small)}|")
+    if len(d.final_polynomial.rows) > limit:
+        out.append(f"… {len(d.final_polynomial.rows) - limit} more")
+    return out
+
+
 def as_sign_vector(pattern, n: int, m: int) -> np.ndarray:
     """A pattern (dict sorted 0-based tuple → ±1 over *all* minors, or a sign vector) as an int8 vector."""
     mi = minor_index(n, m)
