@@ -92,6 +92,7 @@ class SolveResult:
     seconds: float
     message: str
     paper_criterion: bool | None = None
+    capacity_bound: float | None = None     # no design within the limits has more (direct mode)
 
     @property
     def ok(self) -> bool:
@@ -122,6 +123,9 @@ class SolveResult:
             "capacity_radius": self.capacity_radius,
             "fault_tolerant_capacity": self.fault_tolerant_capacity,
             "capacity_worst_failure": [i + 1 for i in self.worst_failure],
+            "capacity_upper_bound": self.capacity_bound,
+            "capacity_gap": (None if self.capacity_bound is None or self.fault_tolerant_capacity is None
+                             else self.capacity_bound - self.fault_tolerant_capacity),
             "verified": self.verified,
             "checks": list(self.checks),
             "named_patterns": self.named_patterns,
@@ -271,8 +275,8 @@ def find_candidates(run: Run, given: dict | None) -> Plan:
         return Plan("given", [given], f"pattern given: {len(given)} minor sign(s)")
     if comb(m, n) > st.search_max_minors:
         return Plan("direct", note=f"{comb(m, n)} minors: too many to enumerate the classes, so the matrix was "
-                                   f"optimised directly from {run.starts} seeded start(s) (no fixed pattern; signs "
-                                   f"re-read at every step)")
+                                   f"optimised directly by the global search (structured and random starts; no "
+                                   f"fixed pattern, signs re-read at every step)")
     drop = PAPER_DROPPED_3_7 if criterion == "paper" and (n, m, faults) == (3, 7, 1) else ()
     run.say(f"searching sign patterns ({criterion} criterion)")
     left = run.remaining()
@@ -306,6 +310,7 @@ class Outcome:
     best: tuple[float, Realisation, dict] | None = None
     tried: tuple = ()
     last_msg: str = ""
+    bound: float | None = None          # an upper bound on the fault-tolerant capacity, when known
 
     def failure(self, plan: Plan) -> str:
         msg = ("no matrix found: " + self.last_msg) if self.last_msg else "no matrix found"
@@ -315,13 +320,22 @@ class Outcome:
 
 
 def realise_direct(run: Run) -> Outcome:
-    """No pattern: optimise the fault-tolerant capacity from seeded starts, signs re-read at every step."""
-    run.say(f"optimising the fault-tolerant capacity directly ({run.starts} start(s))")
+    """No pattern: the global search (:func:`synth.realise.global_search.global_search`) — structured
+    and random starts on a fixed schedule, each polished with the signs re-read at every step and
+    checked exactly; the best over the completed steps, with an upper bound."""
+    from synth.realise.global_search import GlobalSearchSettings, global_search
+
+    run.say("optimising the fault-tolerant capacity directly (global search: structured and random starts)")
     t1 = time.monotonic()
-    r = realise({}, run.within(run.remaining()), starts=run.starts, progress=run.say, settings=run.settings.realise)
-    row = ClassTried(1, "", 0, r.status, r.fault_tolerant_capacity, r.minor_margin, time.monotonic() - t1)
-    ok = r.ok and r.fault_tolerant_capacity is not None and r.fault_tolerant_capacity > 0
-    return Outcome((r.fault_tolerant_capacity, r, {}) if ok else None, (row,), r.message)
+    g = global_search(run.within(run.remaining()), settings=GlobalSearchSettings(realise=run.settings.realise),
+                      progress=run.say)
+    r = g.best
+    row = ClassTried(1, "", 0, Status.REALISED if r else Status.NOT_REALISED, r and r.fault_tolerant_capacity,
+                     r and r.minor_margin, time.monotonic() - t1)
+    ok = r is not None and r.fault_tolerant_capacity > 0
+    msg = "" if r else (f"no {run.spec.faults}-fault-tolerant matrix in {g.completed} of the global search's "
+                        f"{g.planned} step(s)")
+    return Outcome((r.fault_tolerant_capacity, r, {}) if ok else None, (row,), msg, g.bound)
 
 
 @dataclass
@@ -509,4 +523,4 @@ def verified_result(run: Run, plan: Plan, outcome: Outcome) -> SolveResult:
         verified=verified, checks=tuple(checks + [f"PROBLEM: {x}" for x in problems]),
         named_patterns=a.named_patterns, classes=outcome.tried, search=plan.note, limits=limits, margin=spec.delta,
         routing=spec.routing, seed=spec.seed, seconds=time.monotonic() - run.t0, message=msg,
-        paper_criterion=a.paper_criterion.passes)
+        paper_criterion=a.paper_criterion.passes, capacity_bound=outcome.bound)

@@ -55,6 +55,9 @@ def solve_text(r: "SolveResult", written: str | None = None) -> str:
     wf = r.worst_failure
     row("", f"after any {r.faults} failure(s): {r.fault_tolerant_capacity:.4g}"
         + (f"  (worst: tendon(s) {','.join(str(i + 1) for i in wf)} broken)" if wf else ""))
+    if getattr(r, "capacity_bound", None) is not None:
+        row("upper bound", f"{r.capacity_bound:.4g}: no design within these limits has more "
+                           f"(gap {r.capacity_bound - r.fault_tolerant_capacity:.4g}; a mean-width bound, see docs/solve-quality.md)")
     row("limits", f"|b_ij| <= {lim.radius_max:g}" + (f", nonzero |b_ij| >= {lim.radius_min:g}" if lim.radius_min else "")
         + (f", routing {r.routing}" if r.routing else ""))
     row("verified", "; ".join(c for c in r.checks))
