@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from synth.cli.common import (
     add_design_args,
+    check_output_arg,
     design_from_args,
     finite_float,
     nonneg_int,
@@ -99,6 +100,14 @@ def run(args) -> int:
     lim = Limits(tension_min=L.tension_min if args.tension_min is None else args.tension_min,
                  tension_max=L.tension_max if args.tension_max is None else args.tension_max,
                  radius_min=L.radius_min, radius_max=L.radius_max).validate("--tension-min/--tension-max")
+    if args.faults is not None and args.faults > d.tendons - d.dof:
+        raise InputError(f"--faults {args.faults}: with {d.tendons} tendons and {d.dof} joints at most m - n = "
+                         f"{d.tendons - d.dof} tendons can be lost")
+    big = lim.tension_max * float(abs(d.as_array()).sum())
+    if not 1e-100 < big < 1e100:
+        raise InputError(f"--tension-max {lim.tension_max:g}: torques of about {big:.3g} cannot be drawn (a figure "
+                         "needs magnitudes within 1e-100 .. 1e100); use other units")
+    check_output_arg(args.output, "-o", "figure")
     r = plot(d, args.output, kind=args.kind, limits=lim, faults=args.faults, dpi=args.dpi or DPI)
     if args.json:
         print_json({"path": r.path, "kind": r.kind, "width": r.width, "height": r.height, "panels": list(r.panels)})
