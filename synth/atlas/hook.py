@@ -68,3 +68,45 @@ def screen_candidates(candidates, n: int, m: int, *, radius_max: float = 1.0, de
             sc.starts[i] = B * (float(radius_max) / np.abs(B).max())
     sc.seconds = time.monotonic() - t0
     return sc
+
+
+@dataclass
+class SolvePlan:
+    """What solve does after the atlas: the candidates left, their starts (by new index), a note,
+    and, when every candidate is refuted, the message saying why nothing can be built."""
+
+    candidates: list
+    starts: dict
+    note: str
+    refusal: str | None = None
+
+
+def refusal_message(d: Decision, m: int) -> str:
+    from synth.atlas.decide import certificate_lines
+    lines = certificate_lines(d, m, limit=6)
+    if d.final_polynomial is None:
+        return "this sign pattern cannot be built: " + d.reason()
+    k = len(d.final_polynomial)
+    return (f"this sign pattern cannot be built: no real matrix has these minor signs. Proof (a biquadratic "
+            f"final polynomial, checked exactly): in any matrix with these signs each of {k} three-term "
+            f"Grassmann–Plücker relations has one term of the opposite sign to the other two, so "
+            f"|that term| > |each other term|: " + "; ".join(lines)
+            + f"; multiplied together (each to the power of its weight) both sides are the same product, "
+              f"X > X, a contradiction (all {k} rows: synth patterns --criterion exact --realise "
+              f"--certificates DIR, then synth certify)")
+
+
+def screen_plan(candidates, n: int, m: int, *, given: bool, radius_max: float = 1.0,
+                deadline: float | None = None, with_starts: bool = True, seed: int = 0) -> SolvePlan:
+    """:func:`screen_candidates` as solve needs it: refuted classes removed, starts re-indexed."""
+    sc = screen_candidates(candidates, n, m, radius_max=radius_max, deadline=deadline,
+                           with_starts=with_starts, seed=seed)
+    kept = [candidates[i] for i in sc.kept]
+    starts = {k: sc.starts[i] for k, i in enumerate(sc.kept) if i in sc.starts}
+    refusal = None
+    if not kept and sc.refuted:
+        d = sc.refuted[0][1]
+        refusal = (refusal_message(d, m) if given else
+                   f"every one of the {len(sc.refuted)} class(es) is refuted: no real matrix has their signs "
+                   f"(first: {d.reason()})")
+    return SolvePlan(kept, starts, sc.note() if sc.decisions else "", refusal)
