@@ -287,3 +287,36 @@ def check_output_arg(path: str | None, flag: str, what: str):
     from synth.problem.design import check_output_path
 
     return check_output_path(path, what, flag)
+
+
+def check_pattern_arg(pattern: str, n: int, m: int, faults: int) -> None:
+    """Refuse, before any work, a ``--pattern`` that cannot be a design for ``faults``.
+
+    A complete pattern (every n×n minor signed) is a candidate only if it is a chirotope
+    (no three-term Grassmann–Plücker relation has three terms of one sign) and its
+    exact hyperplane counts give at least ``faults``; otherwise solve would only find that
+    no matrix has the level asked for. A partial pattern is checked for the relations
+    whose six minors it gives.
+    """
+    from synth.problem.patterns import pattern_arg
+    from synth.signs.chirotope import fault_tolerance_from_signs, grassmann_plucker_violation
+    from synth.signs.combinatorics import label, minor_index
+
+    pat = pattern_arg(pattern, n, m)
+    bad = grassmann_plucker_violation(pat, n, m)
+    if bad is not None:
+        A, a, b, c, d = bad
+        sets = [tuple(sorted(A + (x, y))) for x, y in ((a, b), (c, d), (a, c), (b, d), (a, d), (b, c))]
+        raise InputError("--pattern: not a chirotope, so no matrix has these signs: the Grassmann–Plücker "
+                         "relation of " + ", ".join("D" + label(S, m) for S in sets) + " has three terms of one sign")
+    mi = minor_index(n, m)
+    if len(pat) == mi.size:
+        import numpy as np
+
+        x = np.array([pat[tuple(S)] for S in mi.sets.tolist()], dtype=np.int8)
+        level = fault_tolerance_from_signs(x, n, m)
+        if level < faults:
+            what = ("not controllable (the columns would not positively span the joint torques)" if level < 0
+                    else f"only {level}-fault tolerant")
+            raise InputError(f"--pattern: a matrix with these signs is {what}; --faults {faults} asks for "
+                             f"{faults} (exact hyperplane counts of the pattern)")

@@ -7,6 +7,7 @@ import sys
 from synth.cli.common import (
     DEFAULT_TIME_LIMIT,
     check_output_arg,
+    check_pattern_arg,
     finite_float,
     guard_solve,
     nonneg_int,
@@ -82,6 +83,8 @@ def run(args) -> int:
                        time_limit=time_limit_of(args.time_limit))
     guard_solve(spec.n, spec.m, spec.faults)
     check_output_arg(args.output, "-o", "design file")
+    if args.pattern is not None:
+        check_pattern_arg(args.pattern, spec.n, spec.m, spec.faults)
     if buildable_requested(args):
         check_buildable_args(args, spec)
     r = solve(spec, criterion=args.criterion, pattern=args.pattern, starts=args.starts, progress=say)

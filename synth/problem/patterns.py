@@ -47,12 +47,16 @@ def pattern_arg(pattern, n: int, m: int):
     """A pattern given as a dict (returned as it is), labels, or the path of a file of labels; None stays None."""
     if pattern is None or isinstance(pattern, dict):
         return pattern
-    if isinstance(pattern, Path) or (isinstance(pattern, str) and Path(pattern).is_file()):
+    looks_like_path = isinstance(pattern, str) and ("/" in pattern or pattern.endswith((".txt", ".pat")))
+    if isinstance(pattern, Path) or (isinstance(pattern, str) and (Path(pattern).exists() or looks_like_path)):
+        from synth.problem.design import read_text_file
+
         p = Path(pattern)
         try:
-            return parse_pattern(p.read_text(), n, m, where=f"pattern {p}")
-        except UnicodeDecodeError:
-            raise InputError(f"pattern {p}: not a text file; give labels like 123+,124-", params=("pattern",)) from None
+            text = read_text_file(p, what="pattern file (labels like 123+,124-)")
+        except InputError as e:
+            raise InputError(f"pattern {e}", params=("pattern",)) from None
+        return parse_pattern(text, n, m, where=f"pattern {p}")
     if isinstance(pattern, str):
         return parse_pattern(pattern, n, m)
     raise InputError(f"pattern: expected labels like \"123+,124-\" or a file, got {type(pattern).__name__}", params=("pattern",))
