@@ -299,7 +299,10 @@ def check_pattern_arg(pattern: str, n: int, m: int, faults: int) -> None:
     whose six minors it gives.
     """
     from synth.problem.patterns import pattern_arg
-    from synth.signs.chirotope import fault_tolerance_from_signs, grassmann_plucker_violation
+    from synth.signs.chirotope import (
+        fault_tolerance_from_signs,
+        grassmann_plucker_violation,
+    )
     from synth.signs.combinatorics import label, minor_index
 
     pat = pattern_arg(pattern, n, m)

@@ -16,11 +16,16 @@ from synth.cli.common import (
     time_limit_of,
     whole_number,
 )
+from synth.cli.export import (
+    add_buildable_args,
+    buildable_requested,
+    check_buildable_args,
+    run_buildable,
+)
 from synth.errors import InputError
 from synth.pipeline.solve import solve, solve_text
 from synth.problem.design import Limits, write_design
 from synth.problem.spec import ProblemSpec
-from synth.cli.export import add_buildable_args, buildable_requested, check_buildable_args, run_buildable
 
 _NEGATIVE_OR_MASK = re.compile(r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$|^-[-+0*;,\s]+$")
 
