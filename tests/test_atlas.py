@@ -264,12 +264,14 @@ def test_cli_bad_input_one_line_exit_2(tmp_path, capsys):
     assert main(["patterns", "--dof", "3", "--tendons", "6", "--criterion", "exact", "--realise",
                  "--certificates", str(f)]) == 2
     assert main(["patterns", "--dof", "3", "--tendons", "6", "--realise"]) == 2
+    assert main(["patterns", "--dof", "3", "--tendons", "6", "--criterion", "exact", "--realise",
+                 "--method", "plain"]) == 2
     assert main(["certify", str(f)]) == 2
     assert main(["certify", str(tmp_path / "missing.json")]) == 2
     (tmp_path / "atlas.json").write_text(json.dumps({"format": "other"}))
     assert main(["certify", str(tmp_path / "atlas.json")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 5 and all(e.startswith("synth: error:") for e in err)
+    assert len(err) == 6 and all(e.startswith("synth: error:") for e in err)
 
 
 def test_certify_imports_nothing_of_the_atlas():

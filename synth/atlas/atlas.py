@@ -166,11 +166,13 @@ def certificate_json(e: ClassEntry, n: int, m: int, f: int) -> dict[str, Any]:
     return out
 
 
-def check_request(criterion: str, m: int, certificates=None) -> None:
+def check_request(criterion: str, m: int, certificates=None, method: str = "auto") -> None:
     """Refuse an atlas request that cannot work, before any classification is run."""
     from synth.signs.symmetry import MAX_TABULATED_TENDONS
     if criterion != "exact":
         raise InputError("--realise: the atlas decides uniform chirotopes; add --criterion exact")
+    if method == "plain":
+        raise InputError("--realise: the atlas decides the classes of the orbit enumeration; drop --method plain")
     if m > MAX_TABULATED_TENDONS:
         raise InputError(f"--realise: the atlas needs the classes of the orbit enumeration, which is tabulated for "
                          f"at most {MAX_TABULATED_TENDONS} tendons (got --tendons {m})")

@@ -105,7 +105,7 @@ def run(args) -> int:
             print()
     if args.realise or args.certificates is not None:    # checked before the (long) classification
         from synth.atlas.atlas import check_request
-        check_request(args.criterion, m, args.certificates)
+        check_request(args.criterion, m, args.certificates, args.method)
     split = None
     if args.workers is not None or args.scheduler or args.resume or args.split_bits is not None:
         from synth.distributed.classify import check_split_request, classify   # prefix tasks (docs/distributed.md)
