@@ -476,3 +476,42 @@ def test_lp_workspace_postures_agree_with_one_lp_per_failure_set():
             assert single.tolist() == alone
         else:
             assert not single.any()
+
+
+def test_compiled_mjb_and_a_floating_base(tmp_path):
+    # .mjb: the compiled model gives the same matrix
+    tm = M.read_model(FINGER)
+    mjb = tmp_path / "finger.mjb"
+    mujoco.mj_saveModel(tm.model, str(mjb), None)
+    assert np.array_equal(check_model(mjb).matrix, check_model(FINGER).matrix)
+    # a free joint above the finger: its tendons lie inside the floating body, zero moment arms there
+    xml = FINGER.read_text()
+    xml = xml.replace('<body name="proximal"', '<body name="base" pos="0 0 0.1"><freejoint name="float"/>'
+                      '<geom size="0.005"/><body name="proximal"', 1)
+    xml = xml.replace("  </worldbody>", "  </body>\n  </worldbody>", 1)
+    # sites on the world move onto the floating base so that every tendon lies inside it
+    xml = xml.replace('<geom type="box" pos="-0.02 0 0" size="0.02 0.01 0.01"/>', "")
+    lines = xml.splitlines()
+    world_sites = [ln for ln in lines if ln.startswith("    <site")]
+    xml = "\n".join(ln for ln in lines if not ln.startswith("    <site"))
+    xml = xml.replace('<geom size="0.005"/>', '<geom size="0.005"/>' + "".join(s.strip() for s in world_sites), 1)
+    p = tmp_path / "floating.xml"
+    p.write_text(xml)
+    r = check_model(p)
+    assert any(x.name == "float" and x.what == "joint" for x in r.model.left_out)
+    assert np.allclose(r.matrix, check_model(FINGER).matrix, atol=1e-12)
+    assert r.fault_tolerance == 1
+
+
+def test_missing_mujoco_is_one_line(monkeypatch, capsys):
+    import builtins
+    real = builtins.__import__
+
+    def no_mujoco(name, *a, **k):
+        if name == "mujoco":
+            raise ImportError("No module named 'mujoco'")
+        return real(name, *a, **k)
+    monkeypatch.setattr(builtins, "__import__", no_mujoco)
+    assert main(["check", str(FINGER)]) == 2
+    err = capsys.readouterr().err
+    assert "needs the mujoco package: pip install mujoco" in err and err.count("\n") == 1
