@@ -79,14 +79,15 @@ def _num(s: str, digits: int = 4) -> str:
 
 def sweep_text(r) -> str:
     """The table as text: a line per case, then how the run ended."""
-    head = ("n", "m", "f", "criterion", "r_max", "status", "checked", "FT", "capacity", "FT capacity", "s")
+    head = ("n", "m", "f", "criterion", "r_max", "status", "checked", "FT", "capacity", "FT capacity", "s", "note")
     lines = []
     for row in r.rows:
         checked = {"true": "yes", "false": "NO", "": "–"}.get(row["rechecked"], row["rechecked"])
-        status = row["status"] + (f" ({row['reason']})" if row["status"] in ("impossible", "error") else "")
+        status = row["status"]
+        note = row["reason"] if len(row["reason"]) <= 90 else row["reason"][:89] + "…"
         lines.append((row["dof"], row["tendons"], row["faults"], row["criterion"], _num(row["radius_max"]),
                       status, checked, row["fault_tolerance"] or "–", _num(row["capacity_radius"]),
-                      _num(row["fault_tolerant_capacity"]), _num(row["seconds"], 3)))
+                      _num(row["fault_tolerant_capacity"]), _num(row["seconds"], 3), note))
     w = [max(len(str(x[i])) for x in [head] + lines) for i in range(len(head) - 1)]
     out = ["  ".join(f"{str(x[i]):<{w[i]}}" for i in range(len(w))) + f"  {x[-1]}" for x in [head] + lines]
     state = "complete" if r.complete else f"INCOMPLETE ({r.run.stopped_by or 'stopped'}: rerun to continue)"

@@ -126,7 +126,8 @@ def verify_classes(n: int, m: int, faults: int, X: np.ndarray) -> None:
 
 def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, scheduler: str | None = None,
              bits: int | None = None, backend: str = "auto", time_limit: float | None = None,
-             progress: bool = False, resume: str | None = None, keep: int | None = None) -> SplitClassification:
+             progress: bool = False, resume: str | None = None, keep: int | None = None,
+             on_task=None) -> SplitClassification:
     """Classify the exact (n, m, faults) patterns by prefix tasks (in-process, ``workers`` local, or ``scheduler``).
 
     Parameters
@@ -139,6 +140,9 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
     time_limit : seconds; unfinished tasks are cancelled, ``complete`` False.
     resume : checkpoint file (JSON lines): created if missing, else its finished tasks are skipped.
     keep : labelled patterns listed (default ``SearchSettings.pattern_list_cap``).
+    on_task : called as ``on_task(task_result)`` in the driver after each finished task is
+        checkpointed (a hook for callers and tests; a KeyboardInterrupt raised there stops the
+        run like Ctrl-C).
 
     Examples
     --------
@@ -192,6 +196,8 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
         classes[0] += len(r.representatives)
         if ck is not None and r.complete:
             ck.add(r.to_json())
+        if on_task is not None:
+            on_task(r)
 
     def show(done, total):
         prog(done + resumed, total + resumed, f"{classes[0]} classes")

@@ -60,25 +60,50 @@ def check_where(workers: int | None, scheduler: str | None) -> None:
 
 
 class Progress:
-    """``name: done/total tasks, extra`` on stderr, at most twice a second (when enabled)."""
+    """``name: done/total tasks, extra, seconds`` on stderr (when enabled), refreshed every second.
+
+    A daemon thread redraws the line once a second so that the clock moves while long tasks
+    run; calls update the counts (and redraw at most twice a second).
+    """
 
     def __init__(self, on: bool, name: str):
+        import threading
         self.on, self.name, self.t0, self.last = on, name, time.monotonic(), 0.0
+        self.state = (0, 0, "")
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        if on:
+            threading.Thread(target=self._tick, daemon=True).start()
+
+    def _tick(self):
+        while not self._stop.wait(1.0):
+            self._draw()
+
+    def _draw(self):
+        with self._lock:
+            if self._stop.is_set():
+                return
+            done, total, extra = self.state
+            sys.stderr.write(f"\r{self.name}: {done}/{total} tasks{', ' + extra if extra else ''}, "
+                             f"{time.monotonic() - self.t0:.0f} s   ")
+            sys.stderr.flush()
 
     def __call__(self, done: int, total: int, extra: str = "", force: bool = False):
         if not self.on:
             return
+        self.state = (done, total, extra)
         now = time.monotonic()
         if force or now - self.last > 0.5:
             self.last = now
-            sys.stderr.write(f"\r{self.name}: {done}/{total} tasks{', ' + extra if extra else ''}, "
-                             f"{now - self.t0:.1f} s   ")
-            sys.stderr.flush()
+            self._draw()
 
     def done(self):
         if self.on:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
+            self._draw()
+            with self._lock:
+                self._stop.set()
+                sys.stderr.write("\n")
+                sys.stderr.flush()
 
 
 def run_tasks(tasks: list[tuple[str, Callable, tuple]], on_result: Callable[[str, Any], None], *,

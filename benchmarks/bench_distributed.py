@@ -1,0 +1,99 @@
+"""Benchmark: the exact classification in-process against the prefix split on Dask.
+
+For each case (default (3, 9, 2) and (4, 8, 1)) one table row per way of running it, each in a fresh
+Python process (so every row pays its own start-up, symmetry tables and compiled-kernel load):
+
+- ``in-process``: the default orbit search (``synth patterns --criterion exact``);
+- ``split, in-process``: the same prefix tasks as the Dask rows, one after the other;
+- ``dask, 1 worker``: the prefix tasks on a LocalCluster of one worker process — its time over
+  the in-process split is the overhead of the Dask path (goal < 10 %);
+- ``dask, 2 workers``: goal a speed-up of at least 1.6 over ``in-process`` on 2 cores.
+
+Every row's result (count, classes, representatives, orbit sizes, complete) is compared with the
+in-process one put in canonical order; a difference is printed as DIFFERS and the exit status is 1.
+Peak memory: the driver's and its worker processes' (``ru_maxrss`` of the children) resident set.
+
+    python benchmarks/bench_distributed.py
+    python benchmarks/bench_distributed.py --cases "3,8,1" --time-limit 300
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import subprocess
+import sys
+
+CHILD = r"""
+import json, resource, sys, time, hashlib
+n, m, f, mode, limit = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3]), sys.argv[4], float(sys.argv[5])
+t = time.monotonic()
+if mode == "in-process":
+    from synth.search.enumerate import enumerate_patterns
+    from synth.distributed.classify import canonical_order
+    r = enumerate_patterns(n, m, f, criterion="exact", time_limit=limit, keep=0)
+    elapsed = time.monotonic() - t
+    r = canonical_order(r, keep=0)
+    extra = {}
+else:
+    from synth.distributed.classify import classify
+    w = {"split": None, "dask1": 1, "dask2": 2}[mode]
+    s = classify(n, m, f, workers=w, time_limit=limit, keep=0)
+    elapsed = time.monotonic() - t
+    r = s.result
+    extra = {"tasks": s.tasks, "bits": s.bits}
+digest = hashlib.sha256(json.dumps([r.count, r.classes, r.complete, r.orbit_sizes,
+    [sorted((str(k), v) for k, v in p.items()) for p in r.representatives]]).encode()).hexdigest()
+kb = lambda who: resource.getrusage(who).ru_maxrss / 1024
+print(json.dumps({"seconds": elapsed, "count": r.count, "classes": r.classes, "complete": r.complete,
+                  "digest": digest, "driver_mb": kb(resource.RUSAGE_SELF),
+                  "workers_mb": kb(resource.RUSAGE_CHILDREN), **extra}))
+"""
+
+MODES = (("in-process", "in-process"), ("split", "split, in-process"), ("dask1", "dask, 1 worker"),
+         ("dask2", "dask, 2 workers"))
+
+
+def run_one(n, m, f, mode, limit):
+    p = subprocess.run([sys.executable, "-c", CHILD, str(n), str(m), str(f), mode, str(limit)],
+                       capture_output=True, text=True, env={**os.environ, "PYTHONWARNINGS": "ignore"})
+    if p.returncode != 0:
+        raise SystemExit(f"{mode} ({n},{m},{f}) failed:\n{p.stderr[-2000:]}")
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cases", default="3,9,2;4,8,1", help="n,m,f;... (default 3,9,2;4,8,1)")
+    ap.add_argument("--time-limit", type=float, default=1200.0, help="seconds per row (default 1200)")
+    a = ap.parse_args(argv)
+    head = ("case", "run", "tasks", "seconds", "vs in-process", "vs split", "classes", "count", "result",
+            "driver MB", "workers MB")
+    rows, ok = [], True
+    for case in a.cases.split(";"):
+        n, m, f = (int(v) for v in case.split(","))
+        res = {mode: run_one(n, m, f, mode, a.time_limit) for mode, _ in MODES}
+        base, split = res["in-process"], res["split"]
+        for mode, name in MODES:
+            r = res[mode]
+            same = r["digest"] == base["digest"] and r["complete"] and base["complete"]
+            ok &= same
+            rows.append((f"({n},{m},{f})", name, f"{r.get('tasks', '-')}" + (f" × {r['bits']} bits" if "bits" in r else ""),
+                         f"{r['seconds']:.1f}", f"{base['seconds'] / r['seconds']:.2f}x",
+                         "-" if mode == "in-process" else f"{r['seconds'] / split['seconds'] - 1:+.0%}",
+                         f"{r['classes']:,}", f"{r['count']:,}",
+                         "reference" if mode == "in-process" else ("same" if same else "DIFFERS"),
+                         f"{r['driver_mb']:.0f}", f"{r['workers_mb']:.0f}" if mode.startswith("dask") else "-"))
+    w = [max(len(str(x[i])) for x in [head] + rows) for i in range(len(head))]
+    print("  ".join(f"{h:<{w[i]}}" for i, h in enumerate(head)))
+    for r in rows:
+        print("  ".join(f"{str(v):<{w[i]}}" for i, v in enumerate(r)))
+    print("vs in-process: speed-up over the default orbit search; vs split: time over the same prefix tasks run "
+          "in-process (the Dask path's overhead for 1 worker). Each row in a fresh process; "
+          f"{os.cpu_count()} CPUs, shared.")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,262 @@
+"""The split classification (synth.distributed): same classes as in-process, each owned by one task.
+
+The reference is the in-process orbit search put in canonical order; the labelled count is also
+checked against the plain method (one solver call per labelled pattern, no symmetry at all).
+"""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from synth.distributed.classify import canonical_order, classify, verify_classes
+from synth.distributed.split import (
+    below_prefix_clauses,
+    bits_text,
+    candidate_prefixes,
+    classify_prefix,
+    key_tendons,
+    plan,
+)
+from synth.errors import InputError, SolverError
+from synth.search.enumerate import enumerate_patterns
+from synth.signs.symmetry import symmetry_group
+
+FIELDS = ("count", "classes", "representatives", "orbit_sizes", "complete", "patterns", "variables")
+
+
+def same(a, b):
+    for f in FIELDS:
+        assert getattr(a, f) == getattr(b, f), f
+
+
+_REF: dict = {}
+
+
+def reference(n, m, f):
+    if (n, m, f) not in _REF:
+        _REF[(n, m, f)] = canonical_order(enumerate_patterns(n, m, f, criterion="exact"))
+    return _REF[(n, m, f)]
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """One LocalCluster of 2 single-threaded worker processes for the module (--scheduler path)."""
+    import logging
+
+    from distributed import LocalCluster
+    c = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                     silence_logs=logging.CRITICAL)
+    yield c
+    c.close()
+
+
+def test_in_process_split_matches_plain_count():
+    """(3,7,1): the split's classes, their orbit sizes and the labelled count equal the plain search's."""
+    s = classify(3, 7, 1, bits=18)
+    plain = enumerate_patterns(3, 7, 1, criterion="exact", method="plain")
+    assert s.result.complete and plain.complete
+    assert s.result.count == plain.count == sum(s.result.orbit_sizes)
+    # every labelled pattern the plain search found lies in exactly one listed class
+    G = symmetry_group(3, 7)
+    V = plain.variables
+    canon = {G.canonical(np.array([p[S] for S in V], dtype=np.int8)).tobytes() for p in plain.patterns}
+    reps = {np.array([p[S] for S in V], dtype=np.int8).tobytes() for p in s.result.representatives}
+    assert canon == reps
+    same(s.result, reference(3, 7, 1))
+
+
+def test_local_cluster_2_workers_371():
+    s = classify(3, 7, 1, workers=2)
+    assert s.run.where.startswith("local cluster of 2") and s.run.workers == 2
+    same(s.result, reference(3, 7, 1))
+
+
+def test_scheduler_381(cluster):
+    s = classify(3, 8, 1, scheduler=cluster.scheduler_address)
+    assert s.run.where == f"scheduler {cluster.scheduler_address}" and s.run.finished == s.tasks
+    same(s.result, reference(3, 8, 1))
+
+
+@pytest.mark.slow      # ~1 min; benchmarks/bench_distributed.py runs and compares (4, 8, 1) too
+def test_scheduler_481(cluster):
+    s = classify(4, 8, 1, scheduler=cluster.scheduler_address)
+    same(s.result, reference(4, 8, 1))
+
+
+def test_killed_worker_tasks_rerun(cluster):
+    """Kill one worker process after the first finished task: Dask reruns its tasks, the result is unchanged."""
+    from distributed import Client
+    with Client(cluster.scheduler_address) as c:
+        pids = c.run(os.getpid)
+    killed = []
+
+    def kill_one(_result):
+        if not killed:
+            pid = sorted(pids.values())[0]
+            os.kill(pid, signal.SIGKILL)
+            killed.append(pid)
+
+    s = classify(3, 8, 1, scheduler=cluster.scheduler_address, on_task=kill_one)
+    assert killed
+    with pytest.raises(ProcessLookupError):
+        os.kill(killed[0], 0)                    # the worker really died
+    same(s.result, reference(3, 8, 1))
+    with Client(cluster.scheduler_address) as c:     # the nanny restarted it
+        c.wait_for_workers(2, timeout=60)
+
+
+def test_resume_equals_uninterrupted(tmp_path):
+    ck = tmp_path / "c371.jsonl"
+    stop_after = [3]
+
+    def interrupt(_r):
+        stop_after[0] -= 1
+        if stop_after[0] == 0:
+            raise KeyboardInterrupt
+
+    first = classify(3, 7, 1, bits=18, resume=str(ck), on_task=interrupt)
+    assert not first.result.complete and first.result.stopped_by == "interrupt"
+    lines = ck.read_text().splitlines()
+    assert len(lines) == 1 + 3 and json.loads(lines[0])["kind"] == "synth-classification-checkpoint"
+    with ck.open("a") as f:                      # a torn last line, as after a crash mid-write
+        f.write('{"prefix": "0000')
+    second = classify(3, 7, 1, resume=str(ck))    # the split level comes from the file
+    assert second.resumed == 3 and second.bits == 18 and second.result.complete
+    same(second.result, reference(3, 7, 1))
+    assert all(json.loads(x)["complete"] for x in ck.read_text().splitlines()[1:])
+    third = classify(3, 7, 1, resume=str(ck))     # everything from the file, nothing run
+    assert third.resumed == third.tasks and third.run.finished == 0
+    same(third.result, reference(3, 7, 1))
+
+
+def test_checkpoint_of_another_problem_is_refused(tmp_path):
+    ck = tmp_path / "c.jsonl"
+    classify(3, 6, 1, resume=str(ck))
+    with pytest.raises(InputError, match="checkpoint is for --dof 3 --tendons 6 --faults 1"):
+        classify(3, 7, 1, resume=str(ck))
+    with pytest.raises(InputError, match="split at"):
+        classify(3, 6, 1, resume=str(ck), bits=3)
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text("hello\n")
+    with pytest.raises(InputError, match="not a synth classification checkpoint"):
+        classify(3, 6, 1, resume=str(bad))
+
+
+def test_edited_checkpoint_moving_a_class_is_caught(tmp_path):
+    """A record whose class does not start with its prefix fails the merge's ownership check."""
+    ck = tmp_path / "c.jsonl"
+    s = classify(3, 7, 1, bits=18, resume=str(ck))
+    lines = ck.read_text().splitlines()
+    recs = [json.loads(x) for x in lines[1:]]
+    full = next(i for i, r in enumerate(recs) if r["representatives"])
+    empty = next(i for i, r in enumerate(recs) if not r["representatives"])
+    recs[empty]["representatives"] = [recs[full]["representatives"].pop()]
+    recs[empty]["orbit_sizes"] = [recs[full]["orbit_sizes"].pop()]
+    ck.write_text("\n".join([lines[0]] + [json.dumps(r) for r in recs]) + "\n")
+    with pytest.raises(SolverError, match="another prefix"):
+        classify(3, 7, 1, resume=str(ck))
+    assert s.result.complete
+
+
+def test_verify_classes_guards():
+    r = reference(3, 7, 1)
+    X = np.array([[p[S] for S in r.variables] for p in r.representatives], dtype=np.int8)
+    verify_classes(3, 7, 1, X)
+    with pytest.raises(SolverError, match="twice"):
+        verify_classes(3, 7, 1, np.concatenate([X, X[:1]]))
+    Y = X.copy()
+    Y[0, 5] = -Y[0, 5]          # one flipped minor: a GP relation or a hyperplane count breaks
+    with pytest.raises(SolverError):
+        verify_classes(3, 7, 1, Y)
+    with pytest.raises(SolverError, match="tolerate"):
+        verify_classes(3, 7, 2, X)       # 1-tolerant classes are not 2-tolerant
+    with pytest.raises(SolverError, match="normalised"):
+        verify_classes(3, 7, 1, -X[:1])
+
+
+@pytest.mark.parametrize("k", [6, 10, 15, 20, 24])
+def test_candidates_cover_every_canonical_prefix(k):
+    """The k-prefix of every canonical form is a candidate, and the plan keeps it."""
+    r = reference(3, 8, 1)
+    G = symmetry_group(3, 8)
+    have = {bits_text(np.array([p[S] for S in r.variables])[G.key_order[:k]] < 0) for p in r.representatives}
+    assert have <= set(candidate_prefixes(3, 8, k))
+    assert have <= set(plan(3, 8, 1, k).prefixes)
+
+
+def test_each_task_holds_exactly_its_classes():
+    """Task by task (3, 7, 1) at 18 bits: a task's classes are the canonical forms starting with its prefix."""
+    r = reference(3, 7, 1)
+    G = symmetry_group(3, 7)
+    by_prefix: dict = {}
+    for p in r.representatives:
+        x = np.array([p[S] for S in r.variables], dtype=np.int8)
+        by_prefix.setdefault(bits_text(x[G.key_order[:18]] < 0), set()).add("".join("+" if v > 0 else "-" for v in x))
+    for pre in plan(3, 7, 1, 18).prefixes:
+        t = classify_prefix(3, 7, 1, pre)
+        assert t.complete and set(t.representatives) == by_prefix.get(pre, set())
+        assert len(t.representatives) == len(set(t.representatives))
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.data())
+def test_cuts_exclude_the_foreign_pattern_and_keep_owned_classes(data):
+    """below_prefix_clauses(P, y) for an image y of a class owned below P: y violates every cut,
+    every canonical form starting with P satisfies all of them."""
+    n, m, k = 3, 7, 18
+    r = reference(n, m, 1)
+    G = symmetry_group(n, m)
+    V = r.variables
+    reps = [np.array([p[S] for S in V], dtype=np.int8) for p in r.representatives]
+    pre = lambda x: bits_text(x[G.key_order[:k]] < 0)  # noqa: E731
+    x = reps[data.draw(st.integers(0, len(reps) - 1))]
+    imgs = [y for y in G.orbit(x, 400) if pre(y) > pre(x)]
+    y = imgs[data.draw(st.integers(0, len(imgs) - 1))]
+    P = pre(y)
+    cuts = below_prefix_clauses(n, m, P, y)
+    assert cuts
+    val = lambda z, lit: (z[abs(lit) - 1] > 0) == (lit > 0)  # noqa: E731
+    assert not any(any(val(y, l) for l in c) for c in cuts)
+    for c_ in (z for z in reps if pre(z) == P):
+        assert all(any(val(c_, l) for l in c) for c in cuts)
+
+
+def test_key_tendons():
+    assert [key_tendons(3, k) for k in (1, 2, 4, 5, 10, 11, 20, 21)] == [3, 4, 4, 5, 5, 6, 6, 7]
+
+
+def test_split_request_errors():
+    from synth.distributed.classify import check_split_request
+    with pytest.raises(InputError, match="exact criterion"):
+        check_split_request("paper")
+    with pytest.raises(InputError, match="--method plain"):
+        check_split_request("exact", "plain")
+    with pytest.raises(InputError, match="one"):
+        classify(3, 7, 1, workers=2, scheduler="tcp://127.0.0.1:1")
+    with pytest.raises(InputError, match="at most 9"):
+        classify(3, 10, 1)
+
+
+def test_cli_split_and_errors(tmp_path):
+    run = lambda *a: subprocess.run([sys.executable, "-m", "synth.cli", "patterns", *a],  # noqa: E731
+                                    capture_output=True, text=True, timeout=300)
+    p = run("--dof", "3", "--tendons", "6", "--criterion", "exact", "--split-bits", "10", "--json")
+    assert p.returncode == 0, p.stderr
+    j = json.loads(p.stdout)
+    ref = enumerate_patterns(3, 6, 1, criterion="exact")
+    assert (j["count"], j["classes"], j["complete"]) == (ref.count, ref.classes, True)
+    assert j["split"]["bits"] == 10 and j["split"]["where"] == "in-process"
+    p = run("--dof", "3", "--tendons", "6", "--workers", "2")
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "exact criterion" in p.stderr
+    ck = tmp_path / "c.jsonl"
+    assert run("--dof", "3", "--tendons", "6", "--criterion", "exact", "--resume", str(ck)).returncode == 0
+    p = run("--dof", "3", "--tendons", "7", "--criterion", "exact", "--resume", str(ck))
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "checkpoint is for" in p.stderr

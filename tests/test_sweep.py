@@ -1,0 +1,146 @@
+"""synth sweep: solve over lists and ranges, one CSV row per case, resumable, each row re-checked."""
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from fractions import Fraction
+
+import pytest
+
+from synth.analysis.analyse import analyse
+from synth.distributed.sweep import (
+    COLUMNS,
+    INPUTS,
+    SweepSpec,
+    parse_values,
+    recheck_row,
+    run_sweep,
+    solve_case,
+)
+from synth.errors import InputError
+
+# cells that depend on the run, not on the case
+VOLATILE = {"seconds", "design"}
+
+
+def rows_of(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def stable(rows):
+    return sorted(tuple((k, v) for k, v in r.items() if k not in VOLATILE) for r in rows)
+
+
+def test_parse_values():
+    assert parse_values("6:9", "--tendons") == [6, 7, 8, 9]
+    assert parse_values("6:12:3", "--tendons") == [6, 9, 12]
+    assert parse_values("2,1,2", "--faults") == [1, 2]
+    assert parse_values("0.5,1", "--radius-max", float) == [0.5, 1.0]
+    for bad in ("", "6:x", "9:6", "1.5", "6:9:0"):
+        with pytest.raises(InputError, match="--tendons"):
+            parse_values(bad, "--tendons")
+    with pytest.raises(InputError, match="--radius-max"):
+        parse_values("nan", "--radius-max", float)
+
+
+def test_sweep_rows_rechecked_and_impossible_rows(tmp_path):
+    out = tmp_path / "s.csv"
+    spec = SweepSpec(dof=(2,), tendons=(3, 5), faults=(1,), radius_max=(0.5, 1.0), time_limit=120)
+    r = run_sweep(spec, str(out), designs=str(tmp_path / "d"))
+    assert r.complete and r.ran == 4 and len(rows_of(out)) == 4
+    assert list(rows_of(out)[0]) == list(COLUMNS)
+    for row in rows_of(out):
+        if row["tendons"] == "3":       # 2 joints, 3 tendons, 1 fault: after a break only 2 remain
+            assert row["status"] == "impossible" and "tendons" in row["reason"] and row["rechecked"] == ""
+            continue
+        assert row["status"] == "solved" and row["verified"] == "true" and row["rechecked"] == "true"
+        # an independent look at the written design: exact tolerance, radii within the limit, capacity
+        a = analyse(row["design"])
+        assert a.fault_tolerance >= 1
+        assert all(abs(q) <= Fraction(row["radius_max"]) for r_ in a.design.exact() for q in r_)
+        assert a.capacity.fault_tolerant_capacity == pytest.approx(float(row["fault_tolerant_capacity"]), rel=1e-9)
+    caps = {row["radius_max"]: float(row["fault_tolerant_capacity"]) for row in rows_of(out) if row["tendons"] == "5"}
+    assert caps["0.5"] < caps["1.0"]    # shorter moment arms, less torque
+
+
+def test_recheck_catches_a_wrong_report():
+    case = SweepSpec(dof=(2,), tendons=(5,), time_limit=120).cases()[0]
+    out = solve_case(case)
+    assert recheck_row(case, out)
+    lie = {**out, "row": {**out["row"], "fault_tolerant_capacity": out["row"]["fault_tolerant_capacity"] * 1.01}}
+    assert not recheck_row(case, lie)
+    lie = {**out, "row": {**out["row"], "fault_tolerance": 2}}
+    assert not recheck_row(case, lie)
+    M = [list(r) for r in out["matrix"]]
+    M[0][0] = str(-Fraction(M[0][0]))          # one flipped entry: another matrix than the one reported
+    assert not recheck_row(case, {**out, "matrix": M})
+    big = {**case, "radius_max": 0.01}
+    assert not recheck_row(big, out)           # entries above the radius limit
+
+
+def test_resumed_sweep_equals_uninterrupted(tmp_path):
+    spec = SweepSpec(dof=(2,), tendons=(4, 5, 6), faults=(1,), criterion=("paper", "exact"), time_limit=120)
+    full = tmp_path / "full.csv"
+    run_sweep(spec, str(full))
+    part = tmp_path / "part.csv"
+    first = run_sweep(SweepSpec(dof=(2,), tendons=(5,), faults=(1,), criterion=("paper", "exact"), time_limit=120),
+                      str(part))
+    assert first.ran == 2
+    with part.open("a") as f:
+        f.write("2,6,1,paper,0.0")             # a torn last row, as after a crash mid-write
+    again = run_sweep(spec, str(part))
+    assert again.skipped == 2 and again.ran == 4 and again.complete
+    assert stable(rows_of(part)) == stable(rows_of(full))
+    assert run_sweep(spec, str(part)).ran == 0
+
+
+def test_sweep_on_two_local_workers_matches_in_process(tmp_path):
+    spec = SweepSpec(dof=(2,), tendons=(4, 5, 6), faults=(1,), time_limit=120)
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    run_sweep(spec, str(a))
+    r = run_sweep(spec, str(b), workers=2)
+    assert r.run.where.startswith("local cluster of 2") and r.complete
+    assert stable(rows_of(a)) == stable(rows_of(b))
+
+
+def test_table_of_another_kind_is_refused(tmp_path):
+    bad = tmp_path / "x.csv"
+    bad.write_text("a,b,c\n1,2,3\n")
+    with pytest.raises(InputError, match="not a synth sweep table"):
+        run_sweep(SweepSpec(dof=(2,), tendons=(5,)), str(bad))
+    assert bad.read_text() == "a,b,c\n1,2,3\n"     # untouched
+
+
+def run_cli(*a):
+    return subprocess.run([sys.executable, "-m", "synth.cli", *a], capture_output=True, text=True, timeout=600)
+
+
+def test_cli_sweep_plot_and_errors(tmp_path):
+    out = tmp_path / "s.csv"
+    p = run_cli("sweep", "--dof", "2", "--tendons", "4:5", "--out", str(out), "--json")
+    assert p.returncode == 0, p.stderr
+    j = json.loads(p.stdout)
+    assert j["complete"] and j["cases"] == 2 and [r["status"] for r in j["rows"]] == ["no_pattern", "solved"]
+    p = run_cli("sweep", "--dof", "2", "--tendons", "4:5", "--out", str(out))
+    assert p.returncode == 0 and "0 run now, 2 from before" in p.stdout
+    fig = tmp_path / "s.png"
+    p = run_cli("plot", str(out), "-o", str(fig))
+    assert p.returncode == 0 and fig.stat().st_size > 1000 and "1 line(s)" in p.stdout
+    for args, what in ((("--tendons", "5:x"), "--tendons"), (("--tendons", "5", "--workers", "0"), "--workers"),
+                       (("--tendons", "5", "--criterion", "best"), "--criterion")):
+        p = run_cli("sweep", "--dof", "2", *args, "--out", str(tmp_path / "e.csv"))
+        assert p.returncode == 2 and p.stderr.count("\n") == 1 and what in p.stderr, p.stderr
+
+
+def test_best_capacities_picks_the_best_verified_row():
+    from synth.distributed.plot import best_capacities
+    base = dict.fromkeys(COLUMNS, "")
+    rows = [dict(base, dof="3", faults="1", tendons="6", status="solved", rechecked="true", fault_tolerant_capacity="0.2"),
+            dict(base, dof="3", faults="1", tendons="6", status="solved", rechecked="true", fault_tolerant_capacity="0.3"),
+            dict(base, dof="3", faults="1", tendons="7", status="solved", rechecked="false", fault_tolerant_capacity="9"),
+            dict(base, dof="3", faults="2", tendons="7", status="no_pattern")]
+    assert best_capacities(rows) == {(3, 1): [(6, 0.3), (7, None)], (3, 2): [(7, None)]}
+    assert set(INPUTS) < set(COLUMNS)
