@@ -19,6 +19,12 @@ The hyperplane test costs C(m, n−1)·(m−n+1); a 23-joint, 39-tendon hand has
                         p_j ≤ c_jᵀy + M_j (1 − z_j)  (p_j ≤ c_jᵀy for the tendons in F)
                         0 ≤ p_j ≤ M_j z_j,  Σ p_j ≥ η
 
+  Before it, every failure set of size 1, 2, … is tried by LP while there are
+  at most :data:`CLIMB_SETS` of them (each proved exactly), and an
+  elastic-LP heuristic (Chinneck's, for maximum feasible subsystems) proposes
+  a small fatal set; when that set is one larger than the sizes the climb
+  cleared, it is the answer and the MILP does not run, otherwise the MILP is
+  bounded by both (k+1 ≤ Σz ≤ |heuristic set| − 1).
   The last row excludes y = 0 (it needs Σ_{j∈F} c_jᵀy ≥ η > 0), so no strict
   inequality is needed: the rest lie on the closed side, which is all that
   fatality asks. The float answer is only a proposal: the set F it names is
@@ -83,6 +89,10 @@ MILP_FEAS_TOL = 1e-7
 #: total stays within it): for 39 tendons, the 780 sets of size ≤ 2 (about 1 s with their
 #: exact certificates). A fatal set found this way needs no MILP and no further lower side.
 CLIMB_SETS = 1000
+
+#: Normalisations tried by the elastic-LP heuristic before the MILP (about 30 ms each at
+#: 23 × 39). On random 23 × 39 matrices of level 2 one in four to eight finds a fatal triple.
+GREEDY_TRIES = 24
 
 #: Default time budget of the MILP (s); its answer is re-proved either way.
 MILP_TIME = 60.0
@@ -151,6 +161,10 @@ class _LP:
 
     def cost(self, c) -> None:
         self.h.changeColsCost(len(c), np.arange(len(c), dtype=np.int32), np.asarray(c, dtype=float))
+
+    def row_bounds(self, i: int, lo: float, hi: float) -> None:
+        self.h.changeRowBounds(int(i), -self.inf if lo == -np.inf else float(lo),
+                               self.inf if hi == np.inf else float(hi))
 
     def solve(self) -> tuple[str, np.ndarray | None]:
         self.h.run()
@@ -306,7 +320,55 @@ def _unit_columns(Bf: np.ndarray) -> np.ndarray:
     return np.divide(Bf, nrm, out=np.zeros_like(Bf), where=nrm > 0)
 
 
-def _milp_fatal(Bf: np.ndarray, time_limit: float, at_least: int = 1) -> tuple[list[int], np.ndarray] | None:
+def _greedy_fatal(Bf: np.ndarray, target: int = 1, tries: int = GREEDY_TRIES,
+                  seed: int = 0) -> tuple[list[int], np.ndarray] | None:
+    """The smallest of :func:`_greedy_fatal_once` over ``tries`` normalisations (the first uniform,
+    the others with random positive weights: each leads the elastic LPs to another vertex);
+    stops at a set of ``target`` tendons (no smaller one is fatal)."""
+    rng = np.random.default_rng(seed)
+    best = None
+    for t in range(tries):
+        w = np.ones(Bf.shape[1]) if t == 0 else rng.uniform(0.2, 1.0, Bf.shape[1])
+        got = _greedy_fatal_once(Bf, w)
+        if got is not None and (best is None or len(got[0]) < len(best[0])):
+            best = got
+            if len(best[0]) <= target:
+                break
+    return best
+
+
+def _greedy_fatal_once(Bf: np.ndarray, w: np.ndarray) -> tuple[list[int], np.ndarray] | None:
+    """A small fatal set by elastic LPs (Chinneck's heuristic for maximum feasible subsystems).
+
+    min Σ e_j s.t. c_jᵀy ≤ e_j (j ∉ F), e ≥ 0, Σ_j w_j c_jᵀy = −1: the tendon with the largest
+    violation e_j joins F and its row is dropped, until every remaining tendon is on the
+    closed − side (Σ e = 0). y ≠ 0 by the normalisation. Only a proposal (an upper bound
+    for the MILP); it is proved exactly like the MILP's.
+    """
+    n, m = Bf.shape
+    C = _unit_columns(Bf)
+    # variables [y (n), e (m)]
+    A = np.vstack([np.hstack([C.T, -np.eye(m)]), np.hstack([(C @ w)[None, :], np.zeros((1, m))])])
+    lp = _LP(A, np.concatenate([np.zeros(n), np.ones(m)]), np.concatenate([np.full(n, -np.inf), np.zeros(m)]),
+             np.full(n + m, np.inf), np.concatenate([np.full(m, -np.inf), [-1.0]]),
+             np.concatenate([np.zeros(m), [-1.0]]))
+    F: list[int] = []
+    for _ in range(m):
+        status, x = lp.solve()
+        if status != "optimal":
+            return None
+        e = x[n:]
+        e[F] = 0.0
+        if e.max() <= 1e-9:
+            return F, x[:n]
+        j = int(np.argmax(e))
+        F.append(j)
+        lp.row_bounds(j, -np.inf, np.inf)
+    return None
+
+
+def _milp_fatal(Bf: np.ndarray, time_limit: float, at_least: int = 1,
+                at_most: int | None = None) -> tuple[list[int], np.ndarray] | None:
     """Float proposal of a smallest fatal set and its y (see the module docstring)."""
     n, m = Bf.shape
     C = _unit_columns(Bf)                          # a zero column is on no side: C_j = 0, M_j = 0
@@ -318,7 +380,8 @@ def _milp_fatal(Bf: np.ndarray, time_limit: float, at_least: int = 1) -> tuple[l
         (np.hstack([-C.T, np.diag(M), I]), -np.inf, M),                # p_j − c_jᵀy + M_j z_j ≤ M_j
         (np.hstack([np.zeros((m, n)), -np.diag(M), I]), -np.inf, 0.0),  # p_j ≤ M_j z_j
         (np.hstack([np.zeros((1, n + m)), np.ones((1, m))]), MILP_ETA, np.inf),
-        (np.hstack([np.zeros((1, n)), np.ones((1, m)), np.zeros((1, m))]), float(at_least), np.inf),  # Σz ≥ k+1
+        (np.hstack([np.zeros((1, n)), np.ones((1, m)), np.zeros((1, m))]), float(at_least),
+         np.inf if at_most is None else float(at_most)),                # k+1 ≤ Σz (≤ a known set − 1)
     ]
     A = np.vstack([r[0] for r in rows])
     lo = np.concatenate([np.broadcast_to(r[1], r[0].shape[0]) for r in rows])
@@ -603,13 +666,25 @@ def analyse_lp(design_or_matrix, limits: Limits | None = None, ranges: bool = Tr
         # 2. the MILP, told that no set of size ≤ lower_k is fatal
         t1 = time.perf_counter()
         if proved is None:
-            left = MILP_TIME if deadline is None else max(1.0, deadline - time.monotonic())
-            prop = _milp_fatal(Bf, left, lower_k + 1)
-            if prop is not None:
-                proved = _exact_fatal(B, Bf, prop[0], prop[1])
-                if proved is None:                    # a big-M slip: take every tendon not clearly below
+            def prove(prop):
+                if prop is None:
+                    return None
+                got = _exact_fatal(B, Bf, prop[0], prop[1])
+                if got is None:                       # a tolerance slip: take every tendon not clearly below
                     sv = _unit_columns(Bf).T @ prop[1]
-                    proved = _exact_fatal(B, Bf, [j for j in range(m) if sv[j] > -1e-7], prop[1])
+                    got = _exact_fatal(B, Bf, [j for j in range(m) if sv[j] > -1e-7], prop[1])
+                return got
+
+            heur = prove(_greedy_fatal(Bf, lower_k + 1))     # an upper bound, often the answer
+            sec["heuristic"] = time.perf_counter() - t1
+            if heur is not None and len(heur[0]) == lower_k + 1:
+                proved = heur                         # as small as the climb allows: no MILP needed
+            else:
+                left = MILP_TIME if deadline is None else max(1.0, deadline - time.monotonic())
+                at_most = None if heur is None else len(heur[0]) - 1
+                proved = prove(_milp_fatal(Bf, left, lower_k + 1, at_most))
+                if proved is None or (heur is not None and len(heur[0]) <= len(proved[0])):
+                    proved = heur if heur is not None else proved
             if proved is None:
                 # no usable MILP answer: climb on by LPs (m − n removed tendons are always fatal)
                 for k in range(lower_k + 1, m - n + 1):
@@ -622,7 +697,7 @@ def analyse_lp(design_or_matrix, limits: Limits | None = None, ranges: bool = Tr
                         break
                 if proved is None:
                     raise SolverError("LP method: no fatal failure set could be proved exactly")
-            sec["milp"] = time.perf_counter() - t1
+            sec["milp"] = time.perf_counter() - t1 - sec["heuristic"]
         fatal, fy = proved
         t2 = time.perf_counter()
         # 3. lower side: every set of size |F| − 1 leaves a controllable matrix (monotone: enough)
