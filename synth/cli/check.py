@@ -17,10 +17,13 @@ from synth.report.text import check_text
 
 
 def register(sub) -> None:
-    p = sub.add_parser("check", help="analyse a structure matrix: controllability, fault tolerance, margins",
-                       description="Analyse a design file or an inline matrix exactly: rank, controllability "
-                                   "with its certificate, fault tolerance and fatal failure sets, minor "
-                                   "signs, the paper's criterion, torque capacity.")
+    p = sub.add_parser("check", help="analyse a structure matrix or a MuJoCo model: controllability, fault "
+                                     "tolerance, margins",
+                       description="Analyse a design file, an inline matrix, or a MuJoCo model (MODEL.xml, .mjcf, "
+                                   ".mjb: B(q) from its tendon Jacobian at a posture, or over its workspace): rank, "
+                                   "controllability with its certificate, fault tolerance and fatal failure sets, "
+                                   "torque capacity. Past the exact test's size, an LP/MILP method with exact "
+                                   "certificates.")
     add_design_args(p)
     p.add_argument("--faults", type=nonneg_int("--faults"), default=None,
                    help="failures for the paper criterion and fault-tolerant capacity (default: the file's, else 1)")
