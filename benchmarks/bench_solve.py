@@ -19,13 +19,27 @@ tendons) — and every reported figure is recomputed by
 
 Then (6, 13, 1) and (7, 16, 2): synth's verified designs and their times.
 
-Run: ``python benchmarks/bench_solve.py`` (``--quick`` for a smaller budget).
+Then, side by side in one run, at (4, 8, 1), (4, 9, 1), (4, 9, 2), (5, 10, 1), (6, 13, 1),
+(7, 16, 2) — the sizes past the pattern classification, where ``solve`` runs its global search
+(:mod:`synth.realise.global_search`) — synth against **CMA-ES restarts** (the ``cma``
+package, the ``bench`` extra: bounds [−1, 1], population 8 doubling to 64, restarted from a
+new random point until the budget is spent) and **differential evolution** (scipy, the same
+vectorised objective), each given ``--budget`` seconds of wall time per size, each final
+matrix's capacity recomputed by :func:`synth.analysis.capacity.capacity_profile`, with the
+upper bound :func:`synth.realise.global_search.capacity_upper_bound` and the peak memory of
+the process after each row.
+
+Run: ``python benchmarks/bench_solve.py`` (``--quick`` for a smaller budget; ``--budget 30``
+for a short comparison; ``--only global`` or ``--only small`` for one part).
 """
 from __future__ import annotations
 
 import argparse
+import os
+import resource
 import sys
 import time
+from math import comb
 
 import numpy as np
 from scipy.optimize import differential_evolution
@@ -36,10 +50,29 @@ from synth.pipeline.solve import solve
 from synth.signs.combinatorics import minor_index
 
 
+#: Floats held at once by a batched evaluation (about 8 bytes each, a few arrays): the chunk of
+#: matrices is sized from it, so the peak memory stays near a few hundred MB at every size.
+CHUNK_FLOATS = 4_000_000
+
+
+def _chunk(per_matrix: int) -> int:
+    """Matrices per batch when each needs ``per_matrix`` floats."""
+    return max(1, min(20_000, CHUNK_FLOATS // max(1, per_matrix)))
+
+
+def peak_mb() -> float:
+    """Peak resident memory of this process so far (MB; ru_maxrss is in kB on Linux)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
 # ------------------------------------------------------------------ batched figures
 def batched_ftc(Bs: np.ndarray, f: int, t_min: float = 0.0, t_max: float = 1.0) -> np.ndarray:
-    """Fault-tolerant capacity of many matrices at once (P, n, m) — same formula as synth.capacity."""
+    """Fault-tolerant capacity of many matrices at once (P, n, m) — same formula as synth.capacity,
+    in memory-bounded chunks."""
     P, n, m = Bs.shape
+    k = _chunk(comb(m, n - 1) * (n * n + 4 * m))
+    if P > k:
+        return np.concatenate([batched_ftc(Bs[a:a + k], f, t_min, t_max) for a in range(0, P, k)])
     mi = minor_index(n, m)
     hyper = mi.hyper
     H = len(hyper)
@@ -95,7 +128,7 @@ def samples_until_pattern(n, m, pattern, N, seed):
     pos = {S: k for k, S in enumerate(map(tuple, mi.sets.tolist()))}
     cols = [pos[S] for S in pattern]
     want = np.array([pattern[S] for S in pattern])
-    done, chunk = 0, 20_000
+    done, chunk = 0, _chunk(len(cols) * n * n)
     while done < N:
         k = min(chunk, N - done)
         Bs = rng.uniform(-1, 1, (k, n, m))
@@ -115,7 +148,7 @@ def trial_and_error(n, m, f, N, seed):
     pos = {S: k for k, S in enumerate(map(tuple, mi.sets.tolist()))}
     first_pat = first_ft = None
     best, bestB = -np.inf, None
-    done, chunk = 0, 20_000
+    done, chunk = 0, _chunk(comb(m, n) * n * n + comb(m, n - 1) * m * (n + 8))
     t0 = time.perf_counter()
     while done < N:
         k = min(chunk, N - done)
@@ -187,13 +220,135 @@ def synth_solve(n, m, f, criterion):
                 pattern=r.pattern, full_pattern=full)
 
 
+# ------------------------------------------------------------------ global search vs CMA-ES and DE
+GLOBAL_SIZES = [(4, 8, 1), (4, 9, 1), (4, 9, 2), (5, 10, 1), (6, 13, 1), (7, 16, 2)]
+
+
+def _objective(n, m, f):
+    def obj(X):
+        v = batched_ftc(np.asarray(X, float).reshape(-1, n, m), f)
+        return np.where(np.isfinite(v), v, -1e3)
+    return obj
+
+
+def cma_restarts(n, m, f, budget, seed):
+    """CMA-ES restarts within ``budget`` seconds: bounds [−1, 1], σ0 = 0.5, population 8, 16, 32,
+    64, 8, … (one per restart), each from a new uniform random point; the best matrix seen."""
+    import cma
+
+    obj = _objective(n, m, f)
+    rng = np.random.default_rng(seed)
+    t0 = time.perf_counter()
+    best, bestB, runs, evals, k = -np.inf, None, 0, 0, 0
+    while time.perf_counter() - t0 < budget:
+        pop = (8, 16, 32, 64)[k % 4]
+        k += 1
+        es = cma.CMAEvolutionStrategy(rng.uniform(-1, 1, n * m), 0.5,
+                                      {"bounds": [-1, 1], "popsize": pop, "seed": int(rng.integers(1, 2 ** 31 - 1)),
+                                       "verbose": -9})
+        while not es.stop() and time.perf_counter() - t0 < budget:
+            X = es.ask()
+            v = obj(np.array(X))
+            evals += len(X)
+            es.tell(X, (-v).tolist())
+            j = int(np.argmax(v))
+            if v[j] > best:
+                best, bestB = float(v[j]), np.array(X[j]).reshape(n, m)
+        runs += 1
+    return dict(best=exact_ftc(bestB, f), seconds=time.perf_counter() - t0, evals=evals, runs=runs)
+
+
+def de_budget(n, m, f, budget, seed):
+    """scipy differential evolution within ``budget`` seconds (vectorised population, popsize 20)."""
+    obj = _objective(n, m, f)
+    t0 = time.perf_counter()
+    count = [0]
+    best = [-np.inf, None]
+
+    def fun(X):                           # X: (n*m, S) for vectorized=True
+        Bs = np.transpose(X)
+        v = obj(Bs)
+        count[0] += len(Bs)
+        j = int(np.argmax(v))
+        if v[j] > best[0]:
+            best[0], best[1] = float(v[j]), Bs[j].reshape(n, m)
+        return -v
+
+    differential_evolution(fun, [(-1.0, 1.0)] * (n * m), maxiter=10 ** 7, popsize=20, tol=0.0, atol=0.0,
+                           seed=seed, polish=False, vectorized=True, updating="deferred", mutation=(0.5, 1.0),
+                           recombination=0.9, callback=lambda intermediate_result: time.perf_counter() - t0 > budget)
+    return dict(best=exact_ftc(best[1], f), seconds=time.perf_counter() - t0, evals=count[0])
+
+
+def _baseline(args):
+    name, n, m, f, budget, seed = args
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    return name, (cma_restarts if name == "cma" else de_budget)(n, m, f, budget, seed)
+
+
+def global_rows(budget, parallel, sizes=GLOBAL_SIZES) -> None:
+    from synth.realise.global_search import capacity_upper_bound
+
+    print(f"\nglobal search (solve, default settings, seed 0) against CMA-ES restarts and differential evolution, "
+          f"{budget:g} s each per size{' (the two baselines run at the same time, one process each)' if parallel else ''};"
+          f" every capacity recomputed by capacity_profile on the final matrix")
+    hdr = (f"{'n,m,f':<8} | {'synth':>7} {'time':>7} {'verified':>8} | {'CMA-ES':>7} {'time':>6} {'runs':>5} "
+           f"{'evals':>9} | {'DE':>7} {'time':>6} {'evals':>9} | {'bound':>6} {'gap':>6} | {'synth-best':>10} "
+           f"{'synth/CMA time':>14} | {'peak MB':>7}")
+    print(hdr)
+    print("-" * len(hdr), flush=True)
+    for n, m, f in sizes:
+        t0 = time.perf_counter()
+        r = solve(n, m, faults=f, seed=0)
+        st = time.perf_counter() - t0
+        cap = exact_ftc(np.array([[float(q) for q in row] for row in r.matrix]), f) if r.matrix is not None else None
+        jobs = [("cma", n, m, f, budget, 1), ("de", n, m, f, budget, 1)]
+        if parallel:
+            from concurrent.futures import ProcessPoolExecutor
+
+            with ProcessPoolExecutor(2) as ex:
+                res = dict(ex.map(_baseline, jobs))
+        else:
+            res = dict(map(_baseline, jobs))
+        c, d = res["cma"], res["de"]
+        bound = capacity_upper_bound(n, m, f)
+        bestb = max(c["best"], d["best"])
+        gap = "" if cap is None else f"{bound - cap:6.3f}"
+        sc = "-" if cap is None else f"{cap:7.4f}"
+        print(f"{n},{m},{f:<4} | {sc:>7} {st:6.1f}s {str(r.verified):>8} | {c['best']:7.4f} {c['seconds']:5.0f}s "
+              f"{c['runs']:5d} {c['evals']:9,} | {d['best']:7.4f} {d['seconds']:5.0f}s {d['evals']:9,} | "
+              f"{bound:6.3f} {gap:>6} | {(cap if cap is not None else -np.inf) - bestb:+10.1e} "
+              f"{'1/' + format(c['seconds'] / st, '.1f'):>14} | {peak_mb():7.0f}", flush=True)
+
+
 # ------------------------------------------------------------------ table
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="smaller budgets (a smoke run)")
     ap.add_argument("--samples", type=int, default=200_000, help="trial-and-error samples N")
     ap.add_argument("--de-iter", type=int, default=3000, help="differential-evolution generations")
+    ap.add_argument("--budget", type=float, default=600.0,
+                    help="seconds of CMA-ES and of differential evolution per size in the global comparison")
+    ap.add_argument("--only", choices=("small", "global"), help="run only the small-size rows or only the "
+                    "global comparison")
+    ap.add_argument("--parallel", action="store_true", help="run CMA-ES and DE at the same time (two processes)")
+    ap.add_argument("--sizes", default=None, help="sizes of the global comparison, e.g. \"4,8,1;4,9,2\" "
+                    "(default: " + ";".join(",".join(map(str, s)) for s in GLOBAL_SIZES) + ")")
     args = ap.parse_args(argv)
+    if args.budget <= 0:
+        ap.error("--budget: expected a positive number of seconds")
+    sizes = GLOBAL_SIZES
+    if args.sizes:
+        try:
+            sizes = [tuple(int(x) for x in part.split(",")) for part in args.sizes.split(";") if part.strip()]
+        except ValueError:
+            ap.error(f"--sizes: expected n,m,f triples separated by ';', got {args.sizes!r}")
+        if not sizes or any(len(t) != 3 for t in sizes):
+            ap.error(f"--sizes: expected n,m,f triples separated by ';', got {args.sizes!r}")
+    if args.only == "global":
+        global_rows(args.budget, args.parallel, sizes)
+        print(f"peak memory {peak_mb():.0f} MB")
+        return 0
     N = 20_000 if args.quick else args.samples
     G = 100 if args.quick else args.de_iter
     print(f"fault-tolerant capacity, |b_ij| <= 1, tensions in [0, 1]; trial and error N = {N:,}; "
@@ -243,6 +398,9 @@ def main(argv=None) -> int:
         bc = "-" if te["best"] is None else f"{te['best']:.4f}"
         print(f"{n},{m},{f:<4} {s['method']:<8} {s['ft']:>11} {s['best']:11.4f} {s['seconds']:7.1f}s | "
               f"{NT:>11,} {found:>10} {bc:>8} {te['seconds']:5.1f}s", flush=True)
+    if args.only != "small":
+        global_rows(args.budget, args.parallel, sizes)
+    print(f"peak memory {peak_mb():.0f} MB")
     return 0
 
 

@@ -15,7 +15,9 @@ exact analysis below):
 1. *structured polish* — the best STRUCTURED_KEEP screened candidates, polished;
 2. *alternating polish* / *random polish*, interleaved — starts with the alternating
    chirotope (every one maximally fault tolerant; the only ones that reach f ≥ 2 reliably)
-   and uniform random matrices (often better for f = 1), polished.
+   and uniform random matrices (often better for f = 1; not used for f ≥ 2), polished;
+3. at large sizes (``quick_above``) the polishes of steps 1–2 are brief and a last *refine*
+   step polishes the best result with the full realiser.
 
 **Determinism and "more time never gives a worse design".** The sequence depends only on
 (n, m, f, limits, mask, seed). A step either completes — then its result is a deterministic
@@ -51,7 +53,7 @@ from synth.status import Status
 
 
 @dataclass(frozen=True)
-class SearchSettings:
+class GlobalSearchSettings:
     """The candidate schedule of :func:`global_search` (defaults in one place)."""
 
     #: Structured candidates polished after the screening (best screening figure first).
@@ -64,10 +66,22 @@ class SearchSettings:
     #: Seconds for the whole search when the caller gives no time limit (the schedule normally
     #: ends well before; this only bounds a very slow machine).
     default_budget: float = 300.0
+    #: Run at most this many steps of the schedule (None: all); a deterministic cut, like a time
+    #: limit that falls between two steps.
+    max_steps: int | None = None
+    #: Settings of the realiser for every polish (None: its defaults).
+    realise: object | None = None
+    #: Above this many facet-row × tendon pairs (C(m, n−1)·m; (5, 10) has 2100, (6, 13) 16 731) a
+    #: polish of the full realiser costs tens of seconds, so the starts are polished briefly
+    #: (``quick_iters`` LPs per phase, one final SLSQP round of ``quick_polish_iters``) and the
+    #: best result is then polished in full as the last step of the schedule ("refine").
+    quick_above: int = 3_000
+    quick_iters: int = 60
+    quick_polish_iters: int = 100
 
     #: Float elements (matrices × hyperplanes × tendons) screened at most: the pool shrinks at
     #: large sizes so that the screening takes seconds ((7, 16): 8008 hyperplanes × 16 tendons).
-    screen_elements: int = 10_000_000
+    screen_elements: int = 3_000_000
 
     def random_starts_for(self, n: int, m: int) -> int:
         """Polished random starts (alternating and uniform, interleaved) for an n × m problem."""
@@ -75,10 +89,8 @@ class SearchSettings:
             return self.random_starts
         work = comb(m, n - 1) * m          # facet rows x tendons: the cost of one evaluation
         if work <= 1_000:
-            return 8
+            return 3
         if work <= 3_000:
-            return 4
-        if work <= 20_000:
             return 2
         return 1
 
@@ -88,7 +100,7 @@ class SearchSettings:
         return max(8, min(self.pool, self.screen_elements // max(1, 2 * per)))
 
 
-DEFAULT_SETTINGS = SearchSettings()
+DEFAULT_SETTINGS = GlobalSearchSettings()
 
 
 @dataclass(frozen=True)
@@ -217,7 +229,7 @@ def capacity_upper_bound(n: int, m: int, faults: int, limits: Limits = Limits(),
 
 
 # ------------------------------------------------------------------ the search
-def _schedule(n, m, faults, limits, mask, seed, settings: SearchSettings, rmin: float):
+def _schedule(n, m, faults, limits, mask, seed, settings: GlobalSearchSettings, rmin: float):
     """Screened structured candidates and the list of polish starts, deterministic for a seed."""
     rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x9E12]))
     parts, sources = [], []
@@ -255,7 +267,7 @@ def _schedule(n, m, faults, limits, mask, seed, settings: SearchSettings, rmin: 
     return top, starts, len(X)
 
 
-def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings: SearchSettings = DEFAULT_SETTINGS,
+def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings: GlobalSearchSettings = DEFAULT_SETTINGS,
                   progress: Callable[[str], None] | None = None, **problem_fields) -> GlobalSearchResult:
     """The strongest f-fault-tolerant design found by the fixed schedule within the time limit.
 
@@ -267,11 +279,11 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
 
     Examples
     --------
-    >>> g = global_search(2, 5, faults=1, settings=SearchSettings(structured_keep=1, random_starts=0, pool=16))
+    >>> g = global_search(2, 5, faults=1, settings=GlobalSearchSettings(structured_keep=1, random_starts=0, pool=16))
     >>> g.best.fault_tolerant_capacity <= g.bound, g.completed == g.planned
     (True, True)
     """
-    from synth.realise import Realisation, realise
+    from synth.realise import Realisation
 
     t0 = time.monotonic()
     spec = as_problem(problem, m, **problem_fields)
@@ -307,7 +319,6 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
 
     t1 = time.monotonic()
     top, starts, screened = _schedule(n, m, faults, limits, mask, spec.seed, settings, rmin)
-    planned = 1 + len(starts)
     if top:
         c = top[0]
         consider(_exact_matrix(c.matrix, Rq), "screen", c.source, c.score * scale, t1)
@@ -315,17 +326,36 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
             f"fault-tolerant capacity {c.score * scale:.4g}")
     else:
         steps.append(StepRecord(0, "screen", "", None, None, None, time.monotonic() - t1, True))
+    full_rs = settings.realise
+    quick = comb(m, n - 1) * m > settings.quick_above
+    if quick:
+        from synth.settings import RealiseSettings
+
+        base = full_rs or RealiseSettings()
+        step_rs = base.with_(max_iter=settings.quick_iters,
+                             polish=base.polish.with_(final_rounds=1, final_iters=settings.quick_polish_iters))
+        starts = starts + [("refine", "best so far", None, None)]
+    else:
+        step_rs = full_rs
+    planned = 1 + len(starts)
     for kind, source, X0, sc in starts:
-        if time.monotonic() >= deadline:
+        if time.monotonic() >= deadline or (settings.max_steps is not None and len(steps) >= settings.max_steps):
             break
         t1 = time.monotonic()
-        sub = replace(spec, time_limit=max(1e-3, deadline - time.monotonic()))
-        r = realise({}, sub, starts=1, initial=[np.asarray(X0) * R])
+        if kind == "refine":
+            if best is None:
+                break
+            X0 = best[1].matrix_float() / R
+        try:
+            r = _polish(replace(spec, time_limit=max(1e-3, deadline - time.monotonic())), np.asarray(X0) * R,
+                        full_rs if kind == "refine" else step_rs)
+        except ValueError:      # the realiser cannot start from a degenerate matrix: this step gives nothing
+            r = None
         sc_user = None if sc is None else sc * scale
         if time.monotonic() >= deadline:          # cut by the deadline: not a deterministic result
             steps.append(StepRecord(len(steps), kind, source, sc_user, None, None, time.monotonic() - t1, False))
             break
-        if r.matrix is not None and r.status == Status.REALISED:
+        if r is not None and r.matrix is not None and r.status == Status.REALISED:
             v = consider(r.matrix, kind, source, sc_user, t1, r.iterations, r.message)
         else:
             steps.append(StepRecord(len(steps), kind, source, sc_user, None, None, time.monotonic() - t1, True))
@@ -336,6 +366,13 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
     done = sum(1 for s in steps if s.completed)
     return GlobalSearchResult(None if best is None else best[1], tuple(steps), planned, done, bound,
                               time.monotonic() - t0)
+
+
+def _polish(spec: ProblemSpec, X0: np.ndarray, realise_settings=None):
+    """One step's polish: the realiser from ``X0`` (user units), no pattern, one start."""
+    from synth.realise import realise
+
+    return realise({}, spec, starts=1, initial=[X0], settings=realise_settings)
 
 
 def _in_limits(M, R: Fraction, rmin: Fraction, mask) -> bool:

@@ -220,6 +220,8 @@ def screen(candidates: np.ndarray, sources: list[str], faults: int, t_min: float
     seen: list[float] = []
     for k in order.tolist():
         v = float(vals[k])
+        if not np.isfinite(v):          # no (n−1) columns span a hyperplane: rank-deficient, not a start
+            break
         if any(abs(v - w) <= 1e-9 * max(1.0, abs(w)) for w in seen):
             continue
         seen.append(v)

@@ -1,0 +1,223 @@
+"""Issue 12: structured starts, the global search, its upper bound, and solve past the classification.
+
+The figures are re-derived independently: the capacity of a design is recomputed in exact
+rational arithmetic from its cofactor normals (squared, so no square root is needed), the
+fault-tolerance level by the LP-certificate verifier, and the bound is checked against
+every matrix the tests produce.
+"""
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import replace
+from fractions import Fraction
+from itertools import combinations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from synth.analysis.capacity import capacity_profile
+from synth.problem.design import Limits, load_design
+from synth.realise import fault_tolerant_capacity_fast
+from synth.realise import global_search as GS
+from synth.realise import structured as ST
+from synth.realise.global_search import GlobalSearchSettings, capacity_upper_bound, global_search
+from synth.signs import exact as X
+from synth.signs.minors import compute_minors
+from synth.verify.checks import verify_fault_tolerance
+
+QUICK = GlobalSearchSettings(structured_keep=1, random_starts=0, pool=64)
+
+
+# ------------------------------------------------------------------ independent exact capacity
+def exact_capacity_squared(B, faults: int, t_min=Fraction(0), t_max=Fraction(1)) -> Fraction:
+    """sign(ρ)·ρ² of the fault-tolerant capacity ρ, exactly: for every (n−1)-set S with exact cofactor
+    normal u ≠ 0 and each side, h = Σ_j max(t_max·uᵀb_j, t_min·uᵀb_j) minus the f largest positive
+    terms; ρ = min h/‖u‖. Only for matrices whose columns span after any f failures (f-fault tolerant)."""
+    n, m = len(B), len(B[0])
+    best = None
+    for S in combinations(range(m), n - 1):
+        u = X.cofactor_normal([[B[i][j] for i in range(n)] for j in S])
+        nu2 = sum(x * x for x in u)
+        if nu2 == 0:
+            continue
+        for s in (1, -1):
+            x = [s * sum(u[i] * B[i][j] for i in range(n)) for j in range(m) if j not in S]
+            c = [t_max * v if v > 0 else t_min * v for v in x]
+            top = sorted((v for v in c if v > 0), reverse=True)[:faults]
+            h = sum(c) - sum(top)
+            val = (1 if h >= 0 else -1) * h * h / nu2
+            best = val if best is None else min(best, val)
+    return best
+
+
+def exact(B) -> list[list[Fraction]]:
+    return [[X.to_fraction(float(x)) for x in row] for row in B]
+
+
+# ------------------------------------------------------------------ structured starts
+def test_hadamard_rows_sum_to_zero_and_reach_capacity_one_at_4_8_1():
+    H = ST.hadamard_starts(4, 8)[0]
+    assert (H @ H.T == 8 * np.eye(4)).all() and (H.sum(axis=1) == 0).all()
+    # capacity exactly 1 (squared exactly 1), by the independent exact computation
+    assert exact_capacity_squared(exact(H), 1) == 1
+    assert verify_fault_tolerance(exact(H), 1).ok
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(2, 5), st.integers(1, 5), st.integers(0, 2 ** 31 - 1))
+def test_alternating_starts_are_maximally_fault_tolerant(n, extra, seed):
+    m = n + 1 + extra
+    B = ST.alternating_starts(n, m, 1, np.random.default_rng(seed))[0]
+    assert np.abs(B).max() == pytest.approx(1.0)
+    Bx = exact(B)
+    want = (m - n - 1) // 2
+    assert verify_fault_tolerance(Bx, want).ok            # exactly want-fault tolerant (LP certificates)
+
+
+def test_vertex_and_cyclic_pools_are_balanced_box_vertices_and_respect_a_mask():
+    rng = np.random.default_rng(3)
+    mask = np.array([list("+0*-*"), list("*****")])
+    for X0 in (ST.vertex_pool(2, 5, 50, rng), ST.cyclic_pool(2, 5, 50, rng)):
+        assert set(np.unique(X0)) <= {-1.0, 1.0}
+        assert (np.abs(X0.sum(axis=2)) <= 1).all()          # rows balanced up to one entry
+    V = ST.vertex_pool(2, 5, 20, rng, mask)
+    assert (V[:, 0, 0] == 1).all() and (V[:, 0, 1] == 0).all() and (V[:, 0, 3] == -1).all()
+    # cyclic designs: row i is row 0 shifted by i·step, up to sign
+    C = ST.cyclic_pool(3, 7, 20, rng)
+    for B in C:
+        shifts = [k for k in range(7) if any((np.roll(B[0], -k) * s == B[1]).all() for s in (1, -1))]
+        assert shifts
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(2, 4), st.integers(1, 4), st.integers(0, 2), st.integers(0, 2 ** 31 - 1))
+def test_batched_capacity_matches_the_realiser_and_capacity_profile(n, extra, f, seed):
+    m = n + 1 + extra
+    f = min(f, m - n - 1)
+    rng = np.random.default_rng(seed)
+    Bs = np.concatenate([rng.uniform(-1, 1, (3, n, m)), ST.alternating_starts(n, m, 2, rng)])
+    vals = ST.batched_capacity(Bs, f, 0.1, 1.0)
+    for B, v in zip(Bs, vals):
+        assert v == pytest.approx(fault_tolerant_capacity_fast(B, f, 0.1, 1.0), abs=1e-12)
+        if verify_fault_tolerance(exact(B), f).ok or v > 1e-9:
+            # the columns span after any f failures: the facet formula is the capacity itself
+            ref = capacity_profile(B, 0.1, 1.0, f).fault_tolerant_capacity
+            assert v == pytest.approx(ref, abs=1e-10)
+
+
+def test_screen_keeps_distinct_values_best_first():
+    rng = np.random.default_rng(0)
+    Xs = np.concatenate([ST.hadamard_starts(4, 8), ST.hadamard_starts(4, 8), ST.vertex_pool(4, 8, 30, rng)])
+    top = ST.screen(Xs, ["h"] * 4 + ["v"] * 30, 1, 0.0, 1.0, 5)
+    vals = [c.score for c in top]
+    assert vals == sorted(vals, reverse=True) and len(set(vals)) == len(vals)
+    assert top[0].score == pytest.approx(1.0)
+
+
+# ------------------------------------------------------------------ the bound
+@settings(max_examples=20, deadline=None)
+@given(st.integers(2, 4), st.integers(1, 4), st.integers(0, 2), st.integers(0, 2 ** 31 - 1))
+def test_upper_bound_holds_for_every_matrix_tried(n, extra, f, seed):
+    m = n + 1 + extra
+    f = min(f, m - n - 1)
+    rng = np.random.default_rng(seed)
+    lim = Limits(tension_min=0.2, tension_max=1.5)
+    b = capacity_upper_bound(n, m, f, lim, 0.5)
+    Bs = np.concatenate([0.5 * ST.alternating_starts(n, m, 3, rng), 0.5 * np.sign(rng.uniform(-1, 1, (3, n, m))),
+                         0.5 * ST.hadamard_starts(n, m)])
+    for B in Bs:
+        assert capacity_profile(B, 0.2, 1.5, f).fault_tolerant_capacity <= b
+
+
+def test_upper_bound_is_a_mean_width_and_scales_with_the_limits():
+    # one joint: columns ±r; the bound is (1 − f/m)·(t_max − t_min)·m·r/2 (the LP has one direction)
+    assert capacity_upper_bound(1, 4, 1, Limits(0.0, 2.0), 3.0) == pytest.approx(0.75 * 2 * 4 * 3 / 2)
+    b1 = capacity_upper_bound(4, 8, 1)
+    assert capacity_upper_bound(4, 8, 1, Limits(0.0, 1.0), 0.5) == pytest.approx(b1 / 2)
+    assert capacity_upper_bound(4, 8, 1, Limits(0.5, 1.0)) == pytest.approx(b1 / 2)
+    # a routing mask with zeros can only lower it
+    mask = np.array([list("********"), list("********"), list("********"), list("0000****")])
+    assert capacity_upper_bound(4, 8, 1, mask=mask) < b1
+    # the design at (4, 8, 1) has capacity 1, below the bound
+    assert 1.0 <= b1
+
+
+# ------------------------------------------------------------------ the global search
+def test_global_search_finds_capacity_one_at_4_8_1_and_it_verifies_exactly():
+    g = global_search(4, 8, faults=1, settings=QUICK)
+    r = g.best
+    assert r is not None and g.completed == g.planned == 2
+    assert r.fault_tolerant_capacity == pytest.approx(1.0, abs=1e-12)
+    assert exact_capacity_squared([list(row) for row in r.matrix], 1) >= Fraction(1) - Fraction(1, 10 ** 12)
+    assert verify_fault_tolerance([list(row) for row in r.matrix], 1).ok
+    assert r.fault_tolerant_capacity <= g.bound
+    # a design with zero minors: the search crossed onto a non-uniform pattern
+    mn = compute_minors([list(row) for row in r.matrix])
+    assert (mn.signs == 0).any()
+
+
+def test_more_steps_never_give_a_worse_design_and_the_steps_are_a_prefix():
+    base = GlobalSearchSettings(structured_keep=2, random_starts=1, pool=32)
+    runs = [global_search(3, 8, faults=1, seed=5, settings=replace(base, max_steps=k))
+            for k in (1, 2, 3, 5)]
+    caps = [g.best.fault_tolerant_capacity for g in runs]
+    assert caps == sorted(caps)
+    for a, b in zip(runs, runs[1:]):
+        fa = [(s.kind, s.source, s.fault_tolerant_capacity) for s in a.steps]
+        fb = [(s.kind, s.source, s.fault_tolerant_capacity) for s in b.steps]
+        assert fb[:len(fa)] == fa
+
+
+def test_longer_time_limit_never_returns_less(tmp_path):
+    s = GlobalSearchSettings(structured_keep=1, random_starts=1, pool=32)
+    short = global_search(3, 8, faults=1, seed=2, time_limit=0.5, settings=s)
+    long = global_search(3, 8, faults=1, seed=2, time_limit=120, settings=s)
+    assert long.complete
+    if short.best is not None:
+        assert long.best.fault_tolerant_capacity >= short.best.fault_tolerant_capacity
+    done = [(x.kind, x.fault_tolerant_capacity) for x in short.steps if x.completed]
+    assert [(x.kind, x.fault_tolerant_capacity) for x in long.steps][:len(done)] == done
+
+
+def test_a_step_cut_by_the_deadline_is_discarded(monkeypatch):
+    """Guard: a polish that returns after the deadline is not used, however good it looks."""
+    real = GS._polish
+
+    def slow(spec, X0, rs=None):
+        t = time.monotonic()
+        r = real(replace(spec, time_limit=None), X0, rs)
+        time.sleep(max(0.0, spec.time_limit - (time.monotonic() - t)) + 0.05)      # returns after the deadline
+        return r
+    quick = GlobalSearchSettings(structured_keep=1, random_starts=0, pool=16)
+    full = global_search(4, 9, faults=1, settings=quick)     # the polish improves on the screened start
+    assert full.steps[1].improved
+    monkeypatch.setattr(GS, "_polish", slow)
+    g = global_search(4, 9, faults=1, time_limit=6, settings=quick)
+    assert g.steps[-1].completed is False and g.completed == 1 < g.planned
+    assert g.best.starts_tried == 1                          # the design is the screening step's
+    assert g.best.fault_tolerant_capacity < full.best.fault_tolerant_capacity
+
+
+def test_a_candidate_below_the_asked_level_or_outside_the_limits_is_not_a_design():
+    """Guard: the exact check (level >= f, limits) decides, not the float screening figure."""
+    M = tuple(tuple(Fraction(x) for x in row) for row in [[1, 1, -1, -1], [1, -1, 1, -1]])   # 0-fault tolerant
+    level, cap, _ = GS.exact_figures(M, 2, 4, 1, Limits())
+    assert level == 0 and verify_fault_tolerance([list(r) for r in M], 0).ok
+    assert not GS._in_limits(M, Fraction(1, 2), Fraction(0), None)
+    assert not GS._in_limits(M, Fraction(1), Fraction(0), np.array([list("0***"), list("****")]))
+    assert GS._in_limits(M, Fraction(1), Fraction(0), np.array([list("+**-"), list("****")]))
+    # with f = 2 at (2, 4) nothing can be 2-fault tolerant (m − f < n + 1): the search returns no design
+    g = global_search(2, 5, faults=2, settings=QUICK)
+    assert g.best is None or verify_fault_tolerance([list(r) for r in g.best.matrix], 2).ok
+
+
+def test_two_faults_at_4_9_2_verified():
+    g = global_search(4, 9, faults=2, settings=GlobalSearchSettings(structured_keep=0, random_starts=1, pool=32))
+    r = g.best
+    assert r is not None
+    B = [list(row) for row in r.matrix]
+    assert verify_fault_tolerance(B, 2).ok
+    ref = capacity_profile(np.array([[float(q) for q in row] for row in B]), 0.0, 1.0, 2).fault_tolerant_capacity
+    assert r.fault_tolerant_capacity == pytest.approx(ref, rel=1e-12) and 0 < ref <= g.bound
