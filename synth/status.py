@@ -28,6 +28,8 @@ class Status(StrEnum):
     NOT_REALISED = "not_realised"
     #: realise: the pattern violates a three-term Grassmann–Plücker relation: no real matrix has it.
     NOT_CHIROTOPE = "not_chirotope"
+    #: solve: a certificate (synth.atlas: a biquadratic final polynomial, checked exactly) proves no real matrix has the pattern.
+    NOT_REALISABLE = "not_realisable"
     #: solve: the criterion accepts no sign pattern for this size (the paper's criterion is only sufficient).
     NO_PATTERN = "no_pattern"
     #: bound: the solver proved that no fault-tolerant uniform chirotope of this size exists.
@@ -41,7 +43,7 @@ SOLUTION_PRESENT = frozenset({Status.SOLVED, Status.REALISED})
 #: A float matrix with figures is present (a design, or a screening run's ranking).
 FIGURES_PRESENT = frozenset({Status.REALISED, Status.SCREENED})
 #: No design was produced.
-NO_SOLUTION = frozenset({Status.NOT_REALISED, Status.NOT_CHIROTOPE, Status.NO_PATTERN, Status.INFEASIBLE,
-                         Status.TIMEOUT})
+NO_SOLUTION = frozenset({Status.NOT_REALISED, Status.NOT_CHIROTOPE, Status.NOT_REALISABLE, Status.NO_PATTERN,
+                         Status.INFEASIBLE, Status.TIMEOUT})
 #: No design can exist: proved (a Grassmann–Plücker violation, or an exhaustive solver answer).
-PROVED_IMPOSSIBLE = frozenset({Status.NOT_CHIROTOPE, Status.INFEASIBLE})
+PROVED_IMPOSSIBLE = frozenset({Status.NOT_CHIROTOPE, Status.NOT_REALISABLE, Status.INFEASIBLE})

@@ -110,3 +110,24 @@ def screen_plan(candidates, n: int, m: int, *, given: bool, radius_max: float = 
                    f"every one of the {len(sc.refuted)} class(es) is refuted: no real matrix has their signs "
                    f"(first: {d.reason()})")
     return SolvePlan(kept, starts, sc.note() if sc.decisions else "", refusal)
+
+
+def apply_to_plan(plan, spec, deadline: float | None = None):
+    """``synth solve``'s hook: the plan with refuted classes removed and the atlas's starts attached,
+    or (every candidate refuted) the plan with status ``not_realisable`` and the reason.
+
+    Starts are attached only without a routing mask and a minimum radius (the atlas's matrix knows
+    neither); the plan's candidates are kept unchanged when solve ends here (they are reported).
+    """
+    from dataclasses import replace
+
+    from synth.status import Status
+    n, m = spec.n, spec.m
+    lim = spec.limits
+    with_starts = getattr(spec, "mask", None) is None and not (lim.radius_min or 0)
+    sp = screen_plan(plan.candidates, n, m, given=plan.method == "given", radius_max=lim.radius_max or 1.0,
+                     deadline=deadline, with_starts=with_starts, seed=getattr(spec, "seed", 0) or 0)
+    note = plan.note + ("; " + sp.note if sp.note else "")
+    if sp.refusal is not None:
+        return replace(plan, note=note, status=Status.NOT_REALISABLE, message=sp.refusal)
+    return replace(plan, candidates=sp.candidates, starts=sp.starts, note=note)

@@ -205,6 +205,11 @@ def solve(problem: ProblemSpec | int, m: int | None = None, *, criterion: str = 
     plan = find_candidates(run, pattern_arg(pattern, spec.n, spec.m))
     if plan.status is not None:
         return run.empty(plan, plan.status, plan.message)
+    if plan.method == "given" or (criterion == "exact" and plan.method == "patterns"):
+        from synth.atlas.hook import apply_to_plan      # realisability atlas: skip refuted classes
+        plan = apply_to_plan(plan, spec, run.deadline)
+        if plan.status is not None:
+            return run.empty(plan, plan.status, plan.message)
     outcome = realise_direct(run) if plan.method == "direct" else realise_classes(run, plan)
     if outcome.best is None:
         return run.empty(plan, Status.NOT_REALISED, outcome.failure(plan), classes=outcome.tried)
@@ -264,6 +269,7 @@ class Plan:
     note: str = ""
     status: Status | None = None       # NO_PATTERN: solve ends here
     message: str = ""
+    starts: dict = field(default_factory=dict)   # class index → the atlas's realising matrix (a first start)
 
 
 def find_candidates(run: Run, given: dict | None) -> Plan:
@@ -367,6 +373,9 @@ def realise_classes(run: Run, plan: Plan) -> Outcome:
     # every class's starts at once, already with the pattern's signs (batched Gauss-Newton, no LP)
     k0 = sc.starts + max(sc.refine_starts - 1, sc.winner_starts) if screen else run.starts
     board = Board(cands, feasible_starts(cands, run.spec, starts=k0, settings=run.settings.realise))
+    for i, B in plan.starts.items():                  # the atlas's exact realisation goes first
+        if i < len(board.inits):
+            board.inits[i] = [B] + list(board.inits[i])
     first_round(run, board, screen)
     if screen and board.results:
         second_round(run, board)
