@@ -48,7 +48,12 @@ def pattern_arg(pattern, n: int, m: int):
     if pattern is None or isinstance(pattern, dict):
         return pattern
     looks_like_path = isinstance(pattern, str) and ("/" in pattern or pattern.endswith((".txt", ".pat")))
-    if isinstance(pattern, Path) or (isinstance(pattern, str) and (Path(pattern).exists() or looks_like_path)):
+    def exists(text):            # a full pattern inline is longer than a file name may be (ENAMETOOLONG)
+        try:
+            return Path(text).exists()
+        except OSError:
+            return False
+    if isinstance(pattern, Path) or (isinstance(pattern, str) and (exists(pattern) or looks_like_path)):
         from synth.problem.design import read_text_file
 
         p = Path(pattern)
