@@ -124,3 +124,19 @@ def test_lower_side_beyond_the_limit_rests_on_the_milp_and_the_time_limit_is_hon
     assert (r.fault_tolerance, r.lower_bound) == (1, "milp")
     r = analyse_lp(B, ranges=False, climb=0, time_limit=1e-9)
     assert r.lower_bound == "milp" and not r.complete and r.fault_tolerance == 1
+
+
+def test_cli_method_lp_on_a_design_file(capsys):
+    import json
+
+    from synth.cli.main import main
+    path = str(ROOT / "problems" / "paper_3dof.toml")
+    assert main(["check", path, "--method", "lp", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    a = analyse(load_design(path))
+    assert out["method"] == "lp" and out["fault_tolerance"] == a.fault_tolerance == 1
+    assert out["fatal_failures"][0] in [[j + 1 for j in S] for S in a.fatal_failures]
+    assert len(out["joint_ranges"]) == 3
+    assert main(["check", path, "--method", "lp"]) == 0
+    text = capsys.readouterr().out
+    assert "LP/MILP" in text and "smallest fatal" in text and "joint torques" in text
