@@ -221,3 +221,29 @@ def test_two_faults_at_4_9_2_verified():
     assert verify_fault_tolerance(B, 2).ok
     ref = capacity_profile(np.array([[float(q) for q in row] for row in B]), 0.0, 1.0, 2).fault_tolerant_capacity
     assert r.fault_tolerant_capacity == pytest.approx(ref, rel=1e-12) and 0 < ref <= g.bound
+
+
+# ------------------------------------------------------------------ solve, as a user runs it
+def test_solve_past_the_classification_with_new_limits_agrees_with_check(tmp_path, capsys):
+    """(4, 8, 1) with --radius-max 0.5 --tension-min 0.1 (limits no other test uses): the design file
+    read back by ``synth check`` gives the same level and capacity, and the limits hold exactly."""
+    from synth.cli.main import main
+
+    out = tmp_path / "d.toml"
+    assert main(["solve", "--dof", "4", "--tendons", "8", "--radius-max", "0.5", "--tension-min", "0.1",
+                 "--time-limit", "8", "--json", "--quiet", "-o", str(out)]) == 0
+    js = json.loads(capsys.readouterr().out)
+    assert js["verified"] is True and js["method"] == "direct" and js["fault_tolerance"] >= 1
+    d = load_design(out)
+    assert all(abs(q) <= Fraction(1, 2) for row in d.matrix for q in row)
+    assert main(["check", str(out), "--json"]) == 0
+    ck = json.loads(capsys.readouterr().out)
+    assert ck["fault_tolerance"] == js["fault_tolerance"]
+    assert ck["fault_tolerant_capacity"] == pytest.approx(js["fault_tolerant_capacity"], rel=1e-12)
+    # the bound is reported with its gap, and holds
+    assert js["capacity_upper_bound"] == pytest.approx(capacity_upper_bound(4, 8, 1, Limits(0.1, 1.0), 0.5))
+    assert js["capacity_gap"] == pytest.approx(js["capacity_upper_bound"] - js["fault_tolerant_capacity"])
+    assert 0 < js["fault_tolerant_capacity"] <= js["capacity_upper_bound"]
+    # an independent exact re-derivation of the capacity with t_min = 0.1
+    sq = exact_capacity_squared([list(r) for r in d.matrix], 1, Fraction(1, 10), Fraction(1))
+    assert float(sq) == pytest.approx(js["fault_tolerant_capacity"] ** 2, rel=1e-10)
