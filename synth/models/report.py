@@ -106,9 +106,6 @@ def model_text(mc) -> str:
         body = check_text(mc.analysis, show_minors=False).splitlines()[1:]
         cut = next((k for k, s in enumerate(body) if s.startswith("  paper")), len(body))
         body = body[:cut]              # the paper's patterns and criterion are about designs, not models
-        if mc.analysis.witness is not None:
-            k = next(k for k, s in enumerate(body) if s.startswith("  witness"))
-            body.insert(k + 1, f"  {'':<16} d by joint: {_named_vec(mc.joint_names, mc.analysis.witness)}")
         L += body
     else:
         L += lp_text(mc.analysis, mc.joint_names, mc.tendon_names)

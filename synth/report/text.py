@@ -81,6 +81,10 @@ def check_text(a: Analysis, show_minors: bool = True, max_fatal: int = 12, max_c
     elif a.witness is not None:
         val, note = _cert(a.witness)
         row("witness", f"torque d {val} is never produced: dᵀb_j ≤ 0 for every tendon  {note}")
+        jn = a.design.joint_names if a.design is not None else ()
+        if jn:
+            row("", "d by joint: " + ", ".join(f"{nm} {fmt(q) if len(fmt(q)) <= 12 else f'{float(q):.4g}'}"
+                                               for nm, q in zip(jn, a.witness)))
     if a.controllable:
         fs = a.fatal_failures
         if fs:
