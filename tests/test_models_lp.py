@@ -140,3 +140,9 @@ def test_cli_method_lp_on_a_design_file(capsys):
     assert main(["check", path, "--method", "lp"]) == 0
     text = capsys.readouterr().out
     assert "LP/MILP" in text and "smallest fatal" in text and "joint torques" in text
+
+
+def test_lp_method_size_guard():
+    from synth.errors import InputError
+    with pytest.raises(InputError, match="more than the LP method takes"):
+        analyse_lp(np.ones((101, 200)))

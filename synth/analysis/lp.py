@@ -94,6 +94,14 @@ CLIMB_SETS = 1000
 #: 23 × 39). On random 23 × 39 matrices of level 2 one in four to eight finds a fatal triple.
 GREEDY_TRIES = 24
 
+#: Largest n·m the LP method takes: its exact steps (rank, null space) are rational
+#: eliminations, about a second at 23 × 39 and growing as n²m with the digits of the entries.
+MAX_LP_ENTRIES = 20_000
+
+#: Default time budget of :func:`analyse_lp` (s): past it the MILP and the lower-side LPs stop
+#: and the report says the lower side rests on the MILP (``complete`` False).
+DEFAULT_LP_TIME = 600.0
+
 #: Default time budget of the MILP (s); its answer is re-proved either way.
 MILP_TIME = 60.0
 
@@ -612,7 +620,10 @@ def analyse_lp(design_or_matrix, limits: Limits | None = None, ranges: bool = Tr
     limits = (limits or design.limits).validate("limits")
     B, Bf = design.exact(), design.as_array()
     n, m = Bf.shape
-    deadline = None if time_limit is None else time.monotonic() + time_limit
+    if n * m > MAX_LP_ENTRIES:
+        raise InputError(f"{design.source or 'structure_matrix'}: {n} joints × {m} tendons is more than the LP "
+                         f"method takes ({MAX_LP_ENTRIES:,} entries, e.g. 100 × 200); analyse a sub-chain")
+    deadline = time.monotonic() + (DEFAULT_LP_TIME if time_limit is None else time_limit)
     sec: dict[str, float] = {}
     rank = X.rank(B)
     xi, wit = None, None
@@ -650,7 +661,7 @@ def analyse_lp(design_or_matrix, limits: Limits | None = None, ranges: bool = Tr
         t1 = time.perf_counter()
         proved, lower_k, budget = None, 0, climb
         for k in range(1, m - n + 1):
-            if comb(m, k) > budget or (deadline is not None and time.monotonic() > deadline):
+            if comb(m, k) > budget or time.monotonic() > deadline:
                 break
             budget -= comb(m, k)
             for G in combinations(range(m), k):
@@ -680,7 +691,7 @@ def analyse_lp(design_or_matrix, limits: Limits | None = None, ranges: bool = Tr
             if heur is not None and len(heur[0]) == lower_k + 1:
                 proved = heur                         # as small as the climb allows: no MILP needed
             else:
-                left = MILP_TIME if deadline is None else max(1.0, deadline - time.monotonic())
+                left = min(MILP_TIME, max(1.0, deadline - time.monotonic()))
                 at_most = None if heur is None else len(heur[0]) - 1
                 proved = prove(_milp_fatal(Bf, left, lower_k + 1, at_most))
                 if proved is None or (heur is not None and len(heur[0]) <= len(proved[0])):
@@ -689,6 +700,9 @@ def analyse_lp(design_or_matrix, limits: Limits | None = None, ranges: bool = Tr
                 # no usable MILP answer: climb on by LPs (m − n removed tendons are always fatal)
                 for k in range(lower_k + 1, m - n + 1):
                     for G in combinations(range(m), k):
+                        if time.monotonic() > deadline:
+                            raise SolverError("LP method: the time limit passed before the MILP or the LPs "
+                                              "found a fatal failure set; give more --time-limit")
                         ok, found = survives(G)
                         if not ok:
                             proved = found
@@ -707,14 +721,20 @@ def analyse_lp(design_or_matrix, limits: Limits | None = None, ranges: bool = Tr
                 lower = "milp"
                 break
             found = None
-            for G in combinations(range(m), k):
-                if deadline is not None and time.monotonic() > deadline:
+            from synth.models.workspace import Progress
+            bar = Progress(comb(m, k), f"lower side, sets of {k}") if comb(m, k) > 2000 else None
+            for c, G in enumerate(combinations(range(m), k)):
+                if time.monotonic() > deadline:
                     lower, complete = "milp", False
                     break
+                if bar and c % 200 == 0:
+                    bar(c)
                 nlower += 1
                 ok, found = survives(G)
                 if not ok:
                     break
+            if bar:
+                bar.done()
             if found is None:
                 lower_k = k if lower != "milp" else lower_k
                 break
