@@ -7,6 +7,9 @@ catalogue ``--radii 0.5,1`` and the grid ``--grid 0.25``, one table side by side
   (its time is the discrete search alone; the continuous solve is shown apart);
 * exhaustive: every multiset of m nonzero columns (:func:`synth.realise.discrete.exhaustive`),
   where there are at most EXHAUSTIVE_CAP of them;
+* exhaustive, signs fixed: every matrix with the continuous optimum's sign pattern and catalogue
+  magnitudes (:func:`synth.realise.discrete.exhaustive_signs`), where there are at most
+  EXHAUSTIVE_SIGNS_CAP — the restriction synth's rounding starts from (its search may leave it);
 * DE: scipy's differential evolution over the same discrete set, integer-coded (one variable
   per entry, value index into −sizes, 0, +sizes), vectorised with the same evaluator, with a
   generous budget (popsize DE_POP per variable, DE_ITERS generations).
@@ -34,6 +37,8 @@ from synth.realise.discrete import (
     _verified,
     discretise,
     exhaustive,
+    exhaustive_signs,
+    exhaustive_signs_size,
     exhaustive_size,
     grid_catalogue,
     radii_catalogue,
@@ -41,6 +46,7 @@ from synth.realise.discrete import (
 
 CASES = [(2, 5, 1), (3, 7, 1), (4, 8, 1)]
 EXHAUSTIVE_CAP = 200_000
+EXHAUSTIVE_SIGNS_CAP = 2_100_000
 DE_POP, DE_ITERS = 15, 300
 
 
@@ -74,7 +80,8 @@ def main(argv=None) -> int:
     print(f"DE: popsize {pop} per variable, {iters} generations, integer-coded, vectorised; tensions [0, 1], "
           "|b| <= 1", flush=True)
     hdr = (f"{'(n,m,f)':9} {'catalogue':22} {'continuous':>10} {'synth':>8} {'t synth':>8} {'exhaustive':>10} "
-           f"{'t exh':>7} {'DE':>8} {'t DE':>7} {'DE evals':>9} {'synth/DE t':>10} {'given up':>8}  ok")
+           f"{'t exh':>7} {'exh signs':>9} {'t exh s':>8} {'DE':>8} {'t DE':>7} {'DE evals':>9} {'synth/DE t':>10} "
+           f"{'given up':>8}  ok")
     print(hdr)
     print("-" * len(hdr))
     for n, m, f in CASES:
@@ -89,25 +96,34 @@ def main(argv=None) -> int:
                 t1 = time.perf_counter()
                 ex = exhaustive(n, m, f, cat)
                 t_ex = time.perf_counter() - t1
+            exs, t_exs = None, None
+            if exhaustive_signs_size(r.matrix, cat) <= EXHAUSTIVE_SIGNS_CAP:
+                t1 = time.perf_counter()
+                exs = exhaustive_signs(r.matrix, f, cat)
+                t_exs = time.perf_counter() - t1
             de, t_de = run_de(n, m, f, cat, 0, pop, iters)
-            ok = d.ok and (de.ok or de.fault_tolerance < f) and (ex is None or ex.ok)
+            ok = d.ok and (de.ok or de.fault_tolerance < f) and (ex is None or ex.ok) and (exs is None or exs.ok
+                                                                                       or exs.fault_tolerance < f)
             row = (f"({n},{m},{f})".ljust(9) + f" {cat.label:22} {r.fault_tolerant_capacity:10.4f} "
                    f"{d.fault_tolerant_capacity:8.4f} {d.seconds:7.2f}s "
                    f"{(f'{ex.fault_tolerant_capacity:10.4f}' if ex else '         —')} "
-                   f"{(f'{t_ex:6.2f}s' if ex else '      —')} {de.fault_tolerant_capacity:8.4f} {t_de:6.1f}s "
+                   f"{(f'{t_ex:6.2f}s' if ex else '      —')} "
+                   f"{(f'{exs.fault_tolerant_capacity:9.4f}' if exs else '        —')} "
+                   f"{(f'{t_exs:7.2f}s' if exs else '       —')} {de.fault_tolerant_capacity:8.4f} {t_de:6.1f}s "
                    f"{de.evaluations:9d} {d.seconds / t_de:10.3f} {d.given_up:8.4f}  {'yes' if ok else 'NO'}")
             print(row, flush=True)
-            rows.append((d, ex, de, t_de))
+            rows.append((d, ex, de, t_de, exs))
         print(f"{'':9} (continuous solve {t_solve:.1f} s, not counted in t synth)", flush=True)
     _, peak = tracemalloc.get_traced_memory()
     print(f"\npeak traced memory {peak / 2**20:.1f} MiB; max RSS "
           f"{resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
     wins = sum(d.fault_tolerant_capacity >= max(de.fault_tolerant_capacity,
-                                                ex.fault_tolerant_capacity if ex else -np.inf) - 1e-12
-               for d, ex, de, _ in rows)
-    fast = sum(d.seconds <= t_de / 20 for d, _, de, t_de in rows)
-    print(f"synth >= the better of exhaustive/DE in {wins}/{len(rows)} rows; within 1/20 of DE's time in "
-          f"{fast}/{len(rows)} rows")
+                                                ex.fault_tolerant_capacity if ex else -np.inf,
+                                                exs.fault_tolerant_capacity if exs else -np.inf) - 1e-12
+               for d, ex, de, _, exs in rows)
+    fast = sum(d.seconds <= t_de / 20 for d, _, de, t_de, _ in rows)
+    print(f"synth >= the best of exhaustive/exhaustive with signs fixed/DE in {wins}/{len(rows)} rows; within "
+          f"1/20 of DE's time in {fast}/{len(rows)} rows")
     return 0
 
 

@@ -111,6 +111,10 @@ def test_catalogue_parsing_and_guards():
         D.grid_catalogue("0.001", 1.0)
     with pytest.raises(InputError, match="exhaustive"):
         D.exhaustive(4, 8, 1, D.grid_catalogue("0.25", 1.0))
+    with pytest.raises(InputError, match="smaller designs"):
+        D.discretise(np.ones((6, 20)), 2, D.radii_catalogue("1"))
+    ev = D._Evaluator(5, 14, 1, 0.0, 1.0)                   # the batch shrinks with the hyperplane count
+    assert 1 <= ev.batch < D.BATCH and ev.batch * len(ev.hyper) * (5 + 14 + 4) <= D.BATCH_FLOATS
 
 
 def test_time_limit_returns_a_verified_result():
@@ -153,3 +157,23 @@ def test_cli_solve_tolerance_and_bad_flags(tmp_path, capsys):
     with pytest.raises(SystemExit) as e:                 # argparse: the two catalogues exclude each other
         main(["solve", "--dof", "2", "--tendons", "5", "--radii", "1", "--grid", "1"])
     assert e.value.code == 2 and "not allowed with" in capsys.readouterr().err
+
+
+def test_exhaustive_with_signs_fixed_equals_brute_force():
+    B0 = [[1, -0.3, 0, -2], [-1, 0.7, 1, 0]]
+    cat = D.radii_catalogue("0.5,1")
+    best = -np.inf
+    for mags in product([0.5, 1.0], repeat=6):
+        B = np.zeros((2, 4))
+        it = iter(mags)
+        for i in range(2):
+            for j in range(4):
+                if B0[i][j]:
+                    B[i, j] = np.sign(B0[i][j]) * next(it)
+        best = max(best, capacity_profile(B, 0.0, 1.0, 0).fault_tolerant_capacity)
+    r = D.exhaustive_signs(B0, 0, cat)
+    assert D.exhaustive_signs_size(B0, cat) == 64
+    assert r.fault_tolerant_capacity == pytest.approx(best, rel=1e-12)
+    assert all((q == 0) == (x == 0) and (q > 0) == (x > 0) for rq, rx in zip(r.matrix, B0) for q, x in zip(rq, rx))
+    # the full oracle can only do better (it may leave the pattern)
+    assert D.exhaustive(2, 4, 0, cat).fault_tolerant_capacity >= r.fault_tolerant_capacity - 1e-12

@@ -64,8 +64,12 @@ from synth.verify.checks import verify_fault_tolerance
 MAX_SIZES = 40
 #: Default seconds for the search (the rounding and one ascent always run).
 DEFAULT_TIME = 10.0
-#: Candidates evaluated per numpy batch (memory: batch · C(m, n−1) · n² floats).
+#: Candidates evaluated per numpy batch, at most (memory: batch · C(m, n−1) · (n + m) floats) ...
 BATCH = 4096
+#: ... and at most this many floats in the batch's largest arrays (about 160 MB).
+BATCH_FLOATS = 20_000_000
+#: Size guard: C(m, n−1) · m · (failure sets) per candidate evaluation.
+MAX_WORK = 5_000_000
 #: |uᵀb_e| below this fraction of the column scale counts as "on the hyperplane": catalogue
 #: entries are short rationals, so exact zeros come out of float determinants as ~1e-16.
 ZERO = 1e-9
@@ -147,13 +151,18 @@ class _Evaluator:
             member[h, list(S)] = True
         self.member = member
         self.failures = [F for k in range(faults + 1) for F in combinations(range(m), k)]
+        work = H * m * len(self.failures)
+        if work > MAX_WORK:
+            raise InputError(f"--radii/--grid: {n} joints, {m} tendons and {faults} fault(s) give {work} terms per "
+                             f"candidate capacity, more than {MAX_WORK}; the discrete search is for smaller designs")
+        self.batch = max(1, min(BATCH, BATCH_FLOATS // max(1, H * (n + m + 4))))
         self.count = 0
 
     def __call__(self, Bs: np.ndarray) -> np.ndarray:
         Bs = np.asarray(Bs, dtype=float)
         out = np.empty(len(Bs))
-        for a in range(0, len(Bs), BATCH):
-            out[a:a + BATCH] = self._batch(Bs[a:a + BATCH])
+        for a in range(0, len(Bs), self.batch):
+            out[a:a + self.batch] = self._batch(Bs[a:a + self.batch])
         self.count += len(Bs)
         return out
 
@@ -475,3 +484,46 @@ def discrete_text(d: DiscreteResult, width: int = 110) -> str:
                 f"({d.stopped})")
     L += [textwrap.fill(x, width=width, initial_indent=pad, subsequent_indent=pad) for x in body]
     return "\n".join(L)
+
+
+def exhaustive_signs_size(B0, catalogue: Catalogue) -> int:
+    """Matrices :func:`exhaustive_signs` evaluates: |sizes| ** (nonzero entries of B0)."""
+    nnz = sum(1 for r in B0 for x in r if x != 0)
+    return len(catalogue.sizes) ** nnz
+
+
+def exhaustive_signs(B0, faults: int, catalogue: Catalogue, tension_min: float = 0.0, tension_max: float = 1.0,
+                     time_limit: float | None = None) -> DiscreteResult | None:
+    """The optimum with B0's sign pattern kept (zeros stay zero, every other entry ± a size of its sign).
+
+    The oracle for the restriction the rounding starts from (the local search may leave the
+    pattern). None if stopped by the time limit.
+    """
+    t0 = time.monotonic()
+    B0f = np.array([[float(x) for x in r] for r in B0], dtype=float)
+    n, m = B0f.shape
+    size = exhaustive_signs_size(B0f.tolist(), catalogue)
+    if size > EXHAUSTIVE_MAX:
+        raise InputError(f"exhaustive_signs: {size} matrices, more than {EXHAUSTIVE_MAX}")
+    sizes = np.array([float(s) for s in catalogue.sizes])
+    idx = np.argwhere(B0f != 0)
+    signs = np.sign(B0f[B0f != 0])
+    ev = _Evaluator(n, m, faults, tension_min, tension_max)
+    K, nnz = len(sizes), len(idx)
+    best_f, best = -np.inf, None
+    step = BATCH * 4
+    for a in range(0, size, step):
+        codes = (np.arange(a, min(size, a + step))[:, None] // (K ** np.arange(nnz))[None, :]) % K   # base-K digits
+        Bs = np.zeros((len(codes), n, m))
+        Bs[:, idx[:, 0], idx[:, 1]] = signs * sizes[codes]
+        f = ev(Bs)
+        k = int(f.argmax())
+        if f[k] > best_f:
+            best_f, best = float(f[k]), codes[k]
+        if time_limit is not None and time.monotonic() - t0 > time_limit:
+            return None
+    M = [[Fraction(0)] * m for _ in range(n)]
+    for (i, j), c, s in zip(idx, best, signs):
+        M[i][j] = catalogue.sizes[int(c)] * int(s)
+    return _verified(tuple(tuple(r) for r in M), catalogue, faults, tension_min, tension_max, None, ev.count,
+                     time.monotonic() - t0, "exhaustive")
