@@ -403,3 +403,31 @@ def test_certificate_lines_multiply_to_x_greater_than_x(refuted):
         for k in re.findall(r"D\d+", rhs):
             right[k] += w
     assert left == right and left
+
+
+def test_solve_refuses_a_refuted_pattern_with_its_certificate(refuted, capsys):
+    from synth.pipeline.solve import solve
+    from synth.status import PROVED_IMPOSSIBLE, Status
+    x, _ = refuted
+    r = solve(4, 8, pattern=as_dict(x, 4, 8), time_limit=60)
+    assert r.status == Status.NOT_REALISABLE and r.status in PROVED_IMPOSSIBLE and r.matrix is None
+    assert "cannot be built" in r.message and "X > X" in r.message
+    # the same from the command line, the pattern inline (70 labels)
+    text = ",".join(l + ("+" if s > 0 else "-") for l, s in zip(minor_index(4, 8).labels, x.tolist()))
+    assert main(["solve", "--dof", "4", "--tendons", "8", "--pattern", text]) != 0
+    assert "cannot be built" in capsys.readouterr().out
+
+
+def test_solve_plan_gets_the_atlas_start():
+    from synth.atlas.hook import apply_to_plan
+    from synth.pipeline.solve import Plan
+    from synth.problem.spec import ProblemSpec
+    rng = np.random.default_rng(5)
+    pat = {(0, 1, 2): 0}
+    while 0 in pat.values():
+        pat = exact_minor_signs(rng.integers(-5, 6, size=(3, 7)).tolist())
+    plan = apply_to_plan(Plan("given", [pat], "pattern given"), ProblemSpec(3, 7))
+    assert plan.status is None and list(plan.starts) == [0]
+    assert exact_minor_signs(plan.starts[0].tolist()) == pat and np.abs(plan.starts[0]).max() <= 1.0
+    masked = apply_to_plan(Plan("given", [pat], ""), ProblemSpec(3, 7, routing="*******;*******;*******"))
+    assert masked.status is None
