@@ -222,6 +222,9 @@ def test_paper_export_gives_the_designs_verdict():
     a = analyse(d)
     assert (r.controllable, r.fault_tolerance) == (a.controllable, a.fault_tolerance)
     assert [tuple(F) for F in r.analysis.fatal_failures] == [tuple(F) for F in a.fatal_failures]
+    # pulleys coaxial with the joints keep the moment arms constant: the design's level everywhere
+    ws = map_workspace(r.model, list(r.rows), list(r.cols), r.model.posture(), samples=64, progress=False)
+    assert set(ws.batch.levels.tolist()) == {a.fault_tolerance}
 
 
 def test_hand_model_lp_method_and_its_certificates():
