@@ -5,7 +5,7 @@ Two tables, in one run:
 1. *Atlases* — ``synth patterns --criterion exact --realise`` for each case:
    classes, realised, refuted, undecided (each class decided or reported as
    such), labelled patterns, seconds (classification and decisions, each
-   inside the row's time limit), peak memory of the process so far.
+   inside the row's time limit), CPU seconds, peak memory of the process so far.
 2. *Reorientation classes* (uniform oriented matroids up to relabelling,
    global sign and reorientation, :func:`synth.atlas.reorientation_classes`),
    each decided: the literature's counts are rank 3 on 8 elements 135 (all
@@ -16,6 +16,10 @@ Two tables, in one run:
 
     python benchmarks/bench_atlas.py                         # everything, 600 s per row
     python benchmarks/bench_atlas.py --cases "3,8,1" --orientations "3,8"   # shorter
+    python benchmarks/bench_atlas.py --cases "4,8,1,1500;3,9,2,2000"          # a limit per case
+
+"CPU s" is the process's CPU time: on a shared machine it is what the row would take alone
+(the work is single-threaded), "seconds" what it took here.
 """
 from __future__ import annotations
 
@@ -49,10 +53,10 @@ def main(argv=None):
 
     rows = []
     for case in [c for c in a.cases.split(";") if c]:
-        n, m, f = (int(v) for v in case.split(","))
-        t = time.monotonic()
-        at = build_atlas(n, m, f, time_limit=a.time_limit)
-        el = time.monotonic() - t
+        n, m, f, *lim = (float(v) if i == 3 else int(v) for i, v in enumerate(case.split(",")))
+        t, c0 = time.monotonic(), time.process_time()
+        at = build_atlas(n, m, f, time_limit=lim[0] if lim else a.time_limit)
+        el, cpu = time.monotonic() - t, time.process_time() - c0
         from synth.atlas.decide import as_sign_vector
         from synth.atlas.reorientation import reorientation_key
         keys = {reorientation_key(as_sign_vector(e.pattern, n, m), n, m)
@@ -62,19 +66,18 @@ def main(argv=None):
              else f"stopped by {at.stopped_by or 'limits'}")
         rows.append((f"({n},{m},{f})", f"{at.classes:,}", f"{at.realisable_classes:,}", f"{at.nonrealisable_classes:,}",
                      f"{at.undecided_classes:,}", f"{len(keys)}", f"{at.labelled:,}", f"{at.nonrealisable_count:,}",
-                     f"{el:.1f}",
-                     f"{peak_mb():.0f}", note))
+                     f"{el:.1f}", f"{cpu:.1f}", f"{peak_mb():.0f}", note))
         print(f"# {rows[-1]}", flush=True)
     if rows:
         table(("case", "classes", "realised", "refuted", "undecided", "refuted reorient. classes", "labelled",
-               "labelled refuted", "seconds", "peak MB", "note"), rows)
+               "labelled refuted", "seconds", "CPU s", "peak MB", "note"), rows)
         print()
 
     if a.pappus:
         from synth.atlas.examples import pappus_perturbations
         from synth.atlas.reorientation import reorientation_key
         from synth.signs.chirotope import is_uniform_chirotope
-        t = time.monotonic()
+        t, c0 = time.monotonic(), time.process_time()
         _, gen = pappus_perturbations()
         got = {"matrix": 0, "certificate": 0, "undecided": 0}
         keys, chis = set(), 0
@@ -85,16 +88,16 @@ def main(argv=None):
             if d.status == "certificate":
                 keys.add(reorientation_key(x, 3, 9))
         table(("Pappus line perturbations", "chirotopes", "realised", "refuted", "undecided",
-               "refuted reorient. classes", "seconds", "peak MB"),
+               "refuted reorient. classes", "seconds", "CPU s", "peak MB"),
               [("512 (3 x 9)", chis, got["matrix"], got["certificate"], got["undecided"], len(keys),
-                f"{time.monotonic() - t:.1f}", f"{peak_mb():.0f}")])
+                f"{time.monotonic() - t:.1f}", f"{time.process_time() - c0:.1f}", f"{peak_mb():.0f}")])
         print()
 
     rows = []
     for case in [c for c in a.orientations.split(";") if c]:
-        n, m = (int(v) for v in case.split(","))
-        t = time.monotonic()
-        rc = reorientation_classes(n, m, time_limit=a.time_limit)
+        n, m, *lim = (float(v) if i == 2 else int(v) for i, v in enumerate(case.split(",")))
+        t, c0 = time.monotonic(), time.process_time()
+        rc = reorientation_classes(n, m, time_limit=lim[0] if lim else a.time_limit)
         te = time.monotonic() - t
         real = cert = und = 0
         for x in rc.representatives:
@@ -105,11 +108,11 @@ def main(argv=None):
         el = time.monotonic() - t
         rows.append((f"rank {n}, {m} elements", rc.kind, f"{sum(rc.members):,}", f"{len(rc.representatives):,}",
                      f"{real:,}", f"{cert:,}", f"{und:,}", "yes" if rc.complete else "no", f"{te:.1f}", f"{el:.1f}",
-                     f"{peak_mb():.0f}", ""))
+                     f"{time.process_time() - c0:.1f}", f"{peak_mb():.0f}", ""))
         print(f"# {rows[-1]}", flush=True)
     if rows:
         table(("oriented matroids", "enumerated", "their classes", "reorientation classes", "realised", "refuted",
-               "undecided", "complete", "enum s", "total s", "peak MB", ""), rows)
+               "undecided", "complete", "enum s", "total s", "CPU s", "peak MB", ""), rows)
 
 
 if __name__ == "__main__":
