@@ -57,7 +57,7 @@ def _pivot_columns(B: X.Matrix, order: list[int]) -> list[int] | None:
 
 
 def column_scales(B: X.Matrix) -> list[Fraction]:
-    """Exact powers of two ``D_j`` with ``max_i |b_ij|·D_j`` in [1/2, 1) (1 for a zero column).
+    """Exact powers of two ``D_j`` with ``max_i |b_ij|·D_j`` in (1/2, 2) (1 for a zero column).
 
     Scaling a column by a positive number changes neither which ξ > 0 are null
     vectors (up to the same scaling) nor which d are witnesses, so the float
@@ -82,16 +82,35 @@ def positive_null_vector(B: X.Matrix, Bf: np.ndarray | None = None) -> list[Frac
     ξ = D·y; see :func:`_positive_null_vector` for the construction.
     """
     D = column_scales(B)
+    y = None
     if any(d != 1 for d in D):
         BD = [[b * d for b, d in zip(row, D)] for row in B]
         y = _positive_null_vector(BD, None)
-        if y is None:
-            return None
-        xi = [d * v for d, v in zip(D, y)]
-        s = min(xi)
-        xi = [x / s for x in xi]
-        return xi if check_positive_null_vector(B, xi) else None
-    return _positive_null_vector(B, Bf)
+        if y is not None:
+            y = [d * v for d, v in zip(D, y)]
+    else:
+        y = _positive_null_vector(B, Bf)
+    if y is None:
+        y = _one_dimensional_null(B)
+    if y is None:
+        return None
+    s = min(y)
+    xi = [x / s for x in y]
+    return xi if check_positive_null_vector(B, xi) else None
+
+
+def _one_dimensional_null(B: X.Matrix) -> list[Fraction] | None:
+    """Exact fallback when the LP fails (entries spanning 30 orders of magnitude): a one-
+    dimensional null space (rank n, m = n + 1, the usual case at such scales) is spanned
+    by one exact vector, positive up to its sign or not at all."""
+    ns = X.nullspace(B)
+    if len(ns) != 1:
+        return None
+    v = ns[0]
+    for c in (v, [-x for x in v]):
+        if all(x > 0 for x in c):
+            return c
+    return None
 
 
 def _positive_null_vector(B: X.Matrix, Bf: np.ndarray | None = None) -> list[Fraction] | None:
