@@ -21,7 +21,12 @@ from hypothesis import strategies as st
 from scipy.optimize import linprog
 
 from synth.analysis.capacity import capacity_profile
-from synth.analysis.tensions import distribute, produces, residual_exact, witness_gap_exact
+from synth.analysis.tensions import (
+    distribute,
+    produces,
+    residual_exact,
+    witness_gap_exact,
+)
 from synth.errors import InputError
 from synth.problem.design import (
     Limits,
@@ -40,7 +45,12 @@ from synth.verify.certificates import (
     column_scales,
     positive_null_vector,
 )
-from synth.verify.checks import exact_minor_signs, exact_witness, verify_fault_tolerance, verify_signs
+from synth.verify.checks import (
+    exact_minor_signs,
+    exact_witness,
+    verify_fault_tolerance,
+    verify_signs,
+)
 
 ROOT = Path(__file__).parent.parent
 FIG2 = [[1, 1, 1.5, -1.4, -2], [-1, 1, 1, -1, -1]]
