@@ -336,7 +336,8 @@ def map_workspace(tm, rows: list[int], cols: list[int], base_q: np.ndarray, samp
         wa = analyse(d)
     return Workspace(tm.path, how, names, V[:N], tuple(tm.joints[i].name for i in rows),
                      tuple(tm.elements[j].name for j in cols), batch, len(Q), N == len(Q),
-                     time.monotonic() - t0, worst, wpost, wa)
+                     time.monotonic() - t0, worst, wpost, wa,
+                     {"method": "exact", "units": tuple(tm.joints[i].unit for i in sample_rows)})
 
 
 def lp_posture(B: np.ndarray, t_min: float, t_max: float) -> tuple[int, np.ndarray]:
@@ -396,4 +397,5 @@ def _lp_workspace(tm, rows, cols, Q, V, how, sample_rows, t_min, t_max, deadline
         wa = analyse_lp(d)
     return Workspace(tm.path, how + ", LP method per posture", names, V[:N], tuple(tm.joints[i].name for i in rows),
                      tuple(tm.elements[j].name for j in cols), batch, len(Q), N == len(Q),
-                     time.monotonic() - t0, worst, wpost, wa, {"method": "lp"})
+                     time.monotonic() - t0, worst, wpost, wa,
+                     {"method": "lp", "units": tuple(tm.joints[i].unit for i in sample_rows)})

@@ -48,9 +48,10 @@ def plot_workspace(ws, path: str, dpi: int = 130, check=None) -> WorkspacePlot:
     im2 = axs[1].imshow(cap, origin="lower", extent=ext, aspect="auto", cmap="viridis", interpolation="nearest")
     fig.colorbar(im2, ax=axs[1], label="torque per unit tension")
     axs[1].set_title("capacity radius after any single failure")
+    units = ws.extra.get("units", ("MuJoCo units", "MuJoCo units"))
     for ax in axs:
-        ax.set_xlabel(f"{ws.sampled_joints[0]} (MuJoCo units)")
-        ax.set_ylabel(f"{ws.sampled_joints[1]} (MuJoCo units)")
+        ax.set_xlabel(f"{ws.sampled_joints[0]} ({units[0]})")
+        ax.set_ylabel(f"{ws.sampled_joints[1]} ({units[1]})")
     fig.suptitle(f"{ws.model}: {ws.count} postures, other joints held")
     import io
     buf = io.BytesIO()
