@@ -421,6 +421,8 @@ def test_model_flags_need_a_model_and_big_models_need_lp(capsys):
     assert "needs a MuJoCo model" in capsys.readouterr().err
     assert main(["check", str(HAND), "--method", "exact"]) == 2
     assert "use --method lp or auto" in capsys.readouterr().err
+    assert main(["check", str(HAND), "--all-fatal"]) == 2
+    assert "drop --all-fatal" in capsys.readouterr().err
     # a workspace past the exact test runs the LP method per posture (capacities not computed)
     assert main(["check", str(HAND), "--workspace", "--samples", "2", "--json"]) == 0
     import json

@@ -118,6 +118,8 @@ def run(args) -> int:
     from synth.models.check import choose_method
 
     if choose_method(args.method, d.dof, d.tendons) == "lp":
+        if args.all_fatal:
+            raise InputError("--all-fatal needs the exact method; the LP method finds one smallest fatal set")
         from synth.analysis.lp import analyse_lp
         from synth.models.report import lp_text
 

@@ -143,6 +143,9 @@ def check_model(path, posture: str | dict | None = None, keyframe: str | None = 
                name=f"{tm.path}", joint_names=tuple(tm.joints[i].name for i in rows),
                tendon_names=tuple(tm.elements[j].name for j in cols), source=tm.path)
     meth = choose_method(method, n, m)
+    if all_fatal and meth == "lp":
+        raise InputError(f"--all-fatal: {n} joints × {m} tendons is past the exact test, and the LP method finds "
+                         "one smallest fatal set; drop --all-fatal, or pick a sub-chain with --joints")
     if meth == "exact":
         from synth.analysis.analyse import analyse
         a = analyse(d, faults=f, limits=lim, all_fatal=all_fatal, fatal_limit=fatal_limit)
