@@ -520,3 +520,43 @@ def test_missing_mujoco_is_one_line(monkeypatch, capsys):
     assert main(["check", str(FINGER)]) == 2
     err = capsys.readouterr().err
     assert "needs the mujoco package: pip install mujoco" in err and err.count("\n") == 1
+
+
+ONE_TENDON = """<mujoco><worldbody><body><joint name="a" type="hinge" axis="0 1 0" range="-1 1"/><geom size=".1"/>
+</body></worldbody><tendon><fixed name="t"><joint joint="a" coef="1"/></fixed></tendon>
+<actuator>{}</actuator></mujoco>"""
+
+
+@pytest.mark.parametrize("act,expect", [
+    ('<general name="x" tendon="t" gear="-1" dyntype="filter" dynprm="0.1" ctrlrange="0 1"/>', +1),
+    ('<general name="x" tendon="t" gear="1" dyntype="filter" dynprm="0.1" ctrlrange="-1 0"/>', -1),
+    ('<general name="x" tendon="t" gear="-1" dyntype="integrator" actlimited="true" actrange="0 2"/>', +1),
+    ('<general name="x" tendon="t" gear="-1" dyntype="integrator"/>', "bidirectional"),
+    ('<general name="x" tendon="t" gear="-1" gainprm="-2" ctrlrange="-1 0"/>', +1),
+    ('<general name="x" tendon="t" gear="-1" gainprm="0" ctrlrange="0 1"/>', "force is always 0"),
+    ('<motor name="x" tendon="t" gear="0" ctrlrange="0 1"/>', "gear is 0"),
+    ('<position name="x" tendon="t" kp="5" gear="-1" forcelimited="true" forcerange="0 3"/>', +1),
+    ('<motor name="x" tendon="t" gear="-1" ctrlrange="-1 1" forcelimited="true" forcerange="-2 0"/>', "pushes"),
+])
+def test_force_sign_rules(act, expect, tmp_path):
+    """Each rule of force_signs, checked against MuJoCo's own actuator force at an allowed control."""
+    p = tmp_path / "one.xml"
+    p.write_text(ONE_TENDON.format(act))
+    if isinstance(expect, str):          # left out, and the reason says why
+        with pytest.raises(InputError, match="no pulling elements.*" + expect):
+            M.read_model(p)
+        return
+    tm = M.read_model(p)
+    e = tm.elements[0]
+    assert e.force_sign == expect
+    # MuJoCo agrees: drive the actuator as hard as its ranges allow and look at the force's sign
+    m, d = tm.model, tm.data
+    lo, hi = m.actuator_ctrlrange[0] if m.actuator_ctrllimited[0] else (-1.0, 1.0)
+    for c in (lo, hi):
+        d.ctrl[:] = c
+        if m.na:
+            d.act[:] = m.actuator_actrange[0][1] if m.actuator_actlimited[0] else c
+        d.qpos[:] = 0.3
+        mujoco.mj_forward(m, d)
+        f = d.actuator_force[0]
+        assert f * expect >= -1e-12
