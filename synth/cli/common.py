@@ -12,9 +12,16 @@ from synth.errors import InputError
 from synth.problem.design import Design, load_design, parse_matrix
 
 
+#: What argparse may take for a value although it starts with "-": a negative number, or an
+#: inline matrix / number list ("-1 1; 1 -1", "-0.1,0.2"): only digits, signs, '.', 'e', '/',
+#: separators and spaces. Flags never look like that.
+NEGATIVE_VALUE = re.compile(r"^-[\d.]([\d.eE+\-/\s;,]*)$")
+
+
 def add_design_args(p, required: bool = True) -> None:
     p.add_argument("design", nargs="?", help="design file (TOML), e.g. problems/fig2.toml")
     p.add_argument("--matrix", help='structure matrix inline, rows separated by ";", e.g. "1 1 -2; -1 1 0"')
+    p._negative_number_matcher = NEGATIVE_VALUE      # --matrix "-1 1; 1 -1" is a value, not an option
 
 
 def design_from_args(args) -> Design:

@@ -1,0 +1,281 @@
+"""Fuzz harness: hypothesis-generated command lines, each run in a subprocess under caps.
+
+Every run must end in one of two ways (issue 15):
+
+* exit 0 with an answer that is re-verified here, independently of synth's own
+  checks (``check --json``: the claimed fault-tolerance level by
+  :func:`synth.verify.checks.verify_fault_tolerance`, an LP-free exact
+  re-check; ``tensions --json``: the produced torque recomputed in Fractions);
+  ``solve``/``bound`` may exit 1 when they found no verified answer;
+* exit 2 with exactly one line on stderr, ``synth: error: ...``;
+
+never a traceback, never an "internal error" (exit 3), never over the memory
+cap (``RLIMIT_AS``) or the wall-clock timeout.
+
+The default run tries a few inputs per category (``SYNTH_FUZZ_EXAMPLES``, default
+4, sets how many); ``SYNTH_FUZZ_REPORT=path`` appends the counts per category
+and outcome as JSON lines.
+"""
+from __future__ import annotations
+
+import json
+import os
+import resource
+import subprocess
+import sys
+from collections import Counter
+from fractions import Fraction
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from synth.signs.exact import to_fraction
+from synth.verify.checks import verify_fault_tolerance
+
+ROOT = Path(__file__).parent.parent
+EXAMPLES = int(os.environ.get("SYNTH_FUZZ_EXAMPLES", "4"))
+MEM_CAP = 3 * 1024 ** 3          # bytes of address space per run
+TIMEOUT = 120                    # seconds per run (every run that can search gets --time-limit 2)
+FUZZ = settings(max_examples=EXAMPLES, deadline=None, derandomize=os.environ.get("SYNTH_FUZZ_RANDOM") is None,
+                suppress_health_check=list(HealthCheck))
+TRIED: Counter = Counter()
+
+
+def _cap():
+    resource.setrlimit(resource.RLIMIT_AS, (MEM_CAP, MEM_CAP))
+
+
+def synth(*args: str, category: str) -> subprocess.CompletedProcess:
+    env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
+    env.pop("SYNTH_DEBUG", None)
+    try:
+        r = subprocess.run([sys.executable, "-m", "synth.cli", *args], capture_output=True, text=True,
+                           timeout=TIMEOUT, preexec_fn=_cap, env=env, cwd=ROOT, stdin=subprocess.DEVNULL)
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"over the {TIMEOUT} s timeout: synth {' '.join(args)}")
+    TRIED[(category, r.returncode)] += 1
+    log = os.environ.get("SYNTH_FUZZ_LOG")
+    if log:
+        with open(log, "a") as f:
+            f.write(json.dumps({"category": category, "exit": r.returncode, "args": list(args),
+                                "stderr": r.stderr[-300:]}) + "\n")
+    return r
+
+
+def assert_clean(r: subprocess.CompletedProcess, ok_codes=(0, 2)) -> None:
+    cmd = " ".join(map(repr, r.args[3:]))
+    assert "Traceback" not in r.stderr, f"traceback for {cmd}:\n{r.stderr[-2000:]}"
+    assert r.returncode in ok_codes, f"exit {r.returncode} for {cmd}:\n{r.stderr[-2000:]}"
+    if r.returncode == 2:
+        lines = r.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("synth: error: "), f"{cmd}: stderr {r.stderr!r}"
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _report():
+    yield
+    path = os.environ.get("SYNTH_FUZZ_REPORT")
+    if path:
+        with open(path, "a") as f:
+            for (cat, rc), k in sorted(TRIED.items()):
+                f.write(json.dumps({"category": cat, "exit": rc, "runs": k}) + "\n")
+
+
+# ------------------------------------------------------------------ strategies
+
+GOOD_ENTRY = st.one_of(st.integers(-3, 3).map(str),
+                       st.sampled_from(["1.5", "-1.4", "0.1", "1/3", "-2/7", "-0", "+1", ".5", "1e-15", "-1e15",
+                                        "1e15", "1e-7", "123456789", "0.3333333333333333"]))
+BAD_ENTRY = st.one_of(
+    st.sampled_from(["1e-16", "2e15", "1e308", "1e309", "-1e-400", "nan", "inf", "-inf", "abc", "1/0", "1e99999",
+                     "0x10", "1_000", "--1", "١", "1e", "9" * 40]),
+    st.floats(allow_nan=True, allow_infinity=True, width=64).map(repr),
+)
+# mostly valid entries (so that many matrices get analysed and their answers re-verified)
+ENTRY = st.integers(0, 19).flatmap(lambda k: GOOD_ENTRY if k else BAD_ENTRY)
+
+
+@st.composite
+def matrix_text(draw):
+    n = draw(st.integers(1, 4))
+    m = draw(st.integers(1, 7))
+    rows = []
+    for _ in range(n):
+        k = m if draw(st.integers(0, 9)) else draw(st.integers(0, 8))      # sometimes ragged or empty
+        rows.append(" ".join(draw(ENTRY) for _ in range(k)))
+    return draw(st.sampled_from([";", "; ", "\n", ";;"])).join(rows)
+
+
+def is_number(t: str) -> bool:
+    try:
+        to_fraction(t)
+        return True
+    except (ValueError, ZeroDivisionError, TypeError):
+        return False
+
+
+FLOAT_FLAG = st.one_of(st.sampled_from(["0", "1", "-1", "0.5", "1e308", "1e-308", "5e6", "1e20", "nan", "-inf",
+                                        "x", "1e400", "-0", "2", "1e-15"]),
+                       st.floats(allow_nan=False, allow_infinity=False).map(repr))
+INT_FLAG = st.one_of(st.integers(-3, 12).map(str),
+                     st.sampled_from(["99999999999999999999", "1e3", "x", "", "-0", "3.0", "１"]))
+
+
+# ------------------------------------------------------------------ check and tensions: verified answers
+
+@FUZZ
+@given(matrix_text(), st.one_of(st.none(), INT_FLAG), st.one_of(st.none(), FLOAT_FLAG))
+def test_fuzz_check_matrix(text, faults, tmax):
+    args = ["check", f"--matrix={text}", "--json"]
+    if faults is not None:
+        args += ["--faults", faults]
+    if tmax is not None:
+        args += ["--tension-max", tmax]
+    r = synth(*args, category="check --matrix")
+    assert_clean(r)
+    if r.returncode == 0:
+        out = json.loads(r.stdout)
+        B = [[to_fraction(t) for t in row.replace(",", " ").split()]
+             for row in text.replace("\n", ";").split(";") if row.strip()]
+        level = out["fault_tolerance"]
+        v = verify_fault_tolerance(B, level)        # exact, independent of synth's hyperplane counts
+        assert v.ok, (text, level, v.problems)
+
+
+@FUZZ
+@given(st.sampled_from(["fig2", "fig4", "paper_3dof", "single_joint", "antagonistic_2dof"]),
+       st.lists(FLOAT_FLAG, min_size=1, max_size=4), st.one_of(st.none(), FLOAT_FLAG),
+       st.one_of(st.none(), FLOAT_FLAG), st.one_of(st.none(), st.sampled_from(["1", "2,3", "0", "9", "1,1", "a"])),
+       st.booleans())
+def test_fuzz_tensions(problem, torque, tmin, tmax, broken, peak):
+    path = ROOT / "problems" / f"{problem}.toml"
+    args = ["tensions", str(path), f"--torque={','.join(torque)}", "--json"]
+    for flag, v in (("--tension-min", tmin), ("--tension-max", tmax), ("--broken", broken)):
+        if v is not None:
+            args.append(f"{flag}={v}")
+    if peak:
+        args.append("--peak")
+    r = synth(*args, category="tensions")
+    assert_clean(r)
+    if r.returncode == 0:
+        out = json.loads(r.stdout)
+        if out["feasible"]:
+            from synth.problem.design import load_design
+
+            B = load_design(path).exact()
+            xi = [Fraction(x) for x in out["tensions"]]
+            tau = [Fraction(float(t)) for t in out["torque"]]
+            lo, hi = Fraction(out["tension_min"]), Fraction(out["tension_max"])
+            br = {j - 1 for j in out["broken"]}
+            for j, x in enumerate(xi):
+                assert x == 0 if j in br else lo <= x <= hi
+            for i, row in enumerate(B):
+                terms = [b * x for b, x in zip(row, xi)]
+                size = abs(tau[i]) + sum(abs(t) for t in terms)
+                assert abs(sum(terms) - tau[i]) <= Fraction(1, 10**9) * size, (args, out)
+
+
+# ------------------------------------------------------------------ design files with garbage
+
+TOML_VALUE = st.one_of(
+    st.integers(-5, 10).map(str), st.sampled_from(['"x"', "true", "nan", "inf", "1e400", "[]", "[[1, -1]]",
+                                                    "[[1, 1], [1]]", '"1/3"', "{}", "99999999999999999999",
+                                                    '"\\u001b[31m"', '"a\\u202eb"', "[[1e309, -1]]",
+                                                    '[["1e999999999", -1]]']),
+)
+
+
+@st.composite
+def design_file(draw):
+    kind = draw(st.integers(0, 3))
+    if kind == 0:                                   # raw bytes
+        return draw(st.binary(max_size=300))
+    lines = []
+    if draw(st.booleans()):
+        lines.append(f"name = {draw(TOML_VALUE)}")
+    mat = draw(matrix_text())
+    rows = [r.split() for r in mat.replace("\n", ";").split(";") if r.strip()]
+    cells = [[t if is_number(t) and "/" not in t else f'"{t}"' for t in r] for r in rows]
+    lines.append("structure_matrix = [" + ", ".join("[" + ", ".join(r) + "]" for r in cells) + "]")
+    for key in ("faults", "dof", "tendons", "unknown_key"):
+        if draw(st.integers(0, 3)) == 0:
+            lines.append(f"{key} = {draw(TOML_VALUE)}")
+    if draw(st.booleans()):
+        lines.append("[limits]")
+        for key in ("tension_min", "tension_max", "radius_min", "radius_max"):
+            if draw(st.booleans()):
+                lines.append(f"{key} = {draw(st.sampled_from(['0', '1', '-1', '1e308', '0.5', 'nan', '2', '1e-300']))}")
+    text = "\n".join(lines) + "\n"
+    data = text.encode()
+    if kind == 2:
+        data = b"\xef\xbb\xbf" + data                 # byte-order mark
+    if kind == 3:
+        cut = draw(st.integers(0, len(data)))
+        data = data[:cut]                              # truncated file
+    return data
+
+
+@FUZZ
+@given(design_file(), st.sampled_from(["check", "tensions", "plot", "export"]))
+def test_fuzz_design_files(tmp_path_factory, data, command):
+    d = tmp_path_factory.mktemp("fuzz")
+    p = d / "design.toml"
+    p.write_bytes(data)
+    args = {"check": ["check", str(p), "--json"],
+            "tensions": ["tensions", str(p), "--torque=0.1", "--json"],
+            "plot": ["plot", str(p), "-o", str(d / "out.png"), "--kind", "vectors"],
+            "export": ["export", str(p), "--mjcf", str(d / "out.xml"), "--tendon-model", "fixed"]}[command]
+    r = synth(*args, category=f"{command} file")
+    assert_clean(r)
+    if r.returncode == 0 and command == "check":
+        from synth.problem.design import load_design
+
+        out = json.loads(r.stdout)
+        assert verify_fault_tolerance(load_design(p).exact(), out["fault_tolerance"]).ok
+
+
+# ------------------------------------------------------------------ sizes and flags of the searches
+
+@FUZZ
+@given(st.sampled_from(["patterns", "solve", "bound"]), INT_FLAG, INT_FLAG, st.one_of(st.none(), INT_FLAG),
+       st.sampled_from([None, "paper", "exact"]), st.sampled_from(["2", "1e308", "-5", "0.5", "nan"]))
+def test_fuzz_search_sizes(command, dof, tendons, faults, criterion, tl):
+    args = [command, f"--dof={dof}", f"--time-limit={tl}"]
+    if command != "bound":
+        args.append(f"--tendons={tendons}")
+    if faults is not None:
+        args.append(f"--faults={faults}")
+    if criterion is not None and command != "bound":
+        args.append(f"--criterion={criterion}")
+    if command != "solve":
+        args.append("--json")
+    r = synth(*args, category=f"{command} sizes")
+    assert_clean(r, ok_codes=(0, 1, 2) if command in ("solve", "bound") else (0, 2))
+
+
+@FUZZ
+@given(st.sampled_from(["/dev/null", "/dev/zero", "/nonexistent/x", "", ".", "dir/", "link", "dangling",
+                        "ok.toml", "ro.toml"]),
+       st.sampled_from(["solve", "plot", "export"]))
+def test_fuzz_output_paths(tmp_path_factory, target, command):
+    d = tmp_path_factory.mktemp("out")
+    (d / "dir").mkdir()
+    (d / "real.toml").write_text("old\n")
+    (d / "link").symlink_to(d / "real.toml")
+    (d / "dangling").symlink_to(d / "missing")
+    ro = d / "ro.toml"
+    ro.write_text("old\n")
+    ro.chmod(0o444)
+    path = target if target.startswith("/") or target == "" else str(d / target)
+    args = {"solve": ["solve", "--dof", "2", "--tendons", "5", "--time-limit", "5", "--quiet", "-o", path],
+            "plot": ["plot", "problems/fig2.toml", "--kind", "vectors", "-o", path],
+            "export": ["export", "problems/fig2.toml", "--tendon-model", "fixed", "--mjcf", path]}[command]
+    r = synth(*args, category=f"{command} output")
+    assert_clean(r, ok_codes=(0, 1, 2))
+    assert (d / "real.toml").exists() and (d / "link").is_symlink()      # written through, never replaced
+    if r.returncode != 0:
+        assert (d / "real.toml").read_text() == "old\n"      # a failed run damages nothing
+    leftovers = [q.name for q in d.iterdir() if q.name.endswith(".tmp")]
+    assert not leftovers
