@@ -114,7 +114,7 @@ def _apply_mask(X: np.ndarray, mask: np.ndarray | None) -> np.ndarray:
 def sylvester(order: int) -> np.ndarray:
     """The Sylvester–Hadamard matrix of ``order`` (a power of two), entries ±1.
 
-    >>> H = sylvester(4); (H @ H.T == 4 * np.eye(4)).all()
+    >>> H = sylvester(4); bool((H @ H.T == 4 * np.eye(4)).all())
     True
     """
     if order < 1 or order & (order - 1):
