@@ -3,10 +3,16 @@ from __future__ import annotations
 
 import sys
 
-from synth.cli.common import add_design_args, design_from_args, finite_float, print_json
+from synth.cli.common import (
+    add_design_args,
+    check_output_arg,
+    design_from_args,
+    finite_float,
+    print_json,
+)
 from synth.errors import InputError
-from synth.problem.design import Limits
-from synth.report.mjcf import TENDON_MODELS, ChainGeometry, default_scale, write_mjcf
+from synth.problem.design import Limits, atomic_write_text
+from synth.report.mjcf import TENDON_MODELS, ChainGeometry, default_scale, to_mjcf
 
 
 def register(sub) -> None:
@@ -51,17 +57,24 @@ def run(args) -> int:
     if args.scale is not None and not pulley:
         raise InputError("--scale: only the pulley model has pulleys; drop --scale or use --tendon-model pulley")
     scale = (default_scale(d, geo) if args.scale is None else args.scale) if pulley else None
-    path = write_mjcf(d, args.mjcf, limits=lim, geometry=geo, tendon_model=args.tendon_model, scale=scale)
+    check_output_arg(args.mjcf, "--mjcf", "MJCF file")
+    text = to_mjcf(d, limits=lim, geometry=geo, tendon_model=args.tendon_model, scale=scale)
     loaded = None
     try:  # mujoco is optional (a test extra): check the file loads when it is there
         import mujoco
     except ImportError:
         mujoco = None
-    if mujoco is not None:
+    models = []
+
+    def loads(tmp):  # runs on the complete temp file: a model MuJoCo rejects never replaces the old file
         try:
-            model = mujoco.MjModel.from_xml_path(str(path))
-        except ValueError as e:  # pragma: no cover - would be a bug in to_mjcf
-            raise InputError(f"{path}: MuJoCo rejects the exported model ({e})") from None
+            models.append(mujoco.MjModel.from_xml_path(str(tmp)))
+        except ValueError as e:
+            raise InputError(f"{args.mjcf}: MuJoCo rejects the exported model ({e}); nothing was written") from None
+
+    path = atomic_write_text(args.mjcf, text, "MJCF file", check=loads if mujoco is not None else None)
+    if models:
+        model = models[0]
         loaded = f"MuJoCo {mujoco.__version__} loads it: nq={model.nq}, ntendon={model.ntendon}, nu={model.nu}"
     info = {"mjcf": str(path), "joints": d.dof, "tendons": d.tendons, "tension_min": lim.tension_min,
             "tension_max": lim.tension_max, "link_length": geo.link_length, "link_mass": geo.link_mass,
@@ -119,7 +132,11 @@ def run_buildable(args, r, spec, rerun, say) -> int:
     from synth.pipeline.solve import solve_text
     from synth.problem.design import Design, write_design
     from synth.realise.discrete import discrete_text, discretise
-    from synth.verify.tolerance import TOLERANCE_ATTEMPTS, radius_tolerance, tolerance_text
+    from synth.verify.tolerance import (
+        TOLERANCE_ATTEMPTS,
+        radius_tolerance,
+        tolerance_text,
+    )
 
     t0 = _time.monotonic()
     cat = _catalogue(args, spec)        # validated before any long work would be wasted
