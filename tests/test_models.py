@@ -560,3 +560,13 @@ def test_force_sign_rules(act, expect, tmp_path):
         mujoco.mj_forward(m, d)
         f = d.actuator_force[0]
         assert f * expect >= -1e-12
+
+
+def test_posture_in_degrees(tmp_path):
+    r = check_model(FINGER, posture="mcp=30deg,pip=0.2")
+    assert r.posture["mcp"] == pytest.approx(np.pi / 6) and r.posture["pip"] == 0.2
+    assert np.array_equal(r.matrix, check_model(FINGER, posture=f"mcp={np.pi / 6!r},pip=0.2").matrix)
+    p = tmp_path / "two.xml"
+    p.write_text(TWO_JOINTS_ONE_PULL)
+    with pytest.raises(InputError, match="slide joint; give its value in metres"):
+        check_model(p, posture="s=3deg")

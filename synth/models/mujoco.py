@@ -238,12 +238,14 @@ class TendonModel:
             q = np.array(m.key_qpos[names.index(keyframe)], dtype=float)
         for name, v in (values or {}).items():
             j = self.joints[self.joint_index(name, "--posture")]
+            if j.kind == "slide" and name in getattr(values, "degrees", ()):
+                raise InputError(f"--posture: {name} is a slide joint; give its value in metres, not degrees")
             if not math.isfinite(v):
                 raise InputError(f"--posture: {name} = {v}; give a finite number ({j.unit})")
             lo, hi = j.range
             if j.limited and not (lo - RANGE_SLACK <= v <= hi + RANGE_SLACK):
                 raise InputError(f"--posture: {name} = {v:g} {j.unit} is outside its range "
-                                 f"[{lo:.6g}, {hi:.6g}] {j.unit} (MuJoCo units: radians for hinges)")
+                                 f"[{lo:.6g}, {hi:.6g}] {j.unit} (radians for hinges, or write e.g. 30deg)")
             q[j.qpos] = v
         return q
 
@@ -530,21 +532,35 @@ def read_model(path_or_model, data=None, name: str = "") -> TendonModel:
     return TendonModel(where, model, data, tuple(joints), tuple(elements), tuple(left), tuple(other))
 
 
+class Posture(dict):
+    """Joint name → value in MuJoCo units; ``degrees`` names the values that were typed in degrees."""
+
+    degrees: frozenset = frozenset()
+
+
 def parse_posture(text: str | None) -> dict[str, float]:
-    """``"a=0.3, b=-1"`` → {"a": 0.3, "b": -1.0}; one-line errors.
+    """``"a=0.3, b=-1"`` → {"a": 0.3, "b": -1.0}; ``deg`` (or ``°``) after a hinge's value converts it.
 
     >>> parse_posture("mcp=0.5, pip = -0.25")
     {'mcp': 0.5, 'pip': -0.25}
+    >>> parse_posture("mcp=90deg")["mcp"] == math.pi / 2
+    True
     """
     if text is None:
         return {}
-    out: dict[str, float] = {}
+    out = Posture()
+    deg = set()
     for part in [p for p in text.split(",") if p.strip()]:
         if "=" not in part:
             raise InputError(f"--posture: {part.strip()!r} is not name=value; e.g. --posture \"mcp=0.5,pip=0.2\"")
         k, v = (s.strip() for s in part.split("=", 1))
+        unit = 1.0
+        for suf in ("deg", "°"):
+            if v.lower().endswith(suf):
+                v, unit = v[: -len(suf)].strip(), math.pi / 180
+                deg.add(k)
         try:
-            x = float(v)
+            x = float(v) * unit
         except ValueError:
             raise InputError(f"--posture: {k} = {v!r} is not a number (MuJoCo units: radians or metres)") from None
         if not math.isfinite(x):
@@ -554,6 +570,7 @@ def parse_posture(text: str | None) -> dict[str, float]:
         out[k] = x
     if not out:
         raise InputError("--posture: empty; give name=value pairs, e.g. --posture \"mcp=0.5,pip=0.2\"")
+    out.degrees = frozenset(deg)
     return out
 
 
