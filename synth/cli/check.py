@@ -39,7 +39,7 @@ def register(sub) -> None:
                    help="exact (hyperplane test) | lp (LP/MILP with exact certificates, for sizes past the exact "
                         "test) | auto (exact when it fits; default)")
     g = p.add_argument_group("MuJoCo models (give MODEL.xml, .mjcf or .mjb in place of the design file)")
-    g.add_argument("--posture", help='joint values in MuJoCo units (radians, metres), e.g. "mcp=0.5,pip=0.3"; '
+    g.add_argument("--posture", help='joint values in MuJoCo units (radians, metres; or 30deg), e.g. "mcp=0.5,pip=30deg"; '
                                      "the rest from --keyframe or qpos0")
     g.add_argument("--keyframe", help="start from this keyframe's qpos (default qpos0)")
     g.add_argument("--joints", help="analyse a sub-chain: these joints (rows) and the tendons crossing them")
