@@ -247,3 +247,16 @@ def test_solve_past_the_classification_with_new_limits_agrees_with_check(tmp_pat
     # an independent exact re-derivation of the capacity with t_min = 0.1
     sq = exact_capacity_squared([list(r) for r in d.matrix], 1, Fraction(1, 10), Fraction(1))
     assert float(sq) == pytest.approx(js["fault_tolerant_capacity"] ** 2, rel=1e-10)
+
+
+def test_upper_bound_for_many_joints_uses_the_coordinate_directions(monkeypatch):
+    # the closed form past BOUND_MAX_JOINTS equals the LP bound restricted to ±e_i (checked where both run)
+    n, m, f = 3, 7, 1
+    monkeypatch.setattr(GS, "BOUND_MAX_JOINTS", 2)
+    b = capacity_upper_bound(n, m, f)
+    assert b == pytest.approx((1 - f / m) * m / 2)
+    monkeypatch.undo()
+    assert capacity_upper_bound(n, m, f) <= b          # the LP's weights can only do better
+    rng = np.random.default_rng(0)
+    for B in ST.alternating_starts(n, m, 5, rng):
+        assert capacity_profile(B, 0.0, 1.0, f).fault_tolerant_capacity <= capacity_upper_bound(n, m, f)

@@ -101,6 +101,9 @@ class GlobalSearchSettings:
 
 
 DEFAULT_SETTINGS = GlobalSearchSettings()
+#: Above this many joints the bound uses the coordinate directions only (the LP over all
+#: directions enumerates the 2^n vertices of a column's box).
+BOUND_MAX_JOINTS = 10
 
 
 @dataclass(frozen=True)
@@ -192,6 +195,11 @@ def capacity_upper_bound(n: int, m: int, faults: int, limits: Limits = Limits(),
     dt = float(limits.tension_max) - float(limits.tension_min)
     if faults >= m:
         return 0.0
+    if n > BOUND_MAX_JOINTS:
+        # the coordinate directions ±e_i with equal weights: max over a column's box vertices of
+        # Σ_i |v_i|/(2n) is R/(2n) per entry the mask leaves nonzero (no vertex enumeration)
+        free = m * n if mask is None else int((mask != "0").sum())
+        return (1.0 - faults / m) * dt * free * R / (2.0 * n) * (1.0 + 1e-12)
     dirs = [d for d in product((-1, 0, 1), repeat=n) if any(d)]
     dirs = [d for d in dirs if next(x for x in d if x) > 0]                 # one of ±u
     if n > 7:
