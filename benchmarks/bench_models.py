@@ -112,7 +112,7 @@ def main(argv=None) -> int:
     print(f"  {'method':<34} {'level':>5}  {'smallest fatal set':<22} {'ranges':>8} {'time s':>8}")
     fs = "{" + ",".join(names[j] for j in r.smallest_fatal) + "}"
     print(f"  {'synth LP/MILP (exact certificates)':<34} {r.fault_tolerance:>5}  {fs:<22} {'yes':>8} {t_lp:>8.2f}")
-    print(f"    parts: " + ", ".join(f"{k} {v:.2f}" for k, v in r.seconds.items() if k != "total")
+    print("    parts: " + ", ".join(f"{k} {v:.2f}" for k, v in r.seconds.items() if k != "total")
           + f"; lower side: {r.lower_bound}")
     fb = "{" + ",".join(names[j] for j in G) + "}"
     print(f"  {'one LP per failure set':<34} {lev:>5}  {fb:<22} {'':>8} {t_bl:>8.2f}  ({count} LPs)")
@@ -128,10 +128,10 @@ def main(argv=None) -> int:
     t = time.perf_counter()
     lev2, G2, count2 = baseline_level(R)
     t_r2 = time.perf_counter() - t
-    print(f"  random 23 x 39 (normal, rounded to 3 decimals, rows centred):")
+    print("  random 23 x 39 (normal, rounded to 3 decimals, rows centred):")
     fs = "{" + ",".join(str(j + 1) for j in rr.smallest_fatal) + "}"
     print(f"  {'synth LP/MILP (exact certificates)':<34} {rr.fault_tolerance:>5}  {fs:<22} {'yes':>8} {t_r:>8.2f}")
-    print(f"    parts: " + ", ".join(f"{k} {v:.2f}" for k, v in rr.seconds.items() if k != "total")
+    print("    parts: " + ", ".join(f"{k} {v:.2f}" for k, v in rr.seconds.items() if k != "total")
           + f"; lower side: {rr.lower_bound} ({rr.lower_sets} LPs)")
     fb = "{" + ",".join(str(j + 1) for j in G2) + "}"
     print(f"  {'one LP per failure set':<34} {lev2:>5}  {fb:<22} {'':>8} {t_r2:>8.2f}  ({count2} LPs)")

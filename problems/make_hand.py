@@ -47,7 +47,7 @@ class Chain:
         self.tendons: list[tuple[str, list[str]]] = []
 
     def body(self, name, parent, pos, joints, length, radius=0.007):
-        self.bodies[name] = dict(parent=parent, pos=pos, joints=joints, length=length, radius=radius)
+        self.bodies[name] = {"parent": parent, "pos": pos, "joints": joints, "length": length, "radius": radius}
         self.order.append(name)
         self.sites[name] = []
 
@@ -89,8 +89,8 @@ class Chain:
 def _xml(chain: Chain, model: str, actuators: list[str], comment: str, root_geom: str) -> str:
     lines = [f"<!-- {comment} -->", f'<mujoco model="{model}">',
              '  <compiler angle="radian"/>', '  <option timestep="0.002" gravity="0 0 0"/>',
-             '  <default><geom rgba="0.8 0.7 0.6 1" density="1000"/><site rgba="0.2 0.2 0.9 1"/>'
-             '<tendon width="0.0008" rgba="0.9 0.2 0.2 1"/></default>', "  <worldbody>",
+             ('  <default><geom rgba="0.8 0.7 0.6 1" density="1000"/><site rgba="0.2 0.2 0.9 1"/>'
+              '<tendon width="0.0008" rgba="0.9 0.2 0.2 1"/></default>'), "  <worldbody>",
              f"    {root_geom}"]
     lines += ["    " + s for s in chain.sites.get("world", [])]
     for c in chain.order:
@@ -110,7 +110,7 @@ def _xml(chain: Chain, model: str, actuators: list[str], comment: str, root_geom
 def finger() -> str:
     c = Chain()
     c.sites["world"] = []
-    c.bodies["world"] = dict(parent=None, pos=(0, 0, 0), joints=[], length=0.0)
+    c.bodies["world"] = {"parent": None, "pos": (0, 0, 0), "joints": [], "length": 0.0}
     rng = {"mcp": (-0.3, 1.0), "pip": (0.0, 1.2), "dip": (0.0, 1.0)}
     L = [0.045, 0.03, 0.025]
     names = ["mcp", "pip", "dip"]
@@ -139,7 +139,7 @@ def finger() -> str:
 def hand(lengthranges: dict[str, tuple[float, float]] | None = None) -> str:
     c = Chain()
     c.sites["world"] = []
-    c.bodies["world"] = dict(parent=None, pos=(0, 0, 0), joints=[], length=0.0)
+    c.bodies["world"] = {"parent": None, "pos": (0, 0, 0), "joints": [], "length": 0.0}
     r = 0.006
     c.body("palm", "world", (0, 0, 0), [("wrist_flex", "0 1 0", (-1.2, 1.2)), ("wrist_dev", "0 0 1", (-0.4, 0.6))],
            0.08, 0.012)
@@ -157,8 +157,8 @@ def hand(lengthranges: dict[str, tuple[float, float]] | None = None) -> str:
     c.body("thumb_prox", "thumb_meta", (0.04, 0, 0), [("thumb_mcp_abd", "0 0 1", (-0.3, 0.3)),
                                                       ("thumb_mcp_flex", "0 1 0", (-0.2, 1.0))], 0.03)
     c.body("thumb_dist", "thumb_prox", (0.03, 0, 0), [("thumb_ip", "0 1 0", (-0.3, 1.3))], 0.025)
-    forearm = lambda y, z: ("world", (-0.06, y, z))  # noqa: E731
-    palm = lambda y, z: ("palm", (0.03, y, z))  # noqa: E731
+    forearm = lambda y, z: ("world", (-0.06, y, z))
+    palm = lambda y, z: ("palm", (0.03, y, z))
     muscles = []
 
     def m(name, origin, crossings):
@@ -195,7 +195,7 @@ def hand(lengthranges: dict[str, tuple[float, float]] | None = None) -> str:
                                         ("little_mid", (0, 0.5 * r)), ("little_dist", (0, 0.4 * r))])
     acts = []
     for nm in muscles:
-        lr = "" if lengthranges is None else ' lengthrange="%.6g %.6g"' % lengthranges[nm]
+        lr = "" if lengthranges is None else ' lengthrange="{:.6g} {:.6g}"'.format(*lengthranges[nm])
         acts.append(f'<muscle name="{nm}" tendon="{nm}"{lr}/>')
     comment = ("hand-like model: 23 hinge joints (wrist 2, thumb 5, fingers 4 each), 39 muscles on spatial "
                "tendons through sites. Written by problems/make_hand.py.")

@@ -13,16 +13,16 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco")
 
-from synth import load_design  # noqa: E402
-from synth.analysis.analyse import analyse  # noqa: E402
-from synth.analysis.capacity import capacity_profile  # noqa: E402
-from synth.analysis.lp import lp_per_failure_set  # noqa: E402
-from synth.cli.main import main  # noqa: E402
-from synth.errors import InputError  # noqa: E402
-from synth.models import mujoco as M  # noqa: E402
-from synth.models.check import check_model  # noqa: E402
-from synth.models.workspace import analyse_batch, map_workspace  # noqa: E402
-from synth.verify.certificates import check_witness  # noqa: E402
+from synth import load_design
+from synth.analysis.analyse import analyse
+from synth.analysis.capacity import capacity_profile
+from synth.analysis.lp import lp_per_failure_set
+from synth.cli.main import main
+from synth.errors import InputError
+from synth.models import mujoco as M
+from synth.models.check import check_model
+from synth.models.workspace import analyse_batch, map_workspace
+from synth.verify.certificates import check_witness
 
 ROOT = Path(__file__).parent.parent
 FINGER = ROOT / "problems" / "finger_3joint.xml"
@@ -239,7 +239,7 @@ def test_hand_model_lp_method_and_its_certificates():
     assert a.controllable
     keep = [j for j in range(39) if j not in a.smallest_fatal]
     assert check_witness([[row[j] for j in keep] for row in Bx], list(a.fatal_witness))
-    level, G, _ = lp_per_failure_set(B, max_level=a.fault_tolerance + 1)
+    level, _, _ = lp_per_failure_set(B, max_level=a.fault_tolerance + 1)
     assert level == a.fault_tolerance
     # moment arms of the hand against finite differences at a bent posture
     q = tm.posture({"index_mcp": 0.6, "index_pip": 0.8, "thumb_cmc_flex": 0.3, "wrist_flex": -0.4})
@@ -470,7 +470,8 @@ def test_lp_workspace_postures_agree_with_one_lp_per_failure_set():
     from synth.models.workspace import lp_posture
     tm = M.read_model(HAND)
     rows = list(range(23))
-    Q, V, _ = __import__("synth.models.workspace", fromlist=["x"]).sample_postures(tm, rows, tm.posture(), samples=3)
+    from synth.models.workspace import sample_postures
+    Q, _, _ = sample_postures(tm, rows, tm.posture(), samples=3)
     Bs = tm.structure_matrices(np.vstack([tm.posture()[None], Q]))
     for B in Bs:
         level, single = lp_posture(B, 0.0, 1.0)

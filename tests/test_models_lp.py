@@ -76,7 +76,7 @@ def test_lp_level_matches_one_lp_per_failure_set_beyond_the_exact_sizes(seed):
     rng = np.random.default_rng(seed)
     A = rng.normal(size=(9, 16))
     B = np.round(A - A.mean(axis=1, keepdims=True), 3)
-    level, G, _ = lp_per_failure_set(B)
+    level, _, _ = lp_per_failure_set(B)
     for climb in (0, 1000):
         r = analyse_lp(B, ranges=False, climb=climb)
         assert r.fault_tolerance == level

@@ -69,7 +69,11 @@ from synth.errors import InputError, SolverError
 from synth.problem.design import Design, Limits, as_exact_matrix
 from synth.signs import exact as X
 from synth.tolerances import LP_TOL
-from synth.verify.certificates import check_positive_null_vector, check_witness, positive_null_vector
+from synth.verify.certificates import (
+    check_positive_null_vector,
+    check_witness,
+    positive_null_vector,
+)
 
 #: Lower side proved by LPs when at most this many failure sets of size |F| − 1 exist
 #: (about 1–2 ms each with HiGHS on these sizes: 10⁵ is a couple of minutes at worst).
@@ -149,7 +153,7 @@ class _LP:
         for k, v in (options or {}).items():
             self.h.setOptionValue(k, v)
         inf = highspy.kHighsInf
-        fix = lambda v: np.clip(v, -inf, inf).astype(float)  # noqa: E731  (±inf → HiGHS's infinity)
+        fix = lambda v: np.clip(v, -inf, inf).astype(float)
         A = sp.csc_matrix(np.asarray(A, dtype=float))
         lp = highspy.HighsLp()
         lp.num_col_, lp.num_row_ = A.shape[1], A.shape[0]
@@ -300,8 +304,8 @@ class LPAnalysis:
     lower_unproved: int = 0          # sets of size |F| − 1 decided by the float LP only
 
     def to_json(self) -> dict[str, Any]:
-        one = lambda S: [i + 1 for i in S]  # noqa: E731
-        fx = lambda v: None if v is None else [X.fmt(q) for q in v]  # noqa: E731
+        one = lambda S: [i + 1 for i in S]
+        fx = lambda v: None if v is None else [X.fmt(q) for q in v]
         return {
             "method": "lp",
             "dof": self.dof, "tendons": self.tendons, "rank": self.rank,
@@ -400,7 +404,7 @@ def _milp_fatal(Bf: np.ndarray, time_limit: float, at_least: int = 1,
              np.concatenate([np.ones(n), np.ones(m), M]), lo, hi, integ,
              {"time_limit": float(time_limit), "mip_rel_gap": 0.0,
               "mip_feasibility_tolerance": MILP_FEAS_TOL})
-    status, x = lp.solve()
+    _, x = lp.solve()
     if x is None:
         return None
     return [j for j in range(m) if x[n + j] > 0.5], x[:n]
@@ -493,7 +497,7 @@ class _ExactSurvivors:
 
 def _lp_controllable(Bf: np.ndarray, keep: list[int]) -> bool:
     """Float LP: the kept columns have ξ ≥ 1 with Σ ξ_j b_j = 0 (and float rank n)."""
-    n, m = Bf.shape
+    m = Bf.shape[1]
     return _Survivors(Bf).controllable([j for j in range(m) if j not in set(keep)])
 
 
@@ -569,7 +573,7 @@ def joint_ranges(Bf: np.ndarray, t_min: float, t_max: float, failures: bool = Tr
             c[-1] = -sgn
             lp.cost(c)
 
-            def run():
+            def run(lp=lp):
                 status, x = lp.solve()
                 if status == "optimal":
                     return float(x[-1]), x[:m]

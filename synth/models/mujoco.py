@@ -440,7 +440,7 @@ def load_model_file(path: str | Path):
         return mj.MjModel.from_xml_path(str(p))
     except InputError:
         raise
-    except Exception as e:   # mujoco raises ValueError (XML, compile) and others for broken files
+    except Exception as e:  # noqa: BLE001  mujoco raises ValueError (XML, compile) and others for broken files
         msg = re.sub(r"\s+", " ", str(e)).strip() or type(e).__name__
         raise InputError(f"{p}: MuJoCo cannot load this model ({msg[:300]})") from None
 

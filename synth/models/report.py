@@ -31,7 +31,7 @@ def lp_text(r, joint_names, tendon_names) -> list[str]:
     """Rows of the LP method's report."""
     from synth.report.text import _plural
     L = []
-    row = lambda k, v: L.append(f"  {k:<16} {v}")  # noqa: E731
+    row = lambda k, v: L.append(f"  {k:<16} {v}")
     n = r.dof
     if not r.controllable:
         row("verdict", "NOT controllable")
@@ -81,7 +81,7 @@ def model_text(mc) -> str:
     from synth.report.text import check_text
     tm = mc.model
     L = [f"{tm.path}: {len(mc.rows)} joints, {len(mc.cols)} pulling elements"]
-    row = lambda k, v: L.append(f"  {k:<16} {v}")  # noqa: E731
+    row = lambda k, v: L.append(f"  {k:<16} {v}")
     _wrap(L, "joints", list(mc.joint_names))
     _wrap(L, "tendons", [f"{e.name}" + (f" ({e.kind} on {e.tendon_name})" if e.tendon_name != e.name else
                                         f" ({e.kind})") for e in (tm.elements[j] for j in mc.cols)])
@@ -119,7 +119,7 @@ def workspace_text(ws) -> list[str]:
     L = [""]
     done = "" if ws.complete else f"  INCOMPLETE: stopped at the time limit after {ws.count} of {ws.requested}"
     L.append(f"workspace: {ws.count} postures over {', '.join(ws.sampled_joints)} ({ws.sampler}){done}")
-    row = lambda k, v: L.append(f"  {k:<16} {v}")  # noqa: E731
+    row = lambda k, v: L.append(f"  {k:<16} {v}")
     if not ws.count:
         row("", "no posture analysed")
         return L

@@ -344,7 +344,7 @@ def lp_posture(B: np.ndarray, t_min: float, t_max: float) -> tuple[int, np.ndarr
     """Level and single fatal tendons of one matrix by the LP method, every flag proved exactly."""
     from synth.analysis.lp import _exact_fatal, _ExactSurvivors, _Survivors, analyse_lp
     from synth.problem.design import Design, Limits
-    n, m = B.shape
+    m = B.shape[1]
     d = Design(matrix=as_exact_matrix(B), limits=Limits(tension_min=t_min, tension_max=t_max))
     r = analyse_lp(d, ranges=False)
     single = np.zeros(m, dtype=bool)

@@ -20,7 +20,9 @@ def plot_workspace(ws, path: str, dpi: int = 130, check=None) -> WorkspacePlot:
     ``ws`` is a :class:`synth.models.workspace.Workspace` sampled on a K × K grid over two joints.
     """
     from matplotlib.colors import BoundaryNorm, ListedColormap
-    from matplotlib.figure import Figure      # no pyplot: a notebook's inline backend is left alone
+    from matplotlib.figure import (
+        Figure,  # no pyplot: a notebook's inline backend is left alone
+    )
 
     from synth.problem.design import atomic_write_bytes
 
