@@ -49,5 +49,6 @@ nav:
       - Python API: manual/python-api.md
       - How results are verified: manual/verification.md
       - What synth found beyond the paper: manual/findings.md
+  - Architecture: architecture.md
   - Dependencies: dependencies.md
   - API reference: reference.md

@@ -198,37 +198,45 @@ def test_cli_routing_mask_may_start_with_minus(capsys):
     assert js["verified"] and js["routing"] == mask
 
 
-def test_exact_criterion_does_not_depend_on_the_class_representatives(monkeypatch):
+def test_exact_criterion_does_not_depend_on_the_class_representatives():
     """Renumbering tendons and negating a row preserve every limit, so the capacity of a class does
     not depend on which member of it the search returns; the screening's short runs still do (a
     class can be ranked below its true place, or end in a second local optimum), so this checks
-    the chosen design stays within 2 % of the reference for relabelled representatives."""
-    from dataclasses import replace
+    the chosen design stays within 2 % of the reference for relabelled representatives. The
+    relabelled classes go through solve's own realisation and verification steps."""
+    import time
 
     import numpy as np
 
-    import synth.pipeline.solve as solve_module
-    import synth.search.enumerate as search
+    from synth.pipeline.solve import Plan, Run, normalise_sign, realise_classes, verified_result
+    from synth.problem.spec import ProblemSpec
+    from synth.search import enumerate_patterns
+    from synth.settings import SolveSettings
     from synth.signs.combinatorics import minor_index
     from synth.signs.symmetry import act
 
     n, m = 3, 7
-    ps = search.enumerate_patterns(n, m, 1, criterion="exact")
+    ps = enumerate_patterns(n, m, 1, criterion="exact")
     sets = [tuple(S) for S in minor_index(n, m).sets.tolist()]
 
     def relabel(p, perm, sign):
         y = act(n, m, perm, np.array([p[S] for S in sets], dtype=np.int8), sign)
         return {S: int(v) for S, v in zip(sets, y)}
 
-    ref = solve(n, m, criterion="exact", seed=0).fault_tolerant_capacity
+    def solve_classes(reps):
+        st = SolveSettings()
+        run = Run(ProblemSpec(n, m, seed=0), st, "exact", st.default_starts(n, m), time.monotonic(), lambda s: None)
+        plan = Plan("patterns", [normalise_sign(p) for p in reps], "relabelled classes")
+        return verified_result(run, plan, realise_classes(run, plan))
+
+    ref = solve_classes(ps.representatives)
+    independently_checked(ref, 1)
     rng = np.random.default_rng(3)
     for _ in range(2):
         reps = [relabel(p, rng.permutation(m).tolist(), int(rng.choice([-1, 1]))) for p in ps.representatives]
-        monkeypatch.setattr(solve_module, "enumerate_patterns",
-                            lambda *a, _r=reps, **k: replace(ps, representatives=_r))
-        r = solve(n, m, criterion="exact", seed=0)
+        r = solve_classes(reps)
         independently_checked(r, 1)
-        assert r.fault_tolerant_capacity == pytest.approx(ref, rel=2e-2)
+        assert r.fault_tolerant_capacity == pytest.approx(ref.fault_tolerant_capacity, rel=2e-2)
 
 
 def test_entries_at_the_radius_limit_are_exact_and_long_entries_are_marked():

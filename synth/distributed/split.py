@@ -108,7 +108,7 @@ def parse_signs(text: str, size: int) -> np.ndarray:
 
 def _chirotope_classes(n: int, j: int) -> list[np.ndarray]:
     """Canonical forms of the uniform rank-n chirotopes on j elements (no fault condition)."""
-    from synth.search.enumerate import add_symmetry_breaking, encode_exact, make_backend
+    from synth.search import add_symmetry_breaking, encode_exact, make_backend
     from synth.signs.symmetry import symmetry_group
     if j == n:
         return [np.ones(1, dtype=np.int8)]
@@ -263,7 +263,7 @@ def classify_prefix(n: int, m: int, faults: int, prefix: str, backend: str = "sa
     """
     import socket
 
-    from synth.search.enumerate import OrbitAnalyser, add_symmetry_breaking, encode_exact, make_backend
+    from synth.search import OrbitAnalyser, add_symmetry_breaking, encode_exact, make_backend
     from synth.settings import SearchSettings
     from synth.signs.symmetry import symmetry_group
     t0 = time.monotonic()
@@ -353,7 +353,7 @@ def plan(n: int, m: int, faults: int, bits: int | None = None) -> SplitPlan:
     starting with it (one SAT call under assumptions each): the canonical form of a class owned by
     the prefix would be such a pattern, so a dropped prefix owns nothing.
     """
-    from synth.search.enumerate import add_symmetry_breaking, encode_exact, make_backend
+    from synth.search import add_symmetry_breaking, encode_exact, make_backend
     k = choose_bits(n, m) if bits is None else bits
     cands = candidate_prefixes(n, m, k)
     enc = encode_exact(n, m, faults)

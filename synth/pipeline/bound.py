@@ -17,7 +17,7 @@ import numpy as np
 from synth.errors import InputError
 from synth.problem.spec import ProblemSpec, as_problem, check_choice
 from synth.realise import realise
-from synth.search.enumerate import BACKENDS, encode_exact, make_backend
+from synth.search import BACKENDS, encode_exact, make_backend
 from synth.settings import BoundSettings
 from synth.signs.chirotope import fault_tolerance_from_signs
 from synth.signs.combinatorics import label, minor_index

@@ -148,7 +148,7 @@ class SolveResult:
         }
 
 
-def _normalise_sign(p: dict) -> dict:
+def normalise_sign(p: dict) -> dict:
     """Global sign so that the first minor is +: the same class (negate one row of B)."""
     first = min(p)
     return p if p[first] > 0 else {S: -s for S, s in p.items()}
@@ -291,7 +291,7 @@ def find_candidates(run: Run, given: dict | None) -> Plan:
     dropped = f", the paper's disregarded minors {' '.join('D' + d for d in drop)} dropped" if drop else ""
     note = (f"{criterion} criterion{dropped}: {ps.count} labelled pattern(s) in {ps.classes} class(es)"
             + ("" if ps.complete else " found before the search stopped (incomplete)"))
-    reps = [_normalise_sign(dict(p)) for p in ps.representatives]
+    reps = [normalise_sign(dict(p)) for p in ps.representatives]
     if not reps and ps.complete:
         if criterion == "paper":
             msg = (f"the paper's criterion accepts no sign pattern for {n} joints, {m} tendons, "

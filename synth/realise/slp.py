@@ -64,9 +64,8 @@ def feasibility(x: np.ndarray, rows: Callable, bounds: Bounds, cap: float, *, lp
         if sol is None:
             rho *= tr.shrink_fail
             continue
-        d, val = sol
-        pred = val - f
-        if pred <= PRED_TOL * max(1.0, abs(f)):
+        d, pred, real = _gain(sol, f)
+        if not real:
             break
         xn = np.clip(x + d, bounds.lo, bounds.hi)
         vn, gn = rows(xn)
@@ -77,6 +76,13 @@ def feasibility(x: np.ndarray, rows: Callable, bounds: Bounds, cap: float, *, lp
             x, v, grad, f = xn, vn, gn, fn
         rho = next_radius(tr, rho, ratio, np.abs(d).max(), accepted)
     return x, float(v.min()), it
+
+
+def _gain(sol, f: float):
+    """(Δ, predicted gain, whether the gain is more than noise) of an LP answer ``sol`` = (Δ, value)."""
+    d, val = sol
+    pred = val - f
+    return d, pred, pred > PRED_TOL * max(1.0, abs(f))
 
 
 def lowest(vals: np.ndarray, k: int) -> np.ndarray:
@@ -145,9 +151,8 @@ def slp(x: np.ndarray, obj: Callable, con: Callable | None, bounds: Bounds, *, l
         if sol is None:
             rho *= tr.shrink_fail
             continue
-        d, t = sol
-        pred = t - f
-        if pred <= PRED_TOL * max(1.0, abs(f)):
+        d, pred, real = _gain(sol, f)
+        if not real:
             rho *= tr.shrink_fail
             if np.abs(d).max() < tr.interior * rho:   # interior optimum of the model: converged
                 break

@@ -1,7 +1,22 @@
 """Stage 3 — search: SAT/SMT enumeration of sign patterns, with symmetry reduction.
 
-:func:`enumerate_patterns` (:mod:`~synth.search.enumerate`); tuning: :class:`synth.settings.SearchSettings`.
+Modules: :mod:`~synth.search.encoding` (the criteria as clauses and cardinalities),
+:mod:`~synth.search.backends` (SAT and z3 solvers behind one interface),
+:mod:`~synth.search.enumerate` (:func:`enumerate_patterns`: counts, classes, representatives;
+the paper's criterion against the exact one). Tuning: :class:`synth.settings.SearchSettings`.
 """
-from synth.search.enumerate import PatternSearch, compare_with_paper, encode, enumerate_patterns, find_pattern
+from synth.search.backends import BACKENDS, interrupt_searches, make_backend
+from synth.search.encoding import Encoding, add_symmetry_breaking, encode, encode_exact, encode_paper
+from synth.search.enumerate import (
+    OrbitAnalyser,
+    PatternSearch,
+    compare_with_paper,
+    enumerate_patterns,
+    exact_extension_exists,
+    find_pattern,
+    parse_drop,
+)
 
-__all__ = ["PatternSearch", "compare_with_paper", "encode", "enumerate_patterns", "find_pattern"]
+__all__ = ["BACKENDS", "Encoding", "OrbitAnalyser", "PatternSearch", "add_symmetry_breaking", "compare_with_paper",
+           "encode", "encode_exact", "encode_paper", "enumerate_patterns", "exact_extension_exists", "find_pattern",
+           "interrupt_searches", "make_backend", "parse_drop"]

@@ -1,40 +1,22 @@
-"""Search for minor-sign patterns: SAT (python-sat) and SMT (z3) backends.
+"""Enumerate minor-sign patterns: every pattern a criterion accepts, counted and classified.
 
-Variables: one Boolean v_S per minor S (true ⇔ D_S > 0; every minor is
-nonzero, so patterns are *uniform*). Two criteria:
+The constraints come from :mod:`synth.search.encoding`, the solvers from
+:mod:`synth.search.backends`. Enumeration. ``plain``: solve, block the projection of the model
+onto the sign variables, repeat — every labelled pattern once. ``orbits`` (exact criterion,
+default): the criterion is invariant under the group G = S_m × {±1} (tendon renumbering, global
+sign), so classes are enumerated instead. Lex-leader constraints (D_{1…n} > 0 and x ≤ gx,
+x ≤ −gx for every transposition and every product of two disjoint transpositions g, keys read in
+colex minor order) keep at least the smallest member of each orbit; when the solver returns a
+pattern, a pruned search over partial renumberings
+(:meth:`synth.signs.symmetry.SymmetryGroup.analyse`) finds its canonical form, its stabiliser
+and every image that satisfies the lex-leader constraints, and all of those are blocked, so each
+class costs one solver call. The labelled count is Σ |G| / |stabiliser|.
 
-``paper``
-    the generated rational-basis criterion of :mod:`synth.criteria`
-    (sufficient only), over the minors it involves; ``drop`` disregards
-    minors (columns of N containing them are removed — see
-    :func:`synth.criteria.restrict_paper_formula`).
-``exact``
-    uniform chirotope (three-term Grassmann–Plücker relations, one auxiliary
-    v_S ≡ v_T per product) and the hyperplane counts (cardinality
-    constraints: ≥ f+1 tendons strictly on each side of every hyperplane
-    spanned by n−1 tendons), over all C(m, n) minors.
-
-Enumeration. ``plain``: solve, block the projection of the model onto the
-sign variables, repeat — every labelled pattern once. ``orbits`` (exact
-criterion, default): the criterion is invariant under the group
-G = S_m × {±1} (tendon renumbering, global sign), so classes are
-enumerated instead. Lex-leader constraints (D_{1…n} > 0 and
-x ≤ gx, x ≤ −gx for every transposition and every product of two disjoint
-transpositions g, keys read in colex minor order) keep at least the smallest
-member of each orbit; when the solver returns a pattern, a pruned search over
-partial renumberings (:meth:`synth.symmetry.SymmetryGroup.analyse`) finds its
-canonical form, its stabiliser and every image that satisfies the
-lex-leader constraints, and all of those are blocked, so each class costs one
-solver call. The labelled count is Σ |G| / |stabiliser|.
-
-Both backends get the same generated constraints; the SAT backend encodes
-the cardinalities with :mod:`pysat.card` (sequential counters), z3 with its
-native pseudo-Boolean ``AtLeast``/``AtMost``.
+Also here: the paper's criterion against the exact one (:func:`compare_with_paper`).
 """
 from __future__ import annotations
 
 import sys
-import threading
 import time
 from dataclasses import dataclass, field
 from math import comb
@@ -45,7 +27,6 @@ import numpy as np
 from synth.criteria.generate import (
     paper_formula,
     paper_variables,
-    restrict_paper_formula,
 )
 from synth.errors import InputError, SolverError
 from synth.problem.spec import (
@@ -55,12 +36,13 @@ from synth.problem.spec import (
     check_sizes,
     check_whole,
 )
+from synth.search.backends import BACKENDS, Z3Backend, make_backend
+from synth.search.encoding import Encoding, encode, encode_exact, encode_paper
 from synth.settings import SearchSettings
 from synth.signs.chirotope import gp_relations, hyperplane_sides
 from synth.signs.combinatorics import label, minor_index, parse_label
 
 CRITERIA = ("paper", "exact")
-BACKENDS = ("auto", "z3", "sat")
 METHODS = ("auto", "plain", "orbits")
 
 
@@ -124,246 +106,7 @@ class PatternSearch:
 
 
 # ---------------------------------------------------------------------------
-# Generated constraints (backend independent)
-# ---------------------------------------------------------------------------
-
-@dataclass
-class Encoding:
-    """Clauses over integer literals (DIMACS style) plus cardinality constraints.
-
-    Variables 1..len(variables) are the signs (true ⇔ minor > 0); the rest
-    are auxiliary. ``cards``: (literals, lower, upper) meaning
-    lower ≤ #true ≤ upper.
-    """
-
-    variables: list
-    clauses: list = field(default_factory=list)
-    cards: list = field(default_factory=list)
-    top: int = 0
-
-    def new(self) -> int:
-        self.top += 1
-        return self.top
-
-    def var(self, S) -> int:
-        return self._pos[tuple(S)] + 1
-
-    def __post_init__(self):
-        self._pos = {tuple(v): i for i, v in enumerate(self.variables)}
-        self.top = len(self.variables)
-        self._eq: dict = {}
-
-    def equiv(self, a: int, b: int) -> int:
-        """Auxiliary literal q ⇔ (a ≡ b)."""
-        key = (min(a, b), max(a, b))
-        if key not in self._eq:
-            q = self.new()
-            self.clauses += [[-q, -a, b], [-q, a, -b], [q, a, b], [q, -a, -b]]
-            self._eq[key] = q
-        return self._eq[key]
-
-    def lex_leq(self, A: list[int], Bs: list[int]) -> None:
-        """A ≤lex B for sequences of literals that are true for a *negative* minor (bit 1)."""
-        e = None  # None: prefix certainly equal so far
-        for a, b in zip(A, Bs):
-            if a == b:
-                continue
-            if a == -b:          # differs for sure: need a = 0, b = 1, then strict
-                self.clauses.append([-a] if e is None else [-e, -a])
-                return
-            self.clauses.append([-a, b] if e is None else [-e, -a, b])
-            e2 = self.new()
-            pre = [] if e is None else [-e]
-            self.clauses += [pre + [a, b, e2], pre + [-a, -b, e2]]
-            e = e2
-
-
-def encode_paper(n: int, m: int, faults: int, drop=()) -> Encoding:
-    formula = paper_formula(n, m, faults)
-    if drop:
-        formula = restrict_paper_formula(formula, drop)
-    variables = [v for v in paper_variables(n, m, faults) if v not in set(drop)]
-    enc = Encoding(variables)
-    for fc in formula:
-        cs = []
-        for _, lits in fc.columns:
-            c = enc.new()
-            p = enc.var(fc.pivot)
-            for l in lits:
-                a = enc.var(l.minor)
-                if l.sign > 0:   # v_a ≡ v_p
-                    enc.clauses += [[-c, -p, a], [-c, p, -a]]
-                else:            # v_a ≡ ¬v_p
-                    enc.clauses += [[-c, -p, -a], [-c, p, a]]
-            cs.append(c)
-        enc.clauses.append(cs)   # empty clause when no column is left: unsatisfiable
-    return enc
-
-
-def encode_exact(n: int, m: int, faults: int) -> Encoding:
-    mi = minor_index(n, m)
-    enc = Encoding([tuple(S) for S in mi.sets.tolist()])
-    for r in gp_relations(n, m):
-        ts = []
-        for coef, S, T in r.terms:
-            q = enc.equiv(enc.var(S), enc.var(T))
-            ts.append(q if coef > 0 else -q)
-        enc.clauses.append([-t for t in ts])   # not all positive
-        enc.clauses.append(list(ts))           # not all negative
-    hs = hyperplane_sides(n, m)
-    for row in hs.sides:
-        lits = [(p + 1) if f > 0 else -(p + 1) for _, p, f in row]
-        enc.cards.append((lits, faults + 1, len(lits) - faults - 1))
-    return enc
-
-
-def add_symmetry_breaking(enc: Encoding, n: int, m: int) -> None:
-    """Lex-leader constraints matching :meth:`synth.symmetry.SymmetryGroup.analyse`.
-
-    Keys read the minors in colex order (:data:`SymmetryGroup.key_order`), so the
-    sequences compared here are the sign bits in that order.
-    """
-    from synth.signs.symmetry import action_tables, symmetry_group
-    N = len(enc.variables)
-    G = symmetry_group(n, m)
-    order = G.key_order.tolist()                  # key position → variable (lexicographic) position
-    bit = [-(i + 1) for i in range(N)]           # literal "minor i is negative"
-    enc.clauses.append([1])                       # D_{1…n} > 0 (x ≤ −x)
-    els = G.breakers                              # transpositions and double transpositions
-    src, sgn = action_tables(n, m, els) if len(els) else (np.zeros((0, N), int), np.zeros((0, N), int))
-    own = [bit[i] for i in order]
-    for k in range(len(els)):
-        img = [bit[src[k, i]] * int(sgn[k, i]) for i in order]     # bits of g·x, key order
-        enc.lex_leq(own, img)
-        enc.lex_leq(own, [-v for v in img])                        # bits of −g·x
-
-
-# ---------------------------------------------------------------------------
-# Backends
-# ---------------------------------------------------------------------------
-
-#: SAT solvers being used, so that Ctrl-C can interrupt one that is inside ``solve_limited``
-#: (there Python's own SIGINT handling waits until the solver returns); see
-#: :func:`interrupt_searches`.
-_ACTIVE_SAT: set = set()
-_ACTIVE_LOCK = threading.RLock()      # re-entrant: the SIGINT handler may run while it is held
-
-
-def interrupt_searches() -> bool:
-    """Interrupt every running SAT search (safe from another thread); True if there was one.
-
-    The interrupted search returns what it found so far, as on a time limit.
-    """
-    with _ACTIVE_LOCK:
-        for s in list(_ACTIVE_SAT):
-            s.interrupt()
-        return bool(_ACTIVE_SAT)
-
-
-class _SatBackend:
-    name = "sat"
-
-    def __init__(self, enc: Encoding, solver: str = "glucose4"):
-        from pysat.card import CardEnc, EncType
-        from pysat.solvers import Solver
-        self.nv = len(enc.variables)
-        self.s = Solver(name=solver)
-        with _ACTIVE_LOCK:
-            _ACTIVE_SAT.add(self.s)
-        top = enc.top
-        for c in enc.clauses:
-            self.s.add_clause(c)
-        for lits, lo, hi in enc.cards:
-            if lo > len(lits) or hi < 0 or lo > hi:
-                self.s.add_clause([])
-                continue
-            parts = ([(CardEnc.atleast, lo)] if lo > 0 else []) + ([(CardEnc.atmost, hi)] if hi < len(lits) else [])
-            for make, k in parts:      # one at a time: each needs fresh auxiliary ids above ``top``
-                cnf = make(lits, k, top_id=top, encoding=EncType.seqcounter)
-                top = max(top, cnf.nv)
-                for c in cnf.clauses:
-                    self.s.add_clause(c)
-
-    def solve(self, deadline: float | None):
-        timer = None
-        if deadline is not None:
-            left = deadline - time.monotonic()
-            if left <= 0:
-                return None
-            timer = threading.Timer(left, self.s.interrupt)
-            timer.start()
-            r = self.s.solve_limited(expect_interrupt=True)
-            timer.cancel()
-            self.s.clear_interrupt()
-        else:
-            r = self.s.solve()
-        if r is None:
-            return None
-        if r is False:
-            return False
-        model = self.s.get_model()
-        return np.array([1 if model[i] > 0 else -1 for i in range(self.nv)], dtype=np.int8)
-
-    def block(self, x: np.ndarray):
-        self.s.add_clause([-(i + 1) if x[i] > 0 else (i + 1) for i in range(self.nv)])
-
-    def close(self):
-        with _ACTIVE_LOCK:
-            _ACTIVE_SAT.discard(self.s)
-        self.s.delete()
-
-
-class _Z3Backend:
-    name = "z3"
-
-    def __init__(self, enc: Encoding):
-        import z3
-        self.z3 = z3
-        self.nv = len(enc.variables)
-        self.v = [None] + [z3.Bool(f"v{i}") for i in range(1, enc.top + 1)]
-        lit = lambda l: self.v[l] if l > 0 else z3.Not(self.v[-l])  # noqa: E731
-        self.lit = lit
-        self.s = z3.Solver()
-        for c in enc.clauses:
-            self.s.add(z3.Or([lit(l) for l in c]) if c else z3.BoolVal(False))
-        for lits, lo, hi in enc.cards:
-            zl = [lit(l) for l in lits]
-            if lo > 0:
-                self.s.add(z3.AtLeast(*zl, lo))
-            if hi < len(lits):
-                self.s.add(z3.AtMost(*zl, hi))
-
-    def solve(self, deadline: float | None):
-        z3 = self.z3
-        if deadline is not None:
-            left = deadline - time.monotonic()
-            if left <= 0:
-                return None
-            self.s.set("timeout", max(1, int(left * 1000)))
-        r = self.s.check()
-        if r == z3.unsat:
-            return False
-        if r != z3.sat:
-            return None
-        mdl = self.s.model()
-        return np.array([1 if z3.is_true(mdl.eval(self.v[i + 1], model_completion=True)) else -1
-                         for i in range(self.nv)], dtype=np.int8)
-
-    def block(self, x: np.ndarray):
-        z3 = self.z3
-        self.s.add(z3.Or([z3.Not(self.v[i + 1]) if x[i] > 0 else self.v[i + 1] for i in range(self.nv)]))
-
-    def close(self):
-        pass
-
-
-def make_backend(enc: Encoding, backend: str):
-    """The solver for ``backend`` (one of BACKENDS; ``"auto"`` is the SAT backend)."""
-    check_choice("backend", backend, BACKENDS)
-    return _Z3Backend(enc) if backend == "z3" else _SatBackend(enc)
-
-
-# ---------------------------------------------------------------------------
+# Validation# ---------------------------------------------------------------------------
 # Validation
 # ---------------------------------------------------------------------------
 
@@ -554,17 +297,6 @@ def _check_options(spec: ProblemSpec, criterion, drop, backend, limit, method, k
         raise InputError(f"method: orbit enumeration is tabulated for at most {MAX_TABULATED_TENDONS} tendons",
                          params=("method",))
     return drop, method, limit, keep
-
-
-def encode(spec: ProblemSpec, criterion: str, drop=(), method: str = "plain") -> Encoding:
-    """The constraints of ``criterion`` (with the lex-leader constraints for the orbit method)."""
-    n, m, faults = spec.n, spec.m, spec.faults
-    if criterion == "paper":
-        return encode_paper(n, m, faults, drop)
-    enc = encode_exact(n, m, faults)
-    if method == "orbits":
-        add_symmetry_breaking(enc, n, m)
-    return enc
 
 
 @dataclass
@@ -781,7 +513,7 @@ def paper_chirotope_not_tolerant(n: int, m: int, faults: int = 1, time_limit: fl
             q = enc.equiv(enc.var(S), enc.var(T))
             ts.append(q if coef > 0 else -q)
         enc.clauses += [[-t for t in ts], list(ts)]
-    be = _Z3Backend(enc)
+    be = Z3Backend(enc)
     bad = []
     for row in hyperplane_sides(n, m).sides:
         lits = [be.lit((p + 1) if f > 0 else -(p + 1)) for _, p, f in row]

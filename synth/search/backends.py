@@ -1,0 +1,141 @@
+"""Solver backends of the search: SAT (python-sat, Glucose 4) and SMT (z3), one interface.
+
+A backend is built from an :class:`synth.search.encoding.Encoding` and offers
+``solve(deadline)`` (a ±1 sign vector, ``False`` when there is none, ``None`` on the deadline),
+``block(x)`` (exclude that sign vector) and ``close()``. Both get the same generated constraints;
+the SAT backend encodes the cardinalities with :mod:`pysat.card` (sequential counters), z3 with
+its native pseudo-Boolean ``AtLeast``/``AtMost``. A new backend is a class of this shape, named
+in :func:`make_backend` and :data:`BACKENDS`.
+"""
+from __future__ import annotations
+
+import threading
+import time
+
+import numpy as np
+
+from synth.problem.spec import check_choice
+from synth.search.encoding import Encoding
+
+BACKENDS = ("auto", "z3", "sat")
+
+
+#: SAT solvers being used, so that Ctrl-C can interrupt one that is inside ``solve_limited``
+#: (there Python's own SIGINT handling waits until the solver returns); see
+#: :func:`interrupt_searches`.
+_ACTIVE_SAT: set = set()
+_ACTIVE_LOCK = threading.RLock()      # re-entrant: the SIGINT handler may run while it is held
+
+
+def interrupt_searches() -> bool:
+    """Interrupt every running SAT search (safe from another thread); True if there was one.
+
+    The interrupted search returns what it found so far, as on a time limit.
+    """
+    with _ACTIVE_LOCK:
+        for s in list(_ACTIVE_SAT):
+            s.interrupt()
+        return bool(_ACTIVE_SAT)
+
+
+class SatBackend:
+    name = "sat"
+
+    def __init__(self, enc: Encoding, solver: str = "glucose4"):
+        from pysat.card import CardEnc, EncType
+        from pysat.solvers import Solver
+        self.nv = len(enc.variables)
+        self.s = Solver(name=solver)
+        with _ACTIVE_LOCK:
+            _ACTIVE_SAT.add(self.s)
+        top = enc.top
+        for c in enc.clauses:
+            self.s.add_clause(c)
+        for lits, lo, hi in enc.cards:
+            if lo > len(lits) or hi < 0 or lo > hi:
+                self.s.add_clause([])
+                continue
+            parts = ([(CardEnc.atleast, lo)] if lo > 0 else []) + ([(CardEnc.atmost, hi)] if hi < len(lits) else [])
+            for make, k in parts:      # one at a time: each needs fresh auxiliary ids above ``top``
+                cnf = make(lits, k, top_id=top, encoding=EncType.seqcounter)
+                top = max(top, cnf.nv)
+                for c in cnf.clauses:
+                    self.s.add_clause(c)
+
+    def solve(self, deadline: float | None):
+        timer = None
+        if deadline is not None:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return None
+            timer = threading.Timer(left, self.s.interrupt)
+            timer.start()
+            r = self.s.solve_limited(expect_interrupt=True)
+            timer.cancel()
+            self.s.clear_interrupt()
+        else:
+            r = self.s.solve()
+        if r is None:
+            return None
+        if r is False:
+            return False
+        model = self.s.get_model()
+        return np.array([1 if model[i] > 0 else -1 for i in range(self.nv)], dtype=np.int8)
+
+    def block(self, x: np.ndarray):
+        self.s.add_clause([-(i + 1) if x[i] > 0 else (i + 1) for i in range(self.nv)])
+
+    def close(self):
+        with _ACTIVE_LOCK:
+            _ACTIVE_SAT.discard(self.s)
+        self.s.delete()
+
+
+class Z3Backend:
+    name = "z3"
+
+    def __init__(self, enc: Encoding):
+        import z3
+        self.z3 = z3
+        self.nv = len(enc.variables)
+        self.v = [None] + [z3.Bool(f"v{i}") for i in range(1, enc.top + 1)]
+        lit = lambda l: self.v[l] if l > 0 else z3.Not(self.v[-l])  # noqa: E731
+        self.lit = lit
+        self.s = z3.Solver()
+        for c in enc.clauses:
+            self.s.add(z3.Or([lit(l) for l in c]) if c else z3.BoolVal(False))
+        for lits, lo, hi in enc.cards:
+            zl = [lit(l) for l in lits]
+            if lo > 0:
+                self.s.add(z3.AtLeast(*zl, lo))
+            if hi < len(lits):
+                self.s.add(z3.AtMost(*zl, hi))
+
+    def solve(self, deadline: float | None):
+        z3 = self.z3
+        if deadline is not None:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return None
+            self.s.set("timeout", max(1, int(left * 1000)))
+        r = self.s.check()
+        if r == z3.unsat:
+            return False
+        if r != z3.sat:
+            return None
+        mdl = self.s.model()
+        return np.array([1 if z3.is_true(mdl.eval(self.v[i + 1], model_completion=True)) else -1
+                         for i in range(self.nv)], dtype=np.int8)
+
+    def block(self, x: np.ndarray):
+        z3 = self.z3
+        self.s.add(z3.Or([z3.Not(self.v[i + 1]) if x[i] > 0 else self.v[i + 1] for i in range(self.nv)]))
+
+    def close(self):
+        pass
+
+
+def make_backend(enc: Encoding, backend: str):
+    """The solver for ``backend`` (one of BACKENDS; ``"auto"`` is the SAT backend)."""
+    check_choice("backend", backend, BACKENDS)
+    return Z3Backend(enc) if backend == "z3" else SatBackend(enc)
