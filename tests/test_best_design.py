@@ -260,3 +260,26 @@ def test_upper_bound_for_many_joints_uses_the_coordinate_directions(monkeypatch)
     rng = np.random.default_rng(0)
     for B in ST.alternating_starts(n, m, 5, rng):
         assert capacity_profile(B, 0.0, 1.0, f).fault_tolerant_capacity <= capacity_upper_bound(n, m, f)
+
+
+def test_a_step_that_would_be_cut_is_not_started(monkeypatch):
+    """Guard: with less time left than the slowest polish took, the search stops (instead of
+    starting a step that the deadline would cut and discard). A fake clock makes it exact."""
+    class Clock:
+        t = 0.0
+
+        def monotonic(self):
+            return self.t
+    clock = Clock()
+    calls = []
+
+    def polish(spec, X0, rs=None):
+        calls.append(spec.time_limit)
+        clock.t += 10.0                     # every polish "takes" 10 s
+        return None
+    monkeypatch.setattr(GS, "time", clock)
+    monkeypatch.setattr(GS, "_polish", polish)
+    g = global_search(3, 8, faults=1, time_limit=25, settings=GlobalSearchSettings(structured_keep=3, random_starts=2,
+                                                                                    pool=16))
+    assert len(calls) == 2 and g.completed == 3 and all(s.completed for s in g.steps)
+    assert g.planned > g.completed

@@ -21,7 +21,8 @@ exact analysis below):
 
 **Determinism and "more time never gives a worse design".** The sequence depends only on
 (n, m, f, limits, mask, seed). A step either completes — then its result is a deterministic
-function of the seed — or is cut by the deadline, and then its result is discarded. The
+function of the seed — or is cut by the deadline, and then its result is discarded; a step
+that would likely be cut (less time left than the slowest polish so far took) is not started. The
 best design is the best exact result over the completed steps, ties kept by the earlier
 step, so a longer budget runs a superset (a longer prefix) of the same steps and can only
 return the same design or a better one.
@@ -78,6 +79,9 @@ class GlobalSearchSettings:
     quick_above: int = 3_000
     quick_iters: int = 60
     quick_polish_iters: int = 100
+    #: With a time limit, the refine is started only if at least this many times the slowest brief
+    #: polish is left (it runs up to ten times the iterations); any other step needs once that.
+    refine_factor: float = 5.0
 
     #: Float elements (matrices × hyperplanes × tendons) screened at most: the pool shrinks at
     #: large sizes so that the screening takes seconds ((7, 16): 8008 hyperplanes × 16 tendons).
@@ -348,6 +352,11 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
     planned = 1 + len(starts)
     for kind, source, X0, sc in starts:
         if time.monotonic() >= deadline or (settings.max_steps is not None and len(steps) >= settings.max_steps):
+            break
+        # a step that would likely be cut is not started (it would be discarded, and the realiser
+        # can overrun its limit): the slowest polish so far, times refine_factor for the refine
+        took = [x.seconds for x in steps[1:] if x.completed]
+        if took and deadline - time.monotonic() < max(took) * (settings.refine_factor if kind == "refine" else 1.0):
             break
         t1 = time.monotonic()
         if kind == "refine":
