@@ -17,8 +17,9 @@ catalogue ``--radii 0.5,1`` and the grid ``--grid 0.25``, one table side by side
 Every reported capacity is the exact-checked one (``capacity_profile`` with exact signs of the
 winner); "ok" means the winner is verified exactly to be f-fault tolerant.
 
-Run: ``.venv/bin/python benchmarks/bench_discrete.py`` (about 5-8 minutes; ``--quick`` for a
-short smoke run with a small DE budget).
+Run: ``.venv/bin/python benchmarks/bench_discrete.py`` (5-10 minutes on a loaded 2-core machine;
+``--full`` adds the sign-fixed exhaustive search at (3, 7) with radii, about 3 minutes more;
+``--quick`` for a short smoke run with a small DE budget).
 """
 from __future__ import annotations
 
@@ -46,7 +47,7 @@ from synth.realise.discrete import (
 
 CASES = [(2, 5, 1), (3, 7, 1), (4, 8, 1)]
 EXHAUSTIVE_CAP = 200_000
-EXHAUSTIVE_SIGNS_CAP = 2_100_000
+EXHAUSTIVE_SIGNS_CAP = 1_100_000      # --full: 2 100 000, adds (3, 7) radii (2^21 matrices, ~3 min)
 DE_POP, DE_ITERS = 15, 300
 
 
@@ -73,7 +74,10 @@ def run_de(n, m, f, cat, seed, pop, iters):
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="small DE budget (smoke run)")
+    ap.add_argument("--full", action="store_true", help="sign-fixed exhaustive search up to 2.1M matrices")
     args = ap.parse_args(argv)
+    signs_cap = 2_100_000 if args.full else EXHAUSTIVE_SIGNS_CAP
+    t_start = time.perf_counter()
     pop, iters = (8, 40) if args.quick else (DE_POP, DE_ITERS)
     tracemalloc.start()
     rows = []
@@ -97,7 +101,7 @@ def main(argv=None) -> int:
                 ex = exhaustive(n, m, f, cat)
                 t_ex = time.perf_counter() - t1
             exs, t_exs = None, None
-            if exhaustive_signs_size(r.matrix, cat) <= EXHAUSTIVE_SIGNS_CAP:
+            if exhaustive_signs_size(r.matrix, cat) <= signs_cap:
                 t1 = time.perf_counter()
                 exs = exhaustive_signs(r.matrix, f, cat)
                 t_exs = time.perf_counter() - t1
@@ -115,7 +119,7 @@ def main(argv=None) -> int:
             rows.append((d, ex, de, t_de, exs))
         print(f"{'':9} (continuous solve {t_solve:.1f} s, not counted in t synth)", flush=True)
     _, peak = tracemalloc.get_traced_memory()
-    print(f"\npeak traced memory {peak / 2**20:.1f} MiB; max RSS "
+    print(f"\nwhole run {time.perf_counter() - t_start:.0f} s; peak traced memory {peak / 2**20:.1f} MiB; max RSS "
           f"{resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
     wins = sum(d.fault_tolerant_capacity >= max(de.fault_tolerant_capacity,
                                                 ex.fault_tolerant_capacity if ex else -np.inf,

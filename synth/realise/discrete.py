@@ -77,7 +77,7 @@ ZERO = 1e-9
 #: the ascents alone already reach the best value found with 30 kicks; a few guard against a poor start.
 KICKS = 3
 #: Largest exhaustive search (multisets of columns) :func:`exhaustive` accepts.
-EXHAUSTIVE_MAX = 2_000_000
+EXHAUSTIVE_MAX = 2_200_000
 
 
 @dataclass(frozen=True)
