@@ -4,9 +4,10 @@ The strongest designs found by long global searches are not generic points of th
 |b_ij| ≤ r_max. At (4, 8, 1) the optimum (fault-tolerant capacity 1 with |b_ij| ≤ 1,
 tensions in [0, 1]) is a ±1 matrix — four non-constant rows of the Sylvester–Hadamard
 matrix of order 8 — whose rows sum to zero (ξ = (1, …, 1) is a positive null vector) and
-some of whose minors are zero; at (3, 7, 1) it is a cyclic design, its rows cyclic shifts
-of one another up to sign. This module generates such candidates, as float matrices in
-units of r_max (entries in [−1, 1]):
+some of whose minors are zero; at (3, 7, 1) the best design (0.9116) is mapped to itself by
+a cyclic permutation of the joints with sign changes combined with a renumbering of the
+tendons of order 3, (1 4 2)(3 7 5)(6). This module generates candidates of such kinds, as
+float matrices in units of r_max (entries in [−1, 1]):
 
 * :func:`hadamard_starts` — rows of a Sylvester–Hadamard matrix other than the constant
   one, the first m columns;
