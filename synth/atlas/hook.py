@@ -49,7 +49,8 @@ def is_full_pattern(p: dict, n: int, m: int) -> bool:
 
 def screen_candidates(candidates, n: int, m: int, *, radius_max: float = 1.0, deadline: float | None = None,
                       with_starts: bool = True, seed: int = 0) -> Screen:
-    """Decide the full uniform patterns among ``candidates`` quickly (others are kept untouched)."""
+    """Decide the full uniform patterns among ``candidates`` quickly (others are kept untouched, and so
+    are patterns that are not chirotopes: solve reports those itself)."""
     t0 = time.monotonic()
     sc = Screen()
     for i, p in enumerate(candidates):
@@ -58,6 +59,9 @@ def screen_candidates(candidates, n: int, m: int, *, radius_max: float = 1.0, de
             continue
         d: Decision = decide(p, n, m, time_limit=SOLVE_CLASS_TIME, deadline=deadline, seed=seed + i,
                              quick_tries=SOLVE_QUICK_TRIES, more_tries=SOLVE_MORE_TRIES, lp_realiser=False)
+        if d.gp_violation is not None:      # not a chirotope: solve's own checks report it
+            sc.kept.append(i)
+            continue
         sc.decisions[i] = d
         if d.status == CERTIFICATE:
             sc.refuted.append((i, d))
