@@ -121,6 +121,10 @@ def capacity_profile(Bf: np.ndarray, t_min: float, t_max: float, max_faults: int
     CapacityReport : ``capacity_radius`` (nothing broken), ``fault_tolerant_capacity`` and
         ``worst_failure``.
 
+    Raises
+    ------
+    InputError : limits that overflow the capacity (a radius beyond what a float holds).
+
     Examples
     --------
     >>> import numpy as np

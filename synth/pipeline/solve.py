@@ -35,7 +35,7 @@ from synth.problem.patterns import parse_pattern, pattern_arg
 from synth.problem.spec import ProblemSpec, as_problem, check_choice, check_whole
 from synth.realise import Realisation, feasible_starts, realise
 from synth.report.solve import SHOWN_DIGITS, short_entry, solve_text
-from synth.search.enumerate import enumerate_patterns
+from synth.search.enumerate import CRITERIA, enumerate_patterns
 from synth.settings import SolveSettings
 from synth.signs import exact as X
 from synth.signs.combinatorics import label
@@ -43,8 +43,6 @@ from synth.status import FIGURES_PRESENT, Status
 from synth.verify.checks import verify_fault_tolerance, verify_signs
 
 __all__ = ["ClassTried", "SolveResult", "parse_pattern", "solve", "solve_text", "SHOWN_DIGITS", "short_entry"]
-
-CRITERIA = ("paper", "exact")
 
 
 @dataclass(frozen=True)
@@ -191,8 +189,8 @@ def solve(problem: ProblemSpec | int, m: int | None = None, *, criterion: str = 
     Examples
     --------
     >>> r = solve(2, 5)
-    >>> r.status, r.verified, r.fault_tolerance >= 1
-    (<Status.SOLVED: 'solved'>, True, True)
+    >>> print(r.status, r.verified, r.fault_tolerance >= 1)
+    solved True True
     """
     t0 = time.monotonic()
     spec = as_problem(problem, m, faults=faults, margin=margin, radius_min=radius_min, radius_max=radius_max,

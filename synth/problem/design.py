@@ -184,6 +184,20 @@ def as_exact_matrix(B, where: str = "structure_matrix") -> tuple[tuple[Fraction,
 def parse_matrix(text: str) -> tuple[tuple[Fraction, ...], ...]:
     """Parse an inline matrix: rows separated by ``;``, entries by spaces or commas.
 
+    Parameters
+    ----------
+    text : e.g. ``"1 1 1.5; -1 1 1"``; entries are read exactly (decimals, ``"1/3"``).
+
+    Returns
+    -------
+    tuple of rows of Fractions.
+
+    Raises
+    ------
+    InputError : rows of different lengths, an entry that is not a finite number, an empty matrix.
+
+    Examples
+    --------
     >>> row0, row1 = parse_matrix("1 1 1.5; -1 1 1")
     >>> row0
     (Fraction(1, 1), Fraction(1, 1), Fraction(3, 2))
@@ -535,6 +549,10 @@ def write_design(d: Design, path: str | Path, comment: str = "") -> None:
     d : the design.
     path : the file to write.
     comment : lines written as ``#`` comments at the top.
+
+    Returns
+    -------
+    None : the file is written (or left as it was on an error).
 
     Raises
     ------

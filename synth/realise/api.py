@@ -76,8 +76,8 @@ def realise(pattern, problem: ProblemSpec | int, m: int | None = None, *, object
     --------
     >>> from synth.criteria.named import NAMED_PATTERNS
     >>> r = realise(NAMED_PATTERNS["(10)"][2], 2, 5, starts=2)
-    >>> r.status, r.verification.ok
-    (<Status.REALISED: 'realised'>, True)
+    >>> print(r.status, r.verification.ok)
+    realised True
     """
     t0 = time.monotonic()
     spec = as_problem(problem, m, **problem_fields)

@@ -222,6 +222,21 @@ def fault_tolerance_from_signs(signs: np.ndarray, n: int, m: int) -> int:
     B is k-fault tolerant iff rank B = n and every hyperplane spanned by n−1
     columns has at least k+1 columns strictly on each side.
 
+    Parameters
+    ----------
+    signs : the exact minor signs (lexicographic order, entries −1, 0, 1).
+    n, m : joints and tendons.
+
+    Returns
+    -------
+    int : the largest k such that B survives any k broken tendons; −1 when B is not controllable.
+
+    Raises
+    ------
+    Nothing on purpose: the signs are trusted (compute them with :func:`synth.compute_minors`).
+
+    Examples
+    --------
     >>> import numpy as np
     >>> fault_tolerance_from_signs(np.array([1, 0, -1, 1, 0, 1], dtype=np.int8), 2, 4)  # ±e1, ±e2
     0
@@ -302,9 +317,26 @@ def fatal_sets(signs: np.ndarray, n: int, m: int, all_minimal: bool = False,
     fatal sets are the minimal such one-side sets. By default all fatal sets
     of the smallest size (each is minimal; the size is the fault tolerance
     plus one). With ``all_minimal`` every inclusion-minimal one, in order of
-    size, at most ``limit`` of them. Returns ``(sets, complete)``; nothing is
-    returned when B itself is not controllable (the empty set is fatal).
+    size, at most ``limit`` of them.
 
+    Parameters
+    ----------
+    signs : the exact minor signs (lexicographic order, entries −1, 0, 1).
+    n, m : joints and tendons.
+    all_minimal : every inclusion-minimal fatal set instead of the smallest ones.
+    limit : at most this many sets.
+
+    Returns
+    -------
+    (sets, complete) : the fatal sets, and whether all of them are listed; no set when B
+        itself is not controllable (the empty set is fatal).
+
+    Raises
+    ------
+    Nothing on purpose: the signs are trusted (compute them with :func:`synth.compute_minors`).
+
+    Examples
+    --------
     >>> import numpy as np
     >>> fatal_sets(np.array([1, 0, -1, 1, 0, 1], dtype=np.int8), 2, 4)  # ±e1, ±e2
     ([(0,), (1,), (2,), (3,)], True)

@@ -136,6 +136,11 @@ def compute_minors(B: list[list[Fraction]], Bf: np.ndarray | None = None) -> Min
         a float determinant is trusted only far from zero, see :data:`synth.tolerances.SIGN_TRUST`;
         the rest are recomputed exactly).
 
+    Raises
+    ------
+    Nothing on purpose: ``B`` is trusted to be exact and rectangular (read it with
+    :func:`synth.parse_matrix` or :func:`synth.load_design`).
+
     Examples
     --------
     >>> from fractions import Fraction as F

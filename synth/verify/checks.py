@@ -136,6 +136,12 @@ def verify_fault_tolerance(B, claimed: int, fatal: list[tuple[int, ...]] | None 
     -------
     Verification : ``ok`` and the ``checked`` statements, or the ``problems`` found.
 
+    Raises
+    ------
+    ValueError : an entry that is not an exact number (read user matrices with
+        :func:`synth.parse_matrix` or :func:`synth.load_design`, which say what is wrong). A wrong
+        claim is never an error: it is a ``problem``.
+
     Examples
     --------
     >>> v = verify_fault_tolerance([["1/5", -1, -1, "1/2", 1], [-1, "-1/2", 1, 1, "-1/5"]], 1)
@@ -197,6 +203,10 @@ def verify_signs(B, pattern: dict[tuple[int, ...], int]) -> Verification:
     Returns
     -------
     Verification : ``ok`` when every sign matches (exact integer determinants).
+
+    Raises
+    ------
+    ValueError : an entry that is not an exact number.
 
     Examples
     --------
