@@ -337,7 +337,13 @@ def _scaled(solver, Bw: np.ndarray, tau: np.ndarray, lo: float, cap: float, beta
     units (tension limits up to 1e308, moment arms 1e-15 … 1e15).
     """
     with np.errstate(over="ignore", under="ignore"):
-        y = solver(Bw / beta, tau / beta / cap, lo / cap, 1.0)
+        t1 = tau / beta / cap
+        t2 = tau / cap / beta
+    ts = t1 if np.all(np.isfinite(t1)) else t2
+    if not np.all(np.isfinite(ts)):
+        return None                  # the torque is beyond any double at unit scale: hopeless, no solve
+    with np.errstate(over="ignore", under="ignore"):
+        y = solver(Bw / beta, ts, lo / cap, 1.0)
     if y is None:
         return None
     with np.errstate(over="ignore"):
@@ -450,7 +456,11 @@ def distribute(design_or_matrix, tau, broken: Sequence[int] = (), limits: Limits
     dirs = []
     try:
         with np.errstate(over="ignore", under="ignore"):
-            dirs.append(_separating_direction(Bw / beta, t / beta / hi, lo / hi, 1.0))
+            ts = t / beta / hi
+            if not np.all(np.isfinite(ts)):
+                ts = t / hi / beta
+        if np.all(np.isfinite(ts)):
+            dirs.append(_separating_direction(Bw / beta, ts, lo / hi, 1.0))
     except SolverError:
         pass
     for i in np.argsort(-np.abs(t)).tolist():      # a joint asked for more than every tendon can give

@@ -330,3 +330,32 @@ def check_pattern_arg(pattern: str, n: int, m: int, faults: int) -> None:
                     else f"only {level}-fault tolerant")
             raise InputError(f"--pattern: a matrix with these signs is {what}; --faults {faults} asks for "
                              f"{faults} (exact hyperplane counts of the pattern)")
+
+
+#: Random starts per pattern class a solve may be asked for (each is an LP sequence).
+MAX_STARTS = 10_000
+
+
+def guard_solve_values(spec, starts: int | None) -> None:
+    """Refuse, before any work, radii and margins no design can meet, and absurd start counts.
+
+    Moment arms are limited to 1e-15 … 1e15 (:data:`synth.problem.design.MAX_ENTRY`), so is
+    ``--radius-max``; no n×n minor of entries |b_ij| ≤ r exceeds (√n·r)ⁿ (Hadamard), so a
+    larger ``--margin`` is impossible.
+    """
+    from synth.problem.design import MAX_ENTRY, MIN_ENTRY
+
+    lim, n = spec.limits, spec.n
+    if not MIN_ENTRY <= lim.radius_max <= MAX_ENTRY:
+        raise InputError(f"--radius-max {lim.radius_max:g}: moment arms must lie between {MIN_ENTRY:g} and "
+                         f"{MAX_ENTRY:g} (change the length unit)")
+    if lim.radius_min and lim.radius_min < MIN_ENTRY:
+        raise InputError(f"--radius-min {lim.radius_min:g}: a nonzero moment arm is at least {MIN_ENTRY:g} "
+                         "(use 0 for no lower limit)")
+    if spec.margin is not None:
+        top = math.exp(n * (0.5 * math.log(n) + math.log(lim.radius_max)))
+        if spec.margin > top:
+            raise InputError(f"--margin {spec.margin:g}: no {n}×{n} minor of entries |b_ij| <= {lim.radius_max:g} "
+                             f"exceeds (√n·radius-max)^n = {top:.4g} (Hadamard's bound)")
+    if starts is not None and starts > MAX_STARTS:
+        raise InputError(f"--starts {starts}: at most {MAX_STARTS:,} random starts per pattern class")

@@ -126,7 +126,7 @@ def run(args) -> int:
         if args.criterion != "exact":
             raise InputError("--compare-paper: compares the exact criterion with the paper's; add --criterion exact")
         from synth.search.enumerate import compare_with_paper
-        cmp = compare_with_paper(n, m, f, exact=r)
+        cmp = compare_with_paper(n, m, f, exact=r, time_limit=spec.time_limit)
     if args.json:
         j = r.to_json()
         if cmp is not None:

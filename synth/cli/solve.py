@@ -10,6 +10,7 @@ from synth.cli.common import (
     check_pattern_arg,
     finite_float,
     guard_solve,
+    guard_solve_values,
     nonneg_int,
     print_json,
     time_limit_arg,
@@ -87,6 +88,7 @@ def run(args) -> int:
                        margin=args.margin, routing=args.routing, seed=args.seed,
                        time_limit=time_limit_of(args.time_limit))
     guard_solve(spec.n, spec.m, spec.faults)
+    guard_solve_values(spec, args.starts)
     check_output_arg(args.output, "-o", "design file")
     if args.pattern is not None:
         check_pattern_arg(args.pattern, spec.n, spec.m, spec.faults)

@@ -144,6 +144,12 @@ def _show(q: Fraction) -> str:
     return f"{sign}~1e{e:+d}"
 
 
+def _short(x, n: int = 40) -> str:
+    """repr of a value, cut to ``n`` characters (a nested list from a file can be huge)."""
+    r = repr(x)
+    return r if len(r) <= n else r[:n] + "…"
+
+
 def as_exact_matrix(B, where: str = "structure_matrix") -> tuple[tuple[Fraction, ...], ...]:
     """Validate and read a matrix exactly: rows of equal length, finite numbers."""
     if isinstance(B, np.ndarray):
@@ -164,7 +170,8 @@ def as_exact_matrix(B, where: str = "structure_matrix") -> tuple[tuple[Fraction,
                 out.append(to_fraction(x))
             except (TypeError, ValueError, ZeroDivisionError):
                 raise InputError(
-                    f"{where}: entry ({i + 1}, {j + 1}) is {x!r}; expected a number such as 1.5 or \"3/2\"") from None
+                    f"{where}: entry ({i + 1}, {j + 1}) is {_short(x)}; expected a number such as 1.5 or \"3/2\"") \
+                    from None
             if out[-1] and not (_MIN_Q <= abs(out[-1]) <= _MAX_Q):
                 raise InputError(f"{where}: entry ({i + 1}, {j + 1}) is {_show(out[-1])}; nonzero moment arms "
                                  f"must lie between {MIN_ENTRY:g} and {MAX_ENTRY:g} in size (change the length unit)")
