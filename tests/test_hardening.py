@@ -120,7 +120,7 @@ def test_verifier_rejects_underclaim_and_tampered_fatal_lists():
     bad = verify_fault_tolerance(FIG2, 1, fatal=[(0, 1)])
     assert not bad.ok and "leaves the manipulator controllable" in bad.problems[0]
     wrong_size = verify_fault_tolerance(FIG2, 1, fatal=[(0, 2, 3)])
-    assert not wrong_size.ok and "size" in wrong_size.problems[0]
+    assert not wrong_size.ok and "fatal set [1, 3, 4] does not have size 2" in wrong_size.problems[0]
 
 
 def test_verifier_level_minus_one_needs_a_witness_of_the_whole_matrix():
@@ -440,3 +440,31 @@ def test_entry_range_is_exact_and_huge_numbers_are_refused_quickly():
     for bad in ("1 1e-16 -1", "1 -1e309 1", "1 1e999999999 -1", "1 " + "9" * 5000 + " -1"):
         with pytest.raises(InputError):
             parse_matrix(bad)
+
+
+def test_residual_tolerance_is_relative_at_tiny_scales():
+    # the same relative error of 1e-7 must be refused when everything is a millionth as large
+    # (a tolerance with an absolute floor would accept it)
+    B = [[to_fraction(x) for x in r] for r in FIG2]
+    tau = [1e-7, -2e-7]
+    xi = distribute(FIG2, tau, limits=Limits(0.0, 1e-6)).tensions
+    assert produces(B, tau, xi, (), 0.0, 1e-6)[0]
+    bad = list(xi)
+    bad[0] *= 1 + 1e-7
+    assert not produces(B, tau, bad, (), 0.0, 1e-6)[0]
+
+
+def test_impossible_answers_keep_broken_tendons_at_zero():
+    r = distribute(FIG2, [10.0, 0.0], broken=[1, 3])
+    assert not r.feasible and r.tensions[1] == 0.0 and r.tensions[3] == 0.0
+    assert all(0.0 <= x <= 1.0 for x in r.tensions)
+
+
+@pytest.mark.parametrize("n", [11, 14, 20])
+def test_sign_threshold_is_highams_bound_for_large_n(n):
+    from synth.signs.minors import sign_threshold
+
+    eps = np.finfo(float).eps
+    gamma = n * eps / (1 - n * eps)
+    delta = gamma * n ** 1.5 * 2.0 ** (n - 1) + eps
+    assert sign_threshold(n) == pytest.approx(2 * ((1 + delta) ** n - 1), rel=1e-9)
