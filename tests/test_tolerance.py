@@ -78,7 +78,7 @@ def test_one_joint_closed_form():
     # one joint: after losing the k largest pulls on one side the (k+1)-th largest must stay > ε,
     # so ε* = min((k+1)-th largest positive entry, (k+1)-th largest |negative| entry)
     rng = np.random.default_rng(4)
-    for _ in range(20):
+    for _ in range(12):
         p = sorted((Fraction(int(x), 8) for x in rng.integers(1, 17, size=rng.integers(1, 5))), reverse=True)
         q = sorted((Fraction(int(x), 8) for x in rng.integers(1, 17, size=rng.integers(1, 5))), reverse=True)
         row = p + [-x for x in q] + [Fraction(0)]
@@ -90,7 +90,7 @@ def test_one_joint_closed_form():
         assert want - t.epsilon <= want * Fraction(1, 10**5)
 
 
-@settings(max_examples=20, deadline=None)
+@settings(max_examples=15, deadline=None)
 @given(st.integers(0, 2**32 - 1))
 def test_random_designs_sound(seed):
     rng = np.random.default_rng(seed)

@@ -72,6 +72,8 @@ MAX_CASES = 20_000
 #: step); refinement stops once hi − lo <= REL_GAP·hi or lo reaches the best upper bound found.
 ITERATIONS = 40
 REL_GAP = Fraction(1, 10**6)
+#: Recent mixtures of the same orthant tried on a new case before its LP.
+REUSE = 8
 
 
 @dataclass(frozen=True)
@@ -174,16 +176,20 @@ def radius_tolerance(B, tension_min: float = 0.0, tension_max: float = 1.0, leve
     S = np.array(supp, dtype=float)
     deadline = None if time_limit is None else t0 + time_limit
     # every (F, σ): a certified lower bound lo (exact r(λ)) and an upper bound hi with its witness
-    state = []
+    # mixtures λ found so far, per orthant: one often certifies another failure set's case at once
+    # (exactly, by r(λ)), so its LP is skipped when that already reaches the best upper bound
+    state, found, best_hi = [], {}, None
     for F in combinations(range(m), k):
         cols = [j for j in range(m) if j not in F]
         rows = [i for i in range(n) if any(supp[i][j] for j in cols)]
         for sigma in product((1, -1), repeat=n):
             _check_time(deadline, time_limit)
-            c = _Case(Bq, Bf, S, supp, F, cols, rows, sigma)
-            c.step(Fraction(0))
+            c = _Case(Bq, Bf, S, supp, F, cols, rows, sigma, found.setdefault(sigma, []))
+            if not (best_hi is not None and best_hi.hi is not None and c.reuse() >= best_hi.hi):
+                c.step(Fraction(0))
             state.append(c)
-    best_hi = min(state, key=lambda c: c.hi_key())
+            if best_hi is None or c.hi_key() < best_hi.hi_key():
+                best_hi = c
     for c in sorted(state, key=lambda c: c.lo):
         for _ in range(ITERATIONS):
             if c.hi is not None and c.hi - c.lo <= REL_GAP * c.hi:
@@ -215,11 +221,22 @@ def _check_time(deadline, time_limit):
 class _Case:
     """One failure set F and orthant σ: bounds lo ≤ ε*(F, σ) ≤ hi, both exact."""
 
-    def __init__(self, Bq, Bf, S, supp, F, cols, rows, sigma):
+    def __init__(self, Bq, Bf, S, supp, F, cols, rows, sigma, found):
         self.Bq, self.Bf, self.S, self.supp = Bq, Bf, S, supp
         self.F, self.cols, self.rows, self.sigma = F, cols, rows, sigma
         self.sg = np.array(sigma, dtype=float)[:, None]
         self.lo, self.hi, self.y, self.perturbed = Fraction(0), None, None, None
+        self.found = found                           # shared per orthant: {column: weight} mixtures
+
+    def reuse(self) -> Fraction:
+        """Raise lo by the exact r(λ) of recent mixtures of this orthant that avoid F."""
+        keep = set(self.cols)
+        for lam in self.found[-REUSE:]:
+            if set(lam) <= keep:
+                r = _ratio(self.Bq, self.supp, self.rows, self.cols, self.sigma,
+                           [lam.get(j, Fraction(0)) for j in self.cols])
+                self.lo = max(self.lo, r)
+        return self.lo
 
     def hi_key(self):
         return (self.hi is None, self.hi if self.hi is not None else 0)
@@ -235,6 +252,7 @@ class _Case:
             r = _ratio(self.Bq, self.supp, self.rows, self.cols, self.sigma, lam)
             if r > self.lo:
                 self.lo, moved = r, True
+                self.found.append({j: w for j, w in zip(self.cols, lam) if w})
         up = _upper(self.Bq, self.supp, self.F, self.sigma, sol[1])
         if up[0] is not None and (self.hi is None or up[0] < self.hi):
             self.hi, self.perturbed, self.y = up[0], up[1], up[2]
