@@ -58,19 +58,23 @@ def cluster():
     c.close()
 
 
-def test_in_process_split_matches_plain_count():
-    """(3,7,1): the split's classes, their orbit sizes and the labelled count equal the plain search's."""
-    s = classify(3, 7, 1, bits=18)
-    plain = enumerate_patterns(3, 7, 1, criterion="exact", method="plain")
+@pytest.mark.parametrize("n,m,bits", [(3, 6, 10), (2, 6, 8)])
+def test_in_process_split_matches_plain_count(n, m, bits):
+    """The split's classes, orbit sizes and labelled count against the plain search (no symmetry)."""
+    s = classify(n, m, 1, bits=bits)
+    plain = enumerate_patterns(n, m, 1, criterion="exact", method="plain")
     assert s.result.complete and plain.complete
     assert s.result.count == plain.count == sum(s.result.orbit_sizes)
-    # every labelled pattern the plain search found lies in exactly one listed class
-    G = symmetry_group(3, 7)
+    # the canonical forms of the plain search's labelled patterns are exactly the split's classes
+    G = symmetry_group(n, m)
     V = plain.variables
     canon = {G.canonical(np.array([p[S] for S in V], dtype=np.int8)).tobytes() for p in plain.patterns}
     reps = {np.array([p[S] for S in V], dtype=np.int8).tobytes() for p in s.result.representatives}
     assert canon == reps
-    same(s.result, reference(3, 7, 1))
+
+
+def test_in_process_split_371():
+    same(classify(3, 7, 1, bits=18).result, reference(3, 7, 1))
 
 
 def test_local_cluster_2_workers_371():

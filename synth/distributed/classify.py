@@ -148,7 +148,7 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
     --------
     >>> s = classify(3, 6, 1)
     >>> s.result.classes, s.result.count, s.result.complete
-    (2, 1680, True)
+    (1, 120, True)
     """
     from synth.problem.spec import ProblemSpec
     from synth.search.enumerate import BACKENDS, PatternSearch

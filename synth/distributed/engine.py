@@ -172,17 +172,19 @@ def _run_dask(tasks, on_result, workers, scheduler, deadline_epoch, progress) ->
         names = {fut.key: name for name, fut in futures.values()}
         left = None if deadline_epoch is None else max(deadline_epoch - time.time(), 0.001)
         pending = [fut for _, fut in futures.values()]
+        handled: set = set()
         try:
             for fut in as_completed(pending, timeout=left):
                 on_result(names[fut.key], fut.result())
+                handled.add(fut.key)
                 done += 1
                 if progress:
                     progress(done, len(tasks))
         except TimeoutError:
             stopped = "time"
-            unfinished = [f for f in pending if not f.done()]
+            unhandled = [f for f in pending if f.key not in handled]
             try:   # running tasks stop at the same deadline: collect what they found
-                for fut in as_completed(unfinished, timeout=GRACE):
+                for fut in as_completed(unhandled, timeout=GRACE):
                     on_result(names[fut.key], fut.result())
                     done += 1
             except TimeoutError:
