@@ -16,7 +16,7 @@ Two tables, in one run:
 
     python benchmarks/bench_atlas.py                         # everything, 600 s per row
     python benchmarks/bench_atlas.py --cases "3,8,1" --orientations "3,8"   # shorter
-    python benchmarks/bench_atlas.py --cases "4,8,1,1500;3,9,2,2000"          # a limit per case
+    python benchmarks/bench_atlas.py --cases "4,8,1,1500;3,9,2,0"             # a limit per case (0: none)
 
 "CPU s" is the process's CPU time: on a shared machine it is what the row would take alone
 (the work is single-threaded), "seconds" what it took here.
@@ -55,7 +55,8 @@ def main(argv=None):
     for case in [c for c in a.cases.split(";") if c]:
         n, m, f, *lim = (float(v) if i == 3 else int(v) for i, v in enumerate(case.split(",")))
         t, c0 = time.monotonic(), time.process_time()
-        at = build_atlas(n, m, f, time_limit=lim[0] if lim else a.time_limit)
+        tl = lim[0] if lim else a.time_limit
+        at = build_atlas(n, m, f, time_limit=tl if tl > 0 else None)
         el, cpu = time.monotonic() - t, time.process_time() - c0
         from synth.atlas.decide import as_sign_vector
         from synth.atlas.reorientation import reorientation_key
