@@ -322,3 +322,21 @@ def test_screening_run_is_a_float_ranking_and_refines_to_a_checked_design():
     assert s.fault_tolerant_capacity > 0 and s.minor_margin >= 0.01 * (1 - 1e-9)
     r = realise(p, 3, 7, starts=1, initial=s.matrix_float(), seed=0)
     assert r.ok and r.verification.ok and r.fault_tolerant_capacity >= s.fault_tolerant_capacity - 1e-12
+
+
+def test_start_strategies_are_settings():
+    """A start strategy is a function in StartSettings.strategies; the realiser draws its starts first,
+    and the result is still checked exactly. An unknown name is an InputError naming the setting."""
+    n, m, pat = NAMED_PATTERNS["(10)"]
+    seen = []
+
+    def mine(setup, offset):
+        seen.append(offset)
+        yield cyclic_start(setup.n, setup.m).ravel()
+
+    rs = RealiseSettings()
+    r = realise(pat, n, m, starts=1, settings=rs.with_(starts=rs.starts.with_(strategies=(mine, "random"))))
+    assert seen == [0] and r.ok and r.verification.ok
+    assert_pattern_exact(r, pat, 1e-2)
+    with pytest.raises(InputError, match="^strategies:"):
+        realise(pat, n, m, settings=rs.with_(starts=rs.starts.with_(strategies=("nope",))))

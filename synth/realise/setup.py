@@ -19,6 +19,7 @@ from synth.problem.spec import ProblemSpec
 from synth.realise.bounds import Bounds, make_bounds
 from synth.realise.facets import Facets
 from synth.realise.lp import lp_backend
+from synth.realise.starts import strategy
 from synth.settings import RealiseSettings
 from synth.signs.combinatorics import label
 
@@ -125,6 +126,8 @@ def parse(pattern, spec: ProblemSpec, *, objective: str, box, starts: int, initi
     pat = norm_pattern(pattern, n, m)
     mask = spec.mask
     lp = lp_backend(settings.lp_backend)
+    for s in settings.starts.strategies:      # an unknown start strategy is an error before any work
+        strategy(s)
     R = spec.limits.radius_max
     rmin = spec.limits.radius_min / R
     tmin = spec.limits.tension_min / spec.limits.tension_max
