@@ -137,10 +137,34 @@ def _run_here(tasks, on_result, deadline_epoch, progress) -> RunSummary:
     return RunSummary(done, len(tasks), stopped, "in-process", 1)
 
 
+def _local_cluster(workers: int, log_level: int):
+    """A LocalCluster whose worker processes ignore SIGINT.
+
+    Ctrl-C on a terminal signals the whole process group; the worker processes inherit an
+    ignored SIGINT (Python leaves an ignored signal ignored at start-up), so only the driver
+    sees it, cancels the tasks and closes the cluster, without a traceback from every worker.
+    """
+    import signal
+    import threading
+    import warnings
+
+    from distributed import LocalCluster
+    main = threading.current_thread() is threading.main_thread()
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")          # "port 8787 in use" and similar start-up notes
+            return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                dashboard_address=None, silence_logs=log_level)
+    finally:
+        if main:
+            signal.signal(signal.SIGINT, old)
+
+
 def _run_dask(tasks, on_result, workers, scheduler, deadline_epoch, progress) -> RunSummary:
     import logging
 
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import Client, as_completed
 
     cluster = None
     try:
@@ -152,8 +176,7 @@ def _run_dask(tasks, on_result, workers, scheduler, deadline_epoch, progress) ->
                                  f"with 'dask scheduler' and workers with 'dask worker {scheduler}'") from None
             where = f"scheduler {scheduler}"
         else:
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, silence_logs=logging.CRITICAL)
+            cluster = _local_cluster(workers, logging.CRITICAL)
             client = Client(cluster, timeout=CONNECT_TIMEOUT)
             where = f"local cluster of {workers} worker process{'es' if workers != 1 else ''}"
     except KeyboardInterrupt:
