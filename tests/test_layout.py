@@ -14,7 +14,7 @@ ROOT = Path(__file__).resolve().parents[1] / "synth"
 #: What each stage must not import (subpackages and top-level modules of synth). The pipeline reads
 #: problem → signs → criteria → search → realise → verify → report; cli sits on top of everything.
 FORBIDDEN = {
-    "errors": {"*"}, "tolerances": {"*"}, "status": {"*"}, "settings": {"*"},
+    "errors": {"*"}, "tolerances": {"*"}, "status": {"*"}, "settings": {"*"}, "progress": {"*"},
     "signs": {"problem", "criteria", "search", "realise", "analysis", "verify", "pipeline", "report", "cli"},
     "problem": {"criteria", "search", "realise", "analysis", "verify", "pipeline", "report", "cli"},
     "criteria": {"search", "realise", "analysis", "verify", "pipeline", "report", "cli"},

@@ -725,7 +725,7 @@ def analyse_lp(design_or_matrix, limits: Limits | None = None, ranges: bool = Tr
                 lower = "milp"
                 break
             found = None
-            from synth.models.workspace import Progress
+            from synth.progress import Progress
             bar = Progress(comb(m, k), f"lower side, sets of {k}") if comb(m, k) > 2000 else None
             for c, G in enumerate(combinations(range(m), k)):
                 if time.monotonic() > deadline:

@@ -24,7 +24,6 @@ re-verifies its verdict with exact certificates.
 from __future__ import annotations
 
 import math
-import sys
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -39,6 +38,7 @@ from synth.analysis.capacity import RADIUS_ZERO, capacity_profile
 from synth.errors import InputError
 from synth.problem.design import as_exact_matrix
 from synth.signs.combinatorics import minor_index
+from synth.progress import Progress  # noqa: F401  (the workspace scan's progress bar)
 from synth.signs.minors import _exact_integer_dets, _float, sign_threshold
 
 #: Largest number of postures a workspace may have (samples or K^d grid points).
@@ -252,33 +252,6 @@ class Workspace:
 
 def _csv(s: str) -> str:
     return '"' + s.replace('"', '""') + '"' if any(c in s for c in ',"\n') else s
-
-
-class Progress:
-    """A one-line progress bar on stderr when it is a terminal (nothing otherwise)."""
-
-    def __init__(self, total: int, label: str, stream=None):
-        self.total, self.label = total, label
-        self.stream = stream or sys.stderr
-        self.on = hasattr(self.stream, "isatty") and self.stream.isatty()
-        self.last = 0.0
-
-    def __call__(self, k: int) -> None:
-        if not self.on:
-            return
-        now = time.monotonic()
-        if now - self.last < 0.2 and k < self.total:
-            return
-        self.last = now
-        w = 30
-        f = k / max(1, self.total)
-        self.stream.write(f"\r{self.label} [{'#' * int(w * f):<{w}}] {k}/{self.total}")
-        self.stream.flush()
-
-    def done(self) -> None:
-        if self.on:
-            self.stream.write("\r" + " " * (len(self.label) + 50) + "\r")
-            self.stream.flush()
 
 
 def map_workspace(tm, rows: list[int], cols: list[int], base_q: np.ndarray, samples: int | None = None,
