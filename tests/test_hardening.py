@@ -468,3 +468,25 @@ def test_sign_threshold_is_highams_bound_for_large_n(n):
     gamma = n * eps / (1 - n * eps)
     delta = gamma * n ** 1.5 * 2.0 ** (n - 1) + eps
     assert sign_threshold(n) == pytest.approx(2 * ((1 + delta) ** n - 1), rel=1e-9)
+
+
+def test_float_noise_of_large_entries_is_not_taken_for_a_sign():
+    # an integer matrix with exact determinant 0 whose float determinant is about -2e5:
+    # the trust threshold must scale *with* the Hadamard bound (about 1e22 here)
+    rows = [[3, 6, 9, 1], [12, 15, 18, 0], [21, 24, 27, -1]]
+    B = [[F(x) * 10**6 for x in r] for r in rows]
+    assert det_frac([r[:3] for r in B]) == 0
+    assert np.linalg.det(np.array([[float(x) for x in r[:3]] for r in B])) != 0
+    mn = compute_minors(B)
+    for S, s in exact_minor_signs(B).items():
+        assert mn.signs[mn.index.position(S)] == s
+
+
+def test_exact_null_space_fallback():
+    from synth.verify.certificates import _one_dimensional_null
+
+    v = _one_dimensional_null([[F(2), F(-1), F(0)], [F(0), F(1), F(-3)]])    # null space spanned by (1, 2, 2/3)
+    assert v is not None and all(x > 0 for x in v) and check_positive_null_vector(
+        [[F(2), F(-1), F(0)], [F(0), F(1), F(-3)]], v)
+    assert _one_dimensional_null([[F(1), F(1), F(0)], [F(0), F(1), F(1)]]) is None     # (1, -1, 1): mixed signs
+    assert _one_dimensional_null([[F(1), F(-1), F(0), F(0)], [F(0), F(0), F(1), F(-1)]]) is None  # 2-dimensional
