@@ -185,7 +185,6 @@ def test_not_a_chirotope_is_refuted_by_one_relation():
     assert f["certificate"]["kind"] == "grassmann-plucker"
     assert check_certificate(f).ok
     other = json.loads(json.dumps(f))      # another relation (one whose terms are not of one sign) is refused
-    A, abcd = [], f["certificate"]["abcd"]
     for q in combinations(range(1, 6), 4):
         other["certificate"]["abcd"] = list(q)
         if not check_certificate(other).ok:
@@ -282,7 +281,7 @@ def test_certify_imports_nothing_of_the_atlas():
     tree = ast.parse(inspect.getsource(C))
     mods = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)} | \
         {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
-    assert not any(m and (m.startswith("synth.atlas") or m.startswith("synth.signs")) for m in mods)
+    assert not any(m and m.startswith(("synth.atlas", "synth.signs")) for m in mods)
 
 
 def test_solve_screen_drops_refuted_classes_and_starts_from_the_matrix(refuted):

@@ -24,8 +24,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from synth.atlas.decide import CERTIFICATE, MATRIX, UNDECIDED, Decision, decide
 from synth.errors import InputError
 from synth.signs.combinatorics import label

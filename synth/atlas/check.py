@@ -61,8 +61,8 @@ def check_final_polynomial(pattern: dict, n: int, fp: FinalPolynomial) -> Verifi
             return Verification(False, (), (f"the pattern has no sign for minor {e}",))
         others = [t[k] for k in range(3) if k != row.big]
         if not (others[0] == others[1] == -t[row.big]):
-            return Verification(False, (), (f"row A={list(row.A)} abcd={list(row.abcd)}: term {row.big} is not "
-                                            "the one of opposite sign, so |big| > |small| does not follow",))
+            return Verification(False, (), ((f"row A={list(row.A)} abcd={list(row.abcd)}: term {row.big} is not "
+                                             "the one of opposite sign, so |big| > |small| does not follow"),))
         Sb, Tb = _pairs(row.A, row.abcd, row.big)
         Sj, Tj = _pairs(row.A, row.abcd, row.small)
         for S, c in ((Sb, w), (Tb, w), (Sj, -w), (Tj, -w)):
@@ -70,8 +70,8 @@ def check_final_polynomial(pattern: dict, n: int, fp: FinalPolynomial) -> Verifi
     left = {S: v for S, v in total.items() if v}
     if left:
         return Verification(False, (), (f"the weighted rows do not cancel ({len(left)} minors left)",))
-    return Verification(True, (f"{len(fp.rows)} Grassmann–Plücker inequalities with positive integer weights "
-                               "sum to 0 > 0 exactly",))
+    return Verification(True, ((f"{len(fp.rows)} Grassmann–Plücker inequalities with positive integer weights "
+                                "sum to 0 > 0 exactly"),))
 
 
 def check_matrix(pattern: dict, B) -> Verification:

@@ -22,9 +22,9 @@ check that fails raises, since it means a bug, not a property of the pattern.
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Mapping
 
 import numpy as np
 
@@ -105,14 +105,12 @@ def certificate_lines(d: Decision, m: int, limit: int = 8) -> list[str]:
     if d.final_polynomial is None:
         return []
     out = []
-    for row, w in d.final_polynomial.rows[:limit]:
+    def term(row, k):
         a, b, c, e = row.abcd
-        pairs = (((a, b), (c, e)), ((a, c), (b, e)), ((a, e), (b, c)))
-
-        def term(k):
-            (x, y), (z, v) = pairs[k]
-            return "·".join("D" + label(tuple(sorted(row.A + q)), m) for q in ((x, y), (z, v)))
-        out.append(f"{'' if w == 1 else f'{w} × '}|{term(row.big)}| > |{term(row.small)}|")
+        pair = (((a, b), (c, e)), ((a, c), (b, e)), ((a, e), (b, c)))[k]
+        return "·".join("D" + label(tuple(sorted(row.A + q)), m) for q in pair)
+    for row, w in d.final_polynomial.rows[:limit]:
+        out.append(f"{'' if w == 1 else f'{w} × '}|{term(row, row.big)}| > |{term(row, row.small)}|")
     if len(d.final_polynomial.rows) > limit:
         out.append(f"… {len(d.final_polynomial.rows) - limit} more")
     return out

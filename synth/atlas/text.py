@@ -9,10 +9,10 @@ def _n(k: int, word: str) -> str:
 def atlas_rows(atlas, certificates=None) -> list[tuple[str, str]]:
     """(key, value) rows: realisable, refuted, undecided (classes and labelled patterns), files."""
     rows = [
-        ("realisable", f"{_n(atlas.realisable_classes, 'class')} ({atlas.realisable_count:,} labelled): "
-                       "exact integer matrices, every minor sign checked"),
-        ("refuted", f"{_n(atlas.nonrealisable_classes, 'class')} ({atlas.nonrealisable_count:,} labelled): "
-                    "no real matrix has their signs (certificates checked exactly)"),
+        ("realisable", (f"{_n(atlas.realisable_classes, 'class')} ({atlas.realisable_count:,} labelled): "
+                        "exact integer matrices, every minor sign checked")),
+        ("refuted", (f"{_n(atlas.nonrealisable_classes, 'class')} ({atlas.nonrealisable_count:,} labelled): "
+                     "no real matrix has their signs (certificates checked exactly)")),
     ]
     und = atlas.undecided_classes
     why = "" if not und else (" — stopped by the time limit" if atlas.stopped_by == "time" else

@@ -25,7 +25,6 @@ that cannot be read as a certificate.
 from __future__ import annotations
 
 import json
-import sys
 from dataclasses import dataclass
 from fractions import Fraction
 from itertools import combinations
@@ -186,8 +185,10 @@ def check_certificate(data: dict, path: str = "certificate") -> CertifyResult:
             for q in r:
                 d = d * q.denominator // gcd(d, q.denominator)
             ints.append([int(q * d) for q in r])
+        def sign(v):
+            return (v > 0) - (v < 0)
         bad = [S for S in combinations(range(m), n)
-               if (lambda v: (v > 0) - (v < 0))(_det([[ints[i][j] for j in S] for i in range(n)])) != chi[S]]
+               if sign(_det([[ints[i][j] for j in S] for i in range(n)])) != chi[S]]
         if bad:
             problems.append(f"{len(bad)} minor(s) of the matrix differ from the pattern, first "
                             f"D{''.join(str(i + 1) for i in bad[0]) if m < 10 else ','.join(str(i + 1) for i in bad[0])}")
