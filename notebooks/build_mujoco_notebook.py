@@ -15,8 +15,8 @@ import nbformat
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "mujoco_models.ipynb"
 sys.path.insert(0, str(HERE))
-from build_notebook import execute  # noqa: E402  (same kernel set-up as the paper walkthrough)
-from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook  # noqa: E402
+from build_notebook import execute  # the same kernel set-up as the paper walkthrough
+from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 
 CELLS: list[tuple[str, str]] = []
 
