@@ -20,6 +20,7 @@ from synth.distributed.sweep import (
     solve_case,
 )
 from synth.errors import InputError
+from synth.problem.design import load_design
 
 # cells that depend on the run, not on the case
 VOLATILE = {"seconds", "design"}
@@ -58,7 +59,7 @@ def test_sweep_rows_rechecked_and_impossible_rows(tmp_path):
             continue
         assert row["status"] == "solved" and row["verified"] == "true" and row["rechecked"] == "true"
         # an independent look at the written design: exact tolerance, radii within the limit, capacity
-        a = analyse(row["design"])
+        a = analyse(load_design(row["design"]))
         assert a.fault_tolerance >= 1
         assert all(abs(q) <= Fraction(row["radius_max"]) for r_ in a.design.exact() for q in r_)
         assert a.capacity.fault_tolerant_capacity == pytest.approx(float(row["fault_tolerant_capacity"]), rel=1e-9)
