@@ -13,7 +13,8 @@ these values again. There is one set of rules, with one wording:
 - ``faults`` is a whole number >= 0 with m − faults >= n + 1 (after any
   ``faults`` breaks at least n + 1 tendons remain);
 - ``limits``: tensions 0 <= tension_min < tension_max, radii
-  0 <= radius_min <= radius_max (radius_max defaults to 1 for a design);
+  0 <= radius_min <= radius_max (radius_max defaults to 1 for a design), moment arms
+  between 1e-15 and 1e15 (``MIN_ENTRY``, ``MAX_ENTRY``) and radius_max^n a float;
 - ``margin`` (δ) is a finite number >= 0, or None for 1 % of radius_max^n;
 - ``routing`` is a mask with one row per joint and one of + - 0 * per tendon
   (kept as the text ``"+0-;++*;..."``);
@@ -33,11 +34,14 @@ from typing import Any
 import numpy as np
 
 from synth.errors import InputError
-from synth.problem.design import Limits
+from synth.problem.design import MAX_ENTRY, MIN_ENTRY, Limits
 
 #: The default minor margin δ is this fraction of radius_max^n: far enough from zero that
 #: rounding the entries to 2–3 decimals cannot flip a sign.
 DEFAULT_MARGIN_FRACTION = 1e-2
+#: |log(radius_max^n)| must stay below this: the minors (and δ) are of size radius_max^n, and
+#: doubles hold e^±708 (about 1e±307) before they overflow or lose all precision.
+MAX_LOG_MINOR = 708.0
 #: radius_max of a design when the limits leave it open (the margin and the capacity are
 #: measured against it).
 DEFAULT_RADIUS_MAX = 1.0
@@ -180,8 +184,17 @@ class ProblemSpec:
         lim = self.limits if self.limits.radius_max is not None else replace(self.limits,
                                                                               radius_max=DEFAULT_RADIUS_MAX)
         lim = lim.validate("", as_params=True)
-        object.__setattr__(self, "limits", Limits(float(lim.tension_min), float(lim.tension_max),
-                                                  float(lim.radius_min), float(lim.radius_max)))
+        lim = Limits(float(lim.tension_min), float(lim.tension_max), float(lim.radius_min), float(lim.radius_max))
+        if not MIN_ENTRY <= lim.radius_max <= MAX_ENTRY:
+            raise _bad("radius_max", f"moment arms must lie between {MIN_ENTRY:g} and {MAX_ENTRY:g} (change the "
+                                     f"length unit), got {lim.radius_max:g}")
+        if lim.radius_min and lim.radius_min < MIN_ENTRY:
+            raise _bad("radius_min", f"a nonzero moment arm is at least {MIN_ENTRY:g} (use 0 for no lower limit), "
+                                     f"got {lim.radius_min:g}")
+        if abs(self.n * math.log(lim.radius_max)) > MAX_LOG_MINOR:
+            raise _bad("radius_max", f"radius_max^n = {lim.radius_max:g}^{self.n} is beyond the float range "
+                                     "(the minors are of that size); change the length unit", "n")
+        object.__setattr__(self, "limits", lim)
         if self.margin is not None:
             if not _number(self.margin) or not math.isfinite(self.margin) or self.margin < 0:
                 raise _bad("margin", f"must be a finite number >= 0, got {self.margin!r}")
