@@ -115,6 +115,20 @@ def torque_box(objective: str, box, n: int) -> np.ndarray | None:
     return b
 
 
+def start_matrices(initial, n: int, m: int) -> np.ndarray:
+    """Given start matrices as (k, n·m) floats: one n × m matrix or several ((k, n, m), or flat), finite."""
+    try:
+        x = np.asarray(initial, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"initial: expected {n} × {m} matrices of numbers", params=("initial",)) from None
+    if x.size == 0 or not (x.shape[-2:] == (n, m) or x.shape[-1:] == (n * m,)):
+        raise InputError(f"initial: expected one or more {n} × {m} matrices, got an array of shape {x.shape}",
+                         params=("initial",))
+    if not np.isfinite(x).all():
+        raise InputError("initial: the start matrices must be finite", params=("initial",))
+    return x.reshape(-1, n * m)
+
+
 def parse(pattern, spec: ProblemSpec, *, objective: str, box, starts: int, initial,
           settings: RealiseSettings, progress: Callable[[str], None] | None, t0: float) -> Setup:
     """Check the realiser's own arguments and put the problem in internal units."""
@@ -132,7 +146,7 @@ def parse(pattern, spec: ProblemSpec, *, objective: str, box, starts: int, initi
     rmin = spec.limits.radius_min / R
     tmin = spec.limits.tension_min / spec.limits.tension_max
     bounds, fixed_min = make_bounds(n, m, rmin, mask, settings.mask_min_fraction)
-    inits = [] if initial is None else list(np.asarray(initial, float).reshape(-1, n * m))
+    inits = [] if initial is None else list(start_matrices(initial, n, m))
     return Setup(
         spec=spec, settings=settings, objective=objective, pattern=pat,
         sets=np.array(list(pat.keys()), dtype=np.int64).reshape(-1, n),
