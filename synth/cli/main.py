@@ -51,7 +51,9 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
-    interrupted, restore = _catch_interrupts(soft=False)   # soft stops: see docs/limits.md
+    # soft=True (first Ctrl-C only stops the searches, which then return what they found) still
+    # hangs with the current search on some runs: every command stops at once for now
+    interrupted, restore = _catch_interrupts(soft=False)
     try:
         rc = int(args.func(args) or 0)
         if interrupted():       # an enumeration stopped by Ctrl-C has printed what it found
@@ -104,10 +106,21 @@ def _catch_interrupts(soft: bool):
     seen: list[int] = []
     INTERRUPTED.clear()
 
+    stopping = threading.Event()
+    done = threading.Event()
+
+    def keep_stopping():
+        # a solver may clear an interrupt that arrives between two of its calls, so the
+        # searches are interrupted again every 20 ms until the command returns
+        while not done.wait(0.02):
+            interrupt_searches()
+
     def handler(signum, frame):
         seen.append(signum)
         INTERRUPTED.append(signum)
         if soft and len(seen) == 1 and interrupt_searches():
+            stopping.set()
+            threading.Thread(target=keep_stopping, name="synth-stop", daemon=True).start()
             return
         raise KeyboardInterrupt
 
@@ -133,6 +146,7 @@ def _catch_interrupts(soft: bool):
     threading.Thread(target=watch, name="synth-sigint", daemon=True).start()
 
     def restore():
+        done.set()
         if seen:     # a solver's deadline timer left running by the interruption would hold up the exit
             for t in threading.enumerate():
                 if isinstance(t, threading.Timer):

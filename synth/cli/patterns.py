@@ -121,8 +121,14 @@ def run(args) -> int:
         from synth.atlas import decide_classes
         left = None if spec.time_limit is None else max(spec.time_limit - r.elapsed, 1e-3)
         atlas = decide_classes(r, time_limit=left, certificates=args.certificates, progress=progress)
+    from synth.cli.main import INTERRUPTED
+
+    if INTERRUPTED and not r.complete:          # stopped by Ctrl-C, not by the clock
+        import dataclasses
+
+        r = dataclasses.replace(r, stopped_by="interrupt")
     cmp = None
-    if args.compare_paper:
+    if args.compare_paper and not INTERRUPTED:
         if args.criterion != "exact":
             raise InputError("--compare-paper: compares the exact criterion with the paper's; add --criterion exact")
         from synth.search.enumerate import compare_with_paper
