@@ -23,7 +23,7 @@ from synth.errors import InputError
 from synth.problem.design import load_design
 
 # cells that depend on the run, not on the case
-VOLATILE = {"seconds", "design"}
+VOLATILE = ("seconds", "design")
 
 
 def rows_of(path):
@@ -104,7 +104,15 @@ def test_sweep_on_two_local_workers_matches_in_process(tmp_path):
     run_sweep(spec, str(a))
     r = run_sweep(spec, str(b), workers=2)
     assert r.run.where.startswith("local cluster of 2") and r.complete
-    assert stable(rows_of(a)) == stable(rows_of(b))
+    # Dask workers run BLAS single-threaded (OMP_NUM_THREADS=1): the LPs may round differently in
+    # the last bits, so the figures agree to float precision and everything else exactly
+    floats = ("capacity_radius", "fault_tolerant_capacity", "minor_margin")
+    ra, rb = sorted(rows_of(a), key=lambda x: x["tendons"]), sorted(rows_of(b), key=lambda x: x["tendons"])
+    assert [{k: v for k, v in x.items() if k not in VOLATILE + floats} for x in ra] == \
+        [{k: v for k, v in x.items() if k not in VOLATILE + floats} for x in rb]
+    for x, y in zip(ra, rb):
+        for k in floats:
+            assert (x[k] == y[k] == "") or float(x[k]) == pytest.approx(float(y[k]), rel=1e-9)
 
 
 def test_table_of_another_kind_is_refused(tmp_path):

@@ -169,16 +169,41 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
         from synth.distributed.checkpoint import ClassificationCheckpoint
         ck = ClassificationCheckpoint(resume, n, m, faults, "exact", bits)
         bits = ck.bits if bits is None else bits
-    p = plan(n, m, faults, bits)
+    cluster = None
+    if workers is not None:
+        # start the local cluster (process spawns, imports) while a thread plans the prefixes
+        from concurrent.futures import ThreadPoolExecutor
+
+        from synth.distributed.engine import start_local_cluster
+        with ThreadPoolExecutor(1) as ex:
+            planned = ex.submit(plan, n, m, faults, bits)
+            try:
+                cluster = start_local_cluster(workers)
+                p = planned.result()
+            except BaseException:
+                if cluster is not None:
+                    cluster.close()
+                if ck is not None:
+                    ck.close()
+                raise
+    else:
+        p = plan(n, m, faults, bits)
     G = symmetry_group(n, m)
     N = G.N
     found: dict[str, tuple] = {}         # prefix → (reps text, sizes, complete, calls)
     resumed = 0
     if ck is not None:
-        ck.open(p.bits)
+        try:
+            ck.open(p.bits)
+        except BaseException:
+            if cluster is not None:
+                cluster.close()
+            raise
         unknown = [pre for pre in ck.records if pre not in set(p.prefixes)]
         if unknown:
             ck.close()
+            if cluster is not None:
+                cluster.close()
             raise InputError(f"--resume {resume}: records for prefixes this split does not have "
                              f"(e.g. {unknown[0]}); the file belongs to another version")
         for pre, rec in ck.records.items():
@@ -206,7 +231,7 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
     try:
         prog(resumed, len(p.prefixes), f"{classes[0]} classes", force=True)
         run = run_tasks(tasks, on_result, workers=workers, scheduler=scheduler, deadline_epoch=deadline,
-                        progress=show if progress else None)
+                        progress=show if progress else None, cluster=cluster)
         prog(len([v for v in found.values() if v[2]]), len(p.prefixes), f"{classes[0]} classes", force=True)
     finally:
         prog.done()

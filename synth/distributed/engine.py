@@ -108,17 +108,19 @@ class Progress:
 
 def run_tasks(tasks: list[tuple[str, Callable, tuple]], on_result: Callable[[str, Any], None], *,
               workers: int | None = None, scheduler: str | None = None,
-              deadline_epoch: float | None = None, progress: Callable | None = None) -> RunSummary:
+              deadline_epoch: float | None = None, progress: Callable | None = None,
+              cluster=None) -> RunSummary:
     """Run ``tasks`` (name, fn, args); ``on_result(name, fn(*args))`` in the driver as each finishes.
 
     ``deadline_epoch`` (``time.time()`` seconds): start nothing after it (the tasks get it too).
-    Exceptions raised by a task propagate (after the cluster is closed).
+    ``cluster``: a LocalCluster of ``workers`` processes started already (:func:`start_local_cluster`,
+    e.g. while the caller was planning); it is closed at the end. Exceptions raised by a task
+    propagate (after the cluster is closed).
     """
     check_where(workers, scheduler)
-    total = len(tasks)
     if workers is None and not scheduler:
         return _run_here(tasks, on_result, deadline_epoch, progress)
-    return _run_dask(tasks, on_result, workers, scheduler, deadline_epoch, progress)
+    return _run_dask(tasks, on_result, workers, scheduler, deadline_epoch, progress, cluster)
 
 
 def _run_here(tasks, on_result, deadline_epoch, progress) -> RunSummary:
@@ -135,6 +137,13 @@ def _run_here(tasks, on_result, deadline_epoch, progress) -> RunSummary:
     except KeyboardInterrupt:
         stopped = "interrupt"
     return RunSummary(done, len(tasks), stopped, "in-process", 1)
+
+
+def start_local_cluster(workers: int):
+    """A LocalCluster of ``workers`` single-threaded worker processes (close it, or pass it to :func:`run_tasks`)."""
+    import logging
+    check_where(workers, None)
+    return _local_cluster(workers, logging.CRITICAL)
 
 
 def _local_cluster(workers: int, log_level: int):
@@ -161,12 +170,11 @@ def _local_cluster(workers: int, log_level: int):
             signal.signal(signal.SIGINT, old)
 
 
-def _run_dask(tasks, on_result, workers, scheduler, deadline_epoch, progress) -> RunSummary:
+def _run_dask(tasks, on_result, workers, scheduler, deadline_epoch, progress, cluster=None) -> RunSummary:
     import logging
 
     from distributed import Client, as_completed
 
-    cluster = None
     try:
         if scheduler:
             try:
@@ -176,7 +184,7 @@ def _run_dask(tasks, on_result, workers, scheduler, deadline_epoch, progress) ->
                                  f"with 'dask scheduler' and workers with 'dask worker {scheduler}'") from None
             where = f"scheduler {scheduler}"
         else:
-            cluster = _local_cluster(workers, logging.CRITICAL)
+            cluster = cluster or _local_cluster(workers, logging.CRITICAL)
             client = Client(cluster, timeout=CONNECT_TIMEOUT)
             where = f"local cluster of {workers} worker process{'es' if workers != 1 else ''}"
     except KeyboardInterrupt:
