@@ -19,7 +19,6 @@ Peak memory: the driver's and its worker processes' (``ru_maxrss`` of the childr
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 import os
 import subprocess
@@ -56,7 +55,7 @@ MODES = (("in-process", "in-process"), ("split", "split, in-process"), ("dask1",
 
 
 def run_one(n, m, f, mode, limit):
-    p = subprocess.run([sys.executable, "-c", CHILD, str(n), str(m), str(f), mode, str(limit)],
+    p = subprocess.run([sys.executable, "-c", CHILD, str(n), str(m), str(f), mode, str(limit)], check=False,
                        capture_output=True, text=True, env={**os.environ, "PYTHONWARNINGS": "ignore"})
     if p.returncode != 0:
         raise SystemExit(f"{mode} ({n},{m},{f}) failed:\n{p.stderr[-2000:]}")
@@ -88,7 +87,7 @@ def main(argv=None):
     w = [max(len(str(x[i])) for x in [head] + rows) for i in range(len(head))]
     print("  ".join(f"{h:<{w[i]}}" for i, h in enumerate(head)))
     for r in rows:
-        print("  ".join(f"{str(v):<{w[i]}}" for i, v in enumerate(r)))
+        print("  ".join(f"{v!s:<{w[i]}}" for i, v in enumerate(r)))
     print("vs in-process: speed-up over the default orbit search; vs split: time over the same prefix tasks run "
           "in-process (the Dask path's overhead for 1 worker). Each row in a fresh process; "
           f"{os.cpu_count()} CPUs, shared.")

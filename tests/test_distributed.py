@@ -104,7 +104,7 @@ def test_killed_worker_tasks_rerun(cluster):
 
     def kill_one(_result):
         if not killed:
-            pid = sorted(pids.values())[0]
+            pid = min(pids.values())
             os.kill(pid, signal.SIGKILL)
             killed.append(pid)
 
@@ -220,14 +220,14 @@ def test_cuts_exclude_the_foreign_pattern_and_keep_owned_classes(data):
     G = symmetry_group(n, m)
     V = r.variables
     reps = [np.array([p[S] for S in V], dtype=np.int8) for p in r.representatives]
-    pre = lambda x: bits_text(x[G.key_order[:k]] < 0)  # noqa: E731
+    pre = lambda x: bits_text(x[G.key_order[:k]] < 0)
     x = reps[data.draw(st.integers(0, len(reps) - 1))]
     imgs = [y for y in G.orbit(x, 400) if pre(y) > pre(x)]
     y = imgs[data.draw(st.integers(0, len(imgs) - 1))]
     P = pre(y)
     cuts = below_prefix_clauses(n, m, P, y)
     assert cuts
-    val = lambda z, lit: (z[abs(lit) - 1] > 0) == (lit > 0)  # noqa: E731
+    val = lambda z, lit: (z[abs(lit) - 1] > 0) == (lit > 0)
     assert not any(any(val(y, l) for l in c) for c in cuts)
     for c_ in (z for z in reps if pre(z) == P):
         assert all(any(val(c_, l) for l in c) for c in cuts)
@@ -250,8 +250,8 @@ def test_split_request_errors():
 
 
 def test_cli_split_and_errors(tmp_path):
-    run = lambda *a: subprocess.run([sys.executable, "-m", "synth.cli", "patterns", *a],  # noqa: E731
-                                    capture_output=True, text=True, timeout=300)
+    run = lambda *a: subprocess.run([sys.executable, "-m", "synth.cli", "patterns", *a],
+                                    check=False, capture_output=True, text=True, timeout=300)
     p = run("--dof", "3", "--tendons", "6", "--criterion", "exact", "--split-bits", "10", "--json")
     assert p.returncode == 0, p.stderr
     j = json.loads(p.stdout)

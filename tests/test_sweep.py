@@ -124,7 +124,7 @@ def test_table_of_another_kind_is_refused(tmp_path):
 
 
 def run_cli(*a):
-    return subprocess.run([sys.executable, "-m", "synth.cli", *a], capture_output=True, text=True, timeout=600)
+    return subprocess.run([sys.executable, "-m", "synth.cli", *a], check=False, capture_output=True, text=True, timeout=600)
 
 
 def test_cli_sweep_plot_and_errors(tmp_path):

@@ -3,7 +3,13 @@ from __future__ import annotations
 
 import sys
 
-from synth.cli.common import finite_float, nonneg_int, print_json, time_limit_arg, time_limit_of
+from synth.cli.common import (
+    finite_float,
+    nonneg_int,
+    print_json,
+    time_limit_arg,
+    time_limit_of,
+)
 from synth.errors import InputError
 
 
@@ -89,7 +95,7 @@ def sweep_text(r) -> str:
                       status, checked, row["fault_tolerance"] or "–", _num(row["capacity_radius"]),
                       _num(row["fault_tolerant_capacity"]), _num(row["seconds"], 3), note))
     w = [max(len(str(x[i])) for x in [head] + lines) for i in range(len(head) - 1)]
-    out = ["  ".join(f"{str(x[i]):<{w[i]}}" for i in range(len(w))) + f"  {x[-1]}" for x in [head] + lines]
+    out = ["  ".join(f"{x[i]!s:<{w[i]}}" for i in range(len(w))) + f"  {x[-1]}" for x in [head] + lines]
     state = "complete" if r.complete else f"INCOMPLETE ({r.run.stopped_by or 'stopped'}: rerun to continue)"
     out.append(f"{len(r.rows)}/{r.total} cases in {r.out} ({r.ran} run now, {r.skipped} from before, "
                f"{r.run.where}) — {state}")

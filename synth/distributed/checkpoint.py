@@ -122,7 +122,7 @@ class ClassificationCheckpoint:
         self.records: dict[str, dict] = {}
         self._existing = existing
 
-    def open(self, bits: int) -> "ClassificationCheckpoint":
+    def open(self, bits: int) -> ClassificationCheckpoint:
         """Create the file (header with ``bits``) or read the finished records of an existing one."""
         header = json.dumps({**self._want, "bits": bits})
         self.bits = bits

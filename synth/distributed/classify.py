@@ -15,7 +15,13 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from synth.distributed.engine import Progress, RunSummary, check_where, run_tasks
-from synth.distributed.split import TaskResult, bits_text, classify_prefix, parse_signs, plan
+from synth.distributed.split import (
+    TaskResult,
+    bits_text,
+    classify_prefix,
+    parse_signs,
+    plan,
+)
 from synth.errors import InputError, SolverError
 
 #: Patterns verified at once by :func:`verify_classes` (bounds the (patterns × hyperplanes × tendons) array).
@@ -60,7 +66,7 @@ def check_split_request(criterion: str, method: str = "auto", limit=None, drop="
         raise InputError("--drop: only the paper criterion disregards minors")
 
 
-def split_row(s: "SplitClassification") -> tuple[str, str]:
+def split_row(s: SplitClassification) -> tuple[str, str]:
     """The ``split`` line of ``synth patterns``' text output."""
     run = s.run
     done = run.finished + s.resumed
@@ -94,7 +100,7 @@ def canonical_order(r, keep: int | None = None):
         if len(listed) >= cap:
             break
         listed.extend(G.orbit(X[i], cap - len(listed)))
-    as_dict = lambda x: {S: int(s) for S, s in zip(V, x.tolist())}  # noqa: E731
+    as_dict = lambda x: {S: int(s) for S, s in zip(V, x.tolist())}
     return replace(r, representatives=reps, orbit_sizes=sizes, patterns=[as_dict(x) for x in listed[:cap]])
 
 
@@ -266,7 +272,7 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
         if len(listed) >= cap:
             break
         listed.extend(G.orbit(x, cap - len(listed)))
-    as_dict = lambda x: {S: int(s) for S, s in zip(variables, x.tolist())}  # noqa: E731
+    as_dict = lambda x: {S: int(s) for S, s in zip(variables, x.tolist())}
     result = PatternSearch(
         criterion="exact", dof=n, tendons=m, faults=faults, variables=variables,
         patterns=[as_dict(x) for x in listed[:cap]], count=int(sum(sizes)), classes=len(X),

@@ -25,8 +25,9 @@ from __future__ import annotations
 import sys
 import time
 import uuid
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 from synth.errors import InputError
 
@@ -225,7 +226,7 @@ def _run_dask(tasks, on_result, workers, scheduler, deadline_epoch, progress, cl
     finally:
         try:
             client.cancel([fut for _, fut in futures.values() if not fut.done()])
-        except Exception:  # noqa: BLE001 - best effort while shutting down
+        except Exception:  # noqa: BLE001, S110 - best effort while shutting down
             pass
         client.close()
         if cluster is not None:

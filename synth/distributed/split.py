@@ -263,7 +263,12 @@ def classify_prefix(n: int, m: int, faults: int, prefix: str, backend: str = "sa
     """
     import socket
 
-    from synth.search import OrbitAnalyser, add_symmetry_breaking, encode_exact, make_backend
+    from synth.search import (
+        OrbitAnalyser,
+        add_symmetry_breaking,
+        encode_exact,
+        make_backend,
+    )
     from synth.settings import SearchSettings
     from synth.signs.symmetry import symmetry_group
     t0 = time.monotonic()
