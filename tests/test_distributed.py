@@ -264,3 +264,11 @@ def test_cli_split_and_errors(tmp_path):
     assert run("--dof", "3", "--tendons", "6", "--criterion", "exact", "--resume", str(ck)).returncode == 0
     p = run("--dof", "3", "--tendons", "7", "--criterion", "exact", "--resume", str(ck))
     assert p.returncode == 2 and p.stderr.count("\n") == 1 and "checkpoint is for" in p.stderr
+
+
+def test_unreachable_scheduler_is_one_line_error(monkeypatch):
+    import synth.distributed.engine as engine
+    monkeypatch.setattr(engine, "CONNECT_TIMEOUT", 2.0)
+    with pytest.raises(InputError, match="cannot connect") as e:
+        classify(3, 6, 1, scheduler="tcp://127.0.0.1:9")
+    assert "\n" not in str(e.value)
