@@ -281,13 +281,10 @@ def _polish(Bf: np.ndarray, tau: np.ndarray, x: np.ndarray, alive: Sequence[int]
     return best
 
 
-def residual_exact(B_exact, tau: Sequence[float], x: Sequence[float]) -> tuple[Fraction, Fraction]:
-    """Exact ‖Bξ − τ‖∞ and the size of the terms summed, max_i (|τ_i| + Σ_j |b_ij ξ_j|).
-
-    B exactly as written, τ and ξ as the doubles given: nothing is rounded, so
-    the residual is the true one of these numbers.
-    """
-    res, scale = Fraction(0), Fraction(0)
+def residual_rows(B_exact, tau: Sequence[float], x: Sequence[float]) -> list[tuple[Fraction, Fraction]]:
+    """Per joint i, exactly: (|(Bξ)_i − τ_i|, |τ_i| + Σ_j |b_ij ξ_j|), the residual and the size of
+    the terms summed. B exactly as written, τ and ξ as the doubles given: nothing is rounded."""
+    out = []
     xs = [Fraction(float(v)) for v in x]
     for i, row in enumerate(B_exact):
         ti = Fraction(float(tau[i]))
@@ -297,9 +294,14 @@ def residual_exact(B_exact, tau: Sequence[float], x: Sequence[float]) -> tuple[F
                 p = b * v
                 acc += p
                 mag += abs(p)
-        res = max(res, abs(acc))
-        scale = max(scale, mag)
-    return res, scale
+        out.append((abs(acc), mag))
+    return out
+
+
+def residual_exact(B_exact, tau: Sequence[float], x: Sequence[float]) -> tuple[Fraction, Fraction]:
+    """Exact ‖Bξ − τ‖∞ and the size of the terms summed, max_i (|τ_i| + Σ_j |b_ij ξ_j|)."""
+    rows = residual_rows(B_exact, tau, x)
+    return max((r for r, _ in rows), default=Fraction(0)), max((g for _, g in rows), default=Fraction(0))
 
 
 def produces(B_exact, tau: Sequence[float], x: Sequence[float], broken: Sequence[int], lo: float,
@@ -307,9 +309,11 @@ def produces(B_exact, tau: Sequence[float], x: Sequence[float], broken: Sequence
     """Exact acceptance test of a tension distribution: (accepted, residual).
 
     Accepted iff every working tension lies in [lo, hi], every broken one is 0
-    and the exact residual is at most :data:`~synth.tolerances.RESIDUAL_TOL`
-    times the size of the terms summed (|τ_i| + Σ_j |b_ij ξ_j|): relative to the
-    data, never to the limits, so a huge ``tension_max`` cannot loosen it.
+    and, for every joint i, the exact residual |(Bξ)_i − τ_i| is at most
+    :data:`~synth.tolerances.RESIDUAL_TOL` times the size of the terms summed,
+    |τ_i| + Σ_j |b_ij ξ_j|: relative to the data of that joint, never to the
+    limits, so a huge ``tension_max`` cannot loosen it, nor a large torque on
+    one joint hide a wrong small one on another.
     """
     for j, v in enumerate(x):
         v = float(v)
@@ -318,8 +322,10 @@ def produces(B_exact, tau: Sequence[float], x: Sequence[float], broken: Sequence
                 return False, math.inf
         elif not (lo <= v <= hi):
             return False, math.inf
-    r, scale = residual_exact(B_exact, tau, x)
-    return r <= Fraction(RESIDUAL_TOL) * scale, _fl(r)
+    rows = residual_rows(B_exact, tau, x)
+    tol = Fraction(RESIDUAL_TOL)
+    ok = all(r <= tol * g for r, g in rows)          # joint by joint: each torque in its own scale
+    return ok, _fl(max((r for r, _ in rows), default=Fraction(0)))
 
 
 def _fl(q: Fraction) -> float:
