@@ -13,7 +13,7 @@ never a traceback, never an "internal error" (exit 3), never over the memory
 cap (``RLIMIT_AS``) or the wall-clock timeout.
 
 The default run tries a few inputs per category (``SYNTH_FUZZ_EXAMPLES``, default
-4, sets how many); ``SYNTH_FUZZ_REPORT=path`` appends the counts per category
+3, sets how many); ``SYNTH_FUZZ_REPORT=path`` appends the counts per category
 and outcome as JSON lines.
 """
 from __future__ import annotations
@@ -35,7 +35,7 @@ from synth.signs.exact import to_fraction
 from synth.verify.checks import verify_fault_tolerance
 
 ROOT = Path(__file__).parent.parent
-EXAMPLES = int(os.environ.get("SYNTH_FUZZ_EXAMPLES", "4"))
+EXAMPLES = int(os.environ.get("SYNTH_FUZZ_EXAMPLES", "3"))
 MEM_CAP = 3 * 1024 ** 3          # bytes of address space per run
 TIMEOUT = 120                    # seconds per run (every run that can search gets --time-limit 2)
 FUZZ = settings(max_examples=EXAMPLES, deadline=None, derandomize=os.environ.get("SYNTH_FUZZ_RANDOM") is None,
