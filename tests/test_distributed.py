@@ -272,3 +272,17 @@ def test_unreachable_scheduler_is_one_line_error(monkeypatch):
     with pytest.raises(InputError, match="cannot connect") as e:
         classify(3, 6, 1, scheduler="tcp://127.0.0.1:9")
     assert "\n" not in str(e.value)
+
+
+@pytest.mark.parametrize("where", ["in-process", "scheduler"])
+def test_time_limit_returns_a_subset(where, request):
+    """Stopped by --time-limit: complete False, and every class reported is a true class with its orbit size."""
+    kw = {"scheduler": request.getfixturevalue("cluster").scheduler_address} if where == "scheduler" else {}
+    s = classify(3, 8, 1, time_limit=4.0, **kw)
+    r, ref = s.result, reference(3, 8, 1)
+    assert not r.complete and r.stopped_by == "time"
+    size = {json.dumps(sorted((str(k), v) for k, v in p.items())): z
+            for p, z in zip(ref.representatives, ref.orbit_sizes)}
+    got = [json.dumps(sorted((str(k), v) for k, v in p.items())) for p in r.representatives]
+    assert len(set(got)) == len(got) and all(g in size for g in got)
+    assert r.count == sum(size[g] for g in got) < ref.count
