@@ -220,14 +220,22 @@ MAX_MINORS = 20_000
 
 
 def _c(a: int, b: int) -> int:
-    return math.comb(a, b) if 0 <= b <= a else 0
+    """C(a, b), or 10**30 (above every limit) when it is astronomically large: math.comb of
+    C(10**13, 10**12) would run for hours before the guard could refuse it."""
+    if not 0 <= b <= a:
+        return 0
+    k = min(b, a - b)
+    if k > 64 and a > 200:
+        return 10 ** 30
+    return math.comb(a, b)
 
 
 def search_size_problem(n: int, m: int, f: int, criterion: str) -> str | None:
     """Why (n, m, f) is too big for the sign search (exact or paper criterion), or None."""
     minors = _c(m, n)
     if minors > MAX_MINORS:
-        return f"{minors:,} minors (the search handles up to {MAX_MINORS:,})"
+        return (f"{'more than 1e30' if minors >= 10 ** 30 else f'{minors:,}'} minors (the search handles up to "
+                f"{MAX_MINORS:,})")
     if criterion == "exact":
         gp = _c(m, n - 2) * _c(m - n + 2, 4)
         if gp > MAX_GP_RELATIONS:
@@ -258,8 +266,9 @@ def guard_solve(n: int, m: int, f: int) -> None:
 
     work = _c(m, n - 1) * m
     if work > MAX_HYPERPLANE_ENTRIES:
+        hyp = _c(m, n - 1)
         raise InputError(f"--dof {n} --tendons {m}: too large: the exact verification of a design would check "
-                         f"{_c(m, n - 1):,} hyperplanes × {m} tendons (up to {MAX_HYPERPLANE_ENTRIES:,} pairs, "
+                         f"{'more than 1e30' if hyp >= 10 ** 30 else f'{hyp:,}'} hyperplanes × {m} tendons (up to {MAX_HYPERPLANE_ENTRIES:,} pairs, "
                          f"e.g. 8 × 24 or 10 × 22); use fewer tendons or joints")
 
 
