@@ -279,3 +279,18 @@ def test_fuzz_output_paths(tmp_path_factory, target, command):
         assert (d / "real.toml").read_text() == "old\n"      # a failed run damages nothing
     leftovers = [q.name for q in d.iterdir() if q.name.endswith(".tmp")]
     assert not leftovers
+
+
+@FUZZ
+@given(st.integers(1, 3).flatmap(lambda n: st.tuples(st.just(n), st.integers(n + 1, n + 4))).flatmap(
+    lambda nm: st.lists(st.lists(st.integers(-3, 3), min_size=nm[1], max_size=nm[1]), min_size=nm[0],
+                        max_size=nm[0])))
+def test_fuzz_check_valid_matrices(B):
+    # well-formed matrices must be answered (exit 0), and the level synth claims must verify exactly
+    text = "; ".join(" ".join(map(str, r)) for r in B)
+    r = synth("check", f"--matrix={text}", "--json", category="check valid matrix")
+    assert_clean(r, ok_codes=(0,))
+    out = json.loads(r.stdout)
+    v = verify_fault_tolerance(B, out["fault_tolerance"])
+    assert v.ok, (text, out["fault_tolerance"], v.problems)
+    assert out["controllable"] == (out["fault_tolerance"] >= 0)
