@@ -24,6 +24,7 @@ from synth.realise import global_search as GS
 from synth.realise import structured as ST
 from synth.realise.global_search import GlobalSearchSettings, capacity_upper_bound, global_search
 from synth.signs import exact as X
+from synth.signs.chirotope import fault_tolerance_from_signs
 from synth.signs.minors import compute_minors
 from synth.verify.checks import verify_fault_tolerance
 
@@ -73,7 +74,8 @@ def test_alternating_starts_are_maximally_fault_tolerant(n, extra, seed):
     assert np.abs(B).max() == pytest.approx(1.0)
     Bx = exact(B)
     want = (m - n - 1) // 2
-    assert verify_fault_tolerance(Bx, want).ok            # exactly want-fault tolerant (LP certificates)
+    # the level from the exact minor signs (hyperplane counts): the most any n x m matrix can have
+    assert fault_tolerance_from_signs(compute_minors(Bx).signs, n, m) == want
 
 
 def test_vertex_and_cyclic_pools_are_balanced_box_vertices_and_respect_a_mask():
@@ -101,7 +103,7 @@ def test_batched_capacity_matches_the_realiser_and_capacity_profile(n, extra, f,
     vals = ST.batched_capacity(Bs, f, 0.1, 1.0)
     for B, v in zip(Bs, vals):
         assert v == pytest.approx(fault_tolerant_capacity_fast(B, f, 0.1, 1.0), abs=1e-12)
-        if verify_fault_tolerance(exact(B), f).ok or v > 1e-9:
+        if fault_tolerance_from_signs(compute_minors(exact(B)).signs, n, m) >= f:
             # the columns span after any f failures: the facet formula is the capacity itself
             ref = capacity_profile(B, 0.1, 1.0, f).fault_tolerant_capacity
             assert v == pytest.approx(ref, abs=1e-10)
