@@ -44,9 +44,12 @@ def lp_positive_null(Bf: np.ndarray) -> np.ndarray | None:
     )
 
     n, m = Bf.shape
-    res = linprog(np.ones(m), A_eq=Bf, b_eq=np.zeros(n), bounds=[(1.0, None)] * m, method="highs",
-                  options={"primal_feasibility_tolerance": LP_TOL})
-    return res.x if res.status == 0 else None
+    for method in ("highs", "highs-ds", "highs-ipm"):     # a second and third opinion before giving up
+        res = linprog(np.ones(m), A_eq=Bf, b_eq=np.zeros(n), bounds=[(1.0, None)] * m, method=method,
+                      options={"primal_feasibility_tolerance": LP_TOL})
+        if res.status == 0:
+            return res.x
+    return None
 
 
 def _pivot_columns(B: X.Matrix, order: list[int]) -> list[int] | None:

@@ -113,8 +113,12 @@ def controllable_exact(B: X.Matrix) -> tuple[bool, list[Fraction] | None]:
             return True, xi
     w = exact_witness(B)
     if w is None:
-        raise RuntimeError("internal: neither a positive null vector nor a witness could be verified")
+        raise Uncertified("neither a positive null vector nor a witness could be verified exactly")
     return False, w
+
+
+class Uncertified(RuntimeError):
+    """No exact certificate either way (the float LP failed to propose one): nothing is claimed."""
 
 
 def verify_fault_tolerance(B, claimed: int, fatal: list[tuple[int, ...]] | None = None) -> Verification:
@@ -154,7 +158,11 @@ def verify_fault_tolerance(B, claimed: int, fatal: list[tuple[int, ...]] | None 
     if claimed >= 0:
         for F in combinations(range(m), claimed):
             keep = [j for j in range(m) if j not in F]
-            ok, cert = controllable_exact(_columns(B, keep))
+            try:
+                ok, cert = controllable_exact(_columns(B, keep))
+            except Uncertified as e:
+                problems.append(f"after breaking {[i + 1 for i in F]}: {e}")
+                break
             if not ok:
                 problems.append(f"after breaking {[i + 1 for i in F]} not controllable (witness {_vec(cert)})")
                 break
@@ -168,7 +176,11 @@ def verify_fault_tolerance(B, claimed: int, fatal: list[tuple[int, ...]] | None 
                 problems.append(f"fatal set {[i + 1 for i in F]} does not have size {claimed + 1}")
                 break
             keep = [j for j in range(m) if j not in F]
-            ok, cert = controllable_exact(_columns(B, keep))
+            try:
+                ok, cert = controllable_exact(_columns(B, keep))
+            except Uncertified as e:
+                problems.append(f"breaking {[i + 1 for i in F]}: {e}")
+                break
             if not ok:
                 checked.append(f"breaking {[i + 1 for i in F]} is fatal: exact witness {_vec(cert)}")
                 break
