@@ -39,15 +39,21 @@ nav:
   - Five-minute tour: tour.md
   - Manual:
       - "synth check": manual/check.md
+      - MuJoCo models and workspaces: models.md
       - "synth patterns": manual/patterns.md
+      - Realisability atlas: atlas.md
       - "synth bound": manual/bound.md
       - "synth solve": manual/solve.md
+      - How solve finds the best design: solve-quality.md
       - "synth tensions": manual/tensions.md
       - "synth plot": manual/plot.md
-      - "synth export (fixed tendons)": manual/export-fixed.md
+      - "synth export": export.md
+      - "Export: the fixed-tendon model": manual/export-fixed.md
+      - Classification and sweeps on Dask: distributed.md
       - Design files: manual/design-files.md
       - Python API: manual/python-api.md
       - How results are verified: manual/verification.md
+      - Limits and guarantees: limits.md
       - What synth found beyond the paper: manual/findings.md
   - Architecture: architecture.md
   - Dependencies: dependencies.md
