@@ -490,3 +490,20 @@ def test_exact_null_space_fallback():
         [[F(2), F(-1), F(0)], [F(0), F(1), F(-3)]], v)
     assert _one_dimensional_null([[F(1), F(1), F(0)], [F(0), F(1), F(1)]]) is None     # (1, -1, 1): mixed signs
     assert _one_dimensional_null([[F(1), F(-1), F(0), F(0)], [F(0), F(0), F(1), F(-1)]]) is None  # 2-dimensional
+
+
+def test_certify_refuses_a_device_without_reading_it():
+    """`synth certify /dev/zero` used to read until memory ran out; now one line, exit 2."""
+    import subprocess
+    import sys
+    r = subprocess.run([sys.executable, "-m", "synth.cli", "certify", "/dev/zero"], capture_output=True,
+                       text=True, timeout=60)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "not a regular file" in r.stderr
+
+
+def test_a_tiny_grid_step_is_refused_in_one_short_line():
+    import subprocess
+    import sys
+    r = subprocess.run([sys.executable, "-m", "synth.cli", "solve", "--dof", "3", "--tendons", "7", "--grid", "1e-300"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and len(r.stderr) < 300

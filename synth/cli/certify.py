@@ -25,6 +25,8 @@ that cannot be read as a certificate.
 from __future__ import annotations
 
 import json
+import os
+import stat
 from dataclasses import dataclass
 from fractions import Fraction
 from itertools import combinations
@@ -110,9 +112,20 @@ def _label(text: str, m: int) -> tuple[int, ...]:
     return tuple(int(p) - 1 for p in parts)
 
 
+#: A certificate file is a few kilobytes; anything far larger is not one (and is never read whole).
+MAX_CERTIFICATE_BYTES = 64 * 1024 * 1024
+
+
 def _read(path: Path) -> dict:
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        st = os.stat(path)
+        if not stat.S_ISREG(st.st_mode):
+            raise InputError(f"{path}: not a regular file; give a certificate file (class-NNNNN.json) or its folder")
+        with open(path, "rb") as f:
+            raw = f.read(MAX_CERTIFICATE_BYTES + 1)
+        if len(raw) > MAX_CERTIFICATE_BYTES:
+            raise InputError(f"{path}: more than {MAX_CERTIFICATE_BYTES:,} bytes; not a certificate file")
+        data = json.loads(raw.decode("utf-8"))
     except OSError as e:
         raise InputError(f"{path}: cannot read the certificate file ({e.strerror})") from None
     except (UnicodeDecodeError, json.JSONDecodeError) as e:

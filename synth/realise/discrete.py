@@ -124,11 +124,11 @@ def grid_catalogue(step, radius_max: float = 1.0, radius_min: float = 0.0, param
     except (ValueError, TypeError, ZeroDivisionError):
         raise InputError(f"{param}: expected a positive number such as 0.25, got {step!r}") from None
     if g <= 0:
-        raise InputError(f"{param}: expected a positive step, got {X.fmt(g)}")
+        raise InputError(f"{param}: expected a positive step, got {step!r}")
     rmax = X.to_fraction(radius_max)
     k = int(rmax / g)
     if k > MAX_SIZES:
-        raise InputError(f"{param} {X.fmt(g)}: {k} sizes up to radius-max {radius_max:g}, at most {MAX_SIZES}; "
+        raise InputError(f"{param} {step!r}: {k:.3g} sizes up to radius-max {radius_max:g}, at most {MAX_SIZES}; "
                          "use a coarser grid")
     sizes = [g * i for i in range(1, k + 1) if g * i >= X.to_fraction(radius_min)]
     if not sizes:
