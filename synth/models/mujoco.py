@@ -75,7 +75,7 @@ def require_mujoco():
         import mujoco
     except ImportError:
         raise InputError("reading MuJoCo models needs the mujoco package: pip install mujoco "
-                         "(or pip install -e '.[mujoco]')") from None
+                         "(it is a dependency of synth: pip install -e .)") from None
     return mujoco
 
 
