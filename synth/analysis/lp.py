@@ -204,6 +204,18 @@ def _linprog(*a, **k):
     return linprog(*a, **k)
 
 
+def _independent_columns(M: np.ndarray, order, k: int) -> list[int] | None:
+    """The first ``k`` columns of ``M`` in ``order`` that are linearly independent (greedy), or None."""
+    chosen: list[int] = []
+    for j in np.asarray(order).tolist():
+        trial = chosen + [j]
+        if np.linalg.matrix_rank(M[:, trial]) == len(trial):
+            chosen = trial
+        if len(chosen) == k:
+            return chosen
+    return None
+
+
 def exact_witness_lp(B: X.Matrix, Bf: np.ndarray, keep: list[int] | None = None,
                      guess: np.ndarray | None = None) -> list[Fraction] | None:
     """An exact y ≠ 0 with yᵀb_j ≤ 0 for every kept column j, or None if none is found.
@@ -238,15 +250,8 @@ def exact_witness_lp(B: X.Matrix, Bf: np.ndarray, keep: list[int] | None = None,
         cand_ys.append(res.x)
     norms = np.maximum(np.linalg.norm(Sf, axis=0), 1e-300)
     for y in cand_ys:
-        order = np.argsort(np.abs(Sf.T @ y) / norms)
-        chosen: list[int] = []
-        for j in order.tolist():
-            trial = chosen + [j]
-            if np.linalg.matrix_rank(Sf[:, trial]) == len(trial):
-                chosen = trial
-            if len(chosen) == n - 1:
-                break
-        if len(chosen) < n - 1:
+        chosen = _independent_columns(Sf, np.argsort(np.abs(Sf.T @ y) / norms), n - 1)
+        if chosen is None:
             continue
         ns = X.nullspace([[sub[i][j] for i in range(n)] for j in chosen])
         if len(ns) != 1:
@@ -508,16 +513,8 @@ def _hyperplane_sets(B: X.Matrix, Bf: np.ndarray, y: np.ndarray):
         return []
     C = _unit_columns(Bf)
     order = np.argsort(np.abs(C.T @ y))
-    chosen: list[int] = []
-    for j in order.tolist():
-        if not np.any(C[:, j]):
-            continue
-        trial = chosen + [j]
-        if np.linalg.matrix_rank(Bf[:, trial]) == len(trial):
-            chosen = trial
-        if len(chosen) == n - 1:
-            break
-    if len(chosen) < n - 1:
+    chosen = _independent_columns(Bf, [j for j in order.tolist() if np.any(C[:, j])], n - 1)
+    if chosen is None:
         return []
     ns = X.nullspace([[B[i][j] for i in range(n)] for j in chosen])
     if len(ns) != 1:
