@@ -194,7 +194,8 @@ def _paper_classes(n, m, variables, found, subgroup_max: int):
 def enumerate_patterns(problem: ProblemSpec | int, m: int | None = None, faults: int | None = None,
                        criterion: str = "paper", drop=(), backend: str = "auto", limit: int | None = None,
                        time_limit: float | None = None, progress: bool = False, method: str = "auto",
-                       keep: int | None = None, settings: SearchSettings | None = None) -> PatternSearch:
+                       keep: int | None = None, settings: SearchSettings | None = None,
+                       on_class=None) -> PatternSearch:
     """Every sign pattern the criterion accepts, counted, and classified up to symmetry.
 
     Parameters
@@ -214,6 +215,10 @@ def enumerate_patterns(problem: ProblemSpec | int, m: int | None = None, faults:
         ``SearchSettings.pattern_list_cap``); ``0`` when only the count and the representatives
         are wanted (``synth solve``).
     settings : :class:`synth.settings.SearchSettings` (list cap, when to load the compiled kernel).
+    on_class : orbit method only: ``on_class(representative, orbit_size, deadline)`` is called for
+        each class as soon as it is found (sign vector in colex minor order; ``deadline`` the
+        run's ``time.monotonic()`` limit or None) — the time it takes counts against ``time_limit``
+        (the realisability atlas decides classes as they stream, :mod:`synth.atlas.atlas`).
 
     Returns
     -------
@@ -244,7 +249,7 @@ def enumerate_patterns(problem: ProblemSpec | int, m: int | None = None, faults:
         if method == "plain":
             symmetry = _enumerate_plain(be, tally, deadline, prog, spec, criterion, enc.variables, st)
         else:
-            symmetry = _enumerate_orbits(be, tally, deadline, prog, spec, st)
+            symmetry = _enumerate_orbits(be, tally, deadline, prog, spec, st, on_class)
     finally:
         be.close()
         prog(tally.count, len(tally.reps), force=True)
@@ -378,7 +383,8 @@ class OrbitAnalyser:
         return got
 
 
-def _enumerate_orbits(be, tally: _Tally, deadline, prog, spec: ProblemSpec, st: SearchSettings) -> str:
+def _enumerate_orbits(be, tally: _Tally, deadline, prog, spec: ProblemSpec, st: SearchSettings,
+                      on_class=None) -> str:
     """One solver call per class: canonical form, stabiliser and lex-leader images of each pattern
     found, all blocked. Returns the symmetry used."""
     from synth.signs.symmetry import symmetry_group
@@ -407,6 +413,8 @@ def _enumerate_orbits(be, tally: _Tally, deadline, prog, spec: ProblemSpec, st: 
         if len(tally.listed) < tally.cap:
             tally.listed.extend(G.orbit(canon, tally.cap - len(tally.listed)))
         prog(tally.count, len(tally.reps))
+        if on_class is not None:
+            on_class(canon, size, deadline)
     return "tendon renumbering and global sign"
 
 
