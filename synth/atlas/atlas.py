@@ -24,7 +24,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from synth.atlas.decide import CERTIFICATE, MATRIX, UNDECIDED, Decision, decide
+import numpy as np
+
+from synth.atlas.decide import CERTIFICATE, MATRIX, UNDECIDED, Decision, _as_dict, as_sign_vector, decide
 from synth.errors import InputError
 from synth.signs.combinatorics import label
 from synth.signs.exact import fmt
@@ -54,7 +56,9 @@ class ClassEntry:
 class Atlas:
     """Result of :func:`build_atlas`.
 
-    ``complete``: the classification is complete and no class is undecided.
+    ``complete``: the classification is complete and no class is undecided. When the
+    classification stopped early (``classification_complete`` False) the counts are those of the
+    ``classes`` reached, not totals.
     Counts: ``*_classes`` classes, ``*_count`` labelled patterns.
     """
 
@@ -111,6 +115,8 @@ class Atlas:
             "nonrealisable_count": self.nonrealisable_count,
             "undecided_classes": self.undecided_classes,
             "undecided_count": self.undecided_count,
+            "atlas_classes_reached": self.classes,
+            "atlas_classification_complete": self.classification_complete,
             "atlas_complete": self.complete,
             "atlas_stopped_by": self.stopped_by,
             "atlas_elapsed_s": round(self.elapsed, 3),
@@ -231,52 +237,99 @@ class _Progress:
             sys.stderr.write("\n")
 
 
-def decide_classes(search, *, time_limit: float | None = None, class_time: float | None = CLASS_TIME,
-                   seed: int = 0, certificates=None, progress: bool = False, started: float | None = None,
-                   decider=decide) -> Atlas:
-    """Decide every class representative of an exact-criterion :class:`PatternSearch`.
+class ClassDecider:
+    """Decides classes one at a time as they arrive (the ``on_class`` hook of the enumeration).
 
-    ``time_limit`` (seconds from now) bounds the decisions; ``started`` (time.monotonic) is when the
-    whole run began, for ``elapsed``.
+    ``deadline`` (time.monotonic) bounds every decision; a class that arrives after it, or whose
+    decision it interrupts, is ``undecided``. :meth:`finish` makes the :class:`Atlas`.
     """
-    t0 = time.monotonic()
-    started = t0 if started is None else started
+
+    def __init__(self, n: int, m: int, f: int, *, class_time: float | None = CLASS_TIME, seed: int = 0,
+                 certificates=None, progress: bool = False, deadline: float | None = None, decider=decide):
+        self.n, self.m, self.f = n, m, f
+        self.class_time, self.seed, self.deadline, self.decider = class_time, seed, deadline, decider
+        self.directory = _check_dir(certificates) if certificates is not None else None
+        self.prog = _Progress(progress, f"atlas ({n},{m},{f})")
+        self.entries: list[ClassEntry] = []
+        self.written = 0
+        self.ran_out = False           # a class was left undecided because the time budget ended
+        self.tally = {MATRIX: 0, CERTIFICATE: 0, UNDECIDED: 0}
+        self.total: int | str = "?"    # classes to decide, when known in advance
+        self.t0 = time.monotonic()
+
+    def __call__(self, rep, size: int, deadline: float | None = None) -> None:
+        deadline = min((d for d in (deadline, self.deadline) if d is not None), default=None)
+        i = len(self.entries)
+        x = as_sign_vector(rep, self.n, self.m) if isinstance(rep, dict) else np.asarray(rep, dtype=np.int8)
+        if deadline is not None and time.monotonic() >= deadline:
+            d = Decision(UNDECIDED, self.n, self.m, method="not tried",
+                         message="not tried: the time limit ended before this class's turn")
+            self.ran_out = True
+        else:
+            d = self.decider(x, self.n, self.m, time_limit=self.class_time, seed=self.seed + i, deadline=deadline)
+            if d.status == UNDECIDED and deadline is not None and time.monotonic() >= deadline:
+                self.ran_out = True
+        e = ClassEntry(i + 1, int(size), _as_dict(x, self.n, self.m), d)
+        self.entries.append(e)
+        self.tally[d.status] += 1
+        if self.directory is not None and d.status != UNDECIDED:
+            write_certificate(self.directory, e, self.n, self.m, self.f)
+            self.written += 1
+        self.prog(i + 1, self.total, self.tally[MATRIX], self.tally[CERTIFICATE], self.tally[UNDECIDED])
+
+    def finish(self, search, started: float) -> Atlas:
+        """The atlas of the classes decided so far, against the classification ``search``."""
+        self.prog(len(self.entries), self.total, self.tally[MATRIX], self.tally[CERTIFICATE],
+                  self.tally[UNDECIDED], force=True)
+        self.prog.done()
+        n, m, f = self.n, self.m, self.f
+        classes = len(search.representatives)
+        stopped = search.stopped_by or ("time" if self.ran_out else None)
+        atlas = Atlas(n, m, f, tuple(self.entries), classes=classes, labelled=search.count,
+                      classification_complete=search.complete, elapsed=time.monotonic() - started,
+                      stopped_by=stopped, written=self.written)
+        if self.directory is not None:
+            summary = {"format": FORMAT + "-index", "version": FORMAT_VERSION, "dof": n, "tendons": m,
+                       "faults": f, "classes": classes, "labelled": search.count,
+                       "classification_complete": search.complete, **atlas.to_json(per_class=False),
+                       "files": [f"class-{e.index:05d}.json" for e in self.entries
+                                 if e.decision.status != UNDECIDED]}
+            _atomic_write(self.directory / "atlas.json", json.dumps(summary, indent=1) + "\n")
+        return atlas
+
+
+def _check_search(search) -> None:
     if search.criterion != "exact":
         raise InputError("--realise: the atlas decides uniform chirotopes; add --criterion exact")
     if search.method != "orbits" or search.classes is None:
         raise InputError("--realise: needs the classes of the orbit enumeration (at most 9 tendons)")
+
+
+def decide_classes(search, *, time_limit: float | None = None, class_time: float | None = CLASS_TIME,
+                   seed: int = 0, certificates=None, progress: bool = False, started: float | None = None,
+                   decider=decide, streamed: ClassDecider | None = None) -> Atlas:
+    """Decide every class representative of an exact-criterion :class:`PatternSearch`.
+
+    ``time_limit`` (seconds from now) bounds the decisions; ``started`` (time.monotonic) is when the
+    whole run began, for ``elapsed``. ``streamed``: the :class:`ClassDecider` that was the search's
+    ``on_class`` hook — the classes it has decided are kept, only the rest are decided here.
+    """
+    t0 = time.monotonic()
+    started = (t0 if streamed is None else streamed.t0) if started is None else started
+    _check_search(search)
     n, m, f = search.dof, search.tendons, search.faults
-    directory = _check_dir(certificates) if certificates is not None else None
     deadline = None if time_limit is None else t0 + time_limit
-    prog = _Progress(progress, f"atlas ({n},{m},{f})")
-    entries, written, stopped = [], 0, search.stopped_by
-    tally = {MATRIX: 0, CERTIFICATE: 0, UNDECIDED: 0}
-    total = len(search.representatives)
+    cd = streamed if streamed is not None else ClassDecider(
+        n, m, f, class_time=class_time, seed=seed, certificates=certificates, progress=progress,
+        deadline=deadline, decider=decider)
+    if streamed is not None:
+        cd.deadline = deadline if cd.deadline is None else cd.deadline if deadline is None else min(cd.deadline, deadline)
+    cd.total = len(search.representatives)
     try:
-        for i, (rep, size) in enumerate(zip(search.representatives, search.orbit_sizes)):
-            if deadline is not None and time.monotonic() >= deadline:
-                stopped = "time"
-                break
-            d = decider(rep, n, m, time_limit=class_time, seed=seed + i, deadline=deadline)
-            e = ClassEntry(i + 1, int(size), dict(rep), d)
-            entries.append(e)
-            tally[d.status] += 1
-            if directory is not None and d.status != UNDECIDED:
-                write_certificate(directory, e, n, m, f)
-                written += 1
-            prog(i + 1, total, tally[MATRIX], tally[CERTIFICATE], tally[UNDECIDED])
+        for rep, size in list(zip(search.representatives, search.orbit_sizes))[len(cd.entries):]:
+            cd(rep, size)
     finally:
-        prog(len(entries), total, tally[MATRIX], tally[CERTIFICATE], tally[UNDECIDED], force=True)
-        prog.done()
-    atlas = Atlas(n, m, f, tuple(entries), classes=total, labelled=search.count,
-                  classification_complete=search.complete, elapsed=time.monotonic() - started,
-                  stopped_by=stopped, written=written)
-    if directory is not None:
-        summary = {"format": FORMAT + "-index", "version": FORMAT_VERSION, "dof": n, "tendons": m, "faults": f,
-                   "classes": total, "labelled": search.count, "classification_complete": search.complete,
-                   **atlas.to_json(per_class=False),
-                   "files": [f"class-{e.index:05d}.json" for e in entries if e.decision.status != UNDECIDED]}
-        _atomic_write(directory / "atlas.json", json.dumps(summary, indent=1) + "\n")
+        atlas = cd.finish(search, started)
     return atlas
 
 
@@ -297,8 +350,9 @@ def build_atlas(n: int, m: int, faults: int = 1, *, time_limit: float | None = N
     from synth.search.enumerate import enumerate_patterns
     t0 = time.monotonic()
     check_request("exact", m, certificates)
+    deadline = None if time_limit is None else t0 + time_limit
+    cd = ClassDecider(n, m, faults, class_time=class_time, seed=seed, certificates=certificates,
+                      progress=progress, deadline=deadline)
     ps = enumerate_patterns(n, m, faults, criterion="exact", backend=backend, time_limit=time_limit,
-                            progress=progress, keep=0)
-    left = None if time_limit is None else max(time_limit - (time.monotonic() - t0), 1e-3)
-    return decide_classes(ps, time_limit=left, class_time=class_time, seed=seed, certificates=certificates,
-                          progress=progress, started=t0)
+                            progress=progress, keep=0, on_class=cd)
+    return decide_classes(ps, started=t0, streamed=cd)

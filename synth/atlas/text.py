@@ -18,7 +18,10 @@ def atlas_rows(atlas, certificates=None) -> list[tuple[str, str]]:
     why = "" if not und else (" — stopped by the time limit" if atlas.stopped_by == "time" else
                               " — neither realised nor refuted within the limits")
     rows.append(("undecided", f"{_n(und, 'class')} ({atlas.undecided_count:,} labelled){why}"))
-    verdict = "complete: every class decided" if atlas.complete else "INCOMPLETE"
+    verdict = ("complete: every class decided" if atlas.complete else
+               f"INCOMPLETE: the classification stopped after {_n(atlas.classes, 'class')}; the counts above "
+               "are of the classes reached, not totals" if not atlas.classification_complete else
+               "INCOMPLETE: some classes undecided")
     rows.append(("atlas", f"{verdict}, {atlas.elapsed:.2f} s"))
     if certificates is not None:
         rows.append(("certificates", f"{atlas.written:,} files in {certificates}/ (check: synth certify FILE)"))

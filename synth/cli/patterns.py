@@ -62,7 +62,7 @@ def register(sub) -> None:
     p.add_argument("--split-bits", type=nonneg_int("--split-bits"), default=None, metavar="K",
                    help="key bits fixed per prefix task (default: automatic)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, soft_interrupt=True)    # Ctrl-C: the partial result, exit 130
 
 
 def _pattern_text(p: dict, m: int) -> str:
@@ -113,14 +113,19 @@ def run(args) -> int:
         split = classify(n, m, f, workers=args.workers, scheduler=args.scheduler, bits=args.split_bits,
                          backend=args.backend, time_limit=spec.time_limit, progress=progress, resume=args.resume)
         r = split.result
-    else:
+    streamed = None
+    if split is None and (args.realise or args.certificates is not None):   # decide classes as they stream
+        from synth.atlas.atlas import ClassDecider
+        streamed = ClassDecider(n, m, f, certificates=args.certificates)   # the search shows progress
+    if split is None:
         r = enumerate_patterns(spec, criterion=args.criterion, drop=args.drop, backend=args.backend,
-                               limit=args.limit, progress=progress, method=args.method)
+                               limit=args.limit, progress=progress, method=args.method, on_class=streamed)
     atlas = None
     if args.realise or args.certificates is not None:   # the realisability atlas (synth.atlas)
         from synth.atlas import decide_classes
         left = None if spec.time_limit is None else max(spec.time_limit - r.elapsed, 1e-3)
-        atlas = decide_classes(r, time_limit=left, certificates=args.certificates, progress=progress)
+        atlas = decide_classes(r, time_limit=left, certificates=args.certificates, progress=progress,
+                               streamed=streamed)
     from synth.cli.main import INTERRUPTED
 
     if INTERRUPTED and not r.complete:          # stopped by Ctrl-C, not by the clock
