@@ -22,39 +22,46 @@ imported as ``synth.realise.api`` and so on, or ``from synth.realise import ...`
 >>> a.fault_tolerance
 1
 """
+import sys as _sys
+import types as _types
 from importlib import import_module
 
 __version__ = "0.1.0"
 
-from synth.analysis.analyse import Analysis, analyse  # noqa: E402
-from synth.analysis.capacity import capacity_profile  # noqa: E402
-from synth.errors import InputError, SolverError, SynthError  # noqa: E402
-from synth.problem.design import Design, Limits, load_design, parse_matrix, write_design  # noqa: E402
-from synth.problem.spec import ProblemSpec  # noqa: E402
-from synth.realise import Realisation, realise  # noqa: E402  (eager: the function, not the subpackage)
-from synth.settings import (  # noqa: E402
-    BoundSettings,
-    PolishSettings,
-    RealiseSettings,
-    RoundingSettings,
-    ScreeningSettings,
-    SearchSettings,
-    SolveSettings,
-    StartSettings,
-    TrustRegion,
-)
-from synth.signs.chirotope import fatal_sets, fault_tolerance_from_signs  # noqa: E402
-from synth.signs.minors import compute_minors  # noqa: E402
-from synth.status import Status  # noqa: E402
-
-#: Public names loaded on first use: name → module.
+#: Public names, loaded on first use (``import synth`` imports no numpy, scipy or solver, so the
+#: command line can install its Ctrl-C handling before any heavy import): name → module.
 _LAZY = {
+    "Analysis": "synth.analysis.analyse", "analyse": "synth.analysis.analyse",
+    "capacity_profile": "synth.analysis.capacity",
+    "InputError": "synth.errors", "SolverError": "synth.errors", "SynthError": "synth.errors",
+    "Design": "synth.problem.design", "Limits": "synth.problem.design", "load_design": "synth.problem.design",
+    "parse_matrix": "synth.problem.design", "write_design": "synth.problem.design",
+    "ProblemSpec": "synth.problem.spec",
+    "Realisation": "synth.realise.result", "realise": "synth.realise.api",
+    **{k: "synth.settings" for k in ("BoundSettings", "PolishSettings", "RealiseSettings", "RoundingSettings",
+                                      "ScreeningSettings", "SearchSettings", "SolveSettings", "StartSettings",
+                                      "TrustRegion")},
+    "fatal_sets": "synth.signs.chirotope", "fault_tolerance_from_signs": "synth.signs.chirotope",
+    "compute_minors": "synth.signs.minors",
+    "Status": "synth.status",
     "solve": "synth.pipeline.solve", "SolveResult": "synth.pipeline.solve",
     "minimum_tendons": "synth.pipeline.bound", "BoundResult": "synth.pipeline.bound",
     "enumerate_patterns": "synth.search.enumerate", "PatternSearch": "synth.search.enumerate",
     "distribute": "synth.analysis.tensions",
     "verify_fault_tolerance": "synth.verify.checks", "verify_signs": "synth.verify.checks",
 }
+
+
+class _Package(_types.ModuleType):
+    """``synth.realise`` stays the function: importing the subpackage does not rebind it."""
+
+    def __setattr__(self, name, value):
+        if name == "realise" and isinstance(value, _types.ModuleType):
+            return                 # the import system binding the subpackage; it is in sys.modules
+        super().__setattr__(name, value)
+
+
+_sys.modules[__name__].__class__ = _Package
 
 
 def __getattr__(name: str):

@@ -14,11 +14,16 @@ import signal
 import socket
 import sys
 import threading
+import time
 
 from synth.errors import SynthError
 
 #: Ctrl-C signals seen by the running command (commands may mark a partial result with it).
 INTERRUPTED: list[int] = []
+
+#: Seconds an enumeration has, after the first Ctrl-C, to stop its search and print the partial
+#: result before it is stopped outright (as by a second Ctrl-C).
+SOFT_GRACE = 5.0
 
 COMMANDS = ["check", "patterns", "bound", "solve", "tensions", "plot", "export", "certify", "sweep"]
 
@@ -51,9 +56,9 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
-    # soft=True (first Ctrl-C only stops the searches, which then return what they found) still
-    # hangs with the current search on some runs: every command stops at once for now
-    interrupted, restore = _catch_interrupts(soft=False)
+    # enumerations (soft_interrupt) stop their searches on the first Ctrl-C and print what they
+    # found; every other command stops at once
+    interrupted, restore = _catch_interrupts(soft=bool(getattr(args, "soft_interrupt", False)))
     try:
         rc = int(args.func(args) or 0)
         if interrupted():       # an enumeration stopped by Ctrl-C has printed what it found
@@ -101,25 +106,31 @@ def _catch_interrupts(soft: bool):
     the first Ctrl-C only stops the searches, which return what they found (printed, and
     written with ``--json``); a second one stops at once.
     """
-    from synth.search import interrupt_searches
+    import _thread
+
+    from synth.search.backends import interrupt_searches, reset_interrupt
 
     seen: list[int] = []
     INTERRUPTED.clear()
+    reset_interrupt()
 
-    stopping = threading.Event()
     done = threading.Event()
 
     def keep_stopping():
-        # a solver may clear an interrupt that arrives between two of its calls, so the
-        # searches are interrupted again every 20 ms until the command returns
+        # searches started after the Ctrl-C return at once (backends._STOP); a running one is
+        # interrupted again every 20 ms in case it cleared the first interrupt. A command that
+        # is still busy after SOFT_GRACE seconds (not in a search) is stopped outright.
+        t_end = time.monotonic() + SOFT_GRACE
         while not done.wait(0.02):
             interrupt_searches()
+            if time.monotonic() > t_end:
+                _thread.interrupt_main()      # runs handler again: the second Ctrl-C raises
+                return
 
     def handler(signum, frame):
         seen.append(signum)
         INTERRUPTED.append(signum)
         if soft and len(seen) == 1 and interrupt_searches():
-            stopping.set()
             threading.Thread(target=keep_stopping, name="synth-stop", daemon=True).start()
             return
         raise KeyboardInterrupt

@@ -27,15 +27,43 @@ _ACTIVE_SAT: set = set()
 _ACTIVE_LOCK = threading.RLock()      # re-entrant: the SIGINT handler may run while it is held
 
 
-def interrupt_searches() -> bool:
-    """Interrupt every running SAT search (safe from another thread); True if there was one.
+#: Set by :func:`interrupt_searches`: every search call made afterwards returns ``None`` at
+#: once (as on its deadline), so an interrupt that falls between two solver calls is not lost.
+_STOP = threading.Event()
 
-    The interrupted search returns what it found so far, as on a time limit.
+
+def interrupt_searches() -> bool:
+    """Interrupt every running SAT/SMT search (safe from another thread); True if there was one.
+
+    The interrupted search returns what it found so far, as on a time limit, and so does every
+    search started afterwards, until :func:`reset_interrupt`.
     """
+    _STOP.set()
     with _ACTIVE_LOCK:
         for s in list(_ACTIVE_SAT):
             s.interrupt()
         return bool(_ACTIVE_SAT)
+
+
+def reset_interrupt() -> None:
+    """Searches run normally again (a command calls this before it starts)."""
+    _STOP.clear()
+
+
+def _pysat_leaves_sigint_alone() -> None:
+    """Stop pysat from installing its own SIGINT handler around solver calls.
+
+    Called from the main thread, pysat's ``solve_limited`` replaces the process's SIGINT handler
+    by one that ``longjmp`` out of the solver. With ``expect_interrupt=True`` the solver runs
+    without the GIL, and that jump skips re-acquiring it: the interpreter then hangs (or the
+    signal lands on another thread and jumps onto the main thread's stack). synth handles
+    Ctrl-C itself (:func:`synth.cli.main._catch_interrupts` interrupts the solver from a
+    watcher thread through :func:`interrupt_searches`), so pysat is told it is never on the
+    main thread, which is the only thing its check decides.
+    """
+    from pysat import _utils
+
+    _utils.MainThread.check = staticmethod(lambda: False)
 
 
 class SatBackend:
@@ -45,6 +73,7 @@ class SatBackend:
         from pysat.card import CardEnc, EncType
         from pysat.solvers import Solver
         self.nv = len(enc.variables)
+        _pysat_leaves_sigint_alone()
         self.s = Solver(name=solver)
         with _ACTIVE_LOCK:
             _ACTIVE_SAT.add(self.s)
@@ -63,19 +92,22 @@ class SatBackend:
                     self.s.add_clause(c)
 
     def solve(self, deadline: float | None):
+        if _STOP.is_set():
+            return None
         timer = None
         if deadline is not None:
             left = deadline - time.monotonic()
             if left <= 0:
                 return None
             timer = threading.Timer(left, self.s.interrupt)
+            timer.daemon = True
             timer.start()
-            r = self.s.solve_limited(expect_interrupt=True)
+        # always interruptible (GIL released): Ctrl-C reaches the solver through interrupt()
+        r = self.s.solve_limited(expect_interrupt=True)
+        if timer is not None:
             timer.cancel()
-            self.s.clear_interrupt()
-        else:
-            r = self.s.solve()
-        if r is None:
+        self.s.clear_interrupt()
+        if r is None or _STOP.is_set():
             return None
         if r is False:
             return False
@@ -102,6 +134,8 @@ class Z3Backend:
         lit = lambda l: self.v[l] if l > 0 else z3.Not(self.v[-l])  # noqa: E731
         self.lit = lit
         self.s = z3.Solver()
+        with _ACTIVE_LOCK:
+            _ACTIVE_SAT.add(self)         # interrupt() below: Ctrl-C cancels a running check()
         for c in enc.clauses:
             self.s.add(z3.Or([lit(l) for l in c]) if c else z3.BoolVal(False))
         for lits, lo, hi in enc.cards:
@@ -113,6 +147,8 @@ class Z3Backend:
 
     def solve(self, deadline: float | None):
         z3 = self.z3
+        if _STOP.is_set():
+            return None
         if deadline is not None:
             left = deadline - time.monotonic()
             if left <= 0:
@@ -121,7 +157,7 @@ class Z3Backend:
         r = self.s.check()
         if r == z3.unsat:
             return False
-        if r != z3.sat:
+        if r != z3.sat or _STOP.is_set():
             return None
         mdl = self.s.model()
         return np.array([1 if z3.is_true(mdl.eval(self.v[i + 1], model_completion=True)) else -1
@@ -131,8 +167,12 @@ class Z3Backend:
         z3 = self.z3
         self.s.add(z3.Or([z3.Not(self.v[i + 1]) if x[i] > 0 else self.v[i + 1] for i in range(self.nv)]))
 
+    def interrupt(self):
+        self.s.ctx.interrupt()        # Z3_interrupt: a running check() returns unknown
+
     def close(self):
-        pass
+        with _ACTIVE_LOCK:
+            _ACTIVE_SAT.discard(self)
 
 
 def make_backend(enc: Encoding, backend: str):
