@@ -124,6 +124,9 @@ def run(args) -> int:
     if args.realise or args.certificates is not None:   # the realisability atlas (synth.atlas)
         from synth.atlas import decide_classes
         left = None if spec.time_limit is None else max(spec.time_limit - r.elapsed, 1e-3)
+        from synth.cli.main import INTERRUPTED
+        if INTERRUPTED:         # Ctrl-C: report the classes decided so far, decide no more
+            left = 1e-3
         atlas = decide_classes(r, time_limit=left, certificates=args.certificates, progress=progress,
                                streamed=streamed)
     from synth.cli.main import INTERRUPTED
