@@ -187,6 +187,13 @@ def _image_literals(n: int, m: int, t: int) -> np.ndarray:
     return -(pos + 1) * sgn
 
 
+@lru_cache(maxsize=16)
+def _cut_tables(n: int, m: int, k: int):
+    """(literals, |literal| − 1, literal > 0) of the first k key bits of every injection's image (cached)."""
+    L = np.ascontiguousarray(_image_literals(n, m, key_tendons(n, k))[:, :k])
+    return L, np.ascontiguousarray((np.abs(L) - 1).astype(np.intp)), L > 0
+
+
 def prefix_units(n: int, m: int, prefix: str) -> list[list[int]]:
     """Unit clauses: the pattern's own key starts with ``prefix``."""
     from synth.signs.symmetry import symmetry_group
@@ -203,24 +210,31 @@ def below_prefix_clauses(n: int, m: int, prefix: str, x: np.ndarray) -> list[lis
     P satisfies all of them (no image of it goes below P); ``x`` violates each.
     """
     k = len(prefix)
-    j = key_tendons(n, k)
-    L = _image_literals(n, m, j)[:, :k]
+    L, A, pos = _cut_tables(n, m, k)
     P = np.array([c == "1" for c in prefix], dtype=bool)
-    x = np.asarray(x)
-    truth = (x[np.abs(L) - 1] > 0) == (L > 0)            # image bit ("negative") for s = +1
-    out: set = set()
-    for s in (1, -1):
-        bits = truth if s == 1 else ~truth
-        diff = bits != P[None, :]
+    t = (np.asarray(x)[A] > 0) == pos                    # image bit ("negative") for s = +1
+    s = np.where(t[:, 0], -1, 1)                          # P starts with 0: only the image with bit 0 = 0 can go below
+    t ^= t[:, :1]
+    if k <= 64:                                           # keys as big-endian integers (always, here)
+        buf = np.zeros((len(t), 8), dtype=np.uint8)
+        buf[:, :-(-k // 8)] = np.packbits(t, axis=1)
+        pbuf = np.zeros(8, dtype=np.uint8)
+        pbuf[:-(-k // 8)] = np.packbits(P)
+        rows = np.flatnonzero(buf.view(">u8")[:, 0] < pbuf.view(">u8")[0])
+    else:
+        diff = t != P[None, :]
         first = diff.argmax(axis=1)
-        rows = np.flatnonzero(diff.any(axis=1) & P[first])   # first difference: image 0 where P has 1
-        if not len(rows):
-            continue
-        Ls = L[rows] * s
-        D = np.where(P[None, :], -Ls, Ls)                 # "image bit u differs from P_u"
-        for r, i in zip(range(len(rows)), first[rows].tolist()):
-            c = tuple(sorted(set(D[r, :i].tolist()) | {int(Ls[r, i])}))
-            out.add(c)
+        rows = np.flatnonzero(diff.any(axis=1) & P[first])
+    out: set = set()
+    if not len(rows):
+        return []
+    first = (t[rows] != P[None, :]).argmax(axis=1)       # first difference: image 0 where P has 1
+    Ls = L[rows] * s[rows, None]
+    D = np.where(P[None, :], -Ls, Ls)                     # "image bit u differs from P_u"
+    for i in np.unique(first).tolist():                   # clauses of i + 1 literals, all at once
+        sel = first == i
+        C = np.sort(np.concatenate([D[sel, :i], Ls[sel, i:i + 1]], axis=1), axis=1)
+        out.update(map(tuple, np.unique(C, axis=0).tolist()))
     return [list(c) for c in sorted(out)]
 
 
@@ -263,25 +277,18 @@ def classify_prefix(n: int, m: int, faults: int, prefix: str, backend: str = "sa
     """
     import socket
 
-    from synth.search import (
-        OrbitAnalyser,
-        add_symmetry_breaking,
-        encode_exact,
-        make_backend,
-    )
-    from synth.settings import SearchSettings
+    from synth.search import make_backend
     from synth.signs.symmetry import symmetry_group
     t0 = time.monotonic()
     deadline = None if deadline_epoch is None else t0 + (deadline_epoch - time.time())
-    enc = encode_exact(n, m, faults)
-    add_symmetry_breaking(enc, n, m)
-    enc.clauses.extend(prefix_units(n, m, prefix))
     G = symmetry_group(n, m)
     k = len(prefix)
-    be = make_backend(enc, backend)
+    be = make_backend(_task_encoding(n, m, faults), backend)
+    for u in prefix_units(n, m, prefix):
+        _add_clause(be, u)
     reps, sizes, seen = [], [], set()
     calls, complete, stopped, foreign = 0, False, None, 0
-    analyse = OrbitAnalyser(G, SearchSettings())
+    pre = np.array([c == "1" for c in prefix], dtype=np.uint8)
     try:
         while True:
             calls += 1
@@ -292,19 +299,12 @@ def classify_prefix(n: int, m: int, faults: int, prefix: str, backend: str = "sa
             if x is False:
                 complete = True
                 break
-            got = analyse(x, deadline)
+            got = G.analyse_prefix(x, pre)
             if got is None:
-                stopped = "time"
-                break
-            canon, stab, members = got
-            for y in members:
-                be.block(y)
-            own = bits_text(canon[G.key_order[:k]] < 0)
-            if own != prefix:
-                if own > prefix:
-                    raise SolverError(f"internal: task {prefix} met a class whose canonical form starts with "
-                                      f"{own}, above the task's prefix (the symmetry tables are wrong)")
-                # another task's class: exclude every pattern with an image below the prefix like this one
+                # another task's class (an image of x goes below the prefix): block its images with
+                # this prefix, and exclude every pattern with an image below the prefix like this one
+                for y in G.prefix_members(x, pre):
+                    be.block(y)
                 cuts = below_prefix_clauses(n, m, prefix, x)
                 if not cuts:
                     raise SolverError(f"internal: task {prefix}: no image of a pattern whose class starts "
@@ -313,6 +313,16 @@ def classify_prefix(n: int, m: int, faults: int, prefix: str, backend: str = "sa
                     _add_clause(be, c)
                 foreign += 1
                 continue
+            canon, stab, members = got
+            if not (members == x).all(axis=1).any():
+                raise SolverError("internal: the solver's pattern violates the lex-leader constraints or the prefix "
+                                  "it was given (encoding and symmetry tables disagree)")
+            own = bits_text(canon[G.key_order[:k]] < 0)
+            if own != prefix:
+                raise SolverError(f"internal: task {prefix} met a class whose canonical form starts with "
+                                  f"{own}, not the task's prefix (the symmetry tables are wrong)")
+            for y in members:
+                be.block(y)
             key = canon.tobytes()
             if key in seen:
                 raise SolverError("internal: a class was found twice in one task")
@@ -323,6 +333,16 @@ def classify_prefix(n: int, m: int, faults: int, prefix: str, backend: str = "sa
         be.close()
     return TaskResult(n, m, faults, prefix, tuple(reps), tuple(sizes), complete, calls,
                       time.monotonic() - t0, stopped, socket.gethostname(), foreign)
+
+
+@lru_cache(maxsize=4)
+def _task_encoding(n: int, m: int, faults: int):
+    """The exact criterion with the lex-leader constraints, built once per worker process (not modified:
+    a task adds its prefix and blocking clauses to its own solver)."""
+    from synth.search import add_symmetry_breaking, encode_exact
+    enc = encode_exact(n, m, faults)
+    add_symmetry_breaking(enc, n, m)
+    return enc
 
 
 def _add_clause(be, clause: list[int]) -> None:

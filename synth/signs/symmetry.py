@@ -264,10 +264,57 @@ class SymmetryGroup:
         while True:
             out = np.empty((cap, self.N), dtype=np.uint8)
             cnt = kern(tab, self._newS_flat, self._binom, self._cum_arr, self._tpos, self._tflip,
-                       self._act, self._act_start, self.m, self.n, self.N, out)
+                       self._act, self._act_start, self.m, self.n, self.N, out, _NO_PREFIX, 0)
             if cnt >= 0:
                 break
             cap *= 8
+        return self._result(out[:cnt], True)
+
+    def analyse_prefix(self, x: np.ndarray, prefix: np.ndarray):
+        """:meth:`analyse` restricted to the images whose key starts with ``prefix`` (0/1 key bits).
+
+        Returns None when some image of x has a key prefix *below* ``prefix`` (so its canonical
+        form does), else (canonical, stabiliser order, the lex-leader images with that prefix).
+        x itself must have the prefix; then the canonical form has it too, is one of those images
+        and all maps reaching it survive, so canonical form and stabiliser are those of
+        :meth:`analyse`, and the images are the members :meth:`analyse` would list with that
+        prefix. For the split classification (:mod:`synth.distributed.split`): a task only ever
+        meets patterns with its prefix, and the pruned search visits far fewer partial maps.
+        """
+        pre = np.ascontiguousarray(prefix, dtype=np.uint8)
+        if self.m <= WHOLE_GROUP_SCAN_MAX or _kernel() is None:
+            canon, stab, members = self.analyse(x, compiled=False)
+            k = len(pre)
+            if k and (canon[self.key_order[:k]] < 0).astype(np.uint8).tobytes() < pre.tobytes():
+                return None
+            keep = ((members[:, self.key_order[:k]] < 0).astype(np.uint8) == pre[None, :]).all(axis=1)
+            return canon, stab, members[keep]
+        return self._prefix_members(x, pre, 1)
+
+    def prefix_members(self, x: np.ndarray, prefix: np.ndarray) -> np.ndarray:
+        """The lex-leader images of x whose key starts with ``prefix`` (even when x's class has a smaller prefix)."""
+        pre = np.ascontiguousarray(prefix, dtype=np.uint8)
+        if self.m <= WHOLE_GROUP_SCAN_MAX or _kernel() is None:
+            members = self.analyse(x, compiled=False)[2]
+            k = len(pre)
+            return members[((members[:, self.key_order[:k]] < 0).astype(np.uint8) == pre[None, :]).all(axis=1)]
+        return self._prefix_members(x, pre, 0)[2]
+
+    def _prefix_members(self, x: np.ndarray, pre: np.ndarray, mode: int):
+        kern = _kernel()
+        tab = self._x_table(x)
+        cap = 256
+        while True:
+            out = np.empty((cap, self.N), dtype=np.uint8)
+            cnt = kern(tab, self._newS_flat, self._binom, self._cum_arr, self._tpos, self._tflip,
+                       self._act, self._act_start, self.m, self.n, self.N, out, pre, mode)
+            if cnt == -2:
+                return None
+            if cnt >= 0:
+                break
+            cap *= 8
+        if cnt == 0:
+            raise ValueError("analyse_prefix: x does not start with the prefix or violates the lex-leader constraints")
         return self._result(out[:cnt], True)
 
     def _x_table(self, x: np.ndarray) -> np.ndarray:
@@ -279,6 +326,20 @@ class SymmetryGroup:
 
     def _result(self, bits: np.ndarray, members: bool):
         """(canonical, stabiliser order, members) from the key bits of the surviving full maps."""
+        if len(bits) <= 64:                    # few rows (the usual case): a dict is faster than np.unique
+            count: dict = {}
+            for r in range(len(bits)):
+                b = bits[r].tobytes()
+                if b in count:
+                    count[b][1] += 1
+                else:
+                    count[b] = [r, 1]
+            low = min(count)
+            rows = [v[0] for v in count.values()] if members else []
+            U = bits[[count[low][0]] + rows]
+            Y = np.empty((len(U), self.N), dtype=np.int8)
+            Y[:, self.key_order] = 1 - 2 * U.astype(np.int8)
+            return Y[0].copy(), int(count[low][1]), (Y[1:] if members else Y[:1])
         u, first, cnt = np.unique(bits, axis=0, return_index=True, return_counts=True)
         Y = np.empty((len(u), self.N), dtype=np.int8)
         Y[:, self.key_order] = 1 - 2 * u.astype(np.int8)
@@ -448,6 +509,9 @@ def lex_leader_elements(m: int, kind: str | None = None) -> np.ndarray:
 
 _KERNEL = None
 
+#: The empty key prefix (:func:`_lex_leader_dfs` without a prefix restriction).
+_NO_PREFIX = np.zeros(0, dtype=np.uint8)
+
 
 def kernel_ready() -> bool:
     """Whether the compiled search is loaded already (so :meth:`SymmetryGroup.analyse` starts at once)."""
@@ -467,14 +531,20 @@ def _kernel():
     return _KERNEL or None
 
 
-def _lex_leader_dfs(tab, newS, binom, cum, tpos, tflip, act, act_start, m, n, N, out):
+def _lex_leader_dfs(tab, newS, binom, cum, tpos, tflip, act, act_start, m, n, N, out, pre, mode):
     """Depth-first search over partial maps q(0..k−1) (compiled by numba; see SymmetryGroup.analyse).
 
     Writes the key bits of every full map whose normalised image meets all lex-leader constraints
     into ``out`` and returns how many (−1 when ``out`` is too small). ``act[act_start[k]:
     act_start[k+1]]`` are the elements that enter the comparisons at level k; ``eql[k]`` lists the
     elements whose image still equals y on the known prefix (the others are settled: smaller).
+
+    ``pre`` (key bits, possibly empty): only images whose key starts with ``pre`` are kept (a partial
+    map is dropped as soon as a known bit differs from it); with ``mode`` 1 the search returns −2 as
+    soon as some partial map's known bits go *below* ``pre`` (an image of x, hence its canonical
+    form, has a smaller prefix).
     """
+    kp = pre.shape[0]
     ntau = tpos.shape[0]
     q = np.zeros(m, np.int64)
     used = np.zeros(m, np.bool_)
@@ -537,6 +607,14 @@ def _lex_leader_dfs(tab, newS, binom, cum, tpos, tflip, act, act_start, m, n, N,
             bits[p] = 1 if v * s < 0 else 0
         L = cum[k + 1]
         ok = True
+        for p in range(cum[k], min(L, kp)):
+            if bits[p] != pre[p]:
+                if mode == 1 and bits[p] < pre[p]:
+                    return -2
+                ok = False
+                break
+        if not ok:
+            continue
         cnt = 0
         # elements still equal on the old prefix: compare the new bits (they map new bits to new bits)
         for i in range(eqn[k]):
