@@ -259,7 +259,8 @@ def enumerate_patterns(problem: ProblemSpec | int, m: int | None = None, faults:
     return PatternSearch(
         criterion=criterion, dof=n, tendons=m, faults=faults, variables=variables,
         patterns=[as_dict(x) for x in tally.listed[:tally.cap]], count=tally.count,
-        classes=None if (criterion == "exact" and method == "plain" and m > 9) else len(tally.reps),
+        classes=None if ((criterion == "exact" and method == "plain" and m > 9) or symmetry.startswith("none (interr"))
+        else len(tally.reps),
         representatives=[as_dict(x) for x in tally.reps], complete=tally.complete, drop=drop,
         backend="sat" if backend == "auto" else backend, method=method, symmetry=symmetry,
         orbit_sizes=tally.sizes, elapsed=time.monotonic() - t0, solver_calls=tally.calls, stopped_by=tally.stopped)
@@ -347,6 +348,9 @@ def _enumerate_plain(be, tally: _Tally, deadline, prog, spec: ProblemSpec, crite
         if len(tally.listed) < tally.cap:
             tally.listed.append(x)
         prog(tally.count, 0)
+    from synth.search.backends import _STOP
+    if _STOP.is_set() and not tally.complete:   # Ctrl-C: the labelled patterns found, no classes
+        return "none (interrupted before the classes were computed)"
     if criterion == "paper":
         tally.reps, tally.sizes = _paper_classes(n, m, list(variables), found, st.paper_subgroup_max)
         return ("global sign and the tendon renumberings that map the criterion's minors to themselves"
