@@ -72,6 +72,7 @@ class Atlas:
     elapsed: float
     stopped_by: str | None = None
     written: int = 0                   # certificate files written
+    cut_by_time: int = 0               # undecided classes the time limit cut short (or left untried)
     counts: dict = field(default_factory=dict)
 
     def _tally(self, status):
@@ -115,6 +116,7 @@ class Atlas:
             "nonrealisable_count": self.nonrealisable_count,
             "undecided_classes": self.undecided_classes,
             "undecided_count": self.undecided_count,
+            "undecided_cut_by_time": self.cut_by_time,
             "atlas_classes_reached": self.classes,
             "atlas_classification_complete": self.classification_complete,
             "atlas_complete": self.complete,
@@ -252,6 +254,7 @@ class ClassDecider:
         self.prog = _Progress(progress, f"atlas ({n},{m},{f})")
         self.entries: list[ClassEntry] = []
         self.written = 0
+        self.cut = 0
         self.ran_out = False           # a class was left undecided because the time budget ended
         self.tally = {MATRIX: 0, CERTIFICATE: 0, UNDECIDED: 0}
         self.total: int | str = "?"    # classes to decide, when known in advance
@@ -265,10 +268,12 @@ class ClassDecider:
             d = Decision(UNDECIDED, self.n, self.m, method="not tried",
                          message="not tried: the time limit ended before this class's turn")
             self.ran_out = True
+            self.cut += 1
         else:
             d = self.decider(x, self.n, self.m, time_limit=self.class_time, seed=self.seed + i, deadline=deadline)
             if d.status == UNDECIDED and deadline is not None and time.monotonic() >= deadline:
                 self.ran_out = True
+                self.cut += 1
         e = ClassEntry(i + 1, int(size), _as_dict(x, self.n, self.m), d)
         self.entries.append(e)
         self.tally[d.status] += 1
@@ -287,7 +292,7 @@ class ClassDecider:
         stopped = search.stopped_by or ("time" if self.ran_out else None)
         atlas = Atlas(n, m, f, tuple(self.entries), classes=classes, labelled=search.count,
                       classification_complete=search.complete, elapsed=time.monotonic() - started,
-                      stopped_by=stopped, written=self.written)
+                      stopped_by=stopped, written=self.written, cut_by_time=self.cut)
         if self.directory is not None:
             summary = {"format": FORMAT + "-index", "version": FORMAT_VERSION, "dof": n, "tendons": m,
                        "faults": f, "classes": classes, "labelled": search.count,

@@ -15,7 +15,9 @@ def atlas_rows(atlas, certificates=None) -> list[tuple[str, str]]:
                      "no real matrix has their signs (certificates checked exactly)")),
     ]
     und = atlas.undecided_classes
-    why = "" if not und else (" — stopped by the time limit" if atlas.stopped_by == "time" else
+    cut = getattr(atlas, "cut_by_time", 0)
+    why = "" if not und else (f" — {cut:,} cut short by the time limit, {und - cut:,} neither realised nor "
+                              "refuted within the limits" if cut else
                               " — neither realised nor refuted within the limits")
     rows.append(("undecided", f"{_n(und, 'class')} ({atlas.undecided_count:,} labelled){why}"))
     verdict = ("complete: every class decided" if atlas.complete else
