@@ -430,3 +430,26 @@ def test_solve_plan_gets_the_atlas_start():
     assert exact_minor_signs(plan.starts[0].tolist()) == pat and np.abs(plan.starts[0]).max() <= 1.0
     masked = apply_to_plan(Plan("given", [pat], ""), ProblemSpec(3, 7, routing="*******;*******;*******"))
     assert masked.status is None
+
+
+def test_refusal_message_lists_every_row_and_they_balance(refuted):
+    # the reader's proof: the numbered rows of the message, each |P| > |Q| (with its weight), must
+    # carry every minor equally often on both sides — recounted here from the printed text
+    import re
+    from collections import Counter
+
+    from synth.atlas.hook import REFUSAL_ROWS, refusal_message
+    _, d = refuted
+    msg = refusal_message(d, 8)
+    rows = re.findall(r"^\s+\d+\. (?:(\d+) × )?\|([^|]+)\| > \|([^|]+)\|$", msg, flags=re.M)
+    k = len(d.final_polynomial)
+    assert len(rows) == (k if k <= REFUSAL_ROWS else 12) and f"{k} such relations" in msg
+    left, right = Counter(), Counter()
+    for w, lhs, rhs in rows:
+        for side, text in ((left, lhs), (right, rhs)):
+            for minor in re.findall(r"D\d+", text):
+                side[minor] += int(w or 1)
+    if k <= REFUSAL_ROWS:
+        assert left == right and left
+    for line in msg.splitlines()[1:]:
+        assert line.startswith(" " * 20)          # under the value column of solve's report

@@ -85,19 +85,36 @@ class SolvePlan:
     refusal: str | None = None
 
 
+#: A refusal lists every row of the final polynomial up to this many (else the first ones).
+REFUSAL_ROWS = 20
+_INDENT = "\n" + " " * 20          # under the value column of synth solve's report
+
+
 def refusal_message(d: Decision, m: int) -> str:
+    """Why a refuted pattern cannot be built, for a reader: the final polynomial's rows as
+    inequalities between products of minors, and why together they are impossible."""
     from synth.atlas.decide import certificate_lines
-    lines = certificate_lines(d, m, limit=6)
     if d.final_polynomial is None:
         return "this sign pattern cannot be built: " + d.reason()
     k = len(d.final_polynomial)
-    return (f"this sign pattern cannot be built: no real matrix has these minor signs. Proof (a biquadratic "
-            f"final polynomial, checked exactly): in any matrix with these signs each of {k} three-term "
-            f"Grassmann–Plücker relations has one term of the opposite sign to the other two, so "
-            f"|that term| > |each other term|: " + "; ".join(lines)
-            + f"; multiplied together (each to the power of its weight) both sides are the same product, "
-              f"X > X, a contradiction (all {k} rows: synth patterns --criterion exact --realise "
-              f"--certificates DIR, then synth certify)")
+    rows = certificate_lines(d, m, limit=k if k <= REFUSAL_ROWS else 12)
+    numbered = [f"  {i + 1:>2}. {r}" if not r.startswith("…") else f"      {r}" for i, r in enumerate(rows)]
+    text = [
+        f"this sign pattern cannot be built: no real matrix has these {d.dof}x{d.dof} minor signs.",
+        "Proof (a biquadratic final polynomial, checked exactly in integer arithmetic):",
+        "in a matrix with these signs, each three-term Grassmann–Plücker relation",
+        "D_Aab·D_Acd − D_Aac·D_Abd + D_Aad·D_Abc = 0 has two terms of one sign and one of",
+        "the other, so that odd term is, in absolute value, the sum of the other two and",
+        f"larger than each. {k} such relations give:",
+        *numbered,
+        "Multiply the inequalities" + (" (\"w ×\": raised to the power w)" if any(
+            w != 1 for _, w in d.final_polynomial.rows) else "") + ": every minor occurs",
+        "equally often on both sides, so the product says X > X — impossible.",
+    ]
+    if k > REFUSAL_ROWS:
+        text.append(f"(all {k} rows: synth.atlas.decide(pattern, {d.dof}, {m}); docs/atlas.md shows how to "
+                    "write them to a file that synth certify re-checks)")
+    return _INDENT.join(text)
 
 
 def screen_plan(candidates, n: int, m: int, *, given: bool, radius_max: float = 1.0,
