@@ -453,3 +453,15 @@ def test_refusal_message_lists_every_row_and_they_balance(refuted):
         assert left == right and left
     for line in msg.splitlines()[1:]:
         assert line.startswith(" " * 20)          # under the value column of solve's report
+
+
+def test_pattern_certificate_file_is_rechecked_by_certify(refuted, tmp_path):
+    from synth.atlas import pattern_certificate
+    x, _ = refuted
+    path = tmp_path / "p.json"
+    c = pattern_certificate(x, 4, 8, path=path)
+    assert c["realisation"] == "certificate" and c["faults"] == 1
+    assert check_certificate(json.loads(path.read_text())).ok
+    with pytest.raises(InputError):              # all + : not controllable, no level to certify
+        pattern_certificate(np.ones(10, dtype=np.int8), 2, 5, path=tmp_path / "q.json")
+    assert not (tmp_path / "q.json").exists()

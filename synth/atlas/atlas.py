@@ -172,6 +172,37 @@ def certificate_json(e: ClassEntry, n: int, m: int, f: int) -> dict[str, Any]:
     return out
 
 
+def pattern_certificate(pattern, n: int, m: int, faults: int | None = None, *, path=None,
+                        time_limit: float | None = 60.0) -> dict[str, Any]:
+    """Decide one pattern and return its certificate file (the format of :func:`certificate_json`,
+    class 1 of size 1), written atomically to ``path`` if given; ``faults`` defaults to the
+    pattern's own fault-tolerance level (what ``synth certify`` re-checks). An undecided pattern
+    raises :class:`InputError` (nothing to certify, nothing written).
+
+    Examples
+    --------
+    >>> from synth.verify.checks import exact_minor_signs
+    >>> c = pattern_certificate(exact_minor_signs([[1, 1, 1.5, -1.4, -2], [-1, 1, 1, -1, -1]]), 2, 5)
+    >>> c["realisation"], c["faults"]
+    ('matrix', 1)
+    """
+    from synth.signs.chirotope import fault_tolerance_from_signs
+    x = as_sign_vector(pattern, n, m)
+    pat = _as_dict(x, n, m)
+    if faults is None:
+        faults = int(fault_tolerance_from_signs(x, n, m))
+        if faults < 0:
+            raise InputError("pattern: not controllable (some hyperplane has every tendon on one side); "
+                             "a certificate file is for a fault-tolerant pattern (synth certify checks the level)")
+    d = decide(x, n, m, time_limit=time_limit)
+    if d.status == UNDECIDED:
+        raise InputError(f"pattern: undecided within {time_limit} s ({d.reason()}); nothing to certify")
+    out = certificate_json(ClassEntry(1, 1, pat, d), n, m, faults)
+    if path is not None:
+        _atomic_write(Path(path), json.dumps(out, indent=1) + "\n")
+    return out
+
+
 def check_request(criterion: str, m: int, certificates=None, method: str = "auto") -> None:
     """Refuse an atlas request that cannot work, before any classification is run."""
     from synth.signs.symmetry import MAX_TABULATED_TENDONS
