@@ -30,6 +30,11 @@ import argparse
 import resource
 import time
 
+import numpy as np
+
+#: (rank, elements) whose atlas classes are matched against the reorientation classes found by extension.
+CROSS = {(3, 9), (4, 8)}
+
 
 def peak_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
@@ -45,7 +50,7 @@ def table(head, rows):
 
 def main(argv=None):
     from synth.atlas import build_atlas, decide
-    from synth.atlas.extension import extension_classes
+    from synth.atlas.extension import canonical_forms, extension_classes
     from synth.atlas.reorientation import reorientation_classes
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--time-limit", type=float, default=600.0, help="seconds per row (default 600)")
@@ -57,7 +62,7 @@ def main(argv=None):
                     help="skip deciding the 512 perturbations of the Pappus configuration")
     a = ap.parse_args(argv)
 
-    rows, summary = [], []
+    rows, summary, forms, nonreal = [], [], {}, {}
     for case in [c for c in a.cases.split(";") if c]:
         n, m, f, *lim = (float(v) if i == 3 else int(v) for i, v in enumerate(case.split(",")))
         t, c0 = time.monotonic(), time.process_time()
@@ -68,6 +73,11 @@ def main(argv=None):
         from synth.atlas.reorientation import reorientation_key
         keys = {reorientation_key(as_sign_vector(e.pattern, n, m), n, m)
                 for e in at.entries if e.realisation == "certificate"}
+        if (n, m) in CROSS:       # reorientation classes of the atlas's decided classes, for the cross-check
+            for status in ("matrix", "certificate"):
+                X = [as_sign_vector(e.pattern, n, m) for e in at.entries if e.realisation == status]
+                if X:
+                    forms[(n, m, f, status)] = {c.tobytes() for c in canonical_forms(np.array(X), n, m)}
         cut = at.cut_by_time
         note = "complete" if at.complete else \
             (f"classification stopped by time at {at.classes:,} classes" if not at.classification_complete
@@ -120,11 +130,15 @@ def main(argv=None):
             reps, how = rc.representatives, f"SAT, {rc.kind} ({sum(rc.members):,} members)"
         te = time.monotonic() - t
         real = cert = und = 0
+        if a.method == "extension" and rc.complete:
+            nonreal[(n, m)] = set()
         for x in reps:
             d = decide(x, n, m, time_limit=60.0, deadline=deadline)
             real += d.status == "matrix"
             cert += d.status == "certificate"
             und += d.status == "undecided"
+            if d.status == "certificate" and (n, m) in nonreal:
+                nonreal[(n, m)].add(np.asarray(x, dtype=np.int8).tobytes())
         el = time.monotonic() - t
         rows.append((f"rank {n}, {m} elements", how, f"{len(reps):,}", f"{real:,}", f"{cert:,}", f"{und:,}",
                      "yes" if rc.complete else "no", f"{te:.1f}", f"{el:.1f}",
@@ -136,6 +150,20 @@ def main(argv=None):
     if rows:
         table(("oriented matroids", "method", "reorientation classes", "realised", "not realisable",
                "undecided", "complete", "enum s", "total s", "CPU s", "peak MB", "literature"), rows)
+    cross = []
+    for (n, m, f, status), F in sorted(forms.items()):
+        if (n, m) not in nonreal:
+            continue
+        inside = len(F & nonreal[(n, m)])
+        cross.append((f"({n},{m},{f}) {'realised' if status == 'matrix' else 'refuted'}",
+                      f"{len(F):,}", f"{inside:,}", f"{len(nonreal[(n, m)]):,}",
+                      "yes" if (inside == len(F) if status == "certificate" else inside == 0) else "NO"))
+    if cross:
+        print()
+        print("Cross-check: reorientation classes (canonical forms) of the atlas's classes against the")
+        print("non-realisable reorientation classes found by extension (refuted: all inside; realised: none)")
+        table(("atlas classes", "their reorientation classes", "of them non-realisable", "non-realisable found",
+               "consistent"), cross)
     if summary:
         print()
         print("Summary (one table): classes found, each realised by an exact matrix, refuted by a checked")
