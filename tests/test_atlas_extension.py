@@ -201,3 +201,21 @@ def test_a_class_arriving_after_the_deadline_is_undecided_not_counted():
     a = cd.finish(ps, time.monotonic())
     assert a.undecided_classes == a.classes == 1 and a.stopped_by == "time" and not a.complete
     assert a.entries[0].decision.message.startswith("not tried")
+
+
+def test_canonical_forms_and_extensions_honour_a_past_deadline():
+    import time
+    x = random_chirotope(np.random.default_rng(0), 3, 6)
+    assert canonical_forms(np.array([x]), 3, 6, deadline=time.monotonic() - 1) is None
+    got, complete = extensions(x, 3, 6, deadline=time.monotonic() - 1)
+    assert got == [] and not complete
+
+
+def test_pattern_certificate_refuses_an_undecided_pattern(monkeypatch, tmp_path):
+    from synth.atlas import atlas as A
+    from synth.atlas.decide import Decision
+    monkeypatch.setattr(A, "decide", lambda x, n, m, **kw: Decision("undecided", n, m, message="stub"))
+    x = signs_of_matrix([[10, 10, 15, -14, -20], [-10, 10, 10, -10, -10]])    # the paper's Fig. 2
+    with pytest.raises(InputError, match="undecided"):
+        A.pattern_certificate(x, 2, 5, path=tmp_path / "u.json")
+    assert not (tmp_path / "u.json").exists()
