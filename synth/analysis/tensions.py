@@ -48,7 +48,6 @@ from fractions import Fraction
 from typing import Any, Sequence
 
 import numpy as np
-from scipy.optimize import linprog
 
 from synth.errors import InputError, SolverError
 from synth.problem.design import Design, Limits, as_exact_matrix
@@ -60,6 +59,13 @@ MODES = ("norm", "peak")
 #: the limit (Clarabel stops about 1e-10 inside an active bound); the
 #: residual is recomputed afterwards and the snap undone if it hurts.
 SNAP_REL = 1e-8
+
+
+def linprog(*a, **k):
+    """scipy's linprog, imported on first use (``synth --help`` and the other commands do not load scipy)."""
+    from scipy.optimize import linprog as lp
+
+    return lp(*a, **k)
 
 
 @dataclass(frozen=True)

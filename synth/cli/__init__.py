@@ -8,6 +8,10 @@ KeyboardInterrupt into its own ImportError (numpy does).
 import os
 import signal
 import sys
+import time
+
+#: When the command line started (``--time-limit`` counts from here: synth.cli.common.command_time_limit).
+STARTED = time.monotonic()
 
 
 def main(argv: list[str] | None = None) -> int:

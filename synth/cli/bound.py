@@ -5,10 +5,10 @@ import sys
 
 from synth.cli.common import (
     DEFAULT_TIME_LIMIT,
+    command_time_limit,
     guard_bound,
     print_json,
     time_limit_arg,
-    time_limit_of,
     whole_number,
 )
 from synth.pipeline.bound import minimum_tendons
@@ -36,7 +36,7 @@ def register(sub) -> None:
 def run(args) -> int:
     progress = args.progress or (sys.stderr.isatty() and not args.json)
     mt = guard_bound(args.dof, args.faults, args.max_tendons)
-    spec = ProblemSpec(args.dof, faults=args.faults, max_tendons=mt, time_limit=time_limit_of(args.time_limit))
+    spec = ProblemSpec(args.dof, faults=args.faults, max_tendons=mt, time_limit=command_time_limit(args.time_limit))
     r = minimum_tendons(spec, backend=args.backend, progress=progress)
     if args.json:
         print_json(r.to_json())

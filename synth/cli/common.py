@@ -11,7 +11,6 @@ from fractions import Fraction
 from synth.errors import InputError
 from synth.problem.design import Design, load_design, parse_matrix
 
-
 #: What argparse may take for a value although it starts with "-": a negative number, or an
 #: inline matrix / number list ("-1 1; 1 -1", "-0.1,0.2"): only digits, signs, '.', 'e', '/',
 #: separators and spaces. Flags never look like that.
@@ -65,6 +64,9 @@ def _dumps(o, indent: int) -> str:
         if not o:
             return "{}"
         if all(type(v) is int for v in o.values()):       # e.g. 125 970 minor signs: one pass
+            if all(type(k) is str for k in o):             # the C encoder, same text (10 000 patterns: 0.3 s)
+                body = json.dumps(o, separators=(",\n" + pad, ": "))
+                return "{\n" + pad + body[1:-1] + "\n" + " " * indent + "}"
             items = [f"{json.dumps(str(k))}: {v}" for k, v in o.items()]
         else:
             items = [f"{json.dumps(str(k))}: {_dumps(v, indent + 2)}" for k, v in o.items()]
@@ -205,6 +207,20 @@ def time_limit_of(value: float | None) -> float | None:
     return None if value == 0 else value
 
 
+def command_time_limit(value: float | None) -> float | None:
+    """:func:`time_limit_of` counted from the start of the process: the start-up (imports,
+    argument checks; 1–2 s on a loaded machine) is part of ``--time-limit``, so the whole
+    command ends within it. At least 5 % of the limit is left for the work itself."""
+    import time
+
+    from synth.cli import STARTED
+
+    limit = time_limit_of(value)
+    if limit is None:
+        return None
+    return max(limit - (time.monotonic() - STARTED), 0.05 * limit)
+
+
 # ---------------------------------------------------------------- size guards (before any work)
 
 #: The exact criterion's SAT encoding has about 14 clauses per three-term Grassmann–Plücker
@@ -254,6 +270,34 @@ def guard_patterns(n: int, m: int, f: int, criterion: str) -> None:
     why = search_size_problem(n, m, f, criterion)
     if why:
         raise InputError(f"--dof {n} --tendons {m}: too large to enumerate: {why}; use fewer tendons or joints")
+
+
+#: Seconds per hyperplane-tendon pair of the exact analysis after a solve, and per failure set
+#: of the independent verifier (one LP and an exact certificate each); measured on the shared
+#: machine: 8 × 20 (77,520 hyperplanes × 20) analysed in 1.5 s and 8 × 24 in 10.7 s, 2,048
+#: failure sets of 8 × 24 verified in 48 s. See benchmarks/bench_limits.py.
+ANALYSIS_S_PER_PAIR = 1.4e-6
+VERIFY_S_PER_SET = 0.025
+
+#: At most this share of ``--time-limit`` is held back from the search for the verification.
+MAX_RESERVE_SHARE = 0.5
+
+
+def verification_reserve(n: int, m: int, f: int, time_limit: float | None) -> float:
+    """Seconds of ``time_limit`` kept for the exact analysis and verification after a solve's search.
+
+    The search gets ``time_limit`` minus this, so that the whole command ends within its
+    limit: ``C(m, n−1)·m`` hyperplane-tendon pairs to analyse and ``C(m, f) + C(m, f + 1)``
+    failure sets (at most) to verify, at the measured rates, capped at
+    :data:`MAX_RESERVE_SHARE` of the limit. A design more tolerant than asked has more sets
+    to verify, so the command may then run over by that part (docs/limits.md).
+    """
+    if time_limit is None:
+        return 0.0
+    pairs = math.comb(m, n - 1) * m
+    sets = min(math.comb(m, f) + math.comb(m, min(f + 1, m)), 10 ** 9)
+    need = ANALYSIS_S_PER_PAIR * pairs + VERIFY_S_PER_SET * sets
+    return min(need, MAX_RESERVE_SHARE * time_limit)
 
 
 def guard_solve(n: int, m: int, f: int) -> None:

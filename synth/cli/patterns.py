@@ -5,11 +5,11 @@ import sys
 
 from synth.cli.common import (
     DEFAULT_TIME_LIMIT,
+    command_time_limit,
     guard_patterns,
     nonneg_int,
     print_json,
     time_limit_arg,
-    time_limit_of,
     whole_number,
 )
 from synth.criteria.exact import format_exact_criterion
@@ -89,7 +89,7 @@ def _named(r) -> dict[str, str]:
 
 
 def run(args) -> int:
-    spec = ProblemSpec(args.dof, args.tendons, faults=args.faults, time_limit=time_limit_of(args.time_limit))
+    spec = ProblemSpec(args.dof, args.tendons, faults=args.faults, time_limit=command_time_limit(args.time_limit))
     n, m, f = spec.n, spec.m, spec.faults
     guard_patterns(n, m, f, args.criterion)
     progress = args.progress or (sys.stderr.isatty() and not args.json)
@@ -140,7 +140,8 @@ def run(args) -> int:
         if args.criterion != "exact":
             raise InputError("--compare-paper: compares the exact criterion with the paper's; add --criterion exact")
         from synth.search.enumerate import compare_with_paper
-        cmp = compare_with_paper(n, m, f, exact=r, time_limit=spec.time_limit)
+        left = None if spec.time_limit is None else max(spec.time_limit - r.elapsed, 1e-3)
+        cmp = compare_with_paper(n, m, f, exact=r, time_limit=left)
     if args.json:
         j = r.to_json()
         if cmp is not None:
@@ -170,7 +171,8 @@ def run(args) -> int:
     if cmp is not None:
         sound = {False: "none (z3: unsat)", True: "SOME (z3: sat)", None: "unknown (time limit)"}
         rows.append(("paper's test", f"accepts {cmp.paper_count} of these {cmp.exact_count}; "
-                                     f"exact adds {cmp.exact_only}"))
+                                     f"exact adds {cmp.exact_only}"
+                                     + ("" if cmp.complete else " (the classes compared before the time limit)")))
         rows.append(("unsound cases", "chirotopes passing the paper's test but not fault tolerant: "
                                       + sound[cmp.paper_chirotope_not_tolerant]))
     if atlas is not None:

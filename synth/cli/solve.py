@@ -1,6 +1,7 @@
 """``synth solve``: design a fault-tolerant manipulator end to end."""
 from __future__ import annotations
 
+import dataclasses
 import re
 import sys
 
@@ -8,13 +9,14 @@ from synth.cli.common import (
     DEFAULT_TIME_LIMIT,
     check_output_arg,
     check_pattern_arg,
+    command_time_limit,
     finite_float,
     guard_solve,
     guard_solve_values,
     nonneg_int,
     print_json,
     time_limit_arg,
-    time_limit_of,
+    verification_reserve,
     whole_number,
 )
 from synth.cli.export import (
@@ -86,7 +88,7 @@ def run(args) -> int:
                        limits=Limits(tension_min=args.tension_min, tension_max=args.tension_max,
                                      radius_min=args.radius_min, radius_max=args.radius_max),
                        margin=args.margin, routing=args.routing, seed=args.seed,
-                       time_limit=time_limit_of(args.time_limit))
+                       time_limit=command_time_limit(args.time_limit))
     guard_solve(spec.n, spec.m, spec.faults)
     guard_solve_values(spec, args.starts)
     check_output_arg(args.output, "-o", "design file")
@@ -94,7 +96,10 @@ def run(args) -> int:
         check_pattern_arg(args.pattern, spec.n, spec.m, spec.faults)
     if buildable_requested(args):
         check_buildable_args(args, spec)
-    r = solve(spec, criterion=args.criterion, pattern=args.pattern, starts=args.starts, progress=say)
+    # the search gets the limit less a reserve for the exact verification after it
+    search = spec if spec.time_limit is None else dataclasses.replace(
+        spec, time_limit=spec.time_limit - verification_reserve(spec.n, spec.m, spec.faults, spec.time_limit))
+    r = solve(search, criterion=args.criterion, pattern=args.pattern, starts=args.starts, progress=say)
     if buildable_requested(args):
         return run_buildable(args, r, spec, lambda s: solve(s, criterion=args.criterion, pattern=args.pattern,
                                                              starts=args.starts, progress=say), say)

@@ -101,6 +101,13 @@ class Design:
     expect: dict = field(default_factory=dict)
     source: str = ""
 
+    def __post_init__(self):
+        # the exact analysis trusts these entries to be Fractions: floats (or strings) given
+        # directly are read exactly here, as the file and flag readers do
+        if not (isinstance(self.matrix, tuple) and all(isinstance(r, tuple) and all(type(x) is Fraction for x in r)
+                                                        for r in self.matrix)):
+            object.__setattr__(self, "matrix", as_exact_matrix(self.matrix, self.source or "structure_matrix"))
+
     @property
     def dof(self) -> int:
         return len(self.matrix)

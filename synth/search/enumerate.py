@@ -506,6 +506,10 @@ def paper_chirotope_not_tolerant(n: int, m: int, faults: int = 1, time_limit: fl
     """z3: is there a uniform chirotope that passes the paper's criterion but is not f-fault tolerant?"""
     import z3
     check_sizes(n, m, faults)
+    deadline = None if time_limit is None else time.monotonic() + time_limit
+    late = lambda: deadline is not None and time.monotonic() > deadline  # noqa: E731  (building is slow too)
+    if late():
+        return None
     mi = minor_index(n, m)
     allv = [tuple(S) for S in mi.sets.tolist()]
     enc = Encoding(allv)
@@ -519,42 +523,71 @@ def paper_chirotope_not_tolerant(n: int, m: int, faults: int = 1, time_limit: fl
         return v if l > 0 else -v
     enc.clauses += [[rl(l) for l in c] for c in pe.clauses]
     enc.top = off + pe.top
-    for r in gp_relations(n, m):
+    for k, r in enumerate(gp_relations(n, m)):
+        if k % 256 == 0 and late():
+            return None
         ts = []
         for coef, S, T in r.terms:
             q = enc.equiv(enc.var(S), enc.var(T))
             ts.append(q if coef > 0 else -q)
         enc.clauses += [[-t for t in ts], list(ts)]
+    if late():
+        return None
     be = Z3Backend(enc)
+    if late():
+        be.close()
+        return None
     bad = []
     for row in hyperplane_sides(n, m).sides:
         lits = [be.lit((p + 1) if f > 0 else -(p + 1)) for _, p, f in row]
         bad.append(z3.AtMost(*lits, faults))
         bad.append(z3.AtMost(*[z3.Not(x) for x in lits], faults))
     be.s.add(z3.Or(bad))
-    r = be.solve(None if time_limit is None else time.monotonic() + time_limit)
+    try:
+        r = be.solve(deadline)
+    finally:
+        be.close()
     return None if r is None else r is not False
 
 
 def compare_with_paper(n: int, m: int, faults: int = 1, exact: PatternSearch | None = None,
                        time_limit: float | None = None) -> PaperVsExact:
-    """Count, class by class, the exact patterns that the paper's criterion accepts (m ≤ 9)."""
+    """Count, class by class, the exact patterns that the paper's criterion accepts (m ≤ 9).
+
+    Within ``time_limit`` seconds: the classes are compared while the next one is expected to
+    fit (as long as the slowest so far); the counts are then those of the classes compared,
+    with ``complete`` false, and z3 gets what is left.
+    """
     from synth.criteria.generate import paper_formula_numpy
     from synth.signs.symmetry import symmetry_group
+    t0 = time.monotonic()
     if exact is None:
         exact = enumerate_patterns(n, m, faults, criterion="exact", time_limit=time_limit)
     if exact.method != "orbits":
         raise InputError("compare_with_paper: needs the orbit enumeration (at most 9 tendons)")
+    deadline = None if time_limit is None else t0 + time_limit
     G = symmetry_group(n, m)
     formula = paper_formula(n, m, faults)
     allv = exact.variables
-    paper = 0
-    for rep in exact.representatives:
+    paper = compared = 0
+    slowest = 0.0
+    done = 0
+    for rep, size in zip(exact.representatives, exact.orbit_sizes):
+        # the first class's cost estimated from its orbit (about 0.15 µs an image entry, measured)
+        expect = slowest if done else 1.5e-7 * int(size) * len(allv)
+        if deadline is not None and time.monotonic() + expect > deadline:
+            break
+        tc = time.monotonic()
         x = np.array([rep[S] for S in allv], dtype=np.int8)
         Y = G.orbit(x)
         paper += int(paper_formula_numpy(formula, allv, Y).sum())
-    bad = paper_chirotope_not_tolerant(n, m, faults, time_limit)
-    return PaperVsExact(n, m, faults, exact.count, paper, exact.count - paper, bad, exact.complete)
+        compared += int(size)
+        done += 1
+        slowest = max(slowest, time.monotonic() - tc)
+    left = None if deadline is None else max(deadline - time.monotonic(), 1e-3)
+    bad = paper_chirotope_not_tolerant(n, m, faults, left)
+    complete = exact.complete and done == len(exact.representatives)
+    return PaperVsExact(n, m, faults, compared, paper, compared - paper, bad, complete)
 
 
 def exact_extension_exists(n: int, m: int, faults: int, partial: dict) -> bool:

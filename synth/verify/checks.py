@@ -25,7 +25,6 @@ from fractions import Fraction
 from itertools import combinations
 
 import numpy as np
-from scipy.optimize import linprog
 
 from synth.signs import exact as X
 from synth.verify.certificates import check_witness, column_scales, positive_null_vector
@@ -81,6 +80,8 @@ def exact_witness(B: X.Matrix) -> list[Fraction] | None:
     m = Bf.shape[1]
     if n == 1:
         return _normal_if_witness(B, [])
+    from scipy.optimize import linprog   # on first use: `synth --help` does not load scipy
+
     obj = np.random.default_rng(12345).normal(size=n)
     res = linprog(obj, A_ub=Bf.T, b_ub=np.zeros(m), A_eq=-(Bf @ np.ones(m))[None, :], b_eq=[1.0],
                   bounds=[(None, None)] * n, method="highs-ds", options={"presolve": False})
