@@ -276,13 +276,71 @@ def test_unreachable_scheduler_is_one_line_error(monkeypatch):
 
 @pytest.mark.parametrize("where", ["in-process", "scheduler"])
 def test_time_limit_returns_a_subset(where, request):
-    """Stopped by --time-limit: complete False, and every class reported is a true class with its orbit size."""
+    """Stopped by --time-limit: complete False, and every class reported is a true class with its orbit size.
+
+    (4, 9, 1) takes hours, so a few seconds always stop it; each class is re-checked on its own: a
+    canonical form (its own smallest image), an f-tolerant uniform chirotope (verify_classes), the orbit
+    size 2·9!/|stabiliser| from the whole orbit search."""
     kw = {"scheduler": request.getfixturevalue("cluster").scheduler_address} if where == "scheduler" else {}
-    s = classify(3, 8, 1, time_limit=4.0, **kw)
-    r, ref = s.result, reference(3, 8, 1)
+    n, m = 4, 9
+    s = classify(n, m, 1, time_limit=3.0, keep=0, **kw)
+    r = s.result
     assert not r.complete and r.stopped_by == "time"
-    size = {json.dumps(sorted((str(k), v) for k, v in p.items())): z
-            for p, z in zip(ref.representatives, ref.orbit_sizes)}
-    got = [json.dumps(sorted((str(k), v) for k, v in p.items())) for p in r.representatives]
-    assert len(set(got)) == len(got) and all(g in size for g in got)
-    assert r.count == sum(size[g] for g in got) < ref.count
+    G = symmetry_group(n, m)
+    X = np.array([[p[S] for S in r.variables] for p in r.representatives], dtype=np.int8).reshape(-1, G.N)
+    verify_classes(n, m, 1, X)
+    sizes = []
+    for x in X[:40]:
+        canon, stab, _ = G.analyse(x, members=False)
+        assert (canon == x).all()
+        sizes.append(G.order // stab)
+    assert r.orbit_sizes[:40] == sizes and r.count == sum(r.orbit_sizes)
+
+
+def _exact_patterns(n, m, f, count, seed):
+    """Some exact patterns (first solutions of the plain encoding) and random images of them."""
+    from synth.search import encode_exact, make_backend
+    be = make_backend(encode_exact(n, m, f), "sat")
+    xs = []
+    try:
+        while len(xs) < count and (x := be.solve(None)) is not False:
+            be.block(x)
+            xs.append(x)
+    finally:
+        be.close()
+    rng = np.random.default_rng(seed)
+    G = symmetry_group(n, m)
+    return [G.orbit(x, 60)[rng.integers(0, 60)] * rng.choice([-1, 1]) for x in xs]
+
+
+@pytest.mark.parametrize("n,m,f", [(3, 8, 1), (4, 8, 1)])
+def test_prefix_restricted_orbit_search_matches_the_whole_one(n, m, f):
+    """analyse_prefix(x, P) for P = the k-bit prefix of x's normalised form: None exactly when the
+    canonical form starts below P; else the canonical form and stabiliser of analyse(x), and the
+    members of analyse(x) that start with P. The cuts of the compiled search equal the numpy ones."""
+    from synth.distributed.split import below_prefix_clauses_numpy, choose_bits
+    G = symmetry_group(n, m)
+    k = choose_bits(n, m)
+    seen = {None: 0, "own": 0}
+    xs = _exact_patterns(n, m, f, 8, 1)
+    for x in list(xs):                                    # and lex-leader images (members), canonical first
+        xs.extend(G.analyse(x, compiled=False)[2][:3])
+    for x in xs:
+        x = x * x[G.key_order[0]]                       # normalised: D_{1…n} > 0
+        pre = (x[G.key_order[:k]] < 0).astype(np.uint8)
+        canon, stab, members = G.analyse(x, compiled=False)
+        got = G.analyse_prefix(x, pre)
+        below = bits_text(canon[G.key_order[:k]] < 0) < bits_text(pre)
+        assert (got is None) == below
+        mine = members[((members[:, G.key_order[:k]] < 0) == pre.astype(bool)).all(axis=1)]
+        pm = G.prefix_members(x, pre)
+        assert sorted(r.tobytes() for r in pm) == sorted(r.tobytes() for r in mine)
+        if got is not None:
+            c2, s2, m2 = got
+            assert (c2 == canon).all() and s2 == stab
+            assert sorted(r.tobytes() for r in m2) == sorted(r.tobytes() for r in mine)
+        seen["own" if got is not None else None] += 1
+        P = bits_text(pre)
+        assert below_prefix_clauses(n, m, P, x) == below_prefix_clauses_numpy(n, m, P, x)
+        assert bool(below_prefix_clauses(n, m, P, x)) == below
+    assert seen[None] and seen["own"]                     # both branches were exercised

@@ -106,12 +106,13 @@ def parse_signs(text: str, size: int) -> np.ndarray:
 # Candidate prefixes
 # ---------------------------------------------------------------------------
 
-def _chirotope_classes(n: int, j: int) -> list[np.ndarray]:
+@lru_cache(maxsize=32)
+def _chirotope_classes(n: int, j: int) -> tuple[np.ndarray, ...]:
     """Canonical forms of the uniform rank-n chirotopes on j elements (no fault condition)."""
     from synth.search import add_symmetry_breaking, encode_exact, make_backend
     from synth.signs.symmetry import symmetry_group
     if j == n:
-        return [np.ones(1, dtype=np.int8)]
+        return (np.ones(1, dtype=np.int8),)
     enc = encode_exact(n, j, 0)
     enc.cards = []                        # chirotope axioms only: sub-configurations need not tolerate faults
     add_symmetry_breaking(enc, n, j)
@@ -129,7 +130,7 @@ def _chirotope_classes(n: int, j: int) -> list[np.ndarray]:
             out.append(canon)
     finally:
         be.close()
-    return out
+    return tuple(out)
 
 
 @lru_cache(maxsize=32)
@@ -208,7 +209,21 @@ def below_prefix_clauses(n: int, m: int, prefix: str, x: np.ndarray) -> list[lis
     first differing at position i (image bit 0, P_i = 1): the clause "the image agrees with P
     before i ⇒ its bit i is 1" over the literals of that image. Every pattern of a class owned by
     P satisfies all of them (no image of it goes below P); ``x`` violates each.
+
+    The compiled depth-first search :meth:`synth.signs.symmetry.SymmetryGroup.below_prefix_cuts`
+    (it visits only partial maps that agree with P so far); :func:`below_prefix_clauses_numpy`
+    (every injection at once) without numba, and in the tests.
     """
+    from synth.signs.symmetry import symmetry_group
+    pre = np.array([c == "1" for c in prefix], dtype=np.uint8)
+    cuts = symmetry_group(n, m).below_prefix_cuts(np.asarray(x, dtype=np.int8), pre)
+    if cuts is None:
+        return below_prefix_clauses_numpy(n, m, prefix, x)
+    return [list(c) for c in cuts]
+
+
+def below_prefix_clauses_numpy(n: int, m: int, prefix: str, x: np.ndarray) -> list[list[int]]:
+    """:func:`below_prefix_clauses` by evaluating the images of all injections of j tendons at once."""
     k = len(prefix)
     L, A, pos = _cut_tables(n, m, k)
     P = np.array([c == "1" for c in prefix], dtype=bool)

@@ -300,6 +300,37 @@ class SymmetryGroup:
             return members[((members[:, self.key_order[:k]] < 0).astype(np.uint8) == pre[None, :]).all(axis=1)]
         return self._prefix_members(x, pre, 0)[2]
 
+    @cached_property
+    def _lit_table(self) -> np.ndarray:
+        """L[S, c] = ±(variable of the minor sorted S ∪ {c}) with the sign of :meth:`_x_table` (0 when c ∈ S)."""
+        lit = np.concatenate([np.arange(1, self.N + 1), np.zeros(1, dtype=np.int64)])[self._ext_index]
+        return np.ascontiguousarray(np.where(self._ext_flip, -lit, lit)[self._hyper_of_colex].astype(np.int64))
+
+    def below_prefix_cuts(self, x: np.ndarray, prefix: np.ndarray) -> list[tuple[int, ...]] | None:
+        """Clauses "this image of the pattern agrees with ``prefix`` before i ⇒ its key bit i is 1", one for
+        each partial renumbering whose image of x first goes below ``prefix`` at key position i
+        (sorted literal tuples over the sign variables, without repeats). None without numba."""
+        kern = _cut_kernel()
+        if kern is None:
+            return None
+        pre = np.ascontiguousarray(prefix, dtype=np.uint8)
+        tab = self._x_table(x)
+        cap = 4096
+        while True:
+            out = np.empty(cap * 8, dtype=np.int64)
+            ends = np.empty(cap, dtype=np.int64)
+            cnt = kern(tab, self._lit_table, self._newS_flat, self._binom, self._cum_arr, self.m, self.n, pre,
+                       out, ends)
+            if cnt >= 0:
+                break
+            cap *= 8
+        cuts = set()
+        start = 0
+        for e in ends[:cnt].tolist():
+            cuts.add(tuple(sorted(out[start:e].tolist())))
+            start = e
+        return sorted(cuts)
+
     def _prefix_members(self, x: np.ndarray, pre: np.ndarray, mode: int):
         kern = _kernel()
         tab = self._x_table(x)
@@ -314,7 +345,9 @@ class SymmetryGroup:
                 break
             cap *= 8
         if cnt == 0:
-            raise ValueError("analyse_prefix: x does not start with the prefix or violates the lex-leader constraints")
+            if mode == 1:            # the canonical form would start with the prefix and be one
+                raise ValueError("analyse_prefix: x does not start with the prefix")
+            return None, 0, np.zeros((0, self.N), dtype=np.int8)
         return self._result(out[:cnt], True)
 
     def _x_table(self, x: np.ndarray) -> np.ndarray:
@@ -518,6 +551,22 @@ def kernel_ready() -> bool:
     return bool(_KERNEL)
 
 
+_CUT_KERNEL = None
+
+
+def _cut_kernel():
+    """:func:`_below_prefix_dfs` compiled (numba, cached on disk), or None without numba."""
+    global _CUT_KERNEL
+    if _CUT_KERNEL is None:
+        try:
+            import numba
+        except ImportError:          # pragma: no cover - numba is a dependency
+            _CUT_KERNEL = False
+        else:
+            _CUT_KERNEL = numba.njit(cache=True, nogil=True)(_below_prefix_dfs)
+    return _CUT_KERNEL or None
+
+
 def _kernel():
     """The compiled search (numba, compiled on first use and cached on disk), or None without numba."""
     global _KERNEL
@@ -655,6 +704,88 @@ def _lex_leader_dfs(tab, newS, binom, cum, tpos, tflip, act, act_start, m, n, N,
             k += 1
             cnext[k] = 0
     return count
+
+def _below_prefix_dfs(tab, ltab, newS, binom, cum, m, n, pre, out, ends):
+    """Partial maps whose (normalised) image's key goes below ``pre`` (compiled by numba).
+
+    Depth-first over q(0..k−1) as :func:`_lex_leader_dfs`, without lex-leader constraints: a
+    partial map is dropped when a known bit is above ``pre``; when one is below (first at key
+    position i) the clause "the image agrees with ``pre`` before i ⇒ its bit i is 1" is written,
+    over the sign variables (``ltab[rank, c]`` = ±(variable) of the minor read by ``tab[rank, c]``),
+    and the map is not extended (every extension gives the same clause). Clauses go to ``out``
+    (literals) ending at ``ends[c]``; returns how many (−1 when a buffer is too small).
+    """
+    kp = pre.shape[0]
+    q = np.zeros(m, np.int64)
+    used = np.zeros(m, np.bool_)
+    cnext = np.zeros(m + 1, np.int64)
+    bits = np.zeros(max(kp, 1), np.uint8)
+    lits = np.zeros(max(kp, 1), np.int64)
+    seq = np.zeros(max(n - 1, 1), np.int64)
+    rank = np.zeros(max(kp, 1), np.int64)
+    odd = np.zeros(max(kp, 1), np.int64)
+    s = 1
+    count = 0
+    fill = 0
+    k = 0
+    while k >= 0:
+        if cum[k] >= kp:                 # the whole prefix is known and equal: no cut below this map
+            k -= 1
+            used[q[k]] = False
+            continue
+        c = cnext[k]
+        while c < m and used[c]:
+            c += 1
+        if c >= m:
+            k -= 1
+            if k >= 0:
+                used[q[k]] = False
+            continue
+        hi = min(cum[k + 1], kp)
+        if cnext[k] == 0:
+            for p in range(cum[k], hi):
+                r = 0
+                par = 0
+                for i in range(n - 1):
+                    seq[i] = q[newS[p, i]]
+                for i in range(n - 1):
+                    below = 0
+                    for j in range(n - 1):
+                        if seq[j] < seq[i]:
+                            below += 1
+                        if j > i and seq[i] > seq[j]:
+                            par += 1
+                    r += binom[seq[i], below + 1]
+                rank[p] = r
+                odd[p] = -1 if par & 1 else 1
+        cnext[k] = c + 1
+        q[k] = c
+        go = True
+        for p in range(cum[k], hi):
+            v = tab[rank[p], c] * odd[p]
+            if p == 0:
+                s = v
+            bits[p] = 1 if v * s < 0 else 0
+            lits[p] = -odd[p] * s * ltab[rank[p], c]          # literal "image bit p is 1"
+            if bits[p] != pre[p]:
+                go = False
+                if bits[p] < pre[p]:
+                    if count >= ends.shape[0] or fill + p + 1 > out.shape[0]:
+                        return -1
+                    for u in range(p):
+                        out[fill] = -lits[u] if pre[u] else lits[u]
+                        fill += 1
+                    out[fill] = lits[p]
+                    fill += 1
+                    ends[count] = fill
+                    count += 1
+                break
+        if go:
+            used[c] = True
+            k += 1
+            cnext[k] = 0
+    return count
+
 
 def lex_le(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     """Row-wise A ≤ B in lexicographic order of uint64 words (most significant first)."""
