@@ -260,7 +260,9 @@ def exact_witness_lp(B: X.Matrix, Bf: np.ndarray, keep: list[int] | None = None,
         for c in (u, [-x for x in u]):
             if check_witness(sub, c):
                 return c
-    return None
+    from synth.verify.certificates import exact_witness_by_lp
+
+    return exact_witness_by_lp(sub)      # the float vertex misled: an exact rational LP decides
 
 
 @dataclass(frozen=True)

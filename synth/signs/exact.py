@@ -209,3 +209,55 @@ def cofactor_normal(cols: Sequence[Sequence[Fraction]]) -> list[Fraction]:
 def fmt(q: Fraction) -> str:
     """A rational as a short string: ``3``, ``-7/10``."""
     return str(q.numerator) if q.denominator == 1 else f"{q.numerator}/{q.denominator}"
+
+
+def maximize(c: Sequence[Fraction], A: Matrix, b: Sequence[Fraction]) -> tuple[Fraction, list[Fraction]] | None:
+    """Exact LP: max cᵀx subject to A x ≤ b, x free, where b ≥ 0 (so x = 0 is feasible).
+
+    A dense simplex in rationals with Bland's rule (it cannot cycle), started from the slack
+    basis. Returns (optimal value, an optimal vertex x), or None when the LP is unbounded.
+    Meant for the small certificate LPs (tens of rows) that floating point cannot settle.
+
+    >>> maximize([1, 1], [[1, 2], [3, 1]], [4, 6])        # the vertex (8/5, 6/5)
+    (Fraction(14, 5), [Fraction(8, 5), Fraction(6, 5)])
+    """
+    rows, nv = len(A), len(c)
+    b = [to_fraction(v) for v in b]
+    if any(v < 0 for v in b):
+        raise ValueError("maximize: needs b >= 0 (x = 0 feasible)")
+    q = 2 * nv + rows                          # x⁺, x⁻, slacks
+    T = []
+    for i in range(rows):
+        a = [to_fraction(v) for v in A[i]]
+        T.append(a + [-v for v in a] + [Fraction(int(k == i)) for k in range(rows)] + [b[i]])
+    cc = [to_fraction(v) for v in c]
+    z = [-v for v in cc] + cc + [Fraction(0)] * rows + [Fraction(0)]   # z_j = −(reduced cost)
+    basis = list(range(2 * nv, q))
+    while True:
+        e = next((j for j in range(q) if z[j] < 0), None)          # Bland: the first improving column
+        if e is None:
+            break
+        best = None
+        for i in range(rows):
+            if T[i][e] > 0:
+                ratio = T[i][q] / T[i][e]
+                if best is None or ratio < best[0] or (ratio == best[0] and basis[i] < basis[best[1]]):
+                    best = (ratio, i)
+        if best is None:
+            return None                                             # unbounded along column e
+        r = best[1]
+        inv = 1 / T[r][e]
+        T[r] = [v * inv for v in T[r]]
+        for i in range(rows):
+            if i != r and T[i][e] != 0:
+                f = T[i][e]
+                T[i] = [u - f * v for u, v in zip(T[i], T[r])]
+        if z[e] != 0:
+            f = z[e]
+            z = [u - f * v for u, v in zip(z, T[r])]
+        basis[r] = e
+    val = [Fraction(0)] * q
+    for i, j in enumerate(basis):
+        val[j] = T[i][q]
+    x = [val[j] - val[nv + j] for j in range(nv)]
+    return z[q], x

@@ -96,6 +96,8 @@ def positive_null_vector(B: X.Matrix, Bf: np.ndarray | None = None) -> list[Frac
     if y is None:
         y = _one_dimensional_null(B)
     if y is None:
+        y = exact_positive_null(B)       # the float LP failed: decide exactly
+    if y is None:
         return None
     s = min(y)
     xi = [x / s for x in y]
@@ -158,3 +160,52 @@ def left_null_vector(B: X.Matrix) -> list[Fraction] | None:
     """A nonzero y with yᵀB = 0 when rank B < n (exact), else None."""
     ns = X.nullspace(X.transpose(B))
     return ns[0] if ns else None
+
+
+#: The exact LPs below are dense rational simplex runs: they decide for up to this many
+#: tendons (columns); larger matrices get None (no certificate) as before.
+MAX_EXACT_LP_COLUMNS = 64
+
+
+def exact_positive_null(B: X.Matrix) -> list[Fraction] | None:
+    """ξ > 0 with Bξ = 0 by an exact rational LP, or None when there is none (a decision).
+
+    With N an exact basis of the null space (m × d), maximise t subject to N y ≥ t·1 and
+    1ᵀN y ≤ 1 (bounded: t ≤ 1/m; y = 0, t = 0 is feasible). A positive null vector exists
+    iff the optimum t is positive, and then ξ = N y at the optimal vertex is one. Used when
+    the float LP cannot find the cone (a thin cone of a nearly rank-deficient matrix).
+    """
+    if not B or not B[0] or len(B[0]) > MAX_EXACT_LP_COLUMNS:
+        return None
+    N = X.nullspace(B)
+    if not N:
+        return None
+    m, d = len(B[0]), len(N)
+    A = [[-N[k][j] for k in range(d)] + [Fraction(1)] for j in range(m)]
+    A.append([sum(N[k], Fraction(0)) for k in range(d)] + [Fraction(0)])
+    got = X.maximize([Fraction(0)] * d + [Fraction(1)], A, [Fraction(0)] * m + [Fraction(1)])
+    if got is None or got[0] <= 0:
+        return None
+    y = got[1][:d]
+    xi = [sum((N[k][j] * y[k] for k in range(d)), Fraction(0)) for j in range(m)]
+    return xi if check_positive_null_vector(B, xi) else None
+
+
+def exact_witness_by_lp(B: X.Matrix) -> list[Fraction] | None:
+    """d ≠ 0 with dᵀb_j ≤ 0 for every column, by an exact rational LP, or None when there is
+    none with some dᵀb_j < 0 (a decision for rank n: then B positively spans).
+
+    Maximise −Σ_j dᵀb_j subject to Bᵀd ≤ 0 and −Σ_j dᵀb_j ≤ 1 (d = 0 is feasible). With rank
+    n, B is not controllable iff the optimum is positive (a d with Bᵀd ≤ 0 and Σ dᵀb_j = 0 has
+    Bᵀd = 0, so d = 0); the optimal vertex is then a witness.
+    """
+    if not B or not B[0] or len(B[0]) > MAX_EXACT_LP_COLUMNS:
+        return None
+    n, m = len(B), len(B[0])
+    s = [sum(B[i], Fraction(0)) for i in range(n)]          # B·1
+    A = [[B[i][j] for i in range(n)] for j in range(m)] + [[-v for v in s]]
+    got = X.maximize([-v for v in s], A, [Fraction(0)] * m + [Fraction(1)])
+    if got is None or got[0] <= 0:
+        return None
+    d = got[1]
+    return d if check_witness(B, d) else None

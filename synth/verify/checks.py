@@ -27,7 +27,7 @@ from itertools import combinations
 import numpy as np
 
 from synth.signs import exact as X
-from synth.verify.certificates import check_witness, column_scales, positive_null_vector
+from synth.verify.certificates import check_witness, column_scales, exact_witness_by_lp, positive_null_vector
 
 
 @dataclass(frozen=True)
@@ -69,7 +69,8 @@ def exact_witness(B: X.Matrix) -> list[Fraction] | None:
     LP {d : Bᵀd ≤ 0, −1ᵀBᵀd = 1} (a bounded section of the pointed cone, with
     a generic objective so that the simplex answer is a vertex) has n−1
     independent tight columns whose exact normal is the witness. Should the
-    float vertex mislead, every (n−1)-set of columns is tried exactly.
+    float vertex mislead, an exact rational LP decides
+    (:func:`synth.verify.certificates.exact_witness_by_lp`).
     """
     n = len(B)
     if X.rank(B) < n:
@@ -99,11 +100,7 @@ def exact_witness(B: X.Matrix) -> list[Fraction] | None:
             w = _normal_if_witness(B, chosen)
             if w is not None:
                 return w
-    for S in combinations(range(m), n - 1):     # exhaustive exact fallback
-        w = _normal_if_witness(B, list(S))
-        if w is not None:
-            return w
-    return None
+    return exact_witness_by_lp(B)      # the float vertex misled: decide by an exact rational LP
 
 
 def controllable_exact(B: X.Matrix) -> tuple[bool, list[Fraction] | None]:
