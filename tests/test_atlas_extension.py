@@ -219,3 +219,19 @@ def test_pattern_certificate_refuses_an_undecided_pattern(monkeypatch, tmp_path)
     with pytest.raises(InputError, match="undecided"):
         A.pattern_certificate(x, 2, 5, path=tmp_path / "u.json")
     assert not (tmp_path / "u.json").exists()
+
+
+def test_after_an_interrupt_no_more_classes_are_decided():
+    import time
+
+    from synth.search.backends import interrupt_searches, reset_interrupt
+    ps = enumerate_patterns(3, 6, 1, criterion="exact", keep=0)
+    cd = ClassDecider(3, 6, 1)
+    try:
+        interrupt_searches()
+        cd(ps.representatives[0], ps.orbit_sizes[0])
+    finally:
+        reset_interrupt()
+    a = cd.finish(ps, time.monotonic())
+    assert a.undecided_classes == 1 and a.cut_by_time == 1
+    assert "interrupted" in a.entries[0].decision.message

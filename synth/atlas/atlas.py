@@ -72,7 +72,7 @@ class Atlas:
     elapsed: float
     stopped_by: str | None = None
     written: int = 0                   # certificate files written
-    cut_by_time: int = 0               # undecided classes the time limit cut short (or left untried)
+    cut_by_time: int = 0               # undecided classes the time limit (or Ctrl-C) cut short or left untried
     counts: dict = field(default_factory=dict)
 
     def _tally(self, status):
@@ -270,6 +270,12 @@ class _Progress:
             sys.stderr.write("\n")
 
 
+def _searches_stopped() -> bool:
+    """Whether Ctrl-C has stopped the searches (synth.search.backends.interrupt_searches)."""
+    from synth.search import backends
+    return backends._STOP.is_set()
+
+
 class ClassDecider:
     """Decides classes one at a time as they arrive (the ``on_class`` hook of the enumeration).
 
@@ -295,7 +301,11 @@ class ClassDecider:
         deadline = min((d for d in (deadline, self.deadline) if d is not None), default=None)
         i = len(self.entries)
         x = as_sign_vector(rep, self.n, self.m) if isinstance(rep, dict) else np.asarray(rep, dtype=np.int8)
-        if deadline is not None and time.monotonic() >= deadline:
+        if _searches_stopped():          # Ctrl-C: the enumeration stops at its next call; decide no more
+            d = Decision(UNDECIDED, self.n, self.m, method="not tried",
+                         message="not tried: interrupted before this class's turn")
+            self.cut += 1
+        elif deadline is not None and time.monotonic() >= deadline:
             d = Decision(UNDECIDED, self.n, self.m, method="not tried",
                          message="not tried: the time limit ended before this class's turn")
             self.ran_out = True
