@@ -130,6 +130,8 @@ def _read(path: Path) -> dict:
         raise InputError(f"{path}: cannot read the certificate file ({e.strerror})") from None
     except (UnicodeDecodeError, json.JSONDecodeError) as e:
         raise InputError(f"{path}: not a JSON certificate file ({e})") from None
+    except RecursionError:       # "[[[[…" nested deeper than the parser goes (found by the fuzz harness)
+        raise InputError(f"{path}: not a certificate file (JSON nested too deeply)") from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise InputError(f"{path}: not a synth realisability certificate (\"format\" must be \"{FORMAT}\"; "
                          "atlas.json is the index, name the class-NNNNN.json files)")

@@ -46,6 +46,10 @@ OUTCOME = ("status", "verified", "rechecked", "fault_tolerance", "capacity_radiu
 COLUMNS = INPUTS + OUTCOME
 
 
+#: Values one range of a sweep flag may have (each is a case or a factor of the cases).
+MAX_RANGE_VALUES = 10_000
+
+
 def parse_values(text: str, flag: str, kind=int) -> list:
     """``"6:12"`` (inclusive), ``"6:12:2"``, ``"1,2"`` or ``"0.5,1"`` → a list of values (sorted, no repeats)."""
     text = str(text).strip()
@@ -61,12 +65,18 @@ def parse_values(text: str, flag: str, kind=int) -> list:
                 bits = [int(b) for b in part.split(":")]
                 if len(bits) not in (2, 3) or (len(bits) == 3 and bits[2] < 1) or bits[1] < bits[0]:
                     raise ValueError
-                out.extend(range(bits[0], bits[1] + 1, bits[2] if len(bits) == 3 else 1))
+                r = range(bits[0], bits[1] + 1, bits[2] if len(bits) == 3 else 1)
+                if len(r) > MAX_RANGE_VALUES:     # 2:99999999 built a 100-million-case list
+                    raise InputError(f"{flag}: the range {part} has {len(r):,} values; at most "
+                                     f"{MAX_RANGE_VALUES:,} per range")
+                out.extend(r)
             else:
                 v = kind(part)
                 if kind is float and not math.isfinite(v):
                     raise ValueError
                 out.append(v)
+        except InputError:
+            raise
         except ValueError:
             what = "whole numbers, lists (1,2) or ranges (6:12, 6:12:2)" if kind is int else "numbers or lists (0.5,1)"
             raise InputError(f"{flag}: expected {what}, got {part!r}") from None
