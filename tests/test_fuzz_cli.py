@@ -294,3 +294,128 @@ def test_fuzz_check_valid_matrices(B):
     v = verify_fault_tolerance(B, out["fault_tolerance"])
     assert v.ok, (text, out["fault_tolerance"], v.problems)
     assert out["controllable"] == (out["fault_tolerance"] >= 0)
+
+
+# ------------------------------------------------------------------ MuJoCo models: malformed XML, wrong tags, size
+
+FINGER = (ROOT / "problems" / "finger_3joint.xml").read_text()
+
+
+@st.composite
+def mujoco_xml(draw):
+    kind = draw(st.sampled_from(["cut", "bytes", "tag", "attr", "bomb", "huge", "empty", "binary", "nested"]))
+    if kind == "cut":                                  # truncated anywhere
+        return FINGER[:draw(st.integers(0, len(FINGER)))].encode()
+    if kind == "bytes":                                # a few bytes replaced
+        b = bytearray(FINGER.encode())
+        for _ in range(draw(st.integers(1, 5))):
+            b[draw(st.integers(0, len(b) - 1))] = draw(st.integers(0, 255))
+        return bytes(b)
+    if kind == "tag":                                  # a tag renamed (unknown element, or a wrong one)
+        old = draw(st.sampled_from(["joint", "tendon", "spatial", "site", "body", "worldbody", "mujoco"]))
+        new = draw(st.sampled_from(["jiont", "geom", "x", "body", "tendon", ""]))
+        return FINGER.replace(f"<{old}", f"<{new}", draw(st.integers(1, 3))).encode()
+    if kind == "attr":                                 # attribute values out of range or garbage
+        v = draw(st.sampled_from(["nan", "1e309", "-1e400", "abc", "", "1 2 3 4 5 6 7", "0 0", "-inf"]))
+        a = draw(st.sampled_from(["pos", "range", "axis", "size", "timestep"]))
+        return FINGER.replace(f'{a}="', f'{a}="{v} ', 1).encode()
+    if kind == "bomb":                                 # entity expansion
+        return (b'<?xml version="1.0"?><!DOCTYPE m [<!ENTITY a "aaaaaaaaaa">' +
+                b"".join(b'<!ENTITY %c "&%c;&%c;&%c;&%c;&%c;&%c;&%c;&%c;&%c;&%c;">' % ((c,) + (c - 1,) * 10)
+                         for c in range(ord("b"), ord("j"))) + b']><mujoco model="&i;"/>')
+    if kind == "huge":                                 # far over the size cap (a sparse file: no disk use)
+        return None
+    if kind == "empty":
+        return b""
+    if kind == "binary":
+        return draw(st.binary(min_size=1, max_size=200))
+    depth = draw(st.integers(100, 3000))               # deeply nested bodies
+    return (b"<mujoco><worldbody>" + b"<body>" * depth + b"</body>" * depth + b"</worldbody></mujoco>")
+
+
+@FUZZ
+@given(mujoco_xml(), st.sampled_from([[], ["--workspace", "--samples", "16"], ["--posture", "0,0,0"]]))
+def test_fuzz_check_mujoco_xml(tmp_path_factory, data, extra):
+    d = tmp_path_factory.mktemp("xml")
+    p = d / "model.xml"
+    if data is None:
+        with open(p, "wb") as f:
+            f.truncate(2 * 1024 ** 3)                  # 2 GiB, sparse
+    else:
+        p.write_bytes(data)
+    r = synth("check", str(p), "--json", "--time-limit", "5", *extra, category="check MuJoCo XML")
+    assert_clean(r)
+    if r.returncode == 0 and not extra:                # a model MuJoCo accepted: its claim re-verified
+        out = json.loads(r.stdout)
+        if "structure_matrix" in out and out.get("fault_tolerance") is not None:
+            assert verify_fault_tolerance(out["structure_matrix"], out["fault_tolerance"]).ok
+
+
+# ------------------------------------------------------------------ certify: garbage certificate files
+
+CERT_VALUE = st.one_of(st.integers(-3, 10), st.sampled_from(["x", "", None, [], {}, [[1, -1]], 1e308, "1/0", True]))
+
+
+@st.composite
+def certificate_file(draw):
+    kind = draw(st.sampled_from(["json", "bytes", "cut", "huge", "deep"]))
+    if kind == "bytes":
+        return draw(st.binary(max_size=300))
+    if kind == "huge":
+        return None
+    if kind == "deep":
+        k = draw(st.integers(100, 100000))
+        return b"[" * k + b"]" * k
+    obj = {}
+    for key in draw(st.lists(st.sampled_from(["format", "dof", "tendons", "faults", "pattern", "decision",
+                                              "matrix", "certificate", "class", "signs", "weights"]),
+                             max_size=8, unique=True)):
+        obj[key] = draw(CERT_VALUE)
+    text = json.dumps(obj).encode()
+    if kind == "cut":
+        text = text[:draw(st.integers(0, len(text)))]
+    return text
+
+
+@FUZZ
+@given(certificate_file(), st.booleans())
+def test_fuzz_certify(tmp_path_factory, data, as_dir):
+    d = tmp_path_factory.mktemp("cert")
+    p = d / "class-00001.json"
+    if data is None:
+        with open(p, "wb") as f:
+            f.truncate(2 * 1024 ** 3)
+    else:
+        p.write_bytes(data)
+    r = synth("certify", str(d if as_dir else p), "--json", category="certify files")
+    assert_clean(r, ok_codes=(1, 2))              # garbage is never certified (exit 0)
+
+
+# ------------------------------------------------------------------ sweep: lists, ranges, sizes
+
+SWEEP_LIST = st.one_of(st.sampled_from(["2", "2,3", "2:3", "3:2", "1:0", "a", "", "2,,3", "0", "-1", "2:99999999",
+                                        "99999999999", "1e3", "2:4:1", " 2 , 3 "]), INT_FLAG)
+
+
+@FUZZ
+@given(SWEEP_LIST, SWEEP_LIST, st.sampled_from(["1", "0,1", "5", "x"]),
+       st.sampled_from(["1", "0.5,1", "nan", "-1", "1e308", "0"]), st.sampled_from(["paper", "exact", "paper,exact", "x"]))
+def test_fuzz_sweep(tmp_path_factory, dof, tendons, faults, rmax, criterion):
+    d = tmp_path_factory.mktemp("sweep")
+    out = d / "table.csv"
+    r = synth("sweep", f"--dof={dof}", f"--tendons={tendons}", f"--faults={faults}", f"--radius-max={rmax}",
+              f"--criterion={criterion}", "--time-limit", "2", "--sweep-time-limit", "20", "--out", str(out),
+              "--designs", str(d / "designs"), "--json", category="sweep flags")
+    assert_clean(r, ok_codes=(0, 1, 2))
+    if r.returncode == 2:
+        return
+    import csv
+
+    from synth.problem.design import load_design
+    rows = list(csv.DictReader(out.open())) if out.exists() else []
+    for row in rows:                               # every solved row: its design re-verified here
+        if row["status"] == "solved":
+            assert row["design"], row                 # the design file the row names
+            B = load_design(row["design"]).exact()
+            assert verify_fault_tolerance(B, int(row["fault_tolerance"])).ok
+            assert int(row["fault_tolerance"]) >= int(row["faults"])

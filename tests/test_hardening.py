@@ -29,6 +29,7 @@ from synth.analysis.tensions import (
 )
 from synth.errors import InputError
 from synth.problem.design import (
+    Design,
     Limits,
     atomic_write_text,
     check_label,
@@ -507,3 +508,35 @@ def test_a_tiny_grid_step_is_refused_in_one_short_line():
     r = subprocess.run([sys.executable, "-m", "synth.cli", "solve", "--dof", "3", "--tendons", "7", "--grid", "1e-300"],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and len(r.stderr) < 300
+
+
+def test_certify_deeply_nested_json_is_one_line(tmp_path):
+    """Found by the fuzz harness: '[[[[…' raised RecursionError (exit 3)."""
+    import subprocess
+    import sys
+    p = tmp_path / "class-00001.json"
+    p.write_text("[" * 100_000 + "]" * 100_000)
+    r = subprocess.run([sys.executable, "-m", "synth.cli", "certify", str(p)], capture_output=True, text=True,
+                       timeout=60)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "nested too deeply" in r.stderr
+
+
+def test_sweep_range_too_long_is_refused_before_it_is_built():
+    """Found by the fuzz harness: --tendons 2:99999999 built a 100-million-case list."""
+    from synth.distributed.sweep import MAX_RANGE_VALUES, parse_values
+
+    assert parse_values(f"1:{MAX_RANGE_VALUES}", "--tendons") == list(range(1, MAX_RANGE_VALUES + 1))
+    with pytest.raises(InputError, match="at most"):
+        parse_values(f"1:{MAX_RANGE_VALUES + 1}", "--tendons")
+    with pytest.raises(InputError, match="--tendons"):
+        parse_values("2:99999999", "--tendons")
+
+
+def test_design_given_floats_is_read_exactly():
+    """Design(matrix=floats) used to keep the floats: the 'exact' analysis then judged a witness
+    with float round-off (2.8e-17 > 0) and raised. Floats are read as the decimals they print as."""
+    d = Design(matrix=[[0.1, 0.2], [0.3, -0.7]])
+    assert all(type(x) is F for r in d.matrix for x in r)
+    assert d.matrix[0][0] == F(1, 10) and d.matrix[1][1] == F(-7, 10)
+    with pytest.raises(InputError):
+        Design(matrix=[[float("nan"), 1.0]])
