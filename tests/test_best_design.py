@@ -28,7 +28,7 @@ from synth.signs.chirotope import fault_tolerance_from_signs
 from synth.signs.minors import compute_minors
 from synth.verify.checks import verify_fault_tolerance
 
-QUICK = GlobalSearchSettings(structured_keep=1, random_starts=0, pool=64)
+QUICK = GlobalSearchSettings(structured_keep=1, random_starts=0, pool=64, groups=0)
 
 
 # ------------------------------------------------------------------ independent exact capacity
@@ -192,7 +192,7 @@ def test_a_step_cut_by_the_deadline_is_discarded(monkeypatch):
         r = real(replace(spec, time_limit=None), X0, rs)
         time.sleep(max(0.0, spec.time_limit - (time.monotonic() - t)) + 0.05)      # returns after the deadline
         return r
-    quick = GlobalSearchSettings(structured_keep=1, random_starts=0, pool=16)
+    quick = GlobalSearchSettings(structured_keep=1, random_starts=0, pool=16, groups=0)
     full = global_search(4, 9, faults=1, settings=quick)     # the polish improves on the screened start
     assert full.steps[1].improved
     monkeypatch.setattr(GS, "_polish", slow)
@@ -216,7 +216,8 @@ def test_a_candidate_below_the_asked_level_or_outside_the_limits_is_not_a_design
 
 
 def test_two_faults_at_4_9_2_verified():
-    g = global_search(4, 9, faults=2, settings=GlobalSearchSettings(structured_keep=0, random_starts=1, pool=32))
+    g = global_search(4, 9, faults=2, settings=GlobalSearchSettings(structured_keep=0, random_starts=1, pool=32,
+                                                                    groups=0))
     r = g.best
     assert r is not None
     B = [list(row) for row in r.matrix]
@@ -285,3 +286,112 @@ def test_a_step_that_would_be_cut_is_not_started(monkeypatch):
                                                                                     pool=16))
     assert len(calls) == 2 and g.completed == 3 and all(s.completed for s in g.steps)
     assert g.planned > g.completed
+
+
+# ------------------------------------------------------------------ group-invariant subspaces
+def _fixed_space_dimension(G) -> int:
+    """dim of the invariant subspace by the character formula: (1/|G|)·Σ_g trace of g's signed
+    permutation matrix (an entry contributes its sign when g maps it to itself)."""
+    N = G.src.shape[1]
+    tr = sum(float(G.sign[g][G.src[g] == np.arange(N)].sum()) for g in range(G.order))
+    assert tr % G.order == 0
+    return int(tr // G.order)
+
+
+@pytest.mark.parametrize("n,m", [(3, 7), (4, 9), (5, 10)])
+def test_klein_types_give_klein_groups_whose_subspaces_have_the_character_dimension(n, m):
+    rng = np.random.default_rng(n * m)
+    types = ST.klein_types(n, m)
+    assert len(types) == len(set(types))
+    pick = rng.choice(len(types), min(25, len(types)), replace=False)
+    N = n * m
+    for t in pick:
+        G = ST.klein_group(n, m, *types[t])
+        if G is None:
+            continue
+        assert G.order == 4
+        for g in range(4):              # every element is an involution: applying it twice is the identity
+            src2, sg2 = G.src[g][G.src[g]], G.sign[g] * G.sign[g][G.src[g]]
+            assert (src2 == np.arange(N)).all() and (sg2 == 1).all()
+        assert G.params == _fixed_space_dimension(G)
+        X = G.matrices(rng.uniform(-1, 1, (3, G.params)))
+        for B in X:                     # invariant under every element
+            assert np.array_equal(G.apply(B), np.repeat(B[None], 4, axis=0))
+        # the Reynolds average of any matrix is invariant and has the parameters it is read back with
+        R = G.apply(rng.uniform(-1, 1, (n, m))).mean(axis=0)
+        assert np.allclose(G.matrices(GS._params_of(G, R))[0], R, atol=1e-12)
+
+
+def test_random_groups_are_groups_with_the_character_dimension():
+    rng = np.random.default_rng(3)
+    for G in ST.random_groups(4, 9, 12, rng):
+        assert G.params == _fixed_space_dimension(G)
+        B = G.matrices(rng.uniform(-1, 1, G.params))[0]
+        assert np.allclose(G.apply(B), B[None])
+
+
+def _support_values(B, faults):
+    """All support values (each (n−1)-set spanning a hyperplane, each side) after the worst f
+    failures, by a plain loop over the sets (t_min = 0, t_max = 1)."""
+    n, m = B.shape
+    vals = []
+    for S in combinations(range(m), n - 1):
+        A = B[:, list(S)]
+        u = np.array([(-1) ** (i + n - 1) * np.linalg.det(np.delete(A, i, axis=0)) for i in range(n)])
+        if np.linalg.norm(u) <= 1e-12:
+            continue
+        u /= np.linalg.norm(u)
+        for s in (1, -1):
+            x = [s * u @ B[:, j] for j in range(m) if j not in S]
+            pos = sorted((v for v in x if v > 0), reverse=True)
+            vals.append(sum(pos) - sum(pos[:faults]))
+    return np.array(vals)
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(0, 10 ** 6), st.sampled_from([(3, 6, 1), (4, 8, 1), (4, 9, 2)]), st.booleans())
+def test_soft_tie_break_is_the_mean_of_the_lowest_support_values(seed, size, vertex):
+    n, m, f = size
+    rng = np.random.default_rng(seed)
+    B = rng.uniform(-1, 1, (n, m))
+    if vertex:
+        B = np.sign(B)
+    cap, low = ST.batched_capacity(B[None], f, soft=0.1)
+    vals = np.sort(_support_values(B, f))
+    K = max(1, int(np.ceil(0.1 * 2 * len(list(combinations(range(m), n - 1))))))
+    assert cap[0] == pytest.approx(vals[0], abs=1e-9)
+    if len(vals) == 2 * len(list(combinations(range(m), n - 1))):       # no degenerate hyperplane
+        assert low[0] == pytest.approx(vals[:K].mean(), abs=1e-9)
+    assert low[0] >= cap[0] - 1e-12
+
+
+def test_group_candidates_are_exact_invariant_vertices_of_their_group():
+    """The group starts of the schedule are box vertices (entries ±1 or forced 0) invariant under
+    a Klein four-group: re-derived by searching the types for one that fixes the matrix."""
+    n, m = 4, 9
+    cands = GS._group_candidates(n, m, 1, 0.0, None, GS._streams(0)[2], GlobalSearchSettings())
+    assert cands and all(c.source.startswith("klein group of order 4") for c in cands)
+    groups = [G for G in (ST.klein_group(n, m, *t) for t in ST.klein_types(n, m)) if G is not None]
+    for c in cands:
+        assert set(np.unique(c.matrix)) <= {-1.0, 0.0, 1.0}
+        assert any(np.array_equal(G.apply(c.matrix), np.repeat(c.matrix[None], 4, axis=0)) for G in groups)
+        ref = capacity_profile(c.matrix, 0.0, 1.0, 1).fault_tolerant_capacity
+        assert c.score == pytest.approx(ref, abs=1e-9)
+
+
+def test_streams_are_independent_per_strategy():
+    """Adding a draw to one strategy's stream leaves the others' draws unchanged."""
+    a = GS._streams(7)
+    b = GS._streams(7)
+    b[0].random(1000)                    # one strategy draws more
+    assert all(np.array_equal(x.random(5), y.random(5)) for x, y in zip(a[1:], b[1:]))
+
+
+@pytest.mark.slow
+def test_global_search_beats_cma_es_at_5_10_1():
+    """(5, 10, 1): CMA-ES restarts reached 1.3562 in 300 s and 1.3619 in 200 s (benchmark); the
+    Klein-group starts reach 1.3638 (covered by benchmarks/bench_solve.py)."""
+    g = global_search(5, 10, faults=1, seed=0, time_limit=120)
+    B = [list(row) for row in g.best.matrix]
+    assert verify_fault_tolerance(B, 1).ok
+    assert g.best.fault_tolerant_capacity >= 1.3619

@@ -198,8 +198,9 @@ def solve(problem: ProblemSpec | int, m: int | None = None, *, criterion: str = 
                       time_limit=time_limit)
     settings = settings or SolveSettings()
     check_choice("criterion", criterion, CRITERIA)
+    given_starts = starts is not None
     starts = settings.default_starts(spec.n, spec.m) if starts is None else check_whole("starts", starts, 1)
-    run = Run(spec, settings, criterion, starts, t0, progress or (lambda s: None))
+    run = Run(spec, settings, criterion, starts, t0, progress or (lambda s: None), given_starts)
     plan = find_candidates(run, pattern_arg(pattern, spec.n, spec.m))
     if plan.status is not None:
         return run.empty(plan, plan.status, plan.message)
@@ -224,6 +225,7 @@ class Run:
     starts: int
     t0: float
     say: Callable[[str], None]
+    starts_given: bool = False         # --starts was asked (direct mode: the global search's random starts)
 
     @property
     def deadline(self) -> float | None:
@@ -332,7 +334,7 @@ def realise_direct(run: Run) -> Outcome:
     run.say("optimising the fault-tolerant capacity directly (global search: structured and random starts)")
     t1 = time.monotonic()
     g = global_search(run.within(run.remaining()), settings=GlobalSearchSettings(realise=run.settings.realise),
-                      progress=run.say)
+                      progress=run.say, random_starts=run.starts if run.starts_given else None)
     r = g.best
     row = ClassTried(1, "", 0, Status.REALISED if r else Status.NOT_REALISED, r and r.fault_tolerant_capacity,
                      r and r.minor_margin, time.monotonic() - t1)

@@ -58,15 +58,28 @@ class GlobalSearchSettings:
     """The candidate schedule of :func:`global_search` (defaults in one place)."""
 
     #: Structured candidates polished after the screening (best screening figure first).
-    structured_keep: int = 3
+    structured_keep: int = 2
     #: Random balanced ±1 vertices and cyclic designs screened (each kind).
-    pool: int = 512
+    pool: int = 256
     #: Alternating + uniform random starts polished after the structured ones; None: by size
     #: (:meth:`random_starts_for`).
     random_starts: int | None = None
-    #: Seconds for the whole search when the caller gives no time limit (the schedule normally
-    #: ends well before; this only bounds a very slow machine).
-    default_budget: float = 300.0
+    #: Seconds for the whole search when the caller gives no time limit: the schedule ends before
+    #: it at the sizes of the benchmark on an idle machine; on a loaded one it cuts the schedule
+    #: from its end (the most productive steps come first).
+    default_budget: float = 25.0
+    #: Klein-group-invariant subspaces (:func:`synth.realise.structured.klein_types`, most regular
+    #: tendon actions first): at most ``groups`` types (0: none), float elements screened at most
+    #: (the count shrinks at large sizes), random interior points per type, types refined by
+    #: sign-flip sweeps over their box vertices, sweeps, groups polished, and distinct vertices of
+    #: the best group polished (see :func:`_group_candidates`).
+    groups: int = 400
+    group_elements: int = 12_000_000
+    group_vertices_first: int = 8
+    group_refine: int = 24
+    group_sweeps: int = 3
+    group_keep: int = 2
+    group_top_starts: int = 2
     #: Run at most this many steps of the schedule (None: all); a deterministic cut, like a time
     #: limit that falls between two steps.
     max_steps: int | None = None
@@ -113,7 +126,7 @@ class StepRecord:
     """One step of the schedule: what it started from and what it gave (exact figures)."""
 
     index: int                      # 0-based position in the schedule
-    kind: str                       # "screen" | "structured" | "alternating" | "random"
+    kind: str                       # "screen" | "structured" | "group" | "alternating" | "random" | "refine"
     source: str                     # where the start came from
     start_capacity: float | None    # float screening figure of the start (user units)
     fault_tolerance: int | None     # exact level of the result
@@ -239,16 +252,144 @@ def capacity_upper_bound(n: int, m: int, faults: int, limits: Limits = Limits(),
 
 
 # ------------------------------------------------------------------ the search
-def _schedule(n, m, faults, limits, mask, seed, settings: GlobalSearchSettings, rmin: float):
+def _streams(seed: int, count: int = 5) -> list[np.random.Generator]:
+    """Independent random streams, one per start strategy (vertex pool, cyclic pool, groups,
+    alternating starts, uniform starts): adding or resizing one strategy leaves the others'
+    draws unchanged."""
+    return [np.random.default_rng(s) for s in np.random.SeedSequence([int(seed), 0x9E12]).spawn(count)]
+
+
+def _params_of(G, X: np.ndarray) -> np.ndarray:
+    """The parameters of an invariant matrix (its entry at each orbit's first member, signed)."""
+    flat = np.asarray(X, float).reshape(-1)
+    C = np.zeros(G.params)
+    for e in range(len(flat) - 1, -1, -1):
+        k = G.orbit[e]
+        if k >= 0:
+            C[k] = flat[e] * G.orbit_sign[e]
+    return C
+
+
+def _group_candidates(n, m, faults, tr, mask, rng, settings: GlobalSearchSettings) -> list:
+    """Box vertices of Klein-group-invariant subspaces (:func:`structured.klein_types`), best first.
+
+    Every candidate is ranked by its float capacity, ties broken by the mean of the lowest tenth
+    of its support values (vertices of one subspace often tie). Stage 1: ``group_vertices_first``
+    random interior points of each of the first types (as many as ``group_elements`` allows, at
+    most ``groups``; box vertices of a subspace are mostly not fault tolerant, interior points
+    rank the subspaces better). Stage 2: for the best ``group_refine`` types, the box vertex with
+    the signs of their best point, then up to ``group_sweeps`` sweeps that flip one parameter's
+    sign at a time and move to the best flip while it improves. Returned: ``group_top_starts``
+    distinct vertices of the best group, then the best vertex of each next group, from
+    ``group_keep`` groups. Deterministic for ``rng``'s state."""
+    per = 2 * comb(m, n - 1) * m
+    budget = settings.group_elements // max(1, per)          # matrices screened at most
+    reserve = settings.group_refine * (1 + settings.group_sweeps * n * m // 4)    # stage 2 at most
+    count = min(settings.groups, max(0, budget - reserve) // max(1, settings.group_vertices_first))
+    if count < 1:
+        return []
+    types = ST.klein_types(n, m, limit=count)
+    groups = [G for G in (ST.klein_group(n, m, *t) for t in types[:count]) if G is not None]
+    if not groups:
+        return []
+
+    def order_of(cap, low):
+        return np.lexsort((np.arange(len(cap)), -low, -np.round(cap, 9)))
+
+    def rank(X, which):
+        cap, low = ST.batched_capacity(X, faults, tr, 1.0, soft=0.1)
+        cap = np.where(np.isfinite(cap), cap, -np.inf)
+        low = np.where(np.isfinite(low), low, -np.inf)
+        return cap, low, order_of(cap, low)
+
+    # stage 1: random interior points of every subspace (entries of random sign, |c| in [0.3, 1]);
+    # box vertices of one subspace are mostly not fault tolerant, interior points rank better
+    k1 = settings.group_vertices_first
+    Xs, ws = [], []
+    for gi, G in enumerate(groups):
+        C = rng.uniform(0.3, 1.0, (k1, G.params)) * np.where(rng.random((k1, G.params)) < 0.5, -1.0, 1.0)
+        Xs.append(ST._apply_mask(np.sign(G.matrices(C)), mask) * np.abs(G.matrices(C)) if mask is not None
+                  else G.matrices(C))
+        ws.append(np.full(k1, gi))
+    X, which = np.concatenate(Xs), np.concatenate(ws)
+    cap, low, order = rank(X, which)
+    used = len(X)
+    keep_groups = []
+    for i in order.tolist():
+        if int(which[i]) not in keep_groups:
+            keep_groups.append(int(which[i]))
+        if len(keep_groups) >= settings.group_refine:
+            break
+    first = {}
+    for i in order.tolist():
+        first.setdefault(int(which[i]), i)
+    V = np.array([np.where(X[first[g]] > 0, 1.0, np.where(X[first[g]] < 0, -1.0, 0.0)) for g in keep_groups])
+    vc, vl, _ = rank(V, np.array(keep_groups))
+    used += len(V)
+    pool = [(X, which, cap, low), (V, np.array(keep_groups), vc, vl)]
+    # stage 2: from each group's best vertex, flip one parameter's sign at a time, all groups at
+    # once, moving to the best flip while it improves (capacity, then the low mean)
+    state = {g: (float(vc[r]), float(vl[r]), V[r]) for r, g in enumerate(keep_groups)}
+    params = {g: _params_of(groups[g], state[g][2]) for g in state}
+    for _ in range(settings.group_sweeps):
+        live = [g for g in keep_groups if groups[g].params and used + groups[g].params <= budget]
+        if not live:
+            break
+        flips, owner = [], []
+        for g in live:
+            C = np.repeat(params[g][None], groups[g].params, axis=0)
+            C[np.arange(len(C)), np.arange(len(C))] *= -1.0
+            flips.append(ST._apply_mask(groups[g].matrices(C), mask))
+            owner.append(np.full(len(C), g))
+            used += len(C)
+        F, W = np.concatenate(flips), np.concatenate(owner)
+        fc, fl, _ = rank(F, W)
+        pool.append((F, W, fc, fl))
+        moved = False
+        for g in live:
+            idx = np.flatnonzero(W == g)
+            j = idx[np.lexsort((idx, -fl[idx], -np.round(fc[idx], 9)))[0]]
+            if (round(fc[j], 9), fl[j]) > (round(state[g][0], 9), state[g][1]):
+                state[g] = (float(fc[j]), float(fl[j]), F[j])
+                params[g] = _params_of(groups[g], F[j])
+                moved = True
+        if not moved:
+            break
+    X, which, cap, low = (np.concatenate([p[c] for p in pool]) for c in range(4))
+    order = order_of(cap, low)
+    picked, per_group = [], {}
+    for i in order.tolist():
+        if not np.isfinite(cap[i]) or cap[i] <= 0:
+            break
+        g = int(which[i])
+        if g not in per_group and len(per_group) >= settings.group_keep:
+            continue
+        want = settings.group_top_starts if not per_group or g == next(iter(per_group)) else 1
+        have = per_group.setdefault(g, [])
+        if len(have) >= want or any(np.array_equal(X[i], X[j]) for j in have):
+            continue
+        have.append(i)
+        G = groups[g]
+        picked.append(ST.Candidate(np.array(X[i]), float(cap[i]), f"{G.label} group of order {G.order}, "
+                                                                  f"{G.params} parameters"))
+    return picked
+
+
+def _schedule(n, m, faults, limits, mask, seed, settings: GlobalSearchSettings, rmin: float,
+              random_starts: int | None = None):
     """Screened structured candidates and the list of polish starts, deterministic for a seed."""
-    rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x9E12]))
+    r_vertex, r_cyclic, r_group, r_alt, r_uni = _streams(seed)
     parts, sources = [], []
 
-    def add(X, src):
+    def clip(X):
         X = np.asarray(X, float)
         if rmin > 0:        # nonzero entries at least r_min (units of r_max); zeros only where masked
             small = (np.abs(X) < rmin) & ((mask != "0")[None] if mask is not None else True)
             X = np.where(small, np.where(X >= 0, rmin, -rmin), X)
+        return X
+
+    def add(X, src):
+        X = clip(X)
         parts.append(X)
         sources.extend([src] * len(X))
 
@@ -256,29 +397,38 @@ def _schedule(n, m, faults, limits, mask, seed, settings: GlobalSearchSettings, 
     cheb = ST.chebyshev_starts(n, m, rmin)
     add(ST._apply_mask(cheb[1:], mask) if mask is not None else cheb, "chebyshev" if mask is None else "faces")
     pool = settings.pool_for(n, m)
-    add(ST.vertex_pool(n, m, pool, rng, mask), "vertex")
-    add(ST.cyclic_pool(n, m, pool, rng, mask), "cyclic")
+    add(ST.vertex_pool(n, m, pool, r_vertex, mask), "vertex")
+    add(ST.cyclic_pool(n, m, pool, r_cyclic, mask), "cyclic")
     X = np.concatenate(parts)
     tr = limits.tension_min / limits.tension_max
     top = ST.screen(X, sources, faults, tr, 1.0, settings.structured_keep)
-    k = settings.random_starts_for(n, m)
-    alt = ST.alternating_starts(n, m, k, rng)
+    grp = [replace(c, matrix=clip(c.matrix[None])[0]) for c in _group_candidates(n, m, faults, tr, mask, r_group,
+                                                                                 settings)]
+    k = settings.random_starts_for(n, m) if random_starts is None else random_starts
+    alt = ST.alternating_starts(n, m, k, r_alt)
     if mask is not None:
         alt = np.where(mask[None] == "0", 0.0, alt)
     low = max(rmin, 0.2)
-    uni = rng.uniform(low, 1.0, (k, n, m)) * np.where(rng.random((k, n, m)) < 0.5, -1.0, 1.0)
+    uni = r_uni.uniform(low, 1.0, (k, n, m)) * np.where(r_uni.random((k, n, m)) < 0.5, -1.0, 1.0)
     if mask is not None:
         uni = ST._apply_mask(np.sign(uni), mask) * np.abs(uni)
-    starts = [("structured", c.source, c.matrix, c.score) for c in top]
+    # the order of the polishes: the kinds that most often hold the best design first (the
+    # schedule is cut by the time limit from its end)
+    structured = [("structured", c.source, c.matrix, c.score) for c in top]
+    groups = [("group", c.source, c.matrix, c.score) for c in grp]
+    randoms = []
     for i in range(k):
-        starts.append(("alternating", "alternating", alt[i], None))
+        randoms.append(("alternating", "alternating", alt[i], None))
         if faults < 2:          # uniform random matrices seldom reach f >= 2; alternating ones always start there
-            starts.append(("random", "uniform", uni[i], None))
+            randoms.append(("random", "uniform", uni[i], None))
+    starts = groups[:1] + structured[:1] + randoms[:1] + groups[1:2] + randoms[1:2] + structured[1:] \
+        + groups[2:] + randoms[2:]
     return top, starts, len(X)
 
 
 def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings: GlobalSearchSettings = DEFAULT_SETTINGS,
-                  progress: Callable[[str], None] | None = None, **problem_fields) -> GlobalSearchResult:
+                  progress: Callable[[str], None] | None = None, random_starts: int | None = None,
+                  **problem_fields) -> GlobalSearchResult:
     """The strongest f-fault-tolerant design found by the fixed schedule within the time limit.
 
     ``problem`` is a :class:`synth.problem.spec.ProblemSpec` (or n, with m and its fields as
@@ -286,6 +436,8 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
     (default ``settings.default_budget``) bounds the whole search; the best design over the
     completed steps is returned (see the module docstring for why a longer limit never gives
     a worse one). ``best`` is None only if no step produced an f-fault-tolerant matrix.
+    ``random_starts`` (e.g. ``solve --starts``) overrides the settings' alternating/uniform
+    starts.
 
     Examples
     --------
@@ -328,7 +480,7 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
         return ftc
 
     t1 = time.monotonic()
-    top, starts, screened = _schedule(n, m, faults, limits, mask, spec.seed, settings, rmin)
+    top, starts, screened = _schedule(n, m, faults, limits, mask, spec.seed, settings, rmin, random_starts)
     if top:
         c = top[0]
         consider(_exact_matrix(c.matrix, Rq), "screen", c.source, c.score * scale, t1)
@@ -344,22 +496,35 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
         base = full_rs or RealiseSettings()
         step_rs = base.with_(max_iter=settings.quick_iters,
                              polish=base.polish.with_(final_rounds=1, final_iters=settings.quick_polish_iters))
-        starts = starts + [("refine", "best so far", None, None)]
+        # the best after the first brief polish is refined at once (on a loaded machine the schedule
+        # may not reach its end), and the best of all at the end
+        starts = starts[:1] + [("refine", "best so far", None, None)] + starts[1:] + [("refine", "best so far", None, None)]
     else:
         step_rs = full_rs
     planned = 1 + len(starts)
+    refined = None                  # the realisation the last refine started from or produced
     for kind, source, X0, sc in starts:
         if time.monotonic() >= deadline or (settings.max_steps is not None and len(steps) >= settings.max_steps):
             break
         # a step that would likely be cut is not started (it would be discarded, and the realiser
         # can overrun its limit): the slowest polish so far, times refine_factor for the refine
-        took = [x.seconds for x in steps[1:] if x.completed]
-        if took and deadline - time.monotonic() < max(took) * (settings.refine_factor if kind == "refine" else 1.0):
+        brief = [x.seconds for x in steps[1:] if x.completed and x.kind != "refine"]
+        full = [x.seconds for x in steps if x.completed and x.kind == "refine" and x.source == "best so far"]
+        if kind == "refine":
+            need = max(full) if full else settings.refine_factor * max(brief, default=0.0)
+        else:
+            need = max(brief, default=0.0)
+        if need and deadline - time.monotonic() < need:
             break
         t1 = time.monotonic()
         if kind == "refine":
             if best is None:
                 break
+            if best[1] is refined:          # nothing new since the last refine
+                steps.append(StepRecord(len(steps), kind, "unchanged since the last refine", None, None, None,
+                                        0.0, True))
+                continue
+            refined = best[1]
             X0 = best[1].matrix_float() / R
         try:
             r = _polish(replace(spec, time_limit=max(1e-3, deadline - time.monotonic())), np.asarray(X0) * R,
@@ -372,6 +537,8 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
             break
         if r is not None and r.matrix is not None and r.status == Status.REALISED:
             v = consider(r.matrix, kind, source, sc_user, t1, r.iterations, r.message)
+            if kind == "refine" and steps[-1].improved:
+                refined = best[1]
         else:
             steps.append(StepRecord(len(steps), kind, source, sc_user, None, None, time.monotonic() - t1, True))
             v = None

@@ -48,7 +48,8 @@ class Candidate:
     source: str                 # "hadamard", "vertex", "cyclic", "chebyshev", "random"
 
 
-def batched_capacity(Bs: np.ndarray, faults: int, t_min: float = 0.0, t_max: float = 1.0) -> np.ndarray:
+def batched_capacity(Bs: np.ndarray, faults: int, t_min: float = 0.0, t_max: float = 1.0,
+                     soft: float | None = None):
     """Fault-tolerant capacity (float) of many matrices at once, ``Bs`` of shape (P, n, m).
 
     For every (n−1)-set S with cofactor normal u_S ≠ 0 and side s = ±1 the support value
@@ -57,11 +58,16 @@ def batched_capacity(Bs: np.ndarray, faults: int, t_min: float = 0.0, t_max: flo
     it); the capacity is the smallest such value. Same formula as
     :func:`synth.realise.fault_tolerant_capacity_fast` (the tests compare them); a
     ranking only — reported figures come from :func:`synth.analysis.capacity.capacity_profile`.
+
+    With ``soft`` (a fraction in (0, 1]) it returns ``(capacity, low_mean)``, ``low_mean`` the
+    mean of the lowest ``soft`` share of the support values (degenerate hyperplanes left out,
+    inf when every one is degenerate): a tie-break between candidates of equal capacity — box
+    vertices often tie — that prefers fewer and less tight facets.
     """
     Bs = np.asarray(Bs, dtype=float)
     P, n, m = Bs.shape
     if P == 0:
-        return np.zeros(0)
+        return np.zeros(0) if soft is None else (np.zeros(0), np.zeros(0))
     mi = minor_index(n, m)
     hyper = mi.hyper
     H = len(hyper)
@@ -70,6 +76,8 @@ def batched_capacity(Bs: np.ndarray, faults: int, t_min: float = 0.0, t_max: flo
         inS[np.repeat(np.arange(H), n - 1), hyper.ravel()] = True
     step = max(1, CHUNK_ELEMENTS // max(1, H * m))
     out = np.empty(P)
+    low = np.empty(P)
+    K = 1 if soft is None else max(1, min(2 * H, int(np.ceil(soft * 2 * H))))
     idx = np.arange(n)
     for a in range(0, P, step):
         B = Bs[a:a + step]
@@ -87,6 +95,7 @@ def batched_capacity(Bs: np.ndarray, faults: int, t_min: float = 0.0, t_max: flo
         q = np.einsum("phi,pim->phm", u, B) / np.where(ok, nu, 1.0)[:, :, None]
         q[:, inS] = 0.0
         best = np.full(k, np.inf)
+        both = []
         for s in (1.0, -1.0):
             v = s * q
             h = np.where(v > 0, t_max * v, t_min * v).sum(axis=2)
@@ -96,8 +105,17 @@ def batched_capacity(Bs: np.ndarray, faults: int, t_min: float = 0.0, t_max: flo
                 h = h - (-np.partition(-pos, f - 1, axis=2)[:, :, :f]).sum(axis=2)
             h = np.where(ok, h, np.inf)
             best = np.minimum(best, h.min(axis=1))
+            if soft is not None:
+                both.append(h)
         out[a:a + step] = best
-    return out
+        if soft is not None:
+            hh = np.concatenate(both, axis=1)
+            lowest = np.partition(hh, K - 1, axis=1)[:, :K]
+            fin = np.isfinite(lowest)
+            with np.errstate(invalid="ignore"):
+                low[a:a + step] = np.where(fin.any(axis=1), np.where(fin, lowest, 0.0).sum(axis=1)
+                                           / np.maximum(1, fin.sum(axis=1)), np.inf)
+    return out if soft is None else (out, low)
 
 
 # ------------------------------------------------------------------ generators
@@ -230,3 +248,335 @@ def screen(candidates: np.ndarray, sources: list[str], faults: int, t_min: float
         if len(out) >= keep:
             break
     return out
+
+
+# ------------------------------------------------------------------ group-invariant designs
+# A signed tendon-and-joint symmetry g acts on an n × m matrix by (g·B)[i, c(j)] = s_i·B[p(i), j]:
+# a signed permutation (p, s) of the joints together with a renumbering c of the tendons. The
+# fault-tolerant capacity and the box |b_ij| ≤ r_max are invariant under every such g, so for a
+# finite group G of them the G-invariant matrices (g·B = B for all g) form a subspace with few
+# free parameters — one per orbit of G on the entries, entries of an orbit equal up to sign, an
+# orbit that meets itself with both signs forced to zero — and the optimum is often there
+# ((5, 10, 1): a Klein four-group of order 4 with 13 parameters holds a design above what
+# CMA-ES restarts reach in 200 s). Groups are represented by their action on entry indices.
+@dataclass(frozen=True)
+class EntryGroup:
+    """A finite group acting on n × m matrices by signed entry permutations.
+
+    ``src`` (|G|, n·m): entry k of g·B is ``sign[g, k]·B.flat[src[g, k]]``. ``orbit`` (n·m): the
+    parameter of each entry in the invariant subspace (−1: forced zero), ``orbit_sign`` its sign,
+    ``params`` the dimension of the subspace."""
+
+    n: int
+    m: int
+    src: np.ndarray
+    sign: np.ndarray
+    orbit: np.ndarray
+    orbit_sign: np.ndarray
+    params: int
+    label: str = ""
+
+    @property
+    def order(self) -> int:
+        return len(self.src)
+
+    def apply(self, B: np.ndarray) -> np.ndarray:
+        """All g·B for g in G, shape (|G|, n, m)."""
+        flat = np.asarray(B, float).reshape(-1)
+        return (self.sign * flat[self.src]).reshape(-1, self.n, self.m)
+
+    def matrices(self, C: np.ndarray) -> np.ndarray:
+        """Invariant matrices from parameters C (k, params): entry = orbit_sign · C[orbit]."""
+        C = np.atleast_2d(np.asarray(C, float))
+        X = np.zeros((len(C), self.n * self.m))
+        ok = self.orbit >= 0
+        X[:, ok] = C[:, self.orbit[ok]] * self.orbit_sign[ok]
+        return X.reshape(-1, self.n, self.m)
+
+
+def generator(n: int, m: int, rows: np.ndarray, signs: np.ndarray, cols: np.ndarray):
+    """(src, sign) arrays of the symmetry (g·B)[i, cols[j]] = signs[i]·B[rows[i], j]."""
+    src = np.empty((n, m), dtype=np.int64)
+    sg = np.empty((n, m))
+    j = np.arange(m)
+    for i in range(n):
+        src[i, cols] = rows[i] * m + j
+        sg[i, :] = signs[i]
+    return src.reshape(-1), sg.reshape(-1)
+
+
+def entry_group(n: int, m: int, gens, label: str = "", max_order: int = 64) -> EntryGroup | None:
+    """The group generated by ``gens`` (a list of (src, sign) pairs from :func:`generator`) and its
+    entry orbits; None if it has more than ``max_order`` elements."""
+    N = n * m
+    ident = (np.arange(N), np.ones(N))
+    elems = {tuple(ident[0].tolist()) + tuple(ident[1].tolist()): ident}
+    frontier = [ident]
+    while frontier:
+        new = []
+        for a_src, a_sg in frontier:
+            for g_src, g_sg in gens:
+                # (g·(a·B))[k] = g_sg[k]·(a·B)[g_src[k]] = g_sg[k]·a_sg[g_src[k]]·B[a_src[g_src[k]]]
+                c_src, c_sg = a_src[g_src], g_sg * a_sg[g_src]
+                key = tuple(c_src.tolist()) + tuple(c_sg.tolist())
+                if key not in elems:
+                    elems[key] = (c_src, c_sg)
+                    new.append((c_src, c_sg))
+                    if len(elems) > max_order:
+                        return None
+        frontier = new
+    src = np.array([e[0] for e in elems.values()])
+    sign = np.array([e[1] for e in elems.values()])
+    # invariant B: B[k] = sign[g, k]·B[src[g, k]] for every g, so the orbit of entry e is
+    # {src[g, e]} with B[src[g, e]] = sign[g, e]·B[e]; both signs on one entry force the orbit to 0
+    orbit = np.full(N, -2, dtype=np.int64)
+    osign = np.zeros(N)
+    k = 0
+    for e in range(N):
+        if orbit[e] != -2:
+            continue
+        members: dict[int, float] = {}
+        zero = False
+        for g in range(len(src)):
+            q, s = int(src[g, e]), float(sign[g, e])
+            if members.get(q, s) != s:
+                zero = True
+            members[q] = s
+        for q, s in members.items():
+            orbit[q] = -1 if zero else k
+            osign[q] = 0.0 if zero else s
+        k += 0 if zero else 1
+    return EntryGroup(n, m, src, sign, orbit, osign, k, label)
+
+
+def _klein_action(size: int, rng: np.random.Generator, signed: bool, regular: bool = False):
+    """A random action of the Klein four-group V = {1, a, b, ab} on ``size`` points, as the
+    (perm, sign) of a and of b: points fall into regular orbits of 4, orbits of 2 (stabilised by
+    a, b or ab, on which the stabiliser acts by one sign ε when ``signed``) and fixed points (on
+    which a and b act by independent signs when ``signed``). Every signed action of V by signed
+    permutations is conjugate to one of these. ``regular``: as many regular orbits as fit, then
+    pairs, then at most one fixed point (the tendons of the (5, 10, 1) design above)."""
+    pa, pb = np.arange(size), np.arange(size)
+    sa, sb = np.ones(size), np.ones(size)
+    pts = rng.permutation(size)
+    kinds = np.zeros(size, dtype=np.int64) if regular else rng.integers(0, 3, size)   # 0 regular, 1 pair, 2 fixed
+    i = 0
+    while i < size:
+        left = size - i
+        want = kinds[i]
+        if want == 0 and left >= 4:
+            x, y, z, w = pts[i:i + 4]          # x, ax, bx, abx
+            pa[[x, y, z, w]] = [y, x, w, z]
+            pb[[x, y, z, w]] = [z, w, x, y]
+            i += 4
+        elif want <= 1 and left >= 2:
+            x, y = pts[i:i + 2]
+            stab = int(rng.integers(0, 3))     # 0: a fixes, b swaps; 1: b fixes, a swaps; 2: ab fixes
+            eps = float(rng.choice((-1.0, 1.0))) if signed else 1.0
+            if stab == 0:
+                pb[[x, y]] = [y, x]
+                sa[[x, y]] = eps
+            elif stab == 1:
+                pa[[x, y]] = [y, x]
+                sb[[x, y]] = eps
+            else:
+                pa[[x, y]] = [y, x]
+                pb[[x, y]] = [y, x]
+                sb[[x, y]] = eps
+            i += 2
+        else:
+            x = pts[i]
+            if signed:
+                sa[x] = float(rng.choice((-1.0, 1.0)))
+                sb[x] = float(rng.choice((-1.0, 1.0)))
+            i += 1
+    return (pa, sa), (pb, sb)
+
+
+def _involution_action(size: int, rng: np.random.Generator, signed: bool):
+    """A random signed involution on ``size`` points: random disjoint swaps (most points paired)
+    and, when ``signed``, random signs on the fixed points (a swap's signs are conjugate to +)."""
+    p, s = np.arange(size), np.ones(size)
+    pts = rng.permutation(size)
+    pairs = int(rng.integers(max(0, size // 2 - 1), size // 2 + 1)) if not signed else int(rng.integers(0, size // 2 + 1))
+    for t in range(pairs):
+        x, y = pts[2 * t], pts[2 * t + 1]
+        p[[x, y]] = [y, x]
+    if signed:
+        fixed = pts[2 * pairs:]
+        s[fixed] = np.where(rng.random(len(fixed)) < 0.5, -1.0, 1.0)
+    return p, s
+
+
+def _inverse(p: np.ndarray) -> np.ndarray:
+    q = np.empty_like(p)
+    q[p] = np.arange(len(p))
+    return q
+
+
+def random_groups(n: int, m: int, count: int, rng: np.random.Generator, max_params: int | None = None) -> list[EntryGroup]:
+    """``count`` random groups of signed joint-and-tendon symmetries: Klein four-groups (a random
+    signed action on the joints, a random action on the tendons, :func:`_klein_action`) and,
+    for every fourth, a single involution; groups whose invariant matrices have a zero row, a
+    zero column or more than ``max_params`` parameters are skipped (at most 20·count draws)."""
+    out: list[EntryGroup] = []
+    for t in range(20 * count):
+        if len(out) >= count:
+            break
+        if t % 4 == 3:
+            (pr, sr), pc = _involution_action(n, rng, True), _involution_action(m, rng, False)[0]
+            gens = [generator(n, m, _inverse(pr), sr, pc)]
+            label = "involution"
+        else:
+            (ra, sa), (rb, sb) = _klein_action(n, rng, True)
+            (ca, _), (cb, _) = _klein_action(m, rng, False, regular=t % 2 == 0)
+            gens = [generator(n, m, _inverse(ra), sa, ca), generator(n, m, _inverse(rb), sb, cb)]
+            label = "klein"
+        G = entry_group(n, m, gens, label)
+        if G is None or G.order < 2 or G.params == 0:
+            continue
+        zero = (G.orbit < 0).reshape(n, m)
+        if zero.all(axis=1).any() or zero.all(axis=0).any():
+            continue
+        if max_params is not None and G.params > max_params:
+            continue
+        out.append(G)
+    return out
+
+
+def invariant_pool(n: int, m: int, groups: list[EntryGroup], per_group: int, rng: np.random.Generator,
+                   mask: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Box vertices of each group's invariant subspace (every free entry ±1, forced zeros 0):
+    all 2^k when that is at most ``per_group``, else ``per_group`` random ones. Returns the
+    matrices (K, n, m) and the index of each one's group (K,)."""
+    mats, which = [], []
+    for gi, G in enumerate(groups):
+        k = G.params
+        if 2 ** k <= per_group:
+            C = ((np.arange(2 ** k)[:, None] >> np.arange(k)[None, :]) & 1) * 2.0 - 1.0
+        else:
+            C = np.where(rng.random((per_group, k)) < 0.5, -1.0, 1.0)
+        mats.append(_apply_mask(G.matrices(C), mask))
+        which.append(np.full(len(C), gi))
+    if not mats:
+        return np.zeros((0, n, m)), np.zeros(0, dtype=np.int64)
+    return np.concatenate(mats), np.concatenate(which)
+
+
+# Klein four-group types, up to conjugacy: V = {1, a, b, ab} acting on the joints by signed
+# permutations and on the tendons by permutations. The three non-identity elements are written
+# 0 = a, 1 = b, 2 = ab. Joint orbits: a fixed joint with a character (χ_a, χ_b, χ_ab = χ_a·χ_b),
+# a pair stabilised by one element e (which acts on it by a sign ε, the other two swap it), or a
+# regular orbit of four; tendon orbits: regular (four), a pair stabilised by e, or a fixed tendon.
+# Renumbering tendons and signed renumbering of joints preserve the capacity and the box, so one
+# concrete action per type is enough, and automorphisms of V (permutations of a, b, ab) identify
+# types further.
+_CHARS = ((1, 1, 1), (1, -1, -1), (-1, 1, -1), (-1, -1, 1))
+_JOINT_KINDS = ([("fix", c) for c in _CHARS] + [("pair", (e, eps)) for e in range(3) for eps in (1, -1)]
+                + [("reg", ())])
+_KIND_SIZE = {"fix": 1, "pair": 2, "reg": 4}
+
+
+def _multisets(kinds, total):
+    """Multisets of ``kinds`` (name, data) whose sizes add up to ``total`` (sorted tuples)."""
+    from itertools import combinations_with_replacement
+
+    out = []
+    sizes = [_KIND_SIZE[k[0]] for k in kinds]
+    for r in range(total // 4, total + 1):
+        for combo in combinations_with_replacement(range(len(kinds)), r):
+            if sum(sizes[i] for i in combo) == total:
+                out.append(tuple(kinds[i] for i in combo))
+    return out
+
+
+def _tendon_types(m: int):
+    """Tendon actions: as many regular orbits as fit (and one fewer), the rest pairs (each
+    stabilised by a, b or ab) and at most one fixed tendon."""
+    out = []
+    for r in (m // 4, m // 4 - 1):
+        if r < 0:
+            continue
+        rest = m - 4 * r
+        pairs, fixed = rest // 2, rest % 2
+        from itertools import combinations_with_replacement
+
+        for stabs in combinations_with_replacement(range(3), pairs):
+            out.append(tuple([("reg", ())] * r + [("pair", (e,)) for e in stabs] + [("fix", ())] * fixed))
+    return out
+
+
+def _permute_type(kinds, perm):
+    """A type with the non-identity elements renamed by ``perm`` (an automorphism of V)."""
+    out = []
+    for name, data in kinds:
+        if name == "fix" and len(data) == 3:
+            c = [0, 0, 0]
+            for e in range(3):
+                c[perm[e]] = data[e]
+            out.append((name, tuple(c)))
+        elif name == "pair":
+            out.append((name, (perm[data[0]],) + tuple(data[1:])))
+        else:
+            out.append((name, data))
+    return tuple(sorted(out))
+
+
+def klein_types(n: int, m: int, limit: int | None = None) -> list[tuple]:
+    """The (joint type, tendon type) pairs of Klein four-group actions (module comment above), one
+    per orbit of Aut(V), in a fixed order (the most regular tendon actions first); the first
+    ``limit`` of them (all when None). Joint types without a regular orbit or pair are products
+    of sign changes (no joint is moved)."""
+    from itertools import permutations
+
+    seen, out = set(), []
+    joint = _multisets(_JOINT_KINDS, n)
+    for tt in _tendon_types(m):
+        for jt in joint:
+            if limit is not None and len(out) >= limit:
+                return out
+            key = min((_permute_type(jt, p), _permute_type(tt, p)) for p in permutations(range(3)))
+            if key not in seen:
+                seen.add(key)
+                out.append(key)
+    return out
+
+
+def klein_group(n: int, m: int, joint_type, tendon_type) -> EntryGroup | None:
+    """The Klein four-group of a type from :func:`klein_types`, acting on consecutive joints and
+    tendons in the order of the type's orbits."""
+    def action(kinds, size, signed):
+        perm = [np.arange(size), np.arange(size)]          # a, b
+        sign = [np.ones(size), np.ones(size)]
+        i = 0
+        for name, data in kinds:
+            if name == "reg":
+                x, y, z, w = range(i, i + 4)                # x, ax, bx, abx
+                perm[0][[x, y, z, w]] = [y, x, w, z]
+                perm[1][[x, y, z, w]] = [z, w, x, y]
+            elif name == "pair":
+                x, y = i, i + 1
+                e = data[0]
+                eps = data[1] if signed else 1
+                # e fixes the pair (sign ε), the other two elements swap it
+                for g in range(2):                          # g = 0: a, g = 1: b
+                    if g == e:
+                        sign[g][[x, y]] = eps
+                    else:
+                        perm[g][[x, y]] = [y, x]
+                        if e == 2:                          # ab fixes: a and b both swap, ab = ε
+                            sign[g][[x, y]] = eps if g == 1 else 1
+            elif name == "fix" and signed:
+                sign[0][i], sign[1][i] = data[0], data[1]
+            i += _KIND_SIZE[name]
+        return perm, sign
+
+    (pa, pb), (sa, sb) = action(joint_type, n, True)
+    (ca, cb), _ = action(tendon_type, m, False)
+    G = entry_group(n, m, [generator(n, m, _inverse(pa), sa, ca), generator(n, m, _inverse(pb), sb, cb)], "klein")
+    if G is None or G.order != 4 or G.params == 0:
+        return None
+    zero = (G.orbit < 0).reshape(n, m)
+    if zero.all(axis=1).any() or zero.all(axis=0).any():
+        return None
+    return G
