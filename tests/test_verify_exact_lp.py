@@ -154,3 +154,54 @@ def test_alternating_start_that_had_no_witness():
     level = fault_tolerance_from_signs(_signs(Bx), 5, 9)            # exact, independent of the verifier
     v = K.verify_fault_tolerance(B, level)
     assert v.ok, v.problems
+
+
+# ------------------------------------------------------------------ what the verifier says (mutation survivors)
+
+FIG2 = [[1, 1, "3/2", "-7/5", -2], [-1, 1, 1, -1, -1]]        # 1-fault tolerant; fatal pairs {1,3},{1,4},{2,3},{2,5},{4,5}
+
+
+def test_over_claim_names_the_size_with_no_fatal_set():
+    v = K.verify_fault_tolerance(FIG2, 0)          # under-claim: no single failure is fatal
+    assert not v.ok
+    assert v.problems == ("no failure set of size 1 is fatal: tolerance is higher than claimed",)
+
+
+def test_failed_claim_names_the_failure_set_one_based():
+    v = K.verify_fault_tolerance(FIG2, 2)          # over-claim: breaking tendons 1 and 3 (1-based) is fatal
+    assert not v.ok and len(v.problems) == 1
+    assert v.problems[0].startswith("after breaking [1, 3] not controllable (witness (")
+    w = v.problems[0].split("witness (")[1].rstrip(")").split(", ")
+    B = [[X.to_fraction(x) for x in r] for r in FIG2]
+    keep = [1, 3, 4]                               # tendons 2, 4, 5 survive
+    assert C.check_witness([[r[j] for j in keep] for r in B], [Fraction(t) for t in w])
+
+
+def test_fatal_set_message_names_the_set_and_an_exact_witness():
+    v = K.verify_fault_tolerance(FIG2, 1, [(0, 2)])
+    assert v.ok
+    assert v.checked[0] == "all 5 failure sets of size 1 keep an exact positive null vector"
+    assert v.checked[1].startswith("breaking [1, 3] is fatal: exact witness (")
+
+
+def test_a_claim_of_m_minus_n_is_refused_and_nothing_else_is_shown():
+    # n columns never positively span Rⁿ, so the level is at most m − n − 1: a claim of m − n
+    # fails on its first failure set, and no fatal set of size m − n + 1 is looked for
+    tri = [[1, -1, 0], [0, 1, -1]]                 # columns (1,0), (−1,1), (0,−1): 0-fault tolerant
+    v = K.verify_fault_tolerance(tri, 0)
+    assert v.ok and len(v.checked) == 2 and v.checked[1].startswith("breaking [")
+    over = K.verify_fault_tolerance(tri, 1)
+    assert not over.ok and over.checked == ()
+    assert over.problems[0].startswith("after breaking [1] not controllable")
+    line = [[1, -1, 1, -1]]                        # n = 1: level min(#+, #−) − 1 = 1, m − n = 3
+    assert K.verify_fault_tolerance(line, 1).ok
+    assert not K.verify_fault_tolerance(line, 3).ok and K.verify_fault_tolerance(line, 3).checked == ()
+
+
+def test_exact_lps_refuse_beyond_their_column_cap():
+    cap = C.MAX_EXACT_LP_COLUMNS
+    row = [Fraction(1)] * (cap - 1) + [Fraction(-1)]            # controllable (n = 1, both signs)
+    assert C.exact_positive_null([row]) is not None
+    assert C.exact_witness_by_lp([[Fraction(1)] * cap]) is not None         # all +: witness −1
+    assert C.exact_positive_null([row + [Fraction(1)]]) is None              # cap + 1 columns: not attempted
+    assert C.exact_witness_by_lp([[Fraction(1)] * (cap + 1)]) is None
