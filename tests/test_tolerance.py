@@ -142,12 +142,13 @@ def test_a_wrong_certificate_would_be_caught():
     assert t.level == 1 and t.epsilon <= 1 <= t.epsilon_upper   # 2nd largest pull each way: 1 and 1
 
 
-def test_not_controllable_and_size_guard(monkeypatch):
+def test_not_controllable_and_size_guard():
     t = T.radius_tolerance([[1, 1, 1]])
     assert t.level == -1 and t.epsilon is None
-    monkeypatch.setattr(T, "MAX_CASES", 3)
-    with pytest.raises(InputError, match="radius_tolerance"):
-        T.radius_tolerance([[1, -1, 0], [0, 1, -1]])
+    tri = [[1, -1, 0], [0, 1, -1]]                   # level 0: C(3, 0)·2² = 4 cases
+    assert T.radius_tolerance(tri, max_cases=4).level == 0
+    with pytest.raises(InputError, match="max_cases = 3"):
+        T.radius_tolerance(tri, max_cases=3)
 
 
 def test_level_from_minor_signs_agrees_with_brute_force():

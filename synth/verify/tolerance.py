@@ -151,11 +151,11 @@ def _level(Bq) -> int:
 
 
 def radius_tolerance(B, tension_min: float = 0.0, tension_max: float = 1.0, level: int | None = None,
-                     time_limit: float | None = None) -> ToleranceReport:
+                     time_limit: float | None = None, max_cases: int | None = None) -> ToleranceReport:
     """Certified tolerance of B's fault-tolerance level to errors of its nonzero entries.
 
     ``level``: the level to keep (default: B's own, computed exactly). Raises InputError when
-    C(m, k)·2ⁿ exceeds :data:`MAX_CASES`.
+    C(m, k)·2ⁿ exceeds ``max_cases`` (default :data:`MAX_CASES`).
 
     >>> rep = radius_tolerance([[1, 1, -1, -1]])     # one joint, two tendons each way: 1-fault tolerant
     >>> rep.level, rep.epsilon, rep.epsilon_upper, rep.perturbed_level
@@ -168,10 +168,11 @@ def radius_tolerance(B, tension_min: float = 0.0, tension_max: float = 1.0, leve
     Bf = np.array([[float(q) for q in r] for r in Bq])
     if k < 0:
         return ToleranceReport(k, None, None, None, None, None, None, None, None, 0, time.monotonic() - t0)
+    cap = MAX_CASES if max_cases is None else max_cases
     cases = math.comb(m, k) * 2 ** n
-    if cases > MAX_CASES:
+    if cases > cap:
         raise InputError(f"radius_tolerance: C({m}, {k})·2^{n} = {cases} failure-set/orthant cases, more than "
-                         f"{MAX_CASES}")
+                         f"max_cases = {cap}", params=("max_cases",))
     supp = [[q != 0 for q in r] for r in Bq]
     S = np.array(supp, dtype=float)
     deadline = None if time_limit is None else t0 + time_limit
