@@ -293,7 +293,7 @@ def test_bad_flags_one_line_exit_2(args, msg, capsys):
     assert msg in err and err.count("\n") == 1 and "Traceback" not in err
 
 
-def test_bad_model_files(tmp_path, capsys, monkeypatch):
+def test_bad_model_files(tmp_path, capsys):
     broken = tmp_path / "broken.xml"
     broken.write_text("<mujoco><worldbody><body><joint type='hinge'/></worldbody></mujoco>")
     none = tmp_path / "none.xml"
@@ -309,8 +309,10 @@ def test_bad_model_files(tmp_path, capsys, monkeypatch):
             assert code == 2
             continue
         assert code == 2 and msg in err and err.count("\n") == 1, (path, err)
-    monkeypatch.setattr(M, "MAX_MODEL_BYTES", 100)
-    assert main(["check", str(FINGER)]) == 2
+    big = tmp_path / "big.xml"                 # one byte over the real cap, sparse (no disk used)
+    with open(big, "wb") as f:
+        f.truncate(M.MAX_MODEL_BYTES + 1)
+    assert main(["check", str(big)]) == 2
     assert "MB a model file may have" in capsys.readouterr().err
 
 
