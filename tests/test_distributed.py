@@ -42,7 +42,8 @@ _REF: dict = {}
 
 def reference(n, m, f):
     if (n, m, f) not in _REF:
-        _REF[(n, m, f)] = canonical_order(enumerate_patterns(n, m, f, criterion="exact"))
+        # the single orbit search (method "auto" would run the split in-process from 8 tendons on)
+        _REF[(n, m, f)] = canonical_order(enumerate_patterns(n, m, f, criterion="exact", method="orbits"))
     return _REF[(n, m, f)]
 
 
@@ -344,3 +345,12 @@ def test_prefix_restricted_orbit_search_matches_the_whole_one(n, m, f):
         assert below_prefix_clauses(n, m, P, x) == below_prefix_clauses_numpy(n, m, P, x)
         assert bool(below_prefix_clauses(n, m, P, x)) == below
     assert seen[None] and seen["own"]                     # both branches were exercised
+
+
+def test_default_in_process_classification_is_the_split_one():
+    """From 8 tendons enumerate_patterns (method auto) runs the prefix tasks in-process: the same result as
+    the single orbit search (in canonical order) and as classify()."""
+    auto = enumerate_patterns(3, 8, 1, criterion="exact")
+    same(auto, reference(3, 8, 1))
+    same(auto, classify(3, 8, 1).result)
+    assert auto.count == 229_506_480 and auto.classes == 2958

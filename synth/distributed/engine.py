@@ -125,9 +125,13 @@ def run_tasks(tasks: list[tuple[str, Callable, tuple]], on_result: Callable[[str
 
 
 def _run_here(tasks, on_result, deadline_epoch, progress) -> RunSummary:
+    from synth.search.backends import _STOP        # set by Ctrl-C (synth.cli): the searches return at once
     done, stopped = 0, None
     try:
         for name, fn, args in tasks:
+            if _STOP.is_set():
+                stopped = "interrupt"
+                break
             if deadline_epoch is not None and time.time() >= deadline_epoch:
                 stopped = "time"
                 break
@@ -135,6 +139,8 @@ def _run_here(tasks, on_result, deadline_epoch, progress) -> RunSummary:
             done += 1
             if progress:
                 progress(done, len(tasks))
+        if _STOP.is_set():
+            stopped = "interrupt"
     except KeyboardInterrupt:
         stopped = "interrupt"
     return RunSummary(done, len(tasks), stopped, "in-process", 1)
