@@ -267,6 +267,10 @@ def de_budget(n, m, f, budget, seed):
 
     def fun(X):                           # X: (n*m, S) for vectorized=True
         Bs = np.transpose(X)
+        if time.perf_counter() - t0 > budget:
+            # out of time: the callback stops DE after this generation; a generation at (7, 16)
+            # costs minutes, so it is not evaluated (the best seen so far is kept)
+            return np.zeros(len(Bs))
         v = obj(Bs)
         count[0] += len(Bs)
         j = int(np.argmax(v))

@@ -395,3 +395,22 @@ def test_global_search_beats_cma_es_at_5_10_1():
     B = [list(row) for row in g.best.matrix]
     assert verify_fault_tolerance(B, 1).ok
     assert g.best.fault_tolerant_capacity >= 1.3619
+
+
+def test_a_candidate_below_the_best_is_not_checked_exactly_and_never_counts(monkeypatch):
+    """Guard: the float pre-check skips the exact minors only for a candidate clearly below the
+    incumbent; every checked step's figure is the exact one, and the best is a checked step's."""
+    calls = []
+    real = GS.exact_figures
+
+    def counting(M, *a):
+        calls.append(M)
+        return real(M, *a)
+    monkeypatch.setattr(GS, "exact_figures", counting)
+    g = global_search(4, 8, faults=1, settings=GlobalSearchSettings(structured_keep=2, random_starts=2, pool=16,
+                                                                    groups=0))
+    unchecked = [s for s in g.steps if not s.checked]
+    assert unchecked and len(calls) == sum(1 for s in g.steps if s.checked and s.fault_tolerance is not None)
+    for s in unchecked:        # below the best (1 at (4, 8, 1), found by the screening step)
+        assert s.fault_tolerant_capacity < g.best.fault_tolerant_capacity and not s.improved
+    assert g.best.fault_tolerant_capacity == pytest.approx(1.0, abs=1e-12)

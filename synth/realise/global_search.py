@@ -11,13 +11,17 @@ exact analysis below):
    rows, the moment-curve start and its projection onto the faces of the radius box, random
    balanced ±1 vertices of the box, cyclic designs) are ranked by the float fault-tolerant
    capacity; the best of them is checked exactly as it is (a ±1 matrix is exact), so that a
-   verified design exists after the first second;
-1. *structured polish* — the best STRUCTURED_KEEP screened candidates, polished;
-2. *alternating polish* / *random polish*, interleaved — starts with the alternating
-   chirotope (every one maximally fault tolerant; the only ones that reach f ≥ 2 reliably)
-   and uniform random matrices (often better for f = 1; not used for f ≥ 2), polished;
-3. at large sizes (``quick_above``) the polishes of steps 1–2 are brief and a last *refine*
-   step polishes the best result with the full realiser.
+   verified design exists after the first second. Box vertices of **Klein-group-invariant
+   subspaces** (:func:`_group_candidates`: every type of action of Z2 × Z2 on joints by signed
+   permutations and on tendons, up to conjugacy) are screened too, ranked with a tie-break;
+1. *polish* — in this order: the best group vertex, the best structured candidate, the first
+   alternating start (the chirotope of points on the moment curve: maximally fault tolerant,
+   the only kind that reaches f ≥ 2 reliably), a second vertex of the best group, a uniform
+   random start (f = 1 only), the other structured candidates, the next group, and the
+   remaining alternating / uniform starts; each polished by the realiser;
+2. at large sizes (``quick_above``) those polishes are brief, and a *refine* (the full realiser
+   from the best so far) runs after the first two and again at the end (skipped when nothing
+   improved since the last one).
 
 **Determinism and "more time never gives a worse design".** The sequence depends only on
 (n, m, f, limits, mask, seed). A step either completes — then its result is a deterministic
@@ -74,7 +78,7 @@ class GlobalSearchSettings:
     #: sign-flip sweeps over their box vertices, sweeps, groups polished, and distinct vertices of
     #: the best group polished (see :func:`_group_candidates`).
     groups: int = 400
-    group_elements: int = 12_000_000
+    group_elements: int = 8_000_000
     group_vertices_first: int = 8
     group_refine: int = 24
     group_sweeps: int = 3
@@ -94,7 +98,7 @@ class GlobalSearchSettings:
     quick_polish_iters: int = 100
     #: With a time limit, the refine is started only if at least this many times the slowest brief
     #: polish is left (it runs up to ten times the iterations); any other step needs once that.
-    refine_factor: float = 5.0
+    refine_factor: float = 6.0
 
     #: Float elements (matrices × hyperplanes × tendons) screened at most: the pool shrinks at
     #: large sizes so that the screening takes seconds ((7, 16): 8008 hyperplanes × 16 tendons).
@@ -134,6 +138,9 @@ class StepRecord:
     seconds: float
     completed: bool
     improved: bool = False
+    #: False: the float capacity (then in ``fault_tolerant_capacity``) was clearly below the best so
+    #: far, so the candidate could not improve it and was not checked exactly (level None)
+    checked: bool = True
 
 
 @dataclass(frozen=True)
@@ -464,6 +471,16 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
 
     def consider(M, kind, source, start_cap, t1, iters=0, msg=""):
         nonlocal best
+        if best is not None:
+            # float pre-check: a candidate whose float capacity is clearly below the incumbent cannot
+            # improve it (a hyperplane the float test leaves out as degenerate only lowers the
+            # exact figure), so the exact minors — seconds at (7, 16) — are not computed
+            Bf = np.array([[float(q) for q in row] for row in M]) / R
+            est = float(ST.batched_capacity(Bf[None], faults, limits.tension_min / limits.tension_max, 1.0)[0]) * scale
+            if np.isfinite(est) and est < best[0] - 1e-9 * max(1.0, abs(best[0])):
+                steps.append(StepRecord(len(steps), kind, source, start_cap, None, est, time.monotonic() - t1, True,
+                                        False, checked=False))
+                return est
         level, cap, mg = exact_figures(M, n, m, faults, limits)
         ok = level >= faults and _in_limits(M, Rq, Fraction(repr(float(limits.radius_min))), mask)
         ftc = cap.fault_tolerant_capacity if ok else None
@@ -498,7 +515,8 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
                              polish=base.polish.with_(final_rounds=1, final_iters=settings.quick_polish_iters))
         # the best after the first brief polish is refined at once (on a loaded machine the schedule
         # may not reach its end), and the best of all at the end
-        starts = starts[:1] + [("refine", "best so far", None, None)] + starts[1:] + [("refine", "best so far", None, None)]
+        starts = (starts[:2] + [("refine", "best so far", None, None)] + starts[2:]
+                  + [("refine", "best so far", None, None)])
     else:
         step_rs = full_rs
     planned = 1 + len(starts)
@@ -543,7 +561,8 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
             steps.append(StepRecord(len(steps), kind, source, sc_user, None, None, time.monotonic() - t1, True))
             v = None
         say(f"start {len(steps) - 1}/{planned - 1} ({kind}): "
-            + ("no f-fault-tolerant matrix" if v is None else f"fault-tolerant capacity {v:.4g}")
+            + ("no f-fault-tolerant matrix" if v is None else f"fault-tolerant capacity {v:.4g}"
+               + ("" if steps[-1].checked else " (float; below the best, not checked exactly)"))
             + (f"; best {best[0]:.4g}" if best else ""))
     done = sum(1 for s in steps if s.completed)
     return GlobalSearchResult(None if best is None else best[1], tuple(steps), planned, done, bound,
