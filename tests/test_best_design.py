@@ -414,3 +414,15 @@ def test_a_candidate_below_the_best_is_not_checked_exactly_and_never_counts(monk
     for s in unchecked:        # below the best (1 at (4, 8, 1), found by the screening step)
         assert s.fault_tolerant_capacity < g.best.fault_tolerant_capacity and not s.improved
     assert g.best.fault_tolerant_capacity == pytest.approx(1.0, abs=1e-12)
+
+
+def test_round_off_entries_are_snapped_to_zero_and_the_design_is_checked_as_snapped():
+    """Guard: a polish result with an entry like −1.9e−16 (which ``synth check`` rejects as a moment
+    arm) becomes an exact 0, and the exact figures are those of the snapped matrix."""
+    R = Fraction(1)
+    M = ((Fraction(1), Fraction(-1.9e-16)), (Fraction(1, 2), Fraction(3)))
+    S = GS._snap_tiny(M, R, 0.0, None)
+    assert S[0][1] == 0 and S[0][0] == 1 and S[1] == M[1]
+    assert GS._snap_tiny(M, R, 0.1, None) == M                     # with r_min > 0 it stays (and is refused)
+    assert not GS._in_limits(M, R, Fraction(1, 10), None)
+    assert GS._snap_tiny(M, R, 0.0, np.array([list("*-"), list("**")])) == M   # a side fixed by the mask

@@ -471,6 +471,7 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
 
     def consider(M, kind, source, start_cap, t1, iters=0, msg=""):
         nonlocal best
+        M = _snap_tiny(M, Rq, limits.radius_min, mask)
         if best is not None:
             # float pre-check: a candidate whose float capacity is clearly below the incumbent cannot
             # improve it (a hyperplane the float test leaves out as degenerate only lowers the
@@ -574,6 +575,25 @@ def _polish(spec: ProblemSpec, X0: np.ndarray, realise_settings=None):
     from synth.realise import realise
 
     return realise({}, spec, starts=1, initial=[X0], settings=realise_settings)
+
+
+#: Entries below this fraction of r_max in size are set to exactly 0 (when the limits allow a zero):
+#: the polish leaves round-off such as −1.9e−16 where an entry crossed zero, which no pulley can
+#: realise and which ``synth check`` rejects as a moment arm.
+TINY_ENTRY = Fraction(1, 10 ** 12)
+
+
+def _snap_tiny(M, R: Fraction, radius_min: float, mask):
+    """``M`` with entries |q| < TINY_ENTRY·R set to 0 (not when radius_min > 0 or the mask fixes a
+    side: then such an entry is outside the limits and the candidate is refused)."""
+    if float(radius_min) > 0:
+        return M
+    cut = TINY_ENTRY * R
+    rows = []
+    for i, row in enumerate(M):
+        rows.append(tuple(Fraction(0) if (q != 0 and abs(q) < cut and (mask is None or mask[i, j] in "*0")) else q
+                          for j, q in enumerate(row)))
+    return tuple(rows)
 
 
 def _in_limits(M, R: Fraction, rmin: Fraction, mask) -> bool:
