@@ -61,7 +61,7 @@ def test_many_joint_figure_and_errors(tmp_path):
     assert r.panels == ("routing", "capacity-bars")
     with pytest.raises(InputError, match="2-joint"):
         plot(P3, tmp_path / "v.png", kind="vectors")
-    with pytest.raises(InputError, match="--kind"):
+    with pytest.raises(InputError, match="kind"):
         plot(FIG2, tmp_path / "v.png", kind="pie")
     with pytest.raises(InputError, match="suffix"):
         plot(FIG2, tmp_path / "noext", kind="routing")

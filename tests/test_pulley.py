@@ -172,13 +172,13 @@ def test_scale_and_geometry_options():
     assert worst_arm_error(xml, np.array(B, float), postures(2, 10, np.random.default_rng(0), 70)) <= REL
     # the default scale makes the largest pulley a quarter of the link
     assert default_scale(B, ChainGeometry(link_length=0.2)) == pytest.approx(0.25 * 0.2 / 2)
-    with pytest.raises(InputError, match="--scale"):
+    with pytest.raises(InputError, match="scale"):
         to_mjcf(B, scale=0.1)                                # a 0.2 m pulley on a 0.1 m link
-    with pytest.raises(InputError, match="--scale"):
+    with pytest.raises(InputError, match="scale"):
         to_mjcf(B, scale=-1.0)
-    with pytest.raises(InputError, match="--joint-range"):
+    with pytest.raises(InputError, match="joint_range"):
         to_mjcf(B, geometry=ChainGeometry(joint_range=MAX_JOINT_RANGE_DEG + 1))
-    with pytest.raises(InputError, match="--tendon-model"):
+    with pytest.raises(InputError, match="tendon_model"):
         to_mjcf(B, tendon_model="ropes")
 
 

@@ -131,7 +131,15 @@ FLAGS = {
     "routing": "--routing", "seed": "--seed", "time_limit": "--time-limit", "max_tendons": "--max-tendons",
     "starts": "--starts", "pattern": "--pattern", "criterion": "--criterion", "backend": "--backend",
     "limit": "--limit", "drop": "--drop", "method": "--method",
+    "text": "--matrix",          # synth.parse_matrix(text): the --matrix string
+    "kind": "--kind", "scale": "--scale", "tendon_model": "--tendon-model", "damping": "--damping",
+    "joint_range": "--joint-range", "link_length": "--link-length", "link_mass": "--link-mass",
+    "joints": "--joints", "all_fatal": "--all-fatal",
 }
+
+#: Parameters whose names are also plain words of the messages: only the leading ``name`` is
+#: shown as the flag (``joints a,b: … on these joints`` keeps its second "joints").
+LEADING_ONLY = {"text", "joints"}
 
 
 def flag_message(err: Exception) -> str:
@@ -151,9 +159,9 @@ def flag_message(err: Exception) -> str:
         flag = FLAGS.get(name)
         if flag is None:
             continue
-        if msg.startswith(name + ":"):
+        if msg.startswith((name + ":", name + " ")):
             msg = flag + msg[len(name):]
-        if len(name) > 1:
+        if len(name) > 1 and name not in LEADING_ONLY:
             msg = re.sub(rf"(?<![\w-]){re.escape(name)}(?![\w-])", flag, msg)
     return msg
 

@@ -81,11 +81,11 @@ class ModelCheck:
 def choose_method(method: str, n: int, m: int) -> str:
     from synth.analysis.analyse import MAX_HYPERPLANE_ENTRIES
     if method not in ("exact", "lp", "auto"):
-        raise InputError(f"--method: expected exact, lp or auto, got {method!r}")
+        raise InputError(f"method: expected exact, lp or auto, got {method!r}", params=("method",))
     big = comb(m, n - 1) * m > MAX_HYPERPLANE_ENTRIES
     if method == "exact" and big:
-        raise InputError(f"--method exact: {n} joints × {m} tendons has {comb(m, n - 1):,} hyperplanes, more than "
-                         "the exact test handles; use --method lp or auto")
+        raise InputError(f"method exact: {n} joints × {m} tendons has {comb(m, n - 1):,} hyperplanes, more than "
+                         "the exact test handles; use method lp or auto", params=("method",))
     if method == "auto":
         return "lp" if big else "exact"
     return method
@@ -110,8 +110,8 @@ def select(tm: TendonModel, joints: list[str] | None, q: np.ndarray) -> tuple[li
         rows = [tm.joint_index(nm) for nm in joints]
         cols = tm.crossing(rows, q)
         if not cols:
-            raise InputError(f"--joints {','.join(joints)}: no pulling element has a moment arm on these joints at "
-                             "this posture")
+            raise InputError(f"joints {','.join(joints)}: no pulling element has a moment arm on these joints at "
+                             "this posture", params=("joints",))
     return rows, cols, notes
 
 
@@ -144,8 +144,9 @@ def check_model(path, posture: str | dict | None = None, keyframe: str | None = 
                tendon_names=tuple(tm.elements[j].name for j in cols), source=tm.path)
     meth = choose_method(method, n, m)
     if all_fatal and meth == "lp":
-        raise InputError(f"--all-fatal: {n} joints × {m} tendons is past the exact test, and the LP method finds "
-                         "one smallest fatal set; drop --all-fatal, or pick a sub-chain with --joints")
+        raise InputError(f"all_fatal: {n} joints × {m} tendons is past the exact test, and the LP method finds "
+                         "one smallest fatal set; drop all_fatal, or pick a sub-chain (joints)",
+                         params=("all_fatal", "joints"))
     if meth == "exact":
         from synth.analysis.analyse import analyse
         a = analyse(d, faults=f, limits=lim, all_fatal=all_fatal, fatal_limit=fatal_limit)

@@ -218,23 +218,27 @@ def parse_matrix(text: str) -> tuple[tuple[Fraction, ...], ...]:
     """
     rows = [r for r in text.replace("\n", ";").split(";")]
     if not text.strip():
-        raise InputError("--matrix: empty matrix; give rows separated by ';', e.g. \"1 -1 0; 0 1 -1\"")
+        raise InputError("text: empty matrix; give rows separated by ';', e.g. \"1 -1 0; 0 1 -1\"", params=("text",))
     parsed = []
     for i, r in enumerate(rows):
         toks = r.replace(",", " ").split()
         if not toks:
-            raise InputError(f"--matrix: row {i + 1} is empty; give rows separated by ';', e.g. \"1 -1 0; 0 1 -1\"")
+            raise InputError(f"text: row {i + 1} is empty; give rows separated by ';', e.g. \"1 -1 0; 0 1 -1\"", params=("text",))
         row = []
         for t in toks:
             low = t.lower()
             if low in ("nan", "+nan", "-nan", "inf", "+inf", "-inf", "infinity", "-infinity"):
-                raise InputError(f"--matrix: row {i + 1} has {t!r}; every entry must be a finite number")
+                raise InputError(f"text: row {i + 1} has {t!r}; every entry must be a finite number", params=("text",))
             try:
                 row.append(to_fraction(t))
             except (ValueError, ZeroDivisionError):
-                raise InputError(f"--matrix: row {i + 1} has {t!r}; expected numbers such as 1.5, -2 or 3/4") from None
+                raise InputError(f"text: row {i + 1} has {t!r}; expected numbers such as 1.5, -2 or 3/4", params=("text",)) from None
         parsed.append(row)
-    return as_exact_matrix(parsed, where="--matrix")
+    try:
+        return as_exact_matrix(parsed, where="text")
+    except InputError as e:
+        e.params = ("text",)          # the CLI names its flag (--matrix) in its place
+        raise
 
 
 #: Longest name or label kept (a title line; MJCF names).

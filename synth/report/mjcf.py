@@ -106,12 +106,13 @@ class ChainGeometry:
         for k in ("link_length", "link_mass", "link_radius", "timestep", "joint_range"):
             v = getattr(self, k)
             if not (isinstance(v, (int, float)) and v > 0 and v < float("inf")):
-                raise InputError(f"--{k.replace('_', '-')}: expected a positive finite number, got {v!r}")
+                raise InputError(f"{k}: expected a positive finite number, got {v!r}", params=(k,))
         if not (0 <= self.damping < float("inf")):
-            raise InputError(f"--damping: expected a finite number >= 0, got {self.damping!r}")
+            raise InputError(f"damping: expected a finite number >= 0, got {self.damping!r}", params=("damping",))
         if self.joint_range > MAX_JOINT_RANGE_DEG:
-            raise InputError(f"--joint-range: at most {MAX_JOINT_RANGE_DEG:g} degrees (the tendons stay on "
-                             f"their pulleys to {180 - 2 * WRAP_HALF_ANGLE_DEG:g}), got {self.joint_range:g}")
+            raise InputError(f"joint_range: at most {MAX_JOINT_RANGE_DEG:g} degrees (the tendons stay on "
+                             f"their pulleys to {180 - 2 * WRAP_HALF_ANGLE_DEG:g}), got {self.joint_range:g}",
+                             params=("joint_range",))
         return self
 
 
@@ -140,12 +141,14 @@ def default_scale(design_or_matrix, geometry: ChainGeometry | None = None) -> fl
 
 def _check_scale(scale, B, geo: ChainGeometry) -> float:
     if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not (0 < scale < float("inf")):
-        raise InputError(f"--scale: expected a positive finite number of metres per unit of B, got {scale!r}")
+        raise InputError(f"scale: expected a positive finite number of metres per unit of B, got {scale!r}",
+                         params=("scale",))
     big = float(abs(B).max()) if B.size else 0.0
     if big * scale > MAX_RADIUS_OF_LINK * geo.link_length:
-        raise InputError(f"--scale {scale:g}: the largest pulley would be {big * scale:g} m, more than "
-                         f"{MAX_RADIUS_OF_LINK:g} x the link length {geo.link_length:g} m; use --scale <= "
-                         f"{MAX_RADIUS_OF_LINK * geo.link_length / big:.4g} or a longer --link-length")
+        raise InputError(f"scale {scale:g}: the largest pulley would be {big * scale:g} m, more than "
+                         f"{MAX_RADIUS_OF_LINK:g} x the link length {geo.link_length:g} m; use scale <= "
+                         f"{MAX_RADIUS_OF_LINK * geo.link_length / big:.4g} or a longer link_length",
+                         params=("scale", "link_length"))
     return float(scale)
 
 
@@ -168,7 +171,8 @@ def to_mjcf(design_or_matrix, limits: Limits | None = None, geometry: ChainGeome
     numeric ``synth_scale``.
     """
     if tendon_model not in TENDON_MODELS:
-        raise InputError(f"--tendon-model: expected one of {', '.join(TENDON_MODELS)}, got {tendon_model!r}")
+        raise InputError(f"tendon_model: expected one of {', '.join(TENDON_MODELS)}, got {tendon_model!r}",
+                         params=("tendon_model",))
     design = _design(design_or_matrix)
     lim = (limits or design.limits).validate("limits")
     geo = (geometry or ChainGeometry()).validate()

@@ -254,8 +254,8 @@ def draw_vectors(ax, design, level: int | None = None, cones: bool = True) -> No
     d = _design(design)
     Bf = d.as_array()
     if Bf.shape[0] != 2:
-        raise InputError(f"--kind vectors needs a 2-joint design; this one has {Bf.shape[0]} joints "
-                         "(use --kind capacity or routing)")
+        raise InputError(f"kind vectors needs a 2-joint design; this one has {Bf.shape[0]} joints "
+                         "(use kind capacity or routing)", params=("kind",))
     m = Bf.shape[1]
     col = tendon_colors(m)
     R = 1.45 * float(np.linalg.norm(Bf, axis=0).max())
@@ -617,14 +617,14 @@ def _n_panels(m: int, n: int, faults: int, cap: int = 12) -> int:
 def figure(design, kind: str = "all", limits: Limits | None = None, faults: int | None = None):
     """A matplotlib Figure of the requested kind (see the module notes)."""
     if kind not in KINDS:
-        raise InputError(f"--kind: expected one of {', '.join(KINDS)}, got {kind!r}")
+        raise InputError(f"kind: expected one of {', '.join(KINDS)}, got {kind!r}", params=("kind",))
     d = _design(design)
     n, m = d.dof, d.tendons
     panels: list[str] = []
     if kind == "vectors":
         if n != 2:
-            raise InputError(f"--kind vectors needs a 2-joint design; this one has {n} joints "
-                             "(use --kind capacity or routing)")
+            raise InputError(f"kind vectors needs a 2-joint design; this one has {n} joints "
+                             "(use kind capacity or routing)", params=("kind",))
         fig, ax = plt.subplots(figsize=(5.6, 5.6))
         draw_vectors(ax, d)
         panels.append("vectors")
