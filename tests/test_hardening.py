@@ -540,3 +540,31 @@ def test_design_given_floats_is_read_exactly():
     assert d.matrix[0][0] == F(1, 10) and d.matrix[1][1] == F(-7, 10)
     with pytest.raises(InputError):
         Design(matrix=[[float("nan"), 1.0]])
+
+
+def test_exact_det_of_small_and_empty_matrices():
+    from synth.signs.exact import det
+
+    assert det([]) == 1                               # the empty product
+    assert det([[F(5)]]) == 5 and det([[F(-1, 3)]]) == F(-1, 3)
+    assert det([[F(0), F(1)], [F(1), F(0)]]) == -1    # a row swap flips the sign
+    assert det([[F(2), F(4)], [F(1), F(2)]]) == 0
+
+
+def test_not_chirotope_message_names_a_violated_relation():
+    """realise refuses a non-chirotope pattern before any numerics; the relation it names must
+    really have three terms of one sign (recomputed here from the pattern)."""
+    import re
+
+    from synth import realise
+
+    # n = 2: D12·D34 − D13·D24 + D14·D23 = 0; with these signs all three terms are +
+    pat = {(0, 1): 1, (2, 3): 1, (0, 2): -1, (1, 3): 1, (0, 3): 1, (1, 2): 1}
+    r = realise(pat, 2, 4)
+    assert r.status == "not_chirotope" and r.matrix is None
+    mm = re.search(r"\(a,b,c,d\)=\((\d+),(\d+),(\d+),(\d+)\)", r.message)
+    assert mm, r.message
+    a, b, c, d = (int(x) - 1 for x in mm.groups())
+    s = lambda i, j: pat[tuple(sorted((i, j)))] * (1 if i < j else -1)  # noqa: E731
+    terms = [s(a, b) * s(c, d), -s(a, c) * s(b, d), s(a, d) * s(b, c)]
+    assert len(set(terms)) == 1, (r.message, terms)
