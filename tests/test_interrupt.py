@@ -186,3 +186,18 @@ def test_ctrl_c_sweep_keeps_finished_rows(tmp_path):
     assert len({r["tendons"] for r in rows}) == len(rows)          # no half-written or repeated row
     if rc == 130:
         assert [s for s in lines if s.startswith("synth:")][-1].startswith("synth: interrupted"), lines
+
+
+def test_entry_point_imports_nothing_heavy_before_its_handler():
+    """``import synth`` and ``synth.cli`` load no numpy (so the entry point's Ctrl-C handler is in
+    place before any heavy import), and building the parser (``synth --help``) loads no scipy or
+    solver; the public names still resolve (lazily) and ``synth.realise`` stays the function."""
+    code = ("import sys; import synth, synth.cli; a = 'numpy' in sys.modules; "
+            "from synth.cli.main import build_parser; build_parser(); "
+            "heavy = sorted(m for m in ('scipy', 'z3', 'cvxpy', 'mujoco', 'dask', 'numba', 'pysat', 'matplotlib') "
+            "if m in sys.modules); "
+            "import synth.realise.api; from synth import realise, analyse, Status, enumerate_patterns; "
+            "print(a, heavy, callable(synth.realise), synth.realise is realise, analyse([[1, -1]]).controllable)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=HANG)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["False", "[]", "True", "True", "True"], r.stdout
