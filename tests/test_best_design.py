@@ -426,3 +426,23 @@ def test_round_off_entries_are_snapped_to_zero_and_the_design_is_checked_as_snap
     assert GS._snap_tiny(M, R, 0.1, None) == M                     # with r_min > 0 it stays (and is refused)
     assert not GS._in_limits(M, R, Fraction(1, 10), None)
     assert GS._snap_tiny(M, R, 0.0, np.array([list("*-"), list("**")])) == M   # a side fixed by the mask
+
+
+def test_starts_is_honoured_in_direct_mode(monkeypatch):
+    """``solve --starts k`` past the classification sets the global search's random starts: the
+    schedule has k alternating and k uniform polishes (f = 1) after the structured ones."""
+    s = GlobalSearchSettings(structured_keep=1, pool=16, groups=0, max_steps=1)
+    plans = {k: global_search(4, 8, faults=1, random_starts=k, settings=s).planned for k in (1, 3)}
+    assert plans[3] - plans[1] == 2 * 2
+    seen = {}
+    real = GS.global_search
+
+    def spy(*a, **kw):
+        seen["random_starts"] = kw.get("random_starts")
+        return real(*a, **{**kw, "settings": replace(kw["settings"], max_steps=1, groups=0, pool=16)})
+    monkeypatch.setattr(GS, "global_search", spy)
+    from synth.pipeline.solve import solve
+    r = solve(4, 8, faults=1, starts=2)
+    assert seen["random_starts"] == 2 and r.method == "direct" and r.verified
+    solve(4, 8, faults=1)
+    assert seen["random_starts"] is None

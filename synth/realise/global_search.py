@@ -110,7 +110,7 @@ class GlobalSearchSettings:
             return self.random_starts
         work = comb(m, n - 1) * m          # facet rows x tendons: the cost of one evaluation
         if work <= 3_000:
-            return 3
+            return 2
         return 1
 
     def pool_for(self, n: int, m: int) -> int:
