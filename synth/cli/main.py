@@ -21,9 +21,10 @@ from synth.errors import SynthError
 #: Ctrl-C signals seen by the running command (commands may mark a partial result with it).
 INTERRUPTED: list[int] = []
 
-#: Seconds an enumeration has, after the first Ctrl-C, to stop its search and print the partial
-#: result before it is stopped outright (as by a second Ctrl-C).
-SOFT_GRACE = 5.0
+#: Seconds an enumeration's searches have, after the first Ctrl-C, to return (and close) before
+#: the command is stopped outright, as by a second Ctrl-C; printing the partial result once
+#: they have closed is not cut.
+SOFT_GRACE = 10.0
 
 COMMANDS = ["check", "patterns", "bound", "solve", "tensions", "plot", "export", "certify", "sweep"]
 
@@ -118,11 +119,12 @@ def _catch_interrupts(soft: bool):
 
     def keep_stopping():
         # searches started after the Ctrl-C return at once (backends._STOP); a running one is
-        # interrupted again every 20 ms in case it cleared the first interrupt. A command that
-        # is still busy after SOFT_GRACE seconds (not in a search) is stopped outright.
+        # interrupted again every 20 ms in case it cleared the first interrupt. Searches still
+        # open after SOFT_GRACE seconds (busy outside the solver) are stopped outright.
         t_end = time.monotonic() + SOFT_GRACE
         while not done.wait(0.02):
-            interrupt_searches()
+            if not interrupt_searches():      # every search has closed: the command prints its result
+                return
             if time.monotonic() > t_end:
                 _thread.interrupt_main()      # runs handler again: the second Ctrl-C raises
                 return
