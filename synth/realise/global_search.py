@@ -20,7 +20,7 @@ exact analysis below):
    random start (f = 1 only), the other structured candidates, the next group, and the
    remaining alternating / uniform starts; each polished by the realiser;
 2. at large sizes (``quick_above``) those polishes are brief, and a *refine* (the full realiser
-   from the best so far) runs after the first two and again at the end (skipped when nothing
+   from the best so far) runs after the first of them and again at the end (skipped when nothing
    improved since the last one).
 
 **Determinism and "more time never gives a worse design".** The sequence depends only on
@@ -97,8 +97,10 @@ class GlobalSearchSettings:
     quick_iters: int = 60
     quick_polish_iters: int = 100
     #: With a time limit, the refine is started only if at least this many times the slowest brief
-    #: polish is left (it runs up to ten times the iterations); any other step needs once that.
-    refine_factor: float = 6.0
+    #: polish is left (measured: about 4x at (6, 13, 1)); any other step needs once that.
+    refine_factor: float = 4.0
+    #: SLSQP rounds at the end of the refine (the realiser's default is 3).
+    refine_final_rounds: int = 0
 
     #: Float elements (matrices × hyperplanes × tendons) screened at most: the pool shrinks at
     #: large sizes so that the screening takes seconds ((7, 16): 8008 hyperplanes × 16 tendons).
@@ -514,12 +516,15 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
         base = full_rs or RealiseSettings()
         step_rs = base.with_(max_iter=settings.quick_iters,
                              polish=base.polish.with_(final_rounds=1, final_iters=settings.quick_polish_iters))
+        # the refine: the full sequential LP; its final SLSQP rounds are left out (at (6, 13, 1) they
+        # took 40 of its 50 s and changed nothing: 1.7976 with and without)
+        refine_rs = base.with_(polish=base.polish.with_(final_rounds=settings.refine_final_rounds))
         # the best after the first brief polish is refined at once (on a loaded machine the schedule
         # may not reach its end), and the best of all at the end
-        starts = (starts[:2] + [("refine", "best so far", None, None)] + starts[2:]
+        starts = (starts[:1] + [("refine", "best so far", None, None)] + starts[1:]
                   + [("refine", "best so far", None, None)])
     else:
-        step_rs = full_rs
+        step_rs = refine_rs = full_rs
     planned = 1 + len(starts)
     refined = None                  # the realisation the last refine started from or produced
     for kind, source, X0, sc in starts:
@@ -547,7 +552,7 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
             X0 = best[1].matrix_float() / R
         try:
             r = _polish(replace(spec, time_limit=max(1e-3, deadline - time.monotonic())), np.asarray(X0) * R,
-                        full_rs if kind == "refine" else step_rs)
+                        refine_rs if kind == "refine" else step_rs)
         except ValueError:      # the realiser cannot start from a degenerate matrix: this step gives nothing
             r = None
         sc_user = None if sc is None else sc * scale
