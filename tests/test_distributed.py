@@ -354,3 +354,42 @@ def test_default_in_process_classification_is_the_split_one():
     same(auto, reference(3, 8, 1))
     same(auto, classify(3, 8, 1).result)
     assert auto.count == 229_506_480 and auto.classes == 2958
+
+
+def test_sliced_tasks_checkpoint_and_continue(tmp_path):
+    """slice_seconds=0: every slice of a task finds one new class, is checkpointed and continued with its
+    classes so far blocked; interrupted after a few slices and resumed, the result is the uninterrupted one."""
+    ck = tmp_path / "c381.jsonl"
+    count = [0]
+
+    def interrupt(_r):
+        count[0] += 1
+        if count[0] == 40:
+            raise KeyboardInterrupt
+
+    first = classify(3, 8, 1, resume=str(ck), slice_seconds=0.0, on_task=interrupt)
+    assert not first.result.complete and first.result.stopped_by == "interrupt"
+    recs = [json.loads(x) for x in ck.read_text().splitlines()[1:]]
+    assert len(recs) == 40 and any(not r["complete"] for r in recs)
+    assert all(len(r["representatives"]) <= 1 for r in recs)          # one new class per slice
+    second = classify(3, 8, 1, resume=str(ck), slice_seconds=0.5)
+    same(second.result, reference(3, 8, 1))
+    lines = ck.read_text().splitlines()[1:]
+    texts = [t for x in lines for t in json.loads(x)["representatives"]]
+    assert len(texts) == len(set(texts)) == 2958                      # no class written twice
+
+
+def test_checkpoint_record_after_a_complete_one_is_refused(tmp_path):
+    ck = tmp_path / "c.jsonl"
+    classify(3, 6, 1, resume=str(ck))
+    last = ck.read_text().splitlines()[-1]
+    with ck.open("a") as f:
+        f.write(last + "\n")
+    with pytest.raises(InputError, match="line 3 is not a task record"):
+        classify(3, 6, 1, resume=str(ck))
+
+
+def test_sliced_tasks_on_a_cluster(cluster):
+    """Continuations are submitted to the cluster as slices finish: the same classes."""
+    s = classify(3, 8, 1, scheduler=cluster.scheduler_address, slice_seconds=0.0, bits=22)
+    same(s.result, reference(3, 8, 1))

@@ -86,8 +86,11 @@ class ClassificationCheckpoint:
     """``--resume FILE`` of a split classification: a header, then one JSON record per finished task.
 
     The header names (dof, tendons, faults, criterion) and the split (key bits); a file written for
-    another problem is refused with a one-line error. ``records``: prefix → record of the tasks
-    already finished (complete ones only: a task stopped by the time limit is rerun).
+    another problem is refused with a one-line error. A task may have several records, one per time
+    slice (its new classes; ``complete`` true on the last one). ``records``: prefix → the task's
+    records merged (classes concatenated, ``complete`` when its last slice was written); a task not
+    complete is continued with its classes so far blocked (a task stopped by the time limit without
+    a slice record is rerun).
     """
 
     def __init__(self, path, n: int, m: int, faults: int, criterion: str, bits: int | None):
@@ -133,17 +136,30 @@ class ClassificationCheckpoint:
                 prefix = rec["prefix"]
                 reps, sizes = rec["representatives"], rec["orbit_sizes"]
                 if not (isinstance(prefix, str) and len(prefix) == bits and isinstance(reps, list)
-                        and isinstance(sizes, list) and len(reps) == len(sizes) and rec.get("complete") is True):
+                        and isinstance(sizes, list) and len(reps) == len(sizes)
+                        and isinstance(rec.get("complete"), bool)):
                     raise ValueError
+                if self.records.get(prefix, {}).get("complete"):
+                    raise ValueError             # nothing follows a task's last record
             except (ValueError, KeyError, TypeError):
-                raise InputError(f"--resume {self.path}: line {i} is not a finished-task record "
+                raise InputError(f"--resume {self.path}: line {i} is not a task record "
                                  f"(the file was edited or belongs to another program)") from None
-            self.records[prefix] = rec
+            self._merge(rec)
         return self
+
+    def _merge(self, rec: dict) -> None:
+        old = self.records.get(rec["prefix"])
+        if old is None:
+            self.records[rec["prefix"]] = dict(rec)
+            return
+        old["representatives"] = old["representatives"] + list(rec["representatives"])
+        old["orbit_sizes"] = old["orbit_sizes"] + list(rec["orbit_sizes"])
+        old["solver_calls"] = int(old.get("solver_calls", 0)) + int(rec.get("solver_calls", 0))
+        old["complete"] = rec["complete"]
 
     def add(self, record: dict) -> None:
         self._file.append(json.dumps(record, separators=(",", ":")))
-        self.records[record["prefix"]] = record
+        self._merge(record)
 
     def close(self) -> None:
         if self._file is not None:

@@ -24,6 +24,9 @@ from synth.distributed.split import (
 )
 from synth.errors import InputError, SolverError
 
+#: Seconds a prefix task runs before its new classes are checkpointed and it is continued (with ``resume``).
+SLICE_SECONDS = 300.0
+
 #: Patterns verified at once by :func:`verify_classes` (bounds the (patterns × hyperplanes × tendons) array).
 VERIFY_CHUNK = 4096
 
@@ -133,7 +136,7 @@ def verify_classes(n: int, m: int, faults: int, X: np.ndarray) -> None:
 def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, scheduler: str | None = None,
              bits: int | None = None, backend: str = "auto", time_limit: float | None = None,
              progress: bool = False, resume: str | None = None, keep: int | None = None,
-             on_task=None) -> SplitClassification:
+             on_task=None, slice_seconds: float | None = None) -> SplitClassification:
     """Classify the exact (n, m, faults) patterns by prefix tasks (in-process, ``workers`` local, or ``scheduler``).
 
     Parameters
@@ -146,9 +149,12 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
     time_limit : seconds; unfinished tasks are cancelled, ``complete`` False.
     resume : checkpoint file (JSON lines): created if missing, else its finished tasks are skipped.
     keep : labelled patterns listed (default ``SearchSettings.pattern_list_cap``).
-    on_task : called as ``on_task(task_result)`` in the driver after each finished task is
-        checkpointed (a hook for callers and tests; a KeyboardInterrupt raised there stops the
-        run like Ctrl-C).
+    on_task : called as ``on_task(task_result)`` in the driver after each finished task (or slice
+        of one) is checkpointed (a hook for callers and tests; a KeyboardInterrupt raised there
+        stops the run like Ctrl-C).
+    slice_seconds : a task stops after this long, its new classes are checkpointed and it is
+        continued (the classes found so far blocked first), so that an interrupted run loses at
+        most a slice per worker; default :data:`SLICE_SECONDS` with ``resume``, else no slices.
 
     Examples
     --------
@@ -213,27 +219,38 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
             raise InputError(f"--resume {resume}: records for prefixes this split does not have "
                              f"(e.g. {unknown[0]}); the file belongs to another version")
         for pre, rec in ck.records.items():
-            found[pre] = (tuple(rec["representatives"]), tuple(rec["orbit_sizes"]), True,
+            found[pre] = (tuple(rec["representatives"]), tuple(rec["orbit_sizes"]), bool(rec["complete"]),
                           int(rec.get("solver_calls", 0)))
-        resumed = len(found)
-    todo = [pre for pre in p.prefixes if pre not in found]
+        resumed = sum(1 for v in found.values() if v[2])
+    todo = [pre for pre in p.prefixes if not (pre in found and found[pre][2])]
     deadline = None if time_limit is None else time.time() + time_limit
     be = "sat" if backend == "auto" else backend
     prog = Progress(progress, f"exact ({n},{m},{faults}) split")
     classes = [sum(len(v[0]) for v in found.values())]
+    if slice_seconds is None and ck is not None:
+        slice_seconds = SLICE_SECONDS
+    from synth.search.backends import _STOP
 
-    def on_result(pre: str, r: TaskResult) -> None:
-        found[pre] = (r.representatives, r.orbit_sizes, r.complete, r.solver_calls)
+    def task(pre: str):
+        known = found[pre][0] if pre in found else ()
+        return (pre, classify_prefix, (n, m, faults, pre, be, deadline, known, slice_seconds))
+
+    def on_result(pre: str, r: TaskResult):
+        old = found.get(pre, ((), (), False, 0))
+        found[pre] = (old[0] + r.representatives, old[1] + r.orbit_sizes, r.complete, old[3] + r.solver_calls)
         classes[0] += len(r.representatives)
-        if ck is not None and r.complete:
-            ck.add(r.to_json())
+        if ck is not None and (r.complete or r.representatives):
+            ck.add(r.to_json())          # a slice's new classes (complete: the task's last record)
         if on_task is not None:
             on_task(r)
+        if r.stopped_by == "slice" and not _STOP.is_set():
+            return [task(pre)]           # continue where it stopped (its classes so far are blocked first)
+        return []
 
     def show(done, total):
-        prog(done + resumed, total + resumed, f"{classes[0]} classes")
+        prog(sum(1 for v in found.values() if v[2]), len(p.prefixes), f"{classes[0]} classes")
 
-    tasks = [(pre, classify_prefix, (n, m, faults, pre, be, deadline)) for pre in todo]
+    tasks = [task(pre) for pre in todo]
     try:
         prog(resumed, len(p.prefixes), f"{classes[0]} classes", force=True)
         run = run_tasks(tasks, on_result, workers=workers, scheduler=scheduler, deadline_epoch=deadline,

@@ -113,6 +113,9 @@ def run_tasks(tasks: list[tuple[str, Callable, tuple]], on_result: Callable[[str
               cluster=None) -> RunSummary:
     """Run ``tasks`` (name, fn, args); ``on_result(name, fn(*args))`` in the driver as each finishes.
 
+    ``on_result`` may return more tasks (a list of (name, fn, args)), e.g. the continuation of a
+    task that stopped at the end of its time slice; they are run too (not after the deadline).
+
     ``deadline_epoch`` (``time.time()`` seconds): start nothing after it (the tasks get it too).
     ``cluster``: a LocalCluster of ``workers`` processes started already (:func:`start_local_cluster`,
     e.g. while the caller was planning); it is closed at the end. Exceptions raised by a task
@@ -126,16 +129,19 @@ def run_tasks(tasks: list[tuple[str, Callable, tuple]], on_result: Callable[[str
 
 def _run_here(tasks, on_result, deadline_epoch, progress) -> RunSummary:
     from synth.search.backends import _STOP        # set by Ctrl-C (synth.cli): the searches return at once
+    from collections import deque
     done, stopped = 0, None
+    queue = deque(tasks)
     try:
-        for name, fn, args in tasks:
+        while queue:
+            name, fn, args = queue.popleft()
             if _STOP.is_set():
                 stopped = "interrupt"
                 break
             if deadline_epoch is not None and time.time() >= deadline_epoch:
                 stopped = "time"
                 break
-            on_result(name, fn(*args))
+            queue.extend(on_result(name, fn(*args)) or ())
             done += 1
             if progress:
                 progress(done, len(tasks))
@@ -211,11 +217,23 @@ def _run_dask(tasks, on_result, workers, scheduler, deadline_epoch, progress, cl
         left = None if deadline_epoch is None else max(deadline_epoch - time.time(), 0.001)
         pending = [fut for _, fut in futures.values()]
         handled: set = set()
+        more = 0
         try:
-            for fut in as_completed(pending, timeout=left):
-                on_result(names[fut.key], fut.result())
+            ac = as_completed(pending, timeout=left)
+            for fut in ac:
+                follow = on_result(names[fut.key], fut.result()) or ()
                 handled.add(fut.key)
                 done += 1
+                for name, fn, args in follow:       # continuations: next to run, same order as before
+                    if deadline_epoch is not None and time.time() >= deadline_epoch:
+                        break
+                    more += 1
+                    nxt = client.submit(fn, *args, key=f"synth-{token}-c{more}", priority=len(tasks) + more,
+                                        pure=False)
+                    futures[nxt.key] = (name, nxt)
+                    names[nxt.key] = name
+                    pending.append(nxt)
+                    ac.add(nxt)
                 if progress:
                     progress(done, len(tasks))
         except TimeoutError:

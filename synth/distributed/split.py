@@ -276,6 +276,7 @@ class TaskResult:
 
 
     def to_json(self) -> dict:
+        """The checkpoint record (a slice of a task: its new classes; ``complete`` on the task's last one)."""
         return {"prefix": self.prefix, "complete": self.complete, "representatives": list(self.representatives),
                 "orbit_sizes": list(self.orbit_sizes), "solver_calls": self.solver_calls,
                 "elapsed_s": round(self.elapsed, 3), "stopped_by": self.stopped_by,
@@ -283,12 +284,18 @@ class TaskResult:
 
 
 def classify_prefix(n: int, m: int, faults: int, prefix: str, backend: str = "sat",
-                    deadline_epoch: float | None = None) -> TaskResult:
+                    deadline_epoch: float | None = None, known: tuple = (),
+                    slice_seconds: float | None = None) -> TaskResult:
     """Classify the exact (n, m, faults) patterns whose canonical key starts with ``prefix`` (a pure task).
 
     ``deadline_epoch``: wall-clock seconds (``time.time()``) after which the task stops and returns
     what it found with ``complete`` False (wall clock, so that a deadline set by the client means
     the same on another machine).
+
+    ``known``: classes of this prefix found by earlier slices of the task (canonical forms as text);
+    their images with the prefix are blocked first and they are not reported again, so a task can
+    be continued where it stopped. ``slice_seconds``: stop after this long (``stopped_by``
+    "slice") so that the caller can checkpoint and continue it; the result holds the new classes.
     """
     import socket
 
@@ -305,11 +312,24 @@ def classify_prefix(n: int, m: int, faults: int, prefix: str, backend: str = "sa
     calls, complete, stopped, foreign = 0, False, None, 0
     pre = np.array([c == "1" for c in prefix], dtype=np.uint8)
     try:
+        for text in known:
+            y = parse_signs(text, G.N)
+            if y[G.key_order[0]] < 0 or bits_text(y[G.key_order[:k]] < 0) != prefix:
+                raise SolverError(f"internal: task {prefix} was given a known class of another prefix")
+            for z in G.prefix_members(y, pre):
+                be.block(z)
+            seen.add(y.tobytes())
+        stop = deadline
+        if slice_seconds is not None:
+            t1 = time.monotonic()        # the slice starts after the known classes are blocked
+            stop = t1 + slice_seconds if deadline is None else min(deadline, t1 + slice_seconds)
         while True:
             calls += 1
-            x = be.solve(deadline)
+            # the slice ends only after a new class (so every slice makes progress: the foreign
+            # patterns met and their cuts are not carried over to the next slice)
+            x = be.solve(stop if reps else deadline)
             if x is None:
-                stopped = "time"
+                stopped = "time" if stop == deadline else "slice"
                 break
             if x is False:
                 complete = True
@@ -322,8 +342,8 @@ def classify_prefix(n: int, m: int, faults: int, prefix: str, backend: str = "sa
                     be.block(y)
                 cuts = below_prefix_clauses(n, m, prefix, x)
                 if not cuts:
-                    raise SolverError(f"internal: task {prefix}: no image of a pattern whose class starts "
-                                      f"with {own} goes below the prefix")
+                    raise SolverError(f"internal: task {prefix}: the orbit search put a pattern below the "
+                                      "prefix, the cut search found no image there")
                 for c in cuts:
                     _add_clause(be, c)
                 foreign += 1
