@@ -568,3 +568,33 @@ def test_not_chirotope_message_names_a_violated_relation():
     s = lambda i, j: pat[tuple(sorted((i, j)))] * (1 if i < j else -1)  # noqa: E731
     terms = [s(a, b) * s(c, d), -s(a, c) * s(b, d), s(a, d) * s(b, c)]
     assert len(set(terms)) == 1, (r.message, terms)
+
+
+@pytest.mark.parametrize("backend", ["sat", "z3"])
+@pytest.mark.parametrize("lo,hi", [(0, 5), (2, 5), (0, 2), (2, 3), (3, 3), (4, 2), (6, 9)])
+def test_backends_enumerate_exactly_the_cardinality_solutions(backend, lo, hi):
+    """Each backend, blocking every model it returns, lists exactly the sign vectors with
+    lo ≤ #true ≤ hi (and one clause), counted here by brute force: a cardinality bound the
+    backend dropped, or a block that did not exclude its model, changes the count."""
+    import itertools
+
+    from synth.search.backends import make_backend
+    from synth.search.encoding import Encoding
+
+    k = 5
+    enc = Encoding(variables=[(i,) for i in range(k)])
+    enc.clauses.append([1, -2])                       # x1 or not x2
+    enc.cards.append(([1, 2, 3, 4, 5], lo, hi))
+    want = {x for x in itertools.product((1, -1), repeat=k)
+            if (x[0] > 0 or x[1] < 0) and lo <= sum(v > 0 for v in x) <= hi}
+    be = make_backend(enc, backend)
+    got = []
+    try:
+        while (x := be.solve(None)) is not False:
+            assert x is not None
+            got.append(tuple(int(v) for v in x))
+            be.block(x)
+            assert len(got) <= 2 ** k
+    finally:
+        be.close()
+    assert len(got) == len(set(got)) and set(got) == want

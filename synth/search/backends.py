@@ -111,8 +111,8 @@ class SatBackend:
             return None
         if r is False:
             return False
-        model = self.s.get_model()
-        return np.array([1 if model[i] > 0 else -1 for i in range(self.nv)], dtype=np.int8)
+        model = self.s.get_model()      # a variable in no clause yet is missing: either value is a model
+        return np.array([1 if i < len(model) and model[i] > 0 else -1 for i in range(self.nv)], dtype=np.int8)
 
     def block(self, x: np.ndarray):
         self.s.add_clause([-(i + 1) if x[i] > 0 else (i + 1) for i in range(self.nv)])
