@@ -1,19 +1,25 @@
 """Benchmark: the exact classification in-process against the prefix split on Dask.
 
 For each case (default (3, 9, 2) and (4, 8, 1)) one table row per way of running it, each in a fresh
-Python process (so every row pays its own start-up, symmetry tables and compiled-kernel load):
+Python process (so every row pays its own imports, symmetry tables and compiled-kernel load):
 
-- ``in-process``: the default orbit search (``synth patterns --criterion exact``);
-- ``split, in-process``: the same prefix tasks as the Dask rows, one after the other;
+- ``in-process``: what ``synth patterns --criterion exact`` runs by default — from 8 tendons the
+  prefix tasks one after the other in the calling process (no cluster);
+- ``orbit search, one task``: the single orbit search (``--method orbits``), the default before the
+  split was made cheap, for reference;
 - ``dask, 1 worker``: the prefix tasks on a LocalCluster of one worker process — its time over
-  the in-process split is the overhead of the Dask path (goal < 10 %);
+  ``in-process`` is the overhead of the Dask path (goal < 10 %);
 - ``dask, 2 workers``: goal a speed-up of at least 1.6 over ``in-process`` on 2 cores.
 
-Every row's result (count, classes, representatives, orbit sizes, complete) is compared with the
-in-process one put in canonical order; a difference is printed as DIFFERS and the exit status is 1.
-Peak memory: the driver's and its worker processes' (``ru_maxrss`` of the children) resident set.
+Seconds are wall clock and include everything (imports, planning, starting the cluster); the
+cluster start-up is also shown on its own (it overlaps the planning). CPU s: user + system time of
+the driver and its worker processes. Every row's result (count, classes, representatives, orbit
+sizes, complete) is compared with the in-process one; a difference is printed as DIFFERS and the
+exit status is 1. Peak memory: the driver's and its worker processes' (``ru_maxrss`` of the
+children) resident set. On a shared machine the wall-clock figures move with the load; the CPU
+column does much less.
 
-    python benchmarks/bench_distributed.py
+    python benchmarks/bench_distributed.py                       # (3,9,2) and (4,8,1), a few minutes
     python benchmarks/bench_distributed.py --cases "3,8,1" --time-limit 300
 """
 from __future__ import annotations
@@ -28,29 +34,30 @@ CHILD = r"""
 import json, resource, sys, time, hashlib
 n, m, f, mode, limit = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3]), sys.argv[4], float(sys.argv[5])
 t = time.monotonic()
-if mode == "in-process":
+extra = {}
+if mode in ("in-process", "orbits"):
     from synth.search.enumerate import enumerate_patterns
     from synth.distributed.classify import canonical_order
-    r = enumerate_patterns(n, m, f, criterion="exact", time_limit=limit, keep=0)
+    r = enumerate_patterns(n, m, f, criterion="exact", time_limit=limit, keep=0,
+                           method="auto" if mode == "in-process" else "orbits")
     elapsed = time.monotonic() - t
     r = canonical_order(r, keep=0)
-    extra = {}
 else:
     from synth.distributed.classify import classify
-    w = {"split": None, "dask1": 1, "dask2": 2}[mode]
+    w = {"dask1": 1, "dask2": 2}[mode]
     s = classify(n, m, f, workers=w, time_limit=limit, keep=0)
     elapsed = time.monotonic() - t
     r = s.result
-    extra = {"tasks": s.tasks, "bits": s.bits}
+    extra = {"tasks": s.tasks, "bits": s.bits, "startup": s.startup}
 digest = hashlib.sha256(json.dumps([r.count, r.classes, r.complete, r.orbit_sizes,
     [sorted((str(k), v) for k, v in p.items()) for p in r.representatives]]).encode()).hexdigest()
-kb = lambda who: resource.getrusage(who).ru_maxrss / 1024
+me, ch = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
 print(json.dumps({"seconds": elapsed, "count": r.count, "classes": r.classes, "complete": r.complete,
-                  "digest": digest, "driver_mb": kb(resource.RUSAGE_SELF),
-                  "workers_mb": kb(resource.RUSAGE_CHILDREN), **extra}))
+                  "digest": digest, "driver_mb": me.ru_maxrss / 1024, "workers_mb": ch.ru_maxrss / 1024,
+                  "cpu": me.ru_utime + me.ru_stime + ch.ru_utime + ch.ru_stime, **extra}))
 """
 
-MODES = (("in-process", "in-process"), ("split", "split, in-process"), ("dask1", "dask, 1 worker"),
+MODES = (("in-process", "in-process"), ("orbits", "orbit search, one task"), ("dask1", "dask, 1 worker"),
          ("dask2", "dask, 2 workers"))
 
 
@@ -67,20 +74,21 @@ def main(argv=None):
     ap.add_argument("--cases", default="3,9,2;4,8,1", help="n,m,f;... (default 3,9,2;4,8,1)")
     ap.add_argument("--time-limit", type=float, default=1200.0, help="seconds per row (default 1200)")
     a = ap.parse_args(argv)
-    head = ("case", "run", "tasks", "seconds", "vs in-process", "vs split", "classes", "count", "result",
-            "driver MB", "workers MB")
+    head = ("case", "run", "tasks", "seconds", "of which cluster start", "CPU s", "speed-up", "overhead",
+            "classes", "count", "result", "driver MB", "workers MB")
     rows, ok = [], True
     for case in a.cases.split(";"):
         n, m, f = (int(v) for v in case.split(","))
         res = {mode: run_one(n, m, f, mode, a.time_limit) for mode, _ in MODES}
-        base, split = res["in-process"], res["split"]
+        base = res["in-process"]
         for mode, name in MODES:
             r = res[mode]
             same = r["digest"] == base["digest"] and r["complete"] and base["complete"]
             ok &= same
-            rows.append((f"({n},{m},{f})", name, f"{r.get('tasks', '-')}" + (f" × {r['bits']} bits" if "bits" in r else ""),
-                         f"{r['seconds']:.1f}", f"{base['seconds'] / r['seconds']:.2f}x",
-                         "-" if mode == "in-process" else f"{r['seconds'] / split['seconds'] - 1:+.0%}",
+            rows.append((f"({n},{m},{f})", name, f"{r['tasks']} × {r['bits']} bits" if "tasks" in r else "-",
+                         f"{r['seconds']:.1f}", f"{r['startup']:.1f}" if "startup" in r else "-", f"{r['cpu']:.1f}",
+                         f"{base['seconds'] / r['seconds']:.2f}x",
+                         f"{r['seconds'] / base['seconds'] - 1:+.0%}" if mode == "dask1" else "-",
                          f"{r['classes']:,}", f"{r['count']:,}",
                          "reference" if mode == "in-process" else ("same" if same else "DIFFERS"),
                          f"{r['driver_mb']:.0f}", f"{r['workers_mb']:.0f}" if mode.startswith("dask") else "-"))
@@ -88,9 +96,10 @@ def main(argv=None):
     print("  ".join(f"{h:<{w[i]}}" for i, h in enumerate(head)))
     for r in rows:
         print("  ".join(f"{v!s:<{w[i]}}" for i, v in enumerate(r)))
-    print("vs in-process: speed-up over the default orbit search; vs split: time over the same prefix tasks run "
-          "in-process (the Dask path's overhead for 1 worker). Each row in a fresh process; "
-          f"{os.cpu_count()} CPUs, shared.")
+    print("speed-up: in-process seconds / this row's (goal >= 1.6 for 2 workers); overhead: 1 worker over "
+          "in-process (goal < 10 %). Each row in a fresh process, seconds include imports, planning and "
+          f"the cluster start; {os.cpu_count()} CPUs, load average at the end "
+          f"{os.getloadavg()[0]:.1f}.")
     return 0 if ok else 1
 
 

@@ -37,7 +37,8 @@ class SplitClassification:
 
     ``bits``: key bits fixed per task; ``tasks``: prefixes; ``resumed``: tasks taken from the
     checkpoint; ``run``: how the remaining tasks ran (:class:`synth.distributed.engine.RunSummary`);
-    ``empty``: tasks that own no class.
+    ``empty``: tasks that own no class; ``startup``: seconds spent starting the local cluster
+    (``workers``; the prefixes are planned meanwhile).
     """
 
     result: object
@@ -47,6 +48,7 @@ class SplitClassification:
     run: RunSummary
     empty: int
     checkpoint: str | None = None
+    startup: float = 0.0
 
     def to_json(self) -> dict:
         j = self.result.to_json()
@@ -182,6 +184,7 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
         ck = ClassificationCheckpoint(resume, n, m, faults, "exact", bits)
         bits = ck.bits if bits is None else bits
     cluster = None
+    startup = 0.0
     if workers is not None:
         # start the local cluster (process spawns, imports) while a thread plans the prefixes
         from concurrent.futures import ThreadPoolExecutor
@@ -190,7 +193,9 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
         with ThreadPoolExecutor(1) as ex:
             planned = ex.submit(plan, n, m, faults, bits)
             try:
+                ts = time.monotonic()
                 cluster = start_local_cluster(workers)
+                startup = time.monotonic() - ts
                 p = planned.result()
             except BaseException:
                 if cluster is not None:
@@ -298,4 +303,4 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
         solver_calls=sum(v[3] for v in found.values()), stopped_by=stopped)
     empty = sum(1 for v in found.values() if v[2] and not v[0])
     return SplitClassification(result, p.bits, len(p.prefixes), resumed, run, empty,
-                               None if resume is None else str(resume))
+                               None if resume is None else str(resume), startup)
