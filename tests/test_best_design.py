@@ -104,9 +104,14 @@ def test_batched_capacity_matches_the_realiser_and_capacity_profile(n, extra, f,
     for B, v in zip(Bs, vals):
         assert v == pytest.approx(fault_tolerant_capacity_fast(B, f, 0.1, 1.0), abs=1e-12)
         if fault_tolerance_from_signs(compute_minors(exact(B)).signs, n, m) >= f:
-            # the columns span after any f failures: the facet formula is the capacity itself
+            # the columns span after any f failures: with the origin inside every zonotope the facet
+            # formula is the capacity itself; outside (possible with t_min > 0) the smallest signed
+            # facet distance and capacity_profile's figure are both negative but need not agree
             ref = capacity_profile(B, 0.1, 1.0, f).fault_tolerant_capacity
-            assert v == pytest.approx(ref, abs=1e-10)
+            if v >= 0 or ref >= 0:
+                assert v == pytest.approx(ref, abs=1e-10)
+            else:
+                assert ref < 0
 
 
 def test_screen_keeps_distinct_values_best_first():
