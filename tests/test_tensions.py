@@ -1,5 +1,6 @@
 """Tension distribution: limits and torque hold, impossibility is proved, an LP agrees."""
 import json
+import re
 from fractions import Fraction
 from pathlib import Path
 
@@ -233,3 +234,24 @@ def test_cli_each_break_table_agrees_with_single_calls(capsys):
     assert main(["tensions", path, "--torque", "0.3,0", "--each-break"]) == 0
     assert "produced after 4 of 5 single breaks" in capsys.readouterr().out
     assert main(["tensions", path, "--torque", "0.3,0", "--each-break", "--broken", "1"]) == 2
+
+
+def test_text_report_numbers_broken_tendons_from_one():
+    """The report says which tendons are cut in the CLI's 1-based numbering (the library's are 0-based)."""
+    from synth.analysis.tensions import tensions_text
+
+    B = [[1, 1, 1.5, -1.4, -2], [-1, 1, 1, -1, -1]]
+    r = distribute(B, [0.1, -0.2], broken=[2, 4])
+    line = next(s for s in tensions_text(r).splitlines() if s.strip().startswith("broken"))
+    assert line.split()[1:] == ["3,", "5"]
+    assert r.tensions[2] == 0 and r.tensions[4] == 0              # and those tensions are zero
+    line0 = next(s for s in tensions_text(distribute(B, [0.1, -0.2])).splitlines() if s.strip().startswith("broken"))
+    assert line0.split()[1:] == ["none"]
+
+
+@pytest.mark.parametrize("tau,got", [([0.1, 0.2, 0.3], "got 3"), ([[0.1, 0.2]], "got shape (1, 2)"),
+                                     ([0.1], "got 1")])
+def test_torque_of_the_wrong_size_says_what_it_got(tau, got):
+    B = [[1, 1, 1.5, -1.4, -2], [-1, 1, 1, -1, -1]]
+    with pytest.raises(InputError, match=r"torque: expected 2 numbers \(one per joint\), " + re.escape(got) + "$"):
+        distribute(B, tau)
