@@ -36,7 +36,7 @@ CASES = [
     ("solve 8x20 (30 s)", 30, ["solve", "--dof", "8", "--tendons", "20", "--json", "--quiet"]),
     ("sweep 3x7:9 (limit per case)", 5, ["sweep", "--dof", "3", "--tendons", "7:9", "--out", "{tmp}/sweep.csv",
                                          "--json"]),
-    ("check --workspace hand", 5, ["check", "models/hand_23joint.xml", "--workspace", "--samples", "100000",
+    ("check --workspace hand", 5, ["check", "problems/hand_23joint.xml", "--workspace", "--samples", "100000",
                                    "--json"]),
 ]
 QUICK = {"patterns 3x9 exact", "bound --dof 8 --faults 3", "solve 6x13", "solve 8x20", "check --workspace hand"}

@@ -81,7 +81,16 @@ class PatternSearch:
 
     def to_json(self) -> dict[str, Any]:
         m = self.tendons
-        lab = lambda p: {label(S, m): int(s) for S, s in p.items()}  # noqa: E731
+        names: dict = {}          # each minor's label once (10,000 listed patterns: 850,000 lookups)
+
+        def lab(p):
+            out = {}
+            for S, s in p.items():
+                k = names.get(S)
+                if k is None:
+                    k = names[S] = label(S, m)
+                out[k] = int(s)
+            return out
         return {
             "criterion": self.criterion,
             "dof": self.dof,
