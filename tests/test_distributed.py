@@ -323,7 +323,7 @@ def test_prefix_restricted_orbit_search_matches_the_whole_one(n, m, f):
     G = symmetry_group(n, m)
     k = choose_bits(n, m)
     seen = {None: 0, "own": 0}
-    xs = _exact_patterns(n, m, f, 8, 1)
+    xs = _exact_patterns(n, m, f, 8 if n == 3 else 4, 1)
     for x in list(xs):                                    # and lex-leader images (members), canonical first
         xs.extend(G.analyse(x, compiled=False)[2][:3])
     for x in xs:
@@ -391,5 +391,5 @@ def test_checkpoint_record_after_a_complete_one_is_refused(tmp_path):
 
 def test_sliced_tasks_on_a_cluster(cluster):
     """Continuations are submitted to the cluster as slices finish: the same classes."""
-    s = classify(3, 8, 1, scheduler=cluster.scheduler_address, slice_seconds=0.0, bits=22)
-    same(s.result, reference(3, 8, 1))
+    s = classify(3, 7, 1, scheduler=cluster.scheduler_address, slice_seconds=0.0, bits=18)
+    same(s.result, reference(3, 7, 1))

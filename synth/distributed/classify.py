@@ -38,7 +38,7 @@ class SplitClassification:
     ``bits``: key bits fixed per task; ``tasks``: prefixes; ``resumed``: tasks taken from the
     checkpoint; ``run``: how the remaining tasks ran (:class:`synth.distributed.engine.RunSummary`);
     ``empty``: tasks that own no class; ``startup``: seconds spent starting the local cluster
-    (``workers``; the prefixes are planned meanwhile).
+    (``workers``).
     """
 
     result: object
@@ -186,23 +186,22 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
     cluster = None
     startup = 0.0
     if workers is not None:
-        # start the local cluster (process spawns, imports) while a thread plans the prefixes
-        from concurrent.futures import ThreadPoolExecutor
-
+        # plan and load the shared tables and compiled searches here first: on Linux the worker
+        # processes are forked from this one (engine.start_local_cluster) and start warm
         from synth.distributed.engine import start_local_cluster
-        with ThreadPoolExecutor(1) as ex:
-            planned = ex.submit(plan, n, m, faults, bits)
-            try:
-                ts = time.monotonic()
-                cluster = start_local_cluster(workers)
-                startup = time.monotonic() - ts
-                p = planned.result()
-            except BaseException:
-                if cluster is not None:
-                    cluster.close()
-                if ck is not None:
-                    ck.close()
-                raise
+        from synth.distributed.split import warm_up
+        try:
+            p = plan(n, m, faults, bits)
+            warm_up(n, m, faults)
+            ts = time.monotonic()
+            cluster = start_local_cluster(workers)
+            startup = time.monotonic() - ts
+        except BaseException:
+            if cluster is not None:
+                cluster.close()
+            if ck is not None:
+                ck.close()
+            raise
     else:
         p = plan(n, m, faults, bits)
     G = symmetry_group(n, m)

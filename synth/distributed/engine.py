@@ -35,6 +35,21 @@ from synth.errors import InputError
 #: (they stop at the same deadline; this covers the round trip and a solver call finishing).
 GRACE = 5.0
 
+#: Start a LocalCluster's worker processes by forking the driver (Linux only; see :func:`_local_cluster`).
+FORK_WORKERS = True
+
+#: Dask settings of the local cluster: the tasks are long CPU-bound Python calls, so the worker's
+#: statistical profiler (a thread sampling the task's stack every 10 ms, contending for the GIL)
+#: is off and the event loops' health checks and system monitors run less often; a worker is given
+#: one task at a time (saturation 1.0), so that a continuation, submitted with a higher priority,
+#: runs before tasks not started yet.
+QUIET_CLUSTER = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.scheduler.worker-saturation": 1.0,
+    "distributed.admin.tick.interval": "500ms",
+    "distributed.admin.system-monitor.interval": "5s",
+}
+
 #: Seconds to wait for a LocalCluster's workers, or for an existing scheduler to answer.
 CONNECT_TIMEOUT = 30.0
 
@@ -170,11 +185,17 @@ def _local_cluster(workers: int, log_level: int):
     import threading
     import warnings
 
+    import dask
     from distributed import LocalCluster
     main = threading.current_thread() is threading.main_thread()
     old = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    # Linux: fork the worker processes from this one (they inherit the imports, tables and compiled
+    # searches the caller loaded: about 1 s of start-up instead of 3–6 s for fresh interpreters);
+    # a worker the nanny restarts later is spawned afresh (Dask's default)
+    method = FORK_WORKERS and sys.platform.startswith("linux")
     try:
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), dask.config.set({**QUIET_CLUSTER, **(
+                {"distributed.worker.multiprocessing-method": "fork"} if method else {})}):
             warnings.simplefilter("ignore")          # "port 8787 in use" and similar start-up notes
             return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                 dashboard_address=None, silence_logs=log_level)

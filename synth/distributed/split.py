@@ -370,6 +370,18 @@ def classify_prefix(n: int, m: int, faults: int, prefix: str, backend: str = "sa
                       time.monotonic() - t0, stopped, socket.gethostname(), foreign)
 
 
+def warm_up(n: int, m: int, faults: int) -> None:
+    """Build what the tasks of (n, m, faults) share — symmetry tables, encoding, compiled searches
+    (loaded from numba's cache) — in this process, so that worker processes forked from it start warm."""
+    from synth.signs.symmetry import WHOLE_GROUP_SCAN_MAX, symmetry_group
+    G = symmetry_group(n, m)
+    _task_encoding(n, m, faults)
+    if m > WHOLE_GROUP_SCAN_MAX:
+        x = np.ones(G.N, dtype=np.int8)
+        G.prefix_members(x, np.zeros(0, dtype=np.uint8))
+        G.below_prefix_cuts(x, np.zeros(1, dtype=np.uint8))
+
+
 @lru_cache(maxsize=4)
 def _task_encoding(n: int, m: int, faults: int):
     """The exact criterion with the lex-leader constraints, built once per worker process (not modified:
