@@ -143,8 +143,9 @@ def run_tasks(tasks: list[tuple[str, Callable, tuple]], on_result: Callable[[str
 
 
 def _run_here(tasks, on_result, deadline_epoch, progress) -> RunSummary:
-    from synth.search.backends import _STOP        # set by Ctrl-C (synth.cli): the searches return at once
     from collections import deque
+
+    from synth.search.backends import _STOP   # set by Ctrl-C (synth.cli): the searches return at once
     done, stopped = 0, None
     queue = deque(tasks)
     try:
