@@ -145,7 +145,8 @@ def run_tasks(tasks: list[tuple[str, Callable, tuple]], on_result: Callable[[str
 def _run_here(tasks, on_result, deadline_epoch, progress) -> RunSummary:
     from collections import deque
 
-    from synth.search.backends import _STOP   # set by Ctrl-C (synth.cli): the searches return at once
+    # _STOP is set by Ctrl-C (synth.cli): the searches return at once
+    from synth.search.backends import _STOP
     done, stopped = 0, None
     queue = deque(tasks)
     try:
