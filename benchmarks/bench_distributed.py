@@ -3,12 +3,11 @@
 For each case (default (3, 9, 2) and (4, 8, 1)) one table row per way of running it, each in a fresh
 Python process (so every row pays its own imports, symmetry tables and compiled-kernel load):
 
-- ``in-process``: what ``synth patterns --criterion exact`` runs by default — from 8 tendons the
-  prefix tasks one after the other in the calling process (no cluster);
-- ``orbit search, one task``: the single orbit search (``--method orbits``), the default before the
-  split was made cheap, for reference;
+- ``in-process``: what ``synth patterns --criterion exact`` runs by default (the single orbit search);
+- ``split, in-process``: the prefix tasks one after the other in the calling process (no cluster;
+  what ``--split-bits``/``--resume`` without ``--workers`` run);
 - ``dask, 1 worker``: the prefix tasks on a LocalCluster of one worker process — its time over
-  ``in-process`` is the overhead of the Dask path (goal < 10 %);
+  ``split, in-process`` is the overhead of the Dask path (goal < 10 %);
 - ``dask, 2 workers``: goal a speed-up of at least 1.6 over ``in-process`` on 2 cores.
 
 Seconds are wall clock and include everything (imports, planning, starting the cluster); the
@@ -35,16 +34,15 @@ import json, resource, sys, time, hashlib
 n, m, f, mode, limit = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3]), sys.argv[4], float(sys.argv[5])
 t = time.monotonic()
 extra = {}
-if mode in ("in-process", "orbits"):
+if mode == "in-process":
     from synth.search.enumerate import enumerate_patterns
     from synth.distributed.classify import canonical_order
-    r = enumerate_patterns(n, m, f, criterion="exact", time_limit=limit, keep=0,
-                           method="auto" if mode == "in-process" else "orbits")
+    r = enumerate_patterns(n, m, f, criterion="exact", time_limit=limit, keep=0)
     elapsed = time.monotonic() - t
     r = canonical_order(r, keep=0)
 else:
     from synth.distributed.classify import classify
-    w = {"dask1": 1, "dask2": 2}[mode]
+    w = {"split": None, "dask1": 1, "dask2": 2}[mode]
     s = classify(n, m, f, workers=w, time_limit=limit, keep=0)
     elapsed = time.monotonic() - t
     r = s.result
@@ -57,7 +55,7 @@ print(json.dumps({"seconds": elapsed, "count": r.count, "classes": r.classes, "c
                   "cpu": me.ru_utime + me.ru_stime + ch.ru_utime + ch.ru_stime, **extra}))
 """
 
-MODES = (("in-process", "in-process"), ("orbits", "orbit search, one task"), ("dask1", "dask, 1 worker"),
+MODES = (("in-process", "in-process"), ("split", "split, in-process"), ("dask1", "dask, 1 worker"),
          ("dask2", "dask, 2 workers"))
 
 
@@ -88,7 +86,7 @@ def main(argv=None):
             rows.append((f"({n},{m},{f})", name, f"{r['tasks']} × {r['bits']} bits" if "tasks" in r else "-",
                          f"{r['seconds']:.1f}", f"{r['startup']:.1f}" if "startup" in r else "-", f"{r['cpu']:.1f}",
                          f"{base['seconds'] / r['seconds']:.2f}x",
-                         f"{r['seconds'] / base['seconds'] - 1:+.0%}" if mode == "dask1" else "-",
+                         f"{r['seconds'] / res['split']['seconds'] - 1:+.0%}" if mode == "dask1" else "-",
                          f"{r['classes']:,}", f"{r['count']:,}",
                          "reference" if mode == "in-process" else ("same" if same else "DIFFERS"),
                          f"{r['driver_mb']:.0f}", f"{r['workers_mb']:.0f}" if mode.startswith("dask") else "-"))
@@ -97,7 +95,7 @@ def main(argv=None):
     for r in rows:
         print("  ".join(f"{v!s:<{w[i]}}" for i, v in enumerate(r)))
     print("speed-up: in-process seconds / this row's (goal >= 1.6 for 2 workers); overhead: 1 worker over "
-          "in-process (goal < 10 %). Each row in a fresh process, seconds include imports, planning and "
+          "the split in-process (goal < 10 %). Each row in a fresh process, seconds include imports, planning and "
           f"the cluster start; {os.cpu_count()} CPUs, load average at the end "
           f"{os.getloadavg()[0]:.1f}.")
     return 0 if ok else 1

@@ -198,9 +198,6 @@ class SearchSettings(_With):
     #: classification in numpy ((3, 7, 1): 30 classes, 0.3 s), so small searches never pay it and large
     #: ones pay it once, after at most this much time (a rent-or-buy rule: never worse than 2x the better).
     kernel_switch_after: float = 0.4
-    #: From this many tendons the exact orbit classification (method auto, no limit) runs as prefix
-    #: tasks in-process (:mod:`synth.distributed.split`): (4, 8, 1) in about half the CPU time.
-    prefix_split_min_tendons: int = 8
     #: Above this many tendons the paper criterion's classes use the global sign only (m! renumberings).
     paper_subgroup_max: int = 8
 

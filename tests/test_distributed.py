@@ -347,15 +347,6 @@ def test_prefix_restricted_orbit_search_matches_the_whole_one(n, m, f):
     assert seen[None] and seen["own"]                     # both branches were exercised
 
 
-def test_default_in_process_classification_is_the_split_one():
-    """From 8 tendons enumerate_patterns (method auto) runs the prefix tasks in-process: the same result as
-    the single orbit search (in canonical order) and as classify()."""
-    auto = enumerate_patterns(3, 8, 1, criterion="exact")
-    same(auto, reference(3, 8, 1))
-    same(auto, classify(3, 8, 1).result)
-    assert auto.count == 229_506_480 and auto.classes == 2958
-
-
 def test_sliced_tasks_checkpoint_and_continue(tmp_path):
     """slice_seconds=0: every slice of a task finds one new class, is checkpointed and continued with its
     classes so far blocked; interrupted after a few slices and resumed, the result is the uninterrupted one."""

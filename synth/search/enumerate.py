@@ -219,10 +219,7 @@ def enumerate_patterns(problem: ProblemSpec | int, m: int | None = None, faults:
         solver has also proved there are no more).
     time_limit : seconds; on expiry returns what was found with ``complete`` False.
     method : ``"plain"`` (block each labelled pattern), ``"orbits"`` (exact criterion: one solver
-        call per class), ``"auto"`` (orbits for the exact criterion with m ≤ 9; from
-        ``SearchSettings.prefix_split_min_tendons`` tendons on, without ``limit`` or ``on_class``,
-        the orbit search split into prefix tasks run one after the other,
-        :func:`synth.distributed.classify.classify` — the same classes, listed in canonical order).
+        call per class), ``"auto"`` (orbits for the exact criterion with m ≤ 9).
     keep : labelled patterns listed in ``patterns`` (default: ``limit``, else
         ``SearchSettings.pattern_list_cap``); ``0`` when only the count and the representatives
         are wanted (``synth solve``).
@@ -250,14 +247,7 @@ def enumerate_patterns(problem: ProblemSpec | int, m: int | None = None, faults:
     t0 = time.monotonic()
     spec = as_problem(problem, m, faults=faults, time_limit=time_limit)
     st = settings or SearchSettings()
-    auto = method == "auto"
     drop, method, limit, keep = _check_options(spec, criterion, drop, backend, limit, method, keep)
-    if auto and method == "orbits" and limit is None and on_class is None and spec.m >= st.prefix_split_min_tendons:
-        # the same classes by prefix tasks, one after the other (synth.distributed.split): each task's
-        # orbit searches only visit images with its prefix, about twice as fast from 8 tendons on
-        from synth.distributed.classify import classify
-        return classify(spec.n, spec.m, spec.faults, backend=backend, time_limit=spec.time_limit,
-                        progress=progress, keep=keep).result
     enc = encode(spec, criterion, drop, method)
     deadline = None if spec.time_limit is None else t0 + spec.time_limit
     n, m, faults = spec.n, spec.m, spec.faults
