@@ -84,7 +84,7 @@ def main(argv=None):
             same = r["digest"] == base["digest"] and r["complete"] and base["complete"]
             ok &= same
             rows.append((f"({n},{m},{f})", name, f"{r['tasks']} × {r['bits']} bits" if "tasks" in r else "-",
-                         f"{r['seconds']:.1f}", f"{r['startup']:.1f}" if "startup" in r else "-", f"{r['cpu']:.1f}",
+                         f"{r['seconds']:.1f}", f"{r['startup']:.1f}" if mode.startswith("dask") else "-", f"{r['cpu']:.1f}",
                          f"{base['seconds'] / r['seconds']:.2f}x",
                          f"{r['seconds'] / res['split']['seconds'] - 1:+.0%}" if mode == "dask1" else "-",
                          f"{r['classes']:,}", f"{r['count']:,}",
