@@ -384,3 +384,21 @@ def test_sliced_tasks_on_a_cluster(cluster):
     """Continuations are submitted to the cluster as slices finish: the same classes."""
     s = classify(3, 7, 1, scheduler=cluster.scheduler_address, slice_seconds=0.0, bits=18)
     same(s.result, reference(3, 7, 1))
+
+
+def test_cli_default_from_8_tendons_is_the_split_with_the_same_classes(capsys):
+    """``synth patterns --criterion exact`` from 8 tendons runs the prefix tasks in-process: the same
+    count, classes and (representative, orbit size) pairs as the single orbit search (--method orbits)."""
+    from synth.cli.main import main
+
+    def run(*extra):
+        assert main(["patterns", "--dof", "3", "--tendons", "8", "--criterion", "exact", "--json", *extra]) == 0
+        return json.loads(capsys.readouterr().out)
+
+    auto, single = run(), run("--method", "orbits")
+    assert "split" in auto and "split" not in single
+    for k in ("count", "classes", "complete", "variables"):
+        assert auto[k] == single[k]
+    pairs = lambda j: sorted(zip(map(json.dumps, j["representatives"]), j["orbit_sizes"]))
+    assert pairs(auto) == pairs(single)
+    assert sum(auto["orbit_sizes"]) == auto["count"] == 229_506_480

@@ -20,6 +20,12 @@ from synth.search.enumerate import enumerate_patterns, parse_drop
 from synth.signs.combinatorics import label
 
 
+#: From this many tendons (up to the orbit method's 9) ``synth patterns --criterion exact`` runs the
+#: prefix tasks in-process by default (``--method orbits``: the single orbit search).
+SPLIT_MIN_TENDONS = 8
+SPLIT_MAX_TENDONS = 9
+
+
 def register(sub) -> None:
     p = sub.add_parser("patterns", help="enumerate fault-tolerant minor-sign patterns (paper or exact criterion)",
                        description="Enumerate every minor-sign pattern a criterion accepts, count them and "
@@ -33,7 +39,8 @@ def register(sub) -> None:
     p.add_argument("--drop", default="", help='minors the paper criterion disregards, e.g. "127,146,237,247,345"')
     p.add_argument("--backend", choices=["auto", "z3", "sat"], default="auto", help="solver (auto = sat)")
     p.add_argument("--method", choices=["auto", "plain", "orbits"], default="auto",
-                   help="plain: one solver call per labelled pattern; orbits: one per class (exact criterion)")
+                   help="plain: one solver call per labelled pattern; orbits: one per class (exact criterion); "
+                        "auto: orbits, from 8 tendons on split into prefix tasks run in this process")
     p.add_argument("--limit", type=nonneg_int("--limit"), default=None,
                    help="stop after this many labelled patterns (complete: false)")
     p.add_argument("--time-limit", type=time_limit_arg(), default=None,
@@ -107,7 +114,15 @@ def run(args) -> int:
         from synth.atlas.atlas import check_request
         check_request(args.criterion, m, args.certificates, args.method)
     split = None
-    if args.workers is not None or args.scheduler or args.resume or args.split_bits is not None:
+    asked = args.workers is not None or args.scheduler or args.resume or args.split_bits is not None
+    # the default from SPLIT_MIN_TENDONS tendons on: the same classes by prefix tasks run one after the
+    # other in this process (synth.distributed.split) — each task's orbit searches visit only images
+    # with its prefix, a third to 40 % of the single orbit search's CPU at (3, 9, 2) and (4, 8, 1);
+    # --method orbits keeps the single search, --limit/--drop/--realise need it
+    auto_split = (not asked and args.criterion == "exact" and args.method == "auto" and args.limit is None
+                  and not args.drop and not args.realise and args.certificates is None
+                  and SPLIT_MIN_TENDONS <= m <= SPLIT_MAX_TENDONS)
+    if asked or auto_split:
         from synth.distributed.classify import check_split_request, classify   # prefix tasks (docs/distributed.md)
         check_split_request(args.criterion, args.method, args.limit, args.drop)
         split = classify(n, m, f, workers=args.workers, scheduler=args.scheduler, bits=args.split_bits,

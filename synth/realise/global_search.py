@@ -118,7 +118,10 @@ class GlobalSearchSettings:
     def pool_for(self, n: int, m: int) -> int:
         """Random vertices (and cyclic designs) screened for an n × m problem."""
         per = comb(m, n - 1) * m
-        return max(8, min(self.pool, self.screen_elements // max(1, 2 * per)))
+        # at least one of each kind; past (7, 16) one evaluation alone is over a million elements
+        # ((8, 20): 77,520 hyperplanes x 20 tendons, about 0.5 s per matrix), so the pool is not
+        # padded up to a fixed count (8 of each took 10 s of a 10 s limit at (8, 20))
+        return max(1, min(self.pool, self.screen_elements // max(1, 2 * per)))
 
 
 DEFAULT_SETTINGS = GlobalSearchSettings()
