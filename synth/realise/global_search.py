@@ -105,6 +105,12 @@ class GlobalSearchSettings:
     #: Float elements (matrices × hyperplanes × tendons) screened at most: the pool shrinks at
     #: large sizes so that the screening takes seconds ((7, 16): 8008 hyperplanes × 16 tendons).
     screen_elements: int = 3_000_000
+    #: Share of the time limit the screening of structured candidates may take (it stops between
+    #: two chunks past it; at (8, 24) one candidate costs about 4 s).
+    screen_share: float = 0.25
+    #: A step is started only if the time left is at least its expected cost: the slowest polish so
+    #: far, or before the first, this many float capacity evaluations (timed in the screening).
+    first_polish_evals: float = 3.0
 
     def random_starts_for(self, n: int, m: int) -> int:
         """Polished random starts (alternating and uniform, interleaved) for an n × m problem."""
@@ -388,8 +394,10 @@ def _group_candidates(n, m, faults, tr, mask, rng, settings: GlobalSearchSetting
 
 
 def _schedule(n, m, faults, limits, mask, seed, settings: GlobalSearchSettings, rmin: float,
-              random_starts: int | None = None):
-    """Screened structured candidates and the list of polish starts, deterministic for a seed."""
+              random_starts: int | None = None, screen_deadline: float | None = None):
+    """Screened structured candidates and the list of polish starts, deterministic for a seed
+    (past ``screen_deadline`` the screening stops between two chunks of candidates: only at
+    sizes where one chunk costs seconds, (8, 20) and up, is the schedule then cut by the clock)."""
     r_vertex, r_cyclic, r_group, r_alt, r_uni = _streams(seed)
     parts, sources = [], []
 
@@ -413,7 +421,8 @@ def _schedule(n, m, faults, limits, mask, seed, settings: GlobalSearchSettings, 
     add(ST.cyclic_pool(n, m, pool, r_cyclic, mask), "cyclic")
     X = np.concatenate(parts)
     tr = limits.tension_min / limits.tension_max
-    top = ST.screen(X, sources, faults, tr, 1.0, settings.structured_keep)
+    stats: dict = {}
+    top = ST.screen(X, sources, faults, tr, 1.0, settings.structured_keep, deadline=screen_deadline, stats=stats)
     grp = [replace(c, matrix=clip(c.matrix[None])[0]) for c in _group_candidates(n, m, faults, tr, mask, r_group,
                                                                                  settings)]
     k = settings.random_starts_for(n, m) if random_starts is None else random_starts
@@ -435,7 +444,8 @@ def _schedule(n, m, faults, limits, mask, seed, settings: GlobalSearchSettings, 
             randoms.append(("random", "uniform", uni[i], None))
     starts = groups[:1] + structured[:1] + randoms[:1] + groups[1:2] + randoms[1:2] + structured[1:] \
         + groups[2:] + randoms[2:]
-    return top, starts, len(X)
+    per_candidate = stats.get("seconds", 0.0) / max(1, stats.get("screened", 0))
+    return top, starts, len(X), per_candidate
 
 
 def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings: GlobalSearchSettings = DEFAULT_SETTINGS,
@@ -503,7 +513,8 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
         return ftc
 
     t1 = time.monotonic()
-    top, starts, screened = _schedule(n, m, faults, limits, mask, spec.seed, settings, rmin, random_starts)
+    top, starts, screened, per_eval = _schedule(n, m, faults, limits, mask, spec.seed, settings, rmin, random_starts,
+                                      screen_deadline=t0 + settings.screen_share * budget)
     if top:
         c = top[0]
         consider(_exact_matrix(c.matrix, Rq), "screen", c.source, c.score * scale, t1)
@@ -537,10 +548,14 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
         # can overrun its limit): the slowest polish so far, times refine_factor for the refine
         brief = [x.seconds for x in steps[1:] if x.completed and x.kind != "refine"]
         full = [x.seconds for x in steps if x.completed and x.kind == "refine" and x.source == "best so far"]
+        # before any polish has been timed: a polish costs at least first_polish_evals float
+        # evaluations of the capacity (measured in the screening; at (8, 24) about 4 s each, so a
+        # 20 s limit is not overrun by a first polish that cannot finish)
+        first = settings.first_polish_evals * per_eval
         if kind == "refine":
-            need = max(full) if full else settings.refine_factor * max(brief, default=0.0)
+            need = max(full) if full else settings.refine_factor * max(brief, default=first)
         else:
-            need = max(brief, default=0.0)
+            need = max(brief, default=first)
         if need and deadline - time.monotonic() < need:
             break
         t1 = time.monotonic()

@@ -226,13 +226,36 @@ def alternating_starts(n: int, m: int, count: int, rng: np.random.Generator) -> 
 
 # ------------------------------------------------------------------ screening
 def screen(candidates: np.ndarray, sources: list[str], faults: int, t_min: float, t_max: float,
-           keep: int) -> list[Candidate]:
+           keep: int, deadline: float | None = None, stats: dict | None = None) -> list[Candidate]:
     """The ``keep`` best candidates by :func:`batched_capacity`, distinct values only (two
     candidates with the same figure to 1e-9 are most often the same design renumbered), best
-    first; ties keep the earlier candidate (deterministic)."""
+    first; ties keep the earlier candidate (deterministic).
+
+    With a ``deadline`` (a :func:`time.monotonic` value) the candidates are screened in order, a
+    chunk at a time, and the screening stops at the first chunk boundary past it (the first
+    chunk is always screened): at (8, 24) one candidate costs seconds. The candidates left
+    unscreened are not kept. ``stats``, if given, receives ``screened`` (candidates evaluated)
+    and ``seconds``."""
+    import time
+
     if not len(candidates):
         return []
-    vals = batched_capacity(candidates, faults, t_min, t_max)
+    t0 = time.monotonic()
+    if deadline is None:
+        vals = batched_capacity(candidates, faults, t_min, t_max)
+        done = len(candidates)
+    else:
+        n, m = candidates.shape[1:]
+        step = max(1, CHUNK_ELEMENTS // max(1, len(minor_index(n, m).hyper) * m))
+        vals = np.full(len(candidates), -np.inf)
+        done = 0
+        for a in range(0, len(candidates), step):
+            if a and time.monotonic() >= deadline:
+                break
+            vals[a:a + step] = batched_capacity(candidates[a:a + step], faults, t_min, t_max)
+            done = min(len(candidates), a + step)
+    if stats is not None:
+        stats.update(screened=done, seconds=time.monotonic() - t0)
     vals = np.where(np.isfinite(vals), vals, -np.inf)
     order = np.argsort(-vals, kind="stable")
     out: list[Candidate] = []
