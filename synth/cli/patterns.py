@@ -164,7 +164,7 @@ def run(args) -> int:
         if atlas is not None:
             j.update(atlas.to_json())
         if split is not None:
-            j["split"] = split.to_json()["split"]
+            split.to_json(j)           # adds the "split" entry (the result's JSON is built once)
         print_json(j)
         return 0
     verdict = "complete" if r.complete else f"INCOMPLETE (stopped by {r.stopped_by})"

@@ -50,8 +50,9 @@ class SplitClassification:
     checkpoint: str | None = None
     startup: float = 0.0
 
-    def to_json(self) -> dict:
-        j = self.result.to_json()
+    def to_json(self, result_json: dict | None = None) -> dict:
+        """The result's JSON (``result_json`` if the caller has it already) with a ``split`` entry."""
+        j = self.result.to_json() if result_json is None else result_json
         j["split"] = {"bits": self.bits, "tasks": self.tasks, "resumed": self.resumed, "empty": self.empty,
                       "finished": self.run.finished + self.resumed, "where": self.run.where,
                       "workers": self.run.workers, "checkpoint": self.checkpoint}
@@ -227,7 +228,10 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
                           int(rec.get("solver_calls", 0)))
         resumed = sum(1 for v in found.values() if v[2])
     todo = [pre for pre in p.prefixes if not (pre in found and found[pre][2])]
-    deadline = None if time_limit is None else time.time() + time_limit
+    # the limit counts from the call (planning and cluster start-up included), and a tenth of it is
+    # kept for merging and re-checking the classes after the tasks stop
+    deadline = (None if time_limit is None
+                else time.time() + max(0.0, 0.9 * time_limit - (time.monotonic() - t0)))
     be = "sat" if backend == "auto" else backend
     prog = Progress(progress, f"exact ({n},{m},{faults}) split")
     classes = [sum(len(v[0]) for v in found.values())]

@@ -78,6 +78,11 @@ class BoundResult:
         }
 
 
+#: The exact criterion's encoding for m + 1 tendons is assumed to take at most this many times
+#: the encoding for m (its GP relations and hyperplane counts grow by about that much).
+ENCODING_GROWTH = 2.0
+
+
 def _realise_and_verify(x: np.ndarray, n: int, m: int, faults: int, deadline: float | None, seed: int,
                         settings: BoundSettings):
     """(matrix, level, verification checked) for the sign vector x, or None."""
@@ -155,11 +160,19 @@ def minimum_tendons(problem: ProblemSpec | int, faults: int | None = None, max_t
     check_choice("backend", backend, BACKENDS)
     deadline = None if time_limit is None else t0 + time_limit
     steps, infeasible = [], n          # m = n: n vectors never positively span Rⁿ
+    last_encoding = 0.0            # seconds the previous size's encoding took
     for m in range(n + 1, max_tendons + 1):
         ts = time.monotonic()
+        # the encoding cannot be interrupted and grows with m (about twice per tendon at (9, 13)):
+        # a size whose encoding alone would likely outlast the limit is not started
+        if deadline is not None and deadline - ts < ENCODING_GROWTH * last_encoding:
+            steps.append(BoundStep(m, Status.TIMEOUT, 0.0, 0))
+            return BoundResult(n, faults, None, None, None, None, infeasible, False, tuple(steps),
+                               (), time.monotonic() - t0)
         if progress:
             sys.stderr.write(f"bound: trying {m} tendons ...\n")
         enc = encode_exact(n, m, faults)
+        last_encoding = time.monotonic() - ts
         be = make_backend(enc, backend)
         tried = 0
         try:
