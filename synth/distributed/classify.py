@@ -228,10 +228,12 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
                           int(rec.get("solver_calls", 0)))
         resumed = sum(1 for v in found.values() if v[2])
     todo = [pre for pre in p.prefixes if not (pre in found and found[pre][2])]
-    # the limit counts from the call (planning and cluster start-up included), and a tenth of it is
-    # kept for merging and re-checking the classes after the tasks stop
+    # the limit counts from the call (planning and cluster start-up included); a tenth of it and a
+    # second (at most half of it) are kept for merging, re-checking and listing the classes after
+    # the tasks stop (listing 10,000 labelled patterns alone takes about a second)
+    reserve = None if time_limit is None else min(0.5 * time_limit, 0.1 * time_limit + 1.0)
     deadline = (None if time_limit is None
-                else time.time() + max(0.0, 0.9 * time_limit - (time.monotonic() - t0)))
+                else time.time() + max(0.0, time_limit - reserve - (time.monotonic() - t0)))
     be = "sat" if backend == "auto" else backend
     prog = Progress(progress, f"exact ({n},{m},{faults}) split")
     classes = [sum(len(v[0]) for v in found.values())]

@@ -32,6 +32,61 @@ _ACTIVE_LOCK = threading.RLock()      # re-entrant: the SIGINT handler may run w
 _STOP = threading.Event()
 
 
+class _Watchdog:
+    """One thread that interrupts a running SAT call at its deadline.
+
+    A ``threading.Timer`` per solver call cost more than the calls themselves when a plain
+    enumeration makes ten thousand of them (2 of 5 s at (4, 10)); here a call only registers its
+    deadline. Re-created in a forked child (the thread does not survive a fork).
+    """
+
+    def __init__(self):
+        self._cv = threading.Condition()
+        self._items: dict[int, tuple[float, object]] = {}
+        self._next = 0
+        self._thread: threading.Thread | None = None
+
+    def arm(self, deadline: float, interrupt) -> int:
+        with self._cv:
+            self._next += 1
+            self._items[self._next] = (deadline, interrupt)
+            if self._thread is None or not self._thread.is_alive():
+                self._thread = threading.Thread(target=self._run, name="synth-sat-watchdog", daemon=True)
+                self._thread.start()
+            self._cv.notify()
+            return self._next
+
+    def disarm(self, key: int) -> None:
+        with self._cv:
+            self._items.pop(key, None)
+
+    def _run(self) -> None:
+        with self._cv:
+            while True:
+                if not self._items:
+                    self._cv.wait()
+                    continue
+                key, (deadline, interrupt) = min(self._items.items(), key=lambda kv: kv[1][0])
+                left = deadline - time.monotonic()
+                if left > 0:
+                    self._cv.wait(left)
+                    continue
+                del self._items[key]
+                interrupt()
+
+
+_WATCHDOG = _Watchdog()
+
+
+def _new_watchdog_after_fork() -> None:
+    global _WATCHDOG
+    _WATCHDOG = _Watchdog()
+
+
+if hasattr(__import__("os"), "register_at_fork"):
+    __import__("os").register_at_fork(after_in_child=_new_watchdog_after_fork)
+
+
 def interrupt_searches() -> bool:
     """Interrupt every running SAT/SMT search (safe from another thread); True if there was one.
 
@@ -94,18 +149,15 @@ class SatBackend:
     def solve(self, deadline: float | None):
         if _STOP.is_set():
             return None
-        timer = None
+        key = None
         if deadline is not None:
-            left = deadline - time.monotonic()
-            if left <= 0:
+            if deadline - time.monotonic() <= 0:
                 return None
-            timer = threading.Timer(left, self.s.interrupt)
-            timer.daemon = True
-            timer.start()
+            key = _WATCHDOG.arm(deadline, self.s.interrupt)
         # always interruptible (GIL released): Ctrl-C reaches the solver through interrupt()
         r = self.s.solve_limited(expect_interrupt=True)
-        if timer is not None:
-            timer.cancel()
+        if key is not None:
+            _WATCHDOG.disarm(key)       # a late interrupt() is undone by clear_interrupt() below
         self.s.clear_interrupt()
         if r is None or _STOP.is_set():
             return None

@@ -249,7 +249,11 @@ def enumerate_patterns(problem: ProblemSpec | int, m: int | None = None, faults:
     st = settings or SearchSettings()
     drop, method, limit, keep = _check_options(spec, criterion, drop, backend, limit, method, keep)
     enc = encode(spec, criterion, drop, method)
-    deadline = None if spec.time_limit is None else t0 + spec.time_limit
+    # a tenth of the limit and a second (at most half of it) are kept for what follows the search:
+    # classifying, listing and writing what was found grows with it (50,000 plain patterns at
+    # (4, 10): about 3 s of JSON)
+    deadline = (None if spec.time_limit is None
+                else t0 + spec.time_limit - min(0.5 * spec.time_limit, 0.1 * spec.time_limit + 1.0))
     n, m, faults = spec.n, spec.m, spec.faults
     tally = _Tally(keep if keep is not None else (limit if limit is not None else st.pattern_list_cap), limit)
     be = make_backend(enc, backend)
