@@ -254,13 +254,20 @@ def _csv(s: str) -> str:
     return '"' + s.replace('"', '""') + '"' if any(c in s for c in ',"\n') else s
 
 
+#: Share of ``map_workspace``'s time limit kept for the full analysis of the worst posture.
+WORST_SHARE = 0.3
+
+
 def map_workspace(tm, rows: list[int], cols: list[int], base_q: np.ndarray, samples: int | None = None,
                   grid: int | None = None, seed: int = 0, t_min: float = 0.0, t_max: float = 1.0,
                   faults: int = 1, time_limit: float | None = None, sample_rows: list[int] | None = None,
                   analyse_worst: bool = True, progress: bool = True) -> Workspace:
     """Sample the workspace over ``sample_rows`` (default: the analysed rows) and analyse every posture."""
     t0 = time.monotonic()
-    deadline = t0 + (DEFAULT_TIME if time_limit is None else time_limit)
+    limit = DEFAULT_TIME if time_limit is None else time_limit
+    # the worst posture's full analysis comes after the sampling (about 1.5 s on the 23-joint hand
+    # by the LP method): WORST_SHARE of the limit is kept for it
+    deadline = t0 + limit * ((1.0 - WORST_SHARE) if analyse_worst else 1.0)
     sample_rows = rows if sample_rows is None else sample_rows
     Q, V, how = sample_postures(tm, sample_rows, base_q, samples, grid, seed)
     n, m = len(rows), len(cols)
