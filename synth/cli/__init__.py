@@ -42,12 +42,7 @@ def main(argv: list[str] | None = None) -> int:
         if isinstance(e, SystemExit):
             raise
         if not (seen or isinstance(e, KeyboardInterrupt)):
-            if os.environ.get("SYNTH_DEBUG"):
-                raise
-            msg = f"{type(e).__name__}: {e}".replace("\n", " ")[:300]
-            sys.stderr.write(f"synth: internal error: {msg} (a bug: please report it; SYNTH_DEBUG=1 shows "
-                             "the traceback)\n")
-            return 3
+            return internal_error(e)
         sys.stderr.write("synth: interrupted\n")
         rc = 130
     try:    # a Ctrl-C during the interpreter's exit ends it quietly
@@ -55,6 +50,16 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError:
         pass
     return rc
+
+
+def internal_error(e: BaseException) -> int:
+    """Call while handling ``e``: one line on stderr and exit status 3 (``SYNTH_DEBUG=1``: re-raise)."""
+    if os.environ.get("SYNTH_DEBUG"):
+        raise
+    msg = f"{type(e).__name__}: {e}".replace("\n", " ")[:300]
+    sys.stderr.write(f"synth: internal error: {msg} (a bug: please report it; SYNTH_DEBUG=1 shows "
+                     "the traceback)\n")
+    return 3
 
 
 __all__ = ["main"]

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import os
 import signal
 import socket
 import sys
@@ -87,12 +86,8 @@ def main(argv: list[str] | None = None) -> int:
         if interrupted():       # pysat raises "pysolvers.error: Caught keyboard interrupt"
             sys.stderr.write("synth: interrupted\n")
             return 130
-        if os.environ.get("SYNTH_DEBUG"):
-            raise
-        msg = f"{type(e).__name__}: {e}".replace("\n", " ")[:300]
-        sys.stderr.write(f"synth: internal error: {msg} (a bug: please report it; SYNTH_DEBUG=1 shows "
-                         "the traceback)\n")
-        return 3
+        from synth.cli import internal_error
+        return internal_error(e)
     finally:
         restore()
 
