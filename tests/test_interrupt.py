@@ -201,3 +201,34 @@ def test_entry_point_imports_nothing_heavy_before_its_handler():
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=HANG)
     assert r.returncode == 0, r.stderr
     assert r.stdout.split() == ["False", "[]", "True", "True", "True"], r.stdout
+
+
+def test_solvers_left_open_by_an_interruption_are_deleted_at_exit():
+    """A SAT solver an interruption left open is deleted by the exit hook while pysat still
+    exists (left to the interpreter's teardown, its ``__del__`` printed a traceback after
+    synth's one-line message); one interrupted while loading its clauses is closed at once."""
+    from synth.search import backends
+    from synth.search.encoding import encode_exact
+
+    be = backends.make_backend(encode_exact(3, 6, 1), "sat")
+    assert be.s in backends._ACTIVE_SAT
+    backends._delete_open_solvers()
+    assert be.s.solver is None and be.s not in backends._ACTIVE_SAT
+
+    class Boom(Exception):
+        pass
+
+    class Enc:          # an encoding whose clauses raise half-way, like a Ctrl-C while loading
+        variables = range(3)
+        top = 3
+        cards = ()
+
+        @property
+        def clauses(self):
+            yield [1, 2]
+            raise Boom
+
+    before = set(backends._ACTIVE_SAT)
+    with pytest.raises(Boom):
+        backends.SatBackend(Enc())
+    assert backends._ACTIVE_SAT == before

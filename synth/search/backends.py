@@ -125,13 +125,20 @@ class SatBackend:
     name = "sat"
 
     def __init__(self, enc: Encoding, solver: str = "glucose4"):
-        from pysat.card import CardEnc, EncType
         from pysat.solvers import Solver
         self.nv = len(enc.variables)
         _pysat_leaves_sigint_alone()
         self.s = Solver(name=solver)
         with _ACTIVE_LOCK:
             _ACTIVE_SAT.add(self.s)
+        try:
+            self._load(enc)
+        except BaseException:       # Ctrl-C while loading: no solver is left for the exit to delete
+            self.close()
+            raise
+
+    def _load(self, enc: Encoding) -> None:
+        from pysat.card import CardEnc, EncType
         top = enc.top
         for c in enc.clauses:
             self.s.add_clause(c)
@@ -173,6 +180,25 @@ class SatBackend:
         with _ACTIVE_LOCK:
             _ACTIVE_SAT.discard(self.s)
         self.s.delete()
+
+
+def _delete_open_solvers() -> None:
+    """At exit, delete the SAT solvers a Ctrl-C left open, while pysat's modules still exist.
+
+    Left to the interpreter's final clean-up, ``Solver.__del__`` runs after its C module is torn
+    down and prints a traceback ("Exception ignored in ...") after synth's own one-line message.
+    """
+    with _ACTIVE_LOCK:
+        left = [s for s in _ACTIVE_SAT if hasattr(s, "delete") and hasattr(s, "solver")]
+        _ACTIVE_SAT.clear()
+    for s in left:
+        try:
+            s.delete()
+        except Exception:       # noqa: BLE001 - exiting anyway; nothing to report
+            pass
+
+
+__import__("atexit").register(_delete_open_solvers)
 
 
 class Z3Backend:
