@@ -1,0 +1,239 @@
+"""Fault-tolerant single-element extensions of a sign pattern, counted by a compiled search.
+
+Deleting one tendon from an f-fault-tolerant uniform chirotope on m tendons leaves an
+(f−1)-fault-tolerant one on m−1 (every hyperplane loses at most one tendon from each side). So
+every f-fault-tolerant chirotope on m tendons is, in exactly one way, a *parent* χ' on the first
+m−1 tendons — (f−1)-fault-tolerant — together with the C(m−1, n−1) signs χ(A ∪ {m}) of the minors
+that contain the last tendon. :func:`count_extensions` counts those sign vectors for a given
+parent: a depth-first search over the new signs (numba-compiled), each assignment checked against
+
+* the three-term Grassmann–Plücker relations on m tendons that involve the new tendon (for ±1
+  sign vectors these characterise uniform chirotopes, as in :mod:`synth.search.encoding`), and
+* the exact fault-tolerance criterion: every hyperplane spanned by n−1 tendons has at least f+1
+  of the others strictly on each side (checked on partial assignments too, to prune).
+
+Summing over the parents gives the number of labelled f-fault-tolerant chirotopes on m tendons:
+
+    N(n, m, f) = Σ over classes c of (n, m−1, f−1)  |orbit(c)| · extensions(c),
+
+since the number of extensions is the same for every relabelling and for the negation of a parent.
+This is a second, independent way to the labelled count that the orbit classification prints
+(:func:`synth.search.enumerate.enumerate_patterns`): different code (no SAT solver, no symmetry
+breaking), a different decomposition of the same set. The tests compare the two at several
+sizes; :mod:`synth.distributed.extension_count` runs the sum as Dask tasks and estimates it from
+a random sample of parents where the full sum is out of reach.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from itertools import combinations
+
+import numpy as np
+
+from synth.errors import InputError
+from synth.signs.chirotope import gp_relations, hyperplane_sides
+from synth.signs.combinatorics import minor_index
+
+
+@dataclass(frozen=True)
+class ExtensionTables:
+    """The constraints of the extension search for rank n on m tendons (the last one new)."""
+
+    n: int
+    m: int
+    faults: int
+    old_pos: np.ndarray      # (C(m−1, n),) position on m tendons of each parent minor (parent's order)
+    var_pos: np.ndarray      # (K,) positions of the new minors, in search order
+    gp_pos: np.ndarray       # (R, 3, 2) minor positions of the relations that involve a new minor
+    gp_coef: np.ndarray      # (R, 3)
+    gp_start: np.ndarray     # (K+1,) relations whose last variable is k: gp_list[gp_start[k]:gp_start[k+1]]
+    gp_list: np.ndarray
+    card_pos: np.ndarray     # (H, L) minor positions of the tendons off each hyperplane
+    card_fac: np.ndarray     # (H, L) side factors
+    card_start: np.ndarray   # (K+1,) hyperplanes touched by variable k (CSR, as for gp)
+    card_list: np.ndarray
+
+
+@lru_cache(maxsize=16)
+def extension_tables(n: int, m: int, faults: int) -> ExtensionTables:
+    mi, mp = minor_index(n, m), minor_index(n, m - 1)
+    old_pos = np.array([mi.position(S) for S in mp.sets.tolist()], dtype=np.int64)
+    new = m - 1
+    var_pos = np.array([mi.position(tuple(A) + (new,)) for A in combinations(range(m - 1), n - 1)],
+                       dtype=np.int64)
+    order = np.full(mi.size, -1, dtype=np.int64)            # minor position -> variable index
+    order[var_pos] = np.arange(len(var_pos))
+    rels = []
+    for r in gp_relations(n, m):
+        pos = [[mi.position(S), mi.position(T)] for _, S, T in r.terms]
+        vs = {int(order[p]) for t in pos for p in t if order[p] >= 0}
+        if vs:                          # (a relation of the parent alone holds already)
+            rels.append((pos, [c for c, _, _ in r.terms], vs))
+    hs = hyperplane_sides(n, m)
+    cards = [([p for _, p, _ in row], [f for _, _, f in row], {int(order[p]) for _, p, _ in row if order[p] >= 0})
+             for row in hs.sides]
+    # search order: greedily the variable that completes the most relations (they prune only when
+    # complete), then the one in most hyperplanes already begun
+    K = len(var_pos)
+    rank = np.full(K, -1, dtype=np.int64)
+    left = [len(vs) for _, _, vs in rels]
+    of_var = [[] for _ in range(K)]
+    for i, (_, _, vs) in enumerate(rels):
+        for v in vs:
+            of_var[v].append(i)
+    begun = np.zeros(len(cards), dtype=np.int64)
+    card_of = [[h for h, (_, _, vs) in enumerate(cards) if v in vs] for v in range(K)]
+    for step in range(K):
+        free = np.flatnonzero(rank < 0)
+        score = [(sum(1 for i in of_var[v] if left[i] == 1), sum(int(begun[h]) for h in card_of[v]), -v) for v in free]
+        v = int(free[max(range(len(free)), key=lambda j: score[j])])
+        rank[v] = step
+        for i in of_var[v]:
+            left[i] -= 1
+        for h in card_of[v]:
+            begun[h] += 1
+    var_pos = var_pos[np.argsort(rank)]
+    gp_pos = [pos for pos, _, _ in rels]
+    gp_coef = [c for _, c, _ in rels]
+    gp_last = [[max(int(rank[v]) for v in vs)] for _, _, vs in rels]     # checked when its last sign is set
+    card_pos = [ps for ps, _, _ in cards]
+    card_fac = [fs for _, fs, _ in cards]
+    touch = [sorted(int(rank[v]) for v in vs) for _, _, vs in cards]
+
+    def csr(lists):
+        start = np.zeros(K + 1, dtype=np.int64)
+        for vs in lists:
+            for v in vs:
+                start[v + 1] += 1
+        start = np.cumsum(start)
+        out = np.empty(start[-1], dtype=np.int64)
+        fill = start[:-1].copy()
+        for i, vs in enumerate(lists):
+            for v in vs:
+                out[fill[v]] = i
+                fill[v] += 1
+        return start, out
+
+    gp_start, gp_list = csr(gp_last)
+    card_start, card_list = csr(touch)
+    return ExtensionTables(
+        n, m, faults, old_pos, var_pos,
+        np.array(gp_pos, dtype=np.int64).reshape(-1, 3, 2), np.array(gp_coef, dtype=np.int64).reshape(-1, 3),
+        gp_start, gp_list,
+        np.array(card_pos, dtype=np.int64), np.array(card_fac, dtype=np.int64), card_start, card_list)
+
+
+def _search(z, var_pos, gp_pos, gp_coef, gp_start, gp_list, card_pos, card_fac, card_start,
+            card_list, lo, hi, cap, out):
+    """Depth-first search over the new signs (z holds the parent's, 0 at the new positions).
+
+    A relation is checked when its last sign (in search order) is set; a hyperplane's side counts
+    whenever one of its signs is set (a side already too full prunes at once). Counts every
+    completion; the first ``cap`` are written to ``out`` (rows of full sign vectors).
+
+    (Unit propagation was tried: it visits fewer nodes, but each costs more, and the search took
+    twice as long at (4, 9, 1).)"""
+    K = var_pos.shape[0]
+    L = card_pos.shape[1]
+    val = np.zeros(K, dtype=np.int8)         # 0: not tried, 1: trying +1, 2: trying −1
+    k = 0
+    count = 0
+    while k >= 0:
+        if val[k] == 2:
+            val[k] = 0
+            z[var_pos[k]] = 0
+            k -= 1
+            continue
+        val[k] += 1
+        z[var_pos[k]] = 1 if val[k] == 1 else -1
+        ok = True
+        for q in range(gp_start[k], gp_start[k + 1]):
+            r = gp_list[q]
+            npos = 0
+            for t in range(3):
+                if gp_coef[r, t] * z[gp_pos[r, t, 0]] * z[gp_pos[r, t, 1]] > 0:
+                    npos += 1
+            if npos == 3 or npos == 0:
+                ok = False
+                break
+        if ok:
+            for q in range(card_start[k], card_start[k + 1]):
+                h = card_list[q]
+                npos = 0
+                nneg = 0
+                for j in range(L):
+                    s = card_fac[h, j] * z[card_pos[h, j]]
+                    if s > 0:
+                        npos += 1
+                    elif s < 0:
+                        nneg += 1
+                if npos > hi or nneg > L - lo:
+                    ok = False
+                    break
+        if not ok:
+            continue
+        if k == K - 1:
+            if count < cap:
+                for i in range(z.shape[0]):
+                    out[count, i] = z[i]
+            count += 1
+            continue
+        k += 1
+    return count
+
+
+@lru_cache(maxsize=1)
+def _kernel():
+    try:
+        import numba
+    except ImportError:          # pragma: no cover - numba is a dependency; plain Python is slow but right
+        return _search
+    return numba.njit(cache=True, nogil=True)(_search)
+
+
+def _check(x, n: int, m: int, faults: int) -> np.ndarray:
+    if not all(isinstance(v, (int, np.integer)) for v in (n, m, faults)) or not (1 <= n < m) or faults < 0:
+        raise InputError(f"extensions: need whole numbers 1 <= n < m and faults >= 0, got n={n}, m={m}, "
+                         f"faults={faults}")
+    x = np.asarray(x)
+    size = minor_index(n, m - 1).size
+    if x.shape != (size,) or not np.isin(x, (-1, 1)).all():
+        raise InputError(f"extensions: the parent must be {size} signs ±1 (rank {n} on {m - 1} tendons), "
+                         f"got shape {x.shape}")
+    return x.astype(np.int8)
+
+
+def _run(x, n, m, faults, cap):
+    t = extension_tables(n, m, faults)
+    z = np.zeros(minor_index(n, m).size, dtype=np.int8)
+    z[t.old_pos] = _check(x, n, m, faults)
+    L = t.card_pos.shape[1]
+    out = np.zeros((cap, z.size), dtype=np.int8)
+    c = _kernel()(z, t.var_pos, t.gp_pos, t.gp_coef, t.gp_start, t.gp_list, t.card_pos, t.card_fac,
+                  t.card_start, t.card_list, faults + 1, L - faults - 1, cap, out)
+    return int(c), out[:min(c, cap)]
+
+
+def count_extensions(x, n: int, m: int, faults: int) -> int:
+    """Number of f-fault-tolerant uniform chirotopes on m tendons whose deletion of the last tendon
+    is the parent ``x`` (±1 signs of rank n on m−1 tendons, lexicographic minor order).
+
+    Examples
+    --------
+    Three vectors positively span the plane only if the third lies in the cone opposite the
+    first two, so a basis of the plane has one such extension:
+
+    >>> count_extensions([1], 2, 3, 0)
+    1
+    """
+    return _run(x, n, m, faults, 0)[0]
+
+
+def list_extensions(x, n: int, m: int, faults: int, limit: int = 100_000) -> np.ndarray:
+    """The extensions :func:`count_extensions` counts, as full sign vectors on m tendons (at most
+    ``limit``; an :class:`InputError` when there are more)."""
+    c, out = _run(x, n, m, faults, int(limit))
+    if c > limit:
+        raise InputError(f"extensions: {c} extensions, more than limit={limit}; raise the limit")
+    return out
