@@ -1,9 +1,11 @@
 """``synth sweep``: ``solve`` over every combination of sizes and limits (in-process or on Dask), resumable."""
 from __future__ import annotations
 
+import argparse
 import sys
 
 from synth.cli.common import (
+    command_time_limit,
     finite_float,
     nonneg_int,
     print_json,
@@ -33,9 +35,13 @@ def register(sub) -> None:
     p.add_argument("--seed", type=nonneg_int("--seed"), default=0)
     p.add_argument("--starts", type=nonneg_int("--starts"), default=None, help="random starts per class")
     p.add_argument("--time-limit", type=time_limit_arg(), default=None,
-                   help="seconds per case (default 600; 0: none)")
+                   help="seconds for the whole sweep (total, not per case): no case starts after it and a "
+                        "running case is given only the time left; cases not finished are left for a rerun "
+                        "(default: none, each case is bounded by --case-time-limit; 0: none)")
+    p.add_argument("--case-time-limit", type=time_limit_arg("--case-time-limit"), default=None,
+                   help="seconds per case, solve's --time-limit (default 600; 0: none)")
     p.add_argument("--sweep-time-limit", type=time_limit_arg("--sweep-time-limit"), default=None,
-                   help="seconds for the whole sweep: cases not finished are left for a rerun (default: none)")
+                   help=argparse.SUPPRESS)        # the old name of the total limit (--time-limit)
     p.add_argument("--out", required=True, metavar="TABLE.csv", help="CSV table, one row per case (appended)")
     p.add_argument("--designs", default=None, metavar="DIR", help="write each verified design to DIR/*.toml")
     p.add_argument("--workers", type=nonneg_int("--workers"), default=None, metavar="N",
@@ -56,15 +62,17 @@ def run(args) -> int:
                      radius_max=tuple(parse_values(args.radius_max, "--radius-max", float)),
                      criterion=tuple(dict.fromkeys(crit)), radius_min=args.radius_min, tension_min=args.tension_min,
                      tension_max=args.tension_max, margin=args.margin, seed=args.seed, starts=args.starts,
-                     time_limit=time_limit_of(args.time_limit))
+                     time_limit=time_limit_of(args.case_time_limit))
     progress = args.progress or (sys.stderr.isatty() and not args.json)
-    total = None if not args.sweep_time_limit else args.sweep_time_limit
+    # the total limit counts from the start of the command (imports and checks included)
+    limits = [v for v in (args.time_limit, args.sweep_time_limit) if v]
+    total = command_time_limit(min(limits)) if limits else None
     r = run_sweep(spec, args.out, designs=args.designs, workers=args.workers, scheduler=args.scheduler,
                   time_limit=total, progress=progress)
     bad = [row for row in r.rows if row["status"] == "solved" and row["rechecked"] != "true"]
     if args.json:
         print_json({"out": r.out, "cases": r.total, "finished": len(r.rows), "ran": r.ran, "skipped": r.skipped,
-                    "complete": r.complete, "stopped_by": r.run.stopped_by, "where": r.run.where,
+                    "complete": r.complete, "stopped_by": r.run.stopped_by or ("time" if r.cut else None), "where": r.run.where, "cut": r.cut,
                     "rows": list(r.rows)})
     else:
         print(sweep_text(r))
@@ -96,7 +104,8 @@ def sweep_text(r) -> str:
                       _num(row["fault_tolerant_capacity"]), _num(row["seconds"], 3), note))
     w = [max(len(str(x[i])) for x in [head] + lines) for i in range(len(head) - 1)]
     out = ["  ".join(f"{x[i]!s:<{w[i]}}" for i in range(len(w))) + f"  {x[-1]}" for x in [head] + lines]
-    state = "complete" if r.complete else f"INCOMPLETE ({r.run.stopped_by or 'stopped'}: rerun to continue)"
-    out.append(f"{len(r.rows)}/{r.total} cases in {r.out} ({r.ran} run now, {r.skipped} from before, "
+    state = "complete" if r.complete else f"INCOMPLETE ({r.run.stopped_by or ('time' if r.cut else 'stopped')}: rerun to continue)"
+    cut = f", {r.cut} cut short by --time-limit" if r.cut else ""
+    out.append(f"{len(r.rows)}/{r.total} cases in {r.out} ({r.ran} run now, {r.skipped} from before{cut}, "
                f"{r.run.where}) — {state}")
     return "\n".join(out)

@@ -37,7 +37,7 @@ class SplitClassification:
 
     ``bits``: key bits fixed per task; ``tasks``: prefixes; ``resumed``: tasks taken from the
     checkpoint; ``run``: how the remaining tasks ran (:class:`synth.distributed.engine.RunSummary`);
-    ``empty``: tasks that own no class; ``startup``: seconds spent starting the local cluster
+    ``empty``: tasks that own no class; ``startup``: seconds spent starting the local cluster (or connecting to the scheduler)
     (``workers``).
     """
 
@@ -184,27 +184,30 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
         from synth.distributed.checkpoint import ClassificationCheckpoint
         ck = ClassificationCheckpoint(resume, n, m, faults, "exact", bits)
         bits = ck.bits if bits is None else bits
-    cluster = None
+    session = None
     startup = 0.0
-    if workers is not None:
-        # plan and load the shared tables and compiled searches here first: on Linux the worker
-        # processes are forked from this one (engine.start_local_cluster) and start warm
-        from synth.distributed.engine import start_local_cluster
+    if workers is not None or scheduler:
+        # connect first (a local cluster's worker processes are forked from this one, with its
+        # imports), and have every worker build the tables, encoding and compiled searches the
+        # tasks share while this process lists the prefixes: planning and warming up overlap
+        from synth.distributed.engine import open_session
         from synth.distributed.split import warm_up
+        ts = time.monotonic()
         try:
-            p = plan(n, m, faults, bits)
-            warm_up(n, m, faults)
-            ts = time.monotonic()
-            cluster = start_local_cluster(workers)
-            startup = time.monotonic() - ts
+            session = open_session(workers, scheduler, warm=(warm_up, (n, m, faults)))
         except BaseException:
-            if cluster is not None:
-                cluster.close()
             if ck is not None:
                 ck.close()
             raise
-    else:
+        startup = time.monotonic() - ts
+    try:
         p = plan(n, m, faults, bits)
+    except BaseException:
+        if session is not None:
+            session.close()
+        if ck is not None:
+            ck.close()
+        raise
     G = symmetry_group(n, m)
     N = G.N
     found: dict[str, tuple] = {}         # prefix → (reps text, sizes, complete, calls)
@@ -213,14 +216,14 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
         try:
             ck.open(p.bits)
         except BaseException:
-            if cluster is not None:
-                cluster.close()
+            if session is not None:
+                session.close()
             raise
         unknown = [pre for pre in ck.records if pre not in set(p.prefixes)]
         if unknown:
             ck.close()
-            if cluster is not None:
-                cluster.close()
+            if session is not None:
+                session.close()
             raise InputError(f"--resume {resume}: records for prefixes this split does not have "
                              f"(e.g. {unknown[0]}); the file belongs to another version")
         for pre, rec in ck.records.items():
@@ -264,7 +267,7 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
     try:
         prog(resumed, len(p.prefixes), f"{classes[0]} classes", force=True)
         run = run_tasks(tasks, on_result, workers=workers, scheduler=scheduler, deadline_epoch=deadline,
-                        progress=show if progress else None, cluster=cluster)
+                        progress=show if progress else None, session=session)
         prog(len([v for v in found.values() if v[2]]), len(p.prefixes), f"{classes[0]} classes", force=True)
     finally:
         prog.done()

@@ -125,7 +125,7 @@ class Progress:
 def run_tasks(tasks: list[tuple[str, Callable, tuple]], on_result: Callable[[str, Any], None], *,
               workers: int | None = None, scheduler: str | None = None,
               deadline_epoch: float | None = None, progress: Callable | None = None,
-              cluster=None) -> RunSummary:
+              cluster=None, session: Session | None = None) -> RunSummary:
     """Run ``tasks`` (name, fn, args); ``on_result(name, fn(*args))`` in the driver as each finishes.
 
     ``on_result`` may return more tasks (a list of (name, fn, args)), e.g. the continuation of a
@@ -133,13 +133,14 @@ def run_tasks(tasks: list[tuple[str, Callable, tuple]], on_result: Callable[[str
 
     ``deadline_epoch`` (``time.time()`` seconds): start nothing after it (the tasks get it too).
     ``cluster``: a LocalCluster of ``workers`` processes started already (:func:`start_local_cluster`,
-    e.g. while the caller was planning); it is closed at the end. Exceptions raised by a task
-    propagate (after the cluster is closed).
+    e.g. while the caller was planning), or ``session`` a connection opened already
+    (:func:`open_session`); either is closed at the end. Exceptions raised by a task propagate
+    (after the cluster is closed).
     """
     check_where(workers, scheduler)
-    if workers is None and not scheduler:
+    if session is None and workers is None and not scheduler:
         return _run_here(tasks, on_result, deadline_epoch, progress)
-    return _run_dask(tasks, on_result, workers, scheduler, deadline_epoch, progress, cluster)
+    return _run_dask(tasks, on_result, workers, scheduler, deadline_epoch, progress, cluster, session)
 
 
 def _run_here(tasks, on_result, deadline_epoch, progress) -> RunSummary:
@@ -206,11 +207,41 @@ def _local_cluster(workers: int, log_level: int):
             signal.signal(signal.SIGINT, old)
 
 
-def _run_dask(tasks, on_result, workers, scheduler, deadline_epoch, progress, cluster=None) -> RunSummary:
+@dataclass
+class Session:
+    """A Dask client (and the LocalCluster it owns, if any), opened before the tasks are known.
+
+    ``warm``: futures of the warm-up calls submitted to every worker at connection (kept here so
+    that the scheduler does not forget them before they run). :func:`run_tasks` closes it.
+    """
+
+    client: Any
+    cluster: Any
+    where: str
+    warm: list
+
+    def close(self) -> None:
+        try:
+            self.client.close()
+        finally:
+            if self.cluster is not None:
+                self.cluster.close()
+
+
+def open_session(workers: int | None, scheduler: str | None, warm: tuple | None = None,
+                 cluster=None) -> Session:
+    """Connect to a running scheduler, or start a LocalCluster of ``workers`` processes.
+
+    ``warm`` = (fn, args): ``fn(*args)`` is submitted at once to every worker connected (pinned to
+    it, before any task), so that the workers build what every task shares (tables, encoding,
+    compiled kernels) while the caller is still planning the tasks; a task on a worker that joins
+    later builds it on first use. Ctrl-C here closes what was started and propagates.
+    """
     import logging
 
-    from distributed import Client, as_completed
-
+    from distributed import Client
+    check_where(workers, scheduler)
+    client = None
     try:
         if scheduler:
             try:
@@ -223,10 +254,32 @@ def _run_dask(tasks, on_result, workers, scheduler, deadline_epoch, progress, cl
             cluster = cluster or _local_cluster(workers, logging.CRITICAL)
             client = Client(cluster, timeout=CONNECT_TIMEOUT)
             where = f"local cluster of {workers} worker process{'es' if workers != 1 else ''}"
-    except KeyboardInterrupt:
+        futures = []
+        if warm is not None:
+            fn, args = warm
+            token = uuid.uuid4().hex[:8]
+            for i, addr in enumerate(client.scheduler_info().get("workers", {})):
+                futures.append(client.submit(fn, *args, key=f"synth-warm-{token}-{i}", workers=[addr],
+                                             allow_other_workers=False, priority=1 << 30, pure=False))
+        return Session(client, cluster, where, futures)
+    except BaseException:
+        if client is not None:
+            client.close()
         if cluster is not None:
             cluster.close()
-        return RunSummary(0, len(tasks), "interrupt", "dask", 0)
+        raise
+
+
+def _run_dask(tasks, on_result, workers, scheduler, deadline_epoch, progress, cluster=None,
+              session: Session | None = None) -> RunSummary:
+    from distributed import as_completed
+
+    if session is None:
+        try:
+            session = open_session(workers, scheduler, cluster=cluster)
+        except KeyboardInterrupt:
+            return RunSummary(0, len(tasks), "interrupt", "dask", 0)
+    client, where = session.client, session.where
     n_workers = len(client.scheduler_info().get("workers", {}))
     token = uuid.uuid4().hex[:8]
     done, stopped = 0, None
@@ -275,7 +328,5 @@ def _run_dask(tasks, on_result, workers, scheduler, deadline_epoch, progress, cl
             client.cancel([fut for _, fut in futures.values() if not fut.done()])
         except Exception:  # noqa: BLE001, S110 - best effort while shutting down
             pass
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        session.close()
     return RunSummary(done, len(tasks), stopped, where, n_workers)

@@ -38,6 +38,17 @@ CAPACITY_RTOL = 1e-9
 #: Cases a sweep may have (each is a full solve run).
 MAX_CASES = 10_000
 
+#: How far solve may run past its time limit (docs/limits.md: within 1.1 × limit + 1 s): a case
+#: started with R seconds of the sweep's budget left is given (R − 1) / 1.1 seconds.
+SOLVE_OVERRUN = (1.1, 1.0)
+
+#: A case is not started with less of the sweep's budget left than this (seconds of solve time).
+MIN_CASE_SECONDS = 1.0
+
+#: A case the sweep's budget shortened, ending before this fraction of the time it was given, was
+#: not cut by it (:func:`kept_when_shortened`).
+NOT_BINDING = 0.25
+
 #: Table columns: the case's inputs first (they identify it), then the outcome.
 INPUTS = ("dof", "tendons", "faults", "criterion", "radius_min", "radius_max", "tension_min", "tension_max",
           "margin", "seed", "starts", "time_limit")
@@ -136,27 +147,73 @@ def design_name(case: dict) -> str:
             f"{case['criterion']}.toml")
 
 
-def solve_case(case: dict) -> dict:
-    """Run ``solve`` for one case (a pure task): the row's outcome cells and the design file text, if any."""
+def case_budget(case: dict, deadline_epoch: float | None) -> tuple[float | None, bool]:
+    """(solve time limit, shortened): the case's own limit, cut to what the sweep's deadline leaves.
+
+    With R seconds left, solve gets at most (R − 1) / 1.1 (:data:`SOLVE_OVERRUN`) so that it ends
+    by the deadline; ``shortened`` says the sweep's budget, not the case's limit, set it.
+    """
+    own = case["time_limit"]
+    if deadline_epoch is None:
+        return own, False
+    a, b = SOLVE_OVERRUN
+    left = max(0.0, (deadline_epoch - time.time() - b) / a)
+    if own is not None and own <= left:
+        return own, False
+    return left, True
+
+
+def time_not_binding(res: dict) -> bool:
+    """The case ended within :data:`NOT_BINDING` of the (shortened) limit it was given."""
+    return res["row"]["seconds"] < NOT_BINDING * res["shortened"]
+
+
+def kept_when_shortened(res: dict) -> bool:
+    """Whether a case's row goes into the table although the sweep's budget shortened its limit.
+
+    Kept: cases not shortened; solved ones (a verified design, with a note when the time may have
+    mattered); impossible ones (decided before any search); and any case that ended before
+    :data:`NOT_BINDING` of the time it was given (solve sizes its stages from the limit, the
+    first, the screening, stops at a quarter of it: a case ending before that was not cut).
+    Dropped, to be rerun with its own limit: ``no_pattern``/``not_realised``/``error`` rows that
+    may owe their outcome to the shortened limit.
+    """
+    if res.get("shortened") is None:
+        return True
+    return res["row"]["status"] in ("solved", "impossible") or time_not_binding(res)
+
+
+def solve_case(case: dict, deadline_epoch: float | None = None) -> dict:
+    """Run ``solve`` for one case (a pure task): the row's outcome cells and the design file text, if any.
+
+    ``deadline_epoch`` (``time.time()`` seconds): the sweep's deadline; solve is given at most the
+    time left (:func:`case_budget`); ``shortened`` in the result then holds the limit it ran with
+    (None when the case's own limit applied), and with less than :data:`MIN_CASE_SECONDS` left the
+    case is not run (``row`` None).
+    """
     from synth.errors import InputError as _InputError
     from synth.errors import SynthError
     from synth.pipeline.solve import solve
     from synth.problem.design import Limits, design_to_toml
     from synth.problem.spec import ProblemSpec
     t0 = time.monotonic()
+    limit, shortened = case_budget(case, deadline_epoch)
+    if shortened and limit < MIN_CASE_SECONDS:
+        return {"row": None, "design": None, "matrix": None, "shortened": limit}
+    short = round(limit, 3) if shortened else None
     row = {k: case[k] for k in INPUTS}
     try:
         spec = ProblemSpec(case["dof"], case["tendons"], faults=case["faults"],
                            limits=Limits(tension_min=case["tension_min"], tension_max=case["tension_max"],
                                          radius_min=case["radius_min"], radius_max=case["radius_max"]),
-                           margin=case["margin"], seed=case["seed"], time_limit=case["time_limit"])
+                           margin=case["margin"], seed=case["seed"], time_limit=limit)
         _guard(spec.n, spec.m, spec.faults, case["criterion"])
         r = solve(spec, criterion=case["criterion"], starts=case["starts"])
     except SynthError as e:       # impossible sizes are rows with their reason, not errors
         from synth.cli.common import flag_message
         row.update(status="impossible" if isinstance(e, _InputError) else "error", verified=False,
                    reason=flag_message(e), seconds=round(time.monotonic() - t0, 3))
-        return {"row": row, "design": None, "matrix": None}
+        return {"row": row, "design": None, "matrix": None, "shortened": short}
     row.update(status=str(r.status), verified=bool(r.verified), fault_tolerance=r.fault_tolerance,
                capacity_radius=r.capacity_radius, fault_tolerant_capacity=r.fault_tolerant_capacity,
                minor_margin=r.minor_margin, seconds=round(time.monotonic() - t0, 3),
@@ -167,7 +224,7 @@ def solve_case(case: dict) -> dict:
         text = design_to_toml(r.design(), comment=f"written by synth sweep: {design_name(case)[:-5]}")
         from synth.signs import exact as X
         matrix = [[X.fmt(q) for q in row_] for row_ in r.matrix]
-    return {"row": row, "design": text, "matrix": matrix}
+    return {"row": row, "design": text, "matrix": matrix, "shortened": short}
 
 
 def _guard(n: int, m: int, f: int, criterion: str) -> None:
@@ -246,6 +303,7 @@ class SweepResult:
     out: str
     designs: str | None = None
     notes: tuple = field(default_factory=tuple)
+    cut: int = 0               # cases the time limit cut short, left for a rerun
 
     @property
     def complete(self) -> bool:
@@ -256,14 +314,19 @@ def run_sweep(spec: SweepSpec, out: str, *, designs: str | None = None, workers:
               scheduler: str | None = None, time_limit: float | None = None, progress: bool = False) -> SweepResult:
     """Run (or resume) a sweep into the CSV table ``out``; returns its rows in case order.
 
-    ``time_limit``: seconds for the whole sweep (cases not started by then are left for a rerun);
-    each case has its own ``spec.time_limit``.
+    ``time_limit``: seconds for the whole sweep, counted from this call (cluster start included).
+    No case starts after it; a case running then was given only the time left
+    (:func:`case_budget`), so the sweep ends within the limit plus the re-checks of the last rows.
+    A case whose own limit (``spec.time_limit``) the budget shortened is written to the table only
+    if it was solved (with a note in ``reason``) or is impossible; otherwise it is left for a rerun
+    (``cut`` counts them), like the cases not started.
     """
+    t_start = time.time()
     from synth.distributed.checkpoint import AppendFile
     from synth.distributed.engine import Progress, check_where, run_tasks
     check_where(workers, scheduler)
     if time_limit is not None and not time_limit > 0:
-        raise InputError(f"--sweep-time-limit: expected a positive number of seconds, got {time_limit!r}")
+        raise InputError(f"--time-limit: expected a positive number of seconds, got {time_limit!r}")
     cases = spec.cases()
     ddir = None
     if designs:
@@ -281,9 +344,19 @@ def run_sweep(spec: SweepSpec, out: str, *, designs: str | None = None, workers:
         prog = Progress(progress, "sweep")
         by_key = {case_key(c): c for c in cases}
 
+        cut = [0]
+        ran = [0]
+
         def on_result(name, res):
             case = by_key[name]
+            if res["row"] is None or not kept_when_shortened(res):
+                cut[0] += 1               # cut short by the sweep's budget: left for a rerun
+                return
             row = dict(res["row"])
+            if res.get("shortened") is not None and row["status"] == "solved" and not time_not_binding(res):
+                note = (f"ran with {res['shortened']:g} s of its {_cell(case['time_limit']) or 'unlimited'} s "
+                        f"case limit (the sweep's --time-limit)")
+                row["reason"] = f"{row['reason']}; {note}" if row.get("reason") else note
             path = ""
             if res.get("design") and ddir is not None:
                 from synth.problem.design import atomic_write_text
@@ -295,9 +368,10 @@ def run_sweep(spec: SweepSpec, out: str, *, designs: str | None = None, workers:
             line = row_line(row)
             table.append(line)
             have[name] = dict(zip(COLUMNS, next(csv.reader([line]))))
+            ran[0] += 1
 
-        tasks = [(case_key(c), solve_case, (c,)) for c in todo]
-        deadline = None if time_limit is None else time.time() + time_limit
+        deadline = None if time_limit is None else t_start + time_limit
+        tasks = [(case_key(c), solve_case, (c, deadline)) for c in todo]
         prog(0, len(todo), f"{skipped} done before", force=True)
         try:
             run = run_tasks(tasks, on_result, workers=workers, scheduler=scheduler, deadline_epoch=deadline,
@@ -307,4 +381,4 @@ def run_sweep(spec: SweepSpec, out: str, *, designs: str | None = None, workers:
     finally:
         table.close()
     rows = tuple(have[case_key(c)] for c in cases if case_key(c) in have)
-    return SweepResult(rows, run.finished, skipped, len(cases), run, str(out), designs)
+    return SweepResult(rows, ran[0], skipped, len(cases), run, str(out), designs, cut=cut[0])
