@@ -68,6 +68,11 @@ def register(sub) -> None:
                         "the tasks it already holds")
     p.add_argument("--split-bits", type=nonneg_int("--split-bits"), default=None, metavar="K",
                    help="key bits fixed per prefix task (default: automatic)")
+    p.add_argument("--count-only", action="store_true",
+                   help="exact criterion: count the labelled patterns without listing the classes — the sum over "
+                        "the classes of (dof, tendons-1, faults-1) of orbit size x fault-tolerant extensions; "
+                        "reaches sizes with too many classes to list, e.g. 4 x 9 (with --workers/--scheduler "
+                        "on Dask; docs/distributed.md)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run, soft_interrupt=True)    # Ctrl-C: the partial result, exit 130
 
@@ -95,9 +100,51 @@ def _named(r) -> dict[str, str]:
     return out
 
 
+def _count_only(args, spec, progress) -> int:
+    """``--count-only``: the labelled count by extension (synth.distributed.extension_count)."""
+    n, m, f = spec.n, spec.m, spec.faults
+    if args.criterion != "exact":
+        raise InputError("--count-only: counts exact-criterion patterns; add --criterion exact")
+    clash = [flag for flag, on in (("--realise", args.realise), ("--certificates", args.certificates is not None),
+                                   ("--limit", args.limit is not None), ("--drop", bool(args.drop)),
+                                   ("--resume", bool(args.resume)), ("--split-bits", args.split_bits is not None),
+                                   ("--compare-paper", args.compare_paper), ("--method", args.method != "auto"),
+                                   ("--print-criterion", args.print_criterion)) if on]
+    if clash:
+        raise InputError(f"--count-only: lists no classes, so it takes no {clash[0]}; drop one of the two")
+    from synth.distributed.extension_count import count_by_extension
+    r = count_by_extension(n, m, f, workers=args.workers, scheduler=args.scheduler, time_limit=spec.time_limit,
+                           progress=progress)
+    from synth.cli.main import INTERRUPTED
+    stopped = "interrupt" if INTERRUPTED and not r.complete else r.stopped_by
+    if args.json:
+        j = r.to_json()
+        j["stopped_by"] = stopped
+        print_json(j)
+        return 0
+    verdict = "complete" if r.complete else f"INCOMPLETE (stopped by {stopped}: the parents done only)"
+    print(f"{r.count} patterns — {verdict}")
+    rows = [("criterion", "exact (uniform chirotopes, hyperplane counts)"),
+            ("size", f"{n} joints, {m} tendons, {f} fault(s)"),
+            ("method", f"extension count: every pattern is one of the {r.parent_classes:,} classes of "
+                       f"({n}, {m - 1}, {f - 1}) ({r.parent_count:,} patterns, {r.parent_seconds:.1f} s) "
+                       f"plus the signs of the minors with tendon {m}"),
+            ("parents done", f"{r.parents_done:,} of {r.parent_classes:,} classes, {r.tasks[0]} of {r.tasks[1]} "
+                             f"tasks, {r.where}, {r.elapsed:.1f} s"),
+            ("classes", f"at least {r.classes_lower_bound:,} (patterns / 2·{m}!, every class has at most "
+                        f"2·{m}! patterns); not listed" if r.complete else "not counted (incomplete)")]
+    w = max(len(k) for k, _ in rows)
+    for k, v in rows:
+        print(f"  {k:<{w}}  {v}")
+    return 0
+
+
 def run(args) -> int:
     spec = ProblemSpec(args.dof, args.tendons, faults=args.faults, time_limit=command_time_limit(args.time_limit))
     n, m, f = spec.n, spec.m, spec.faults
+    progress = args.progress or (sys.stderr.isatty() and not args.json)
+    if args.count_only:     # sized by its parents (m − 1 tendons): guarded in count_by_extension
+        return _count_only(args, spec, progress)
     guard_patterns(n, m, f, args.criterion)
     progress = args.progress or (sys.stderr.isatty() and not args.json)
     if args.print_criterion:

@@ -105,6 +105,11 @@ def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None =
     if faults < 1:
         raise InputError(f"--count-only: counts by extension of the (faults − 1)-tolerant patterns, so "
                          f"needs --faults >= 1, got {faults}; list the patterns instead", params=("faults",))
+    from synth.signs.symmetry import MAX_TABULATED_TENDONS
+    if m - 1 > MAX_TABULATED_TENDONS:
+        raise InputError(f"--count-only: classifies the parents on m − 1 tendons by the orbit method, tabulated "
+                         f"for at most {MAX_TABULATED_TENDONS}, so --tendons at most "
+                         f"{MAX_TABULATED_TENDONS + 1}, got {m}", params=("m",))
     if not (isinstance(chunk, int) and chunk >= 1):
         raise InputError(f"chunk: expected a whole number >= 1, got {chunk!r}")
     deadline = None if time_limit is None else time.time() + time_limit
