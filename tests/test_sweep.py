@@ -153,3 +153,59 @@ def test_best_capacities_picks_the_best_verified_row():
             dict(base, dof="3", faults="2", tendons="7", status="no_pattern")]
     assert best_capacities(rows) == {(3, 1): [(6, 0.3), (7, None)], (3, 2): [(7, None)]}
     assert set(INPUTS) < set(COLUMNS)
+
+
+def test_case_budget_is_what_the_sweep_deadline_leaves():
+    import time
+
+    from synth.distributed.sweep import MIN_CASE_SECONDS, SOLVE_OVERRUN, case_budget
+    case = SweepSpec(dof=(2,), tendons=(5,), time_limit=120).cases()[0]
+    assert case_budget(case, None) == (120, False)
+    assert case_budget(case, time.time() + 10_000) == (120, False)      # the case's own limit applies
+    a, b = SOLVE_OVERRUN
+    limit, short = case_budget(case, time.time() + 23.0)
+    assert short and (23.0 - 60.0 - b) / a < limit <= (23.0 - b) / a   # (left − 1 s) / 1.1, never more
+    unlimited = {**case, "time_limit": None}
+    assert case_budget(unlimited, None) == (None, False) and case_budget(unlimited, time.time() + 50)[1]
+    # less than MIN_CASE_SECONDS of solve time left: the case is not run at all
+    assert solve_case(case, time.time() + b + a * MIN_CASE_SECONDS / 2)["row"] is None
+
+
+def test_shortened_cases_kept_only_when_the_time_did_not_decide_them():
+    from synth.distributed.sweep import NOT_BINDING, kept_when_shortened
+
+    def res(status, seconds, shortened):
+        return {"row": {"status": status, "seconds": seconds}, "shortened": shortened}
+    assert kept_when_shortened(res("not_realised", 100.0, None))          # its own limit: always kept
+    assert kept_when_shortened(res("solved", 9.9, 10.0))                  # a verified design
+    assert kept_when_shortened(res("impossible", 0.0, 10.0))
+    assert kept_when_shortened(res("no_pattern", NOT_BINDING * 10.0 * 0.9, 10.0))   # ended long before
+    for status in ("no_pattern", "not_realised", "error"):                # may owe it to the budget
+        assert not kept_when_shortened(res(status, NOT_BINDING * 10.0 * 1.1, 10.0))
+
+
+def test_sweep_time_limit_bounds_the_sweep_and_a_rerun_completes_it(tmp_path):
+    spec = SweepSpec(dof=(2,), tendons=(4, 5, 6), faults=(1,), time_limit=120)
+    full = tmp_path / "full.csv"
+    run_sweep(spec, str(full))
+    part = tmp_path / "part.csv"
+    # a budget below the least a case is started with: cases are started (the deadline has not
+    # passed) but run nothing and write nothing, and the run says it was cut short
+    r = run_sweep(spec, str(part), time_limit=0.5)
+    assert not r.complete and r.rows == () and r.ran == 0 and r.cut >= 1
+    assert rows_of(part) == []
+    again = run_sweep(spec, str(part))
+    assert again.complete and again.ran == 3
+    assert stable(rows_of(part)) == stable(rows_of(full))
+
+
+def test_cli_sweep_time_limit_is_total_and_case_limit_per_case(tmp_path):
+    p = run_cli("sweep", "--help")
+    assert "whole sweep (total, not per case)" in " ".join(p.stdout.split()) and "--case-time-limit" in p.stdout
+    out = tmp_path / "s.csv"
+    p = run_cli("sweep", "--dof", "2", "--tendons", "5", "--case-time-limit", "30", "--time-limit", "300",
+                "--out", str(out), "--json")
+    assert p.returncode == 0, p.stderr
+    assert [r["time_limit"] for r in rows_of(out)] == ["30.0"]            # the case's own limit is recorded
+    p = run_cli("sweep", "--dof", "2", "--tendons", "5", "--case-time-limit", "-1", "--out", str(out))
+    assert p.returncode == 2 and "--case-time-limit" in p.stderr and p.stderr.count("\n") == 1
