@@ -107,14 +107,14 @@ def _count_only(args, spec, progress) -> int:
         raise InputError("--count-only: counts exact-criterion patterns; add --criterion exact")
     clash = [flag for flag, on in (("--realise", args.realise), ("--certificates", args.certificates is not None),
                                    ("--limit", args.limit is not None), ("--drop", bool(args.drop)),
-                                   ("--resume", bool(args.resume)), ("--split-bits", args.split_bits is not None),
+                                   ("--split-bits", args.split_bits is not None),
                                    ("--compare-paper", args.compare_paper), ("--method", args.method != "auto"),
                                    ("--print-criterion", args.print_criterion)) if on]
     if clash:
         raise InputError(f"--count-only: lists no classes, so it takes no {clash[0]}; drop one of the two")
     from synth.distributed.extension_count import count_by_extension
     r = count_by_extension(n, m, f, workers=args.workers, scheduler=args.scheduler, time_limit=spec.time_limit,
-                           progress=progress)
+                           progress=progress, resume=args.resume)
     from synth.cli.main import INTERRUPTED
     stopped = "interrupt" if INTERRUPTED and not r.complete else r.stopped_by
     if args.json:

@@ -86,8 +86,12 @@ def count_chunk(n: int, m: int, faults: int, X: np.ndarray, orbits: np.ndarray,
 
 def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None = None,
                        scheduler: str | None = None, time_limit: float | None = None,
-                       progress: bool = False, chunk: int = CHUNK) -> ExtensionCount:
+                       progress: bool = False, chunk: int = CHUNK, resume: str | None = None) -> ExtensionCount:
     """Labelled count of the exact (n, m, faults) patterns (module docstring), ``faults`` ≥ 1.
+
+    ``resume``: checkpoint file (JSON lines): each finished chunk of parents is appended to it,
+    and a rerun skips the chunks it holds; the parents' classification is checkpointed to
+    ``FILE.parents`` (:func:`synth.distributed.classify.classify`'s ``resume``).
 
     Examples
     --------
@@ -113,25 +117,44 @@ def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None =
     if not (isinstance(chunk, int) and chunk >= 1):
         raise InputError(f"chunk: expected a whole number >= 1, got {chunk!r}")
     deadline = None if time_limit is None else time.time() + time_limit
-    parents = classify(n, m - 1, faults - 1, workers=workers, scheduler=scheduler, time_limit=time_limit,
-                       progress=progress, keep=0)
+    ck = _Checkpoint(resume, n, m, faults, chunk) if resume else None
+    try:
+        parents = classify(n, m - 1, faults - 1, workers=workers, scheduler=scheduler, time_limit=time_limit,
+                           progress=progress, keep=0, resume=None if resume is None else f"{resume}.parents")
+    except BaseException:
+        if ck is not None:
+            ck.close()
+        raise
     pr = parents.result
     t_par = time.monotonic() - t0
     labels = [tuple(S) for S in minor_index(n, m - 1).sets.tolist()]
     X = np.array([[r[S] for S in labels] for r in pr.representatives], dtype=np.int8).reshape(-1, len(labels))
     O = np.array(pr.orbit_sizes, dtype=np.int64)
     if not pr.complete:
+        if ck is not None:
+            ck.close()
         return ExtensionCount(n, m, faults, 0, len(X), int(pr.count), 0, False, pr.stopped_by or "time",
                               time.monotonic() - t0, t_par)
-    starts = list(range(0, len(X), chunk))
-    tasks = [(f"parents {s}-{min(s + chunk, len(X)) - 1}", count_chunk, (n, m, faults, X[s:s + chunk],
-              O[s:s + chunk], deadline)) for s in starts]
     totals = {"count": 0, "done": 0}
+    held = {}
+    if ck is not None:
+        try:
+            held = ck.open(X, O)
+        except BaseException:
+            ck.close()
+            raise
+        totals["count"] = sum(c for c, _ in held.values())
+        totals["done"] = sum(d for _, d in held.values())
+    starts = [s for s in range(0, len(X), chunk) if s not in held]
+    tasks = [(str(s), count_chunk, (n, m, faults, X[s:s + chunk], O[s:s + chunk], deadline)) for s in starts]
     prog = Progress(progress, f"exact ({n},{m},{faults}) extension count")
 
     def on_result(name, r):
         totals["count"] += r[0]
         totals["done"] += r[1]
+        s = int(name)
+        if ck is not None and r[1] == len(X[s:s + chunk]):      # only whole chunks are kept
+            ck.add(s, r[0], r[1])
         return []
 
     def show(done, total):
@@ -142,7 +165,56 @@ def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None =
                         progress=show if progress else None)
     finally:
         prog.done()
+        if ck is not None:
+            ck.close()
     complete = totals["done"] == len(X)
     return ExtensionCount(n, m, faults, totals["count"], len(X), int(pr.count), totals["done"], complete,
                           None if complete else (run.stopped_by or "time"), time.monotonic() - t0, t_par,
-                          run.where, (run.finished, run.total))
+                          run.where, (run.finished + len(held), run.total + len(held)))
+
+
+class _Checkpoint:
+    """``--resume FILE`` of the extension count: a header naming the problem and the parents (their
+    SHA-256), then one line per finished chunk {"first", "count", "done"}."""
+
+    KIND = "synth-extension-count-checkpoint"
+
+    def __init__(self, path: str, n: int, m: int, faults: int, chunk: int):
+        from synth.distributed.checkpoint import AppendFile
+        self.path, self.key = path, {"kind": self.KIND, "version": 1, "dof": n, "tendons": m, "faults": faults,
+                                     "chunk": chunk}
+        self.file = None
+        self._open = lambda header: AppendFile(path, header, "--resume")
+
+    def open(self, X: np.ndarray, O: np.ndarray) -> dict:
+        import hashlib
+        import json
+        h = hashlib.sha256(X.tobytes() + O.tobytes()).hexdigest()
+        header = dict(self.key, parents=len(X), parents_sha256=h)
+        self.file = self._open(json.dumps(header))
+        try:
+            first = json.loads(self.file.lines[0])
+        except ValueError:
+            first = None
+        if first != header:
+            raise InputError(f"--resume {self.path}: not the checkpoint of this count (its header differs: "
+                             f"another size, chunk or version); give a new file")
+        held = {}
+        for i, line in enumerate(self.file.lines[1:], 2):
+            try:
+                rec = json.loads(line)
+                s, c, d = int(rec["first"]), int(rec["count"]), int(rec["done"])
+            except (ValueError, KeyError, TypeError):
+                raise InputError(f"--resume {self.path}: line {i} is not a chunk record; give a new file") from None
+            if s % self.key["chunk"] or not 0 <= s < len(X) or d != len(X[s:s + self.key["chunk"]]) or c < 0:
+                raise InputError(f"--resume {self.path}: line {i} names a chunk this count does not have")
+            held[s] = (c, d)
+        return held
+
+    def add(self, first: int, count: int, done: int) -> None:
+        import json
+        self.file.append(json.dumps({"first": first, "count": count, "done": done}))
+
+    def close(self) -> None:
+        if self.file is not None:
+            self.file.close()
