@@ -28,7 +28,7 @@ from synth.signs.chirotope import fault_tolerance_from_signs
 from synth.signs.minors import compute_minors
 from synth.verify.checks import verify_fault_tolerance
 
-QUICK = GlobalSearchSettings(structured_keep=1, random_starts=0, pool=64, groups=0)
+QUICK = GlobalSearchSettings(structured_keep=1, random_starts=0, pool=64, groups=0, frames=0)
 
 
 # ------------------------------------------------------------------ independent exact capacity
@@ -197,7 +197,7 @@ def test_a_step_cut_by_the_deadline_is_discarded(monkeypatch):
         r = real(replace(spec, time_limit=None), X0, rs)
         time.sleep(max(0.0, spec.time_limit - (time.monotonic() - t)) + 0.05)      # returns after the deadline
         return r
-    quick = GlobalSearchSettings(structured_keep=1, random_starts=0, pool=16, groups=0)
+    quick = GlobalSearchSettings(structured_keep=1, random_starts=0, pool=16, groups=0, frames=0)
     full = global_search(4, 9, faults=1, settings=quick)     # the polish improves on the screened start
     assert full.steps[1].improved
     monkeypatch.setattr(GS, "_polish", slow)
@@ -451,3 +451,68 @@ def test_starts_is_honoured_in_direct_mode(monkeypatch):
     assert seen["random_starts"] == 2 and r.method == "direct" and r.verified
     solve(4, 8, faults=1)
     assert seen["random_starts"] is None
+
+
+# ------------------------------------------------------------------ balanced tight frames
+@settings(max_examples=25, deadline=None)
+@given(n=st.integers(2, 6), extra=st.integers(1, 7), seed=st.integers(0, 10 ** 6), masked=st.booleans())
+def test_frame_pool_is_on_the_box_saturated_and_respects_a_mask(n, extra, seed, masked):
+    m = n + extra
+    rng = np.random.default_rng(seed)
+    mask = None
+    if masked:
+        mask = rng.choice(np.array(list("*0+-")), size=(n, m), p=[0.7, 0.1, 0.1, 0.1])
+    X = ST.frame_pool(n, m, 8, rng, mask)
+    assert X.shape == (8, n, m) and np.isfinite(X).all()
+    assert (np.abs(X) <= 1.0).all()
+    if mask is None:
+        # the last round scales so that the 1 − saturate quantile of |b| reaches 1, then clips
+        share = (np.abs(X) >= 1.0).reshape(8, -1).mean(axis=1)
+        assert (share >= 0.6 - 1.0 / (n * m) - 1e-12).all()
+    else:
+        assert (X[:, mask == "0"] == 0).all()
+        assert (X[:, mask == "+"] >= 0).all() and (X[:, mask == "-"] <= 0).all()
+
+
+def test_frames_are_nearly_tight_zero_sum_frames_and_approach_hadamard_at_4_8_1():
+    """At (4, 8) the family holds the Hadamard optimum's kind: rows orthogonal, summing to zero,
+    ±1 entries; the best of a few frames reaches capacity 1 to 1e−3 (recomputed by capacity_profile)."""
+    X = ST.frame_pool(4, 8, 64, np.random.default_rng(0))
+    G = X @ X.transpose(0, 2, 1)
+    d = np.diagonal(G, axis1=1, axis2=2)
+    off = np.abs(G - d[:, :, None] * np.eye(4)).max(axis=(1, 2)) / d.mean(axis=1)
+    assert np.median(off) < 0.05 and np.median(np.abs(X.sum(axis=2)).max(axis=1)) < 0.1
+    caps = ST.batched_capacity(X, 1, 0.0, 1.0)
+    B = X[int(np.argmax(caps))]
+    assert capacity_profile(B, 0.0, 1.0, 1).fault_tolerant_capacity >= 1.0 - 1e-3
+
+
+def test_refines_start_from_the_best_unrefined_brief_result(monkeypatch):
+    """In quick mode each 'best unrefined' refine starts from the completed brief polish of highest
+    capacity that no earlier refine used (ties: the earlier step), and never from a refine."""
+    s = GlobalSearchSettings(structured_keep=1, random_starts=0, pool=16, groups=0, frames=16, frame_keep=4,
+                             frame_refines=2, quick_above=0, quick_iters=5, quick_polish_iters=10)
+    g = global_search(4, 8, faults=1, seed=3, settings=s)
+    kinds = [x.kind for x in g.steps]
+    assert kinds[:7] == ["screen", "frame", "frame", "frame", "refine", "frame", "refine"]
+    used = set()
+    for x in g.steps:
+        if x.kind == "refine" and x.source.startswith("best unrefined ("):
+            src = int(x.source.split("step ")[1].rstrip(")"))
+            assert g.steps[src].kind not in ("refine", "screen") and src < x.index
+            cands = [y for y in g.steps[:x.index] if y.kind not in ("refine", "screen") and y.index not in used
+                     and y.fault_tolerant_capacity is not None and y.fault_tolerant_capacity > 0]
+            top = max(y.fault_tolerant_capacity for y in cands)
+            assert g.steps[src].fault_tolerant_capacity == top
+            assert src == min(y.index for y in cands if y.fault_tolerant_capacity == top)
+            used.add(src)
+    assert len(used) >= 1
+
+
+def test_no_frames_when_switched_off():
+    """Guard: frames=0 schedules no frame step (and frame_keep=0 as well)."""
+    for s in (replace(QUICK, frames=0), replace(QUICK, frames=16, frame_keep=0)):
+        g = global_search(3, 7, faults=1, settings=s)
+        assert all(x.kind != "frame" for x in g.steps)
+    g = global_search(3, 7, faults=1, settings=replace(QUICK, frames=16))
+    assert any(x.kind == "frame" for x in g.steps)

@@ -102,6 +102,16 @@ class GlobalSearchSettings:
     #: SLSQP rounds at the end of the refine (the realiser's default is 3).
     refine_final_rounds: int = 0
 
+    #: Balanced tight frames on the box (:func:`synth.realise.structured.frame_pool`): at most
+    #: ``frames`` screened (fewer past ``frame_elements`` float elements: (6, 13) 128, (7, 16) 10),
+    #: the best ``frame_keep`` distinct ones polished, and at large sizes (``quick_above``) the best
+    #: ``frame_refines`` brief results refined in full. At (6, 13, 1) they are the starts that reach
+    #: past 1.93 (what CMA-ES restarts reach in 300 s); at smaller sizes they come last.
+    frames: int = 128
+    frame_elements: int = 2_700_000
+    frame_keep: int = 6
+    frame_refines: int = 3
+
     #: Float elements (matrices × hyperplanes × tendons) screened at most: the pool shrinks at
     #: large sizes so that the screening takes seconds ((7, 16): 8008 hyperplanes × 16 tendons).
     screen_elements: int = 3_000_000
@@ -120,6 +130,13 @@ class GlobalSearchSettings:
         if work <= 3_000:
             return 2
         return 1
+
+    def frames_for(self, n: int, m: int) -> int:
+        """Balanced tight frames screened for an n × m problem (0: none)."""
+        if self.frames <= 0 or self.frame_keep <= 0:
+            return 0
+        per = comb(m, n - 1) * m
+        return max(min(self.frames, 4), min(self.frames, self.frame_elements // max(1, 2 * per)))
 
     def pool_for(self, n: int, m: int) -> int:
         """Random vertices (and cyclic designs) screened for an n × m problem."""
@@ -270,10 +287,10 @@ def capacity_upper_bound(n: int, m: int, faults: int, limits: Limits = Limits(),
 
 
 # ------------------------------------------------------------------ the search
-def _streams(seed: int, count: int = 5) -> list[np.random.Generator]:
+def _streams(seed: int, count: int = 6) -> list[np.random.Generator]:
     """Independent random streams, one per start strategy (vertex pool, cyclic pool, groups,
-    alternating starts, uniform starts): adding or resizing one strategy leaves the others'
-    draws unchanged."""
+    alternating starts, uniform starts, tight frames): adding or resizing one strategy leaves the
+    others' draws unchanged (child k of a SeedSequence does not depend on how many are spawned)."""
     return [np.random.default_rng(s) for s in np.random.SeedSequence([int(seed), 0x9E12]).spawn(count)]
 
 
@@ -398,7 +415,7 @@ def _schedule(n, m, faults, limits, mask, seed, settings: GlobalSearchSettings, 
     """Screened structured candidates and the list of polish starts, deterministic for a seed
     (past ``screen_deadline`` the screening stops between two chunks of candidates: only at
     sizes where one chunk costs seconds, (8, 20) and up, is the schedule then cut by the clock)."""
-    r_vertex, r_cyclic, r_group, r_alt, r_uni = _streams(seed)
+    r_vertex, r_cyclic, r_group, r_alt, r_uni, r_frame = _streams(seed)
     parts, sources = [], []
 
     def clip(X):
@@ -423,6 +440,12 @@ def _schedule(n, m, faults, limits, mask, seed, settings: GlobalSearchSettings, 
     tr = limits.tension_min / limits.tension_max
     stats: dict = {}
     top = ST.screen(X, sources, faults, tr, 1.0, settings.structured_keep, deadline=screen_deadline, stats=stats)
+    nf = settings.frames_for(n, m)
+    ftop = []
+    if nf:
+        F = clip(ST.frame_pool(n, m, nf, r_frame, mask))
+        ftop = ST.screen(F, ["frame"] * len(F), faults, tr, 1.0, settings.frame_keep, deadline=screen_deadline)
+    frames = [("frame", "balanced tight frame", c.matrix, c.score) for c in ftop]
     grp = [replace(c, matrix=clip(c.matrix[None])[0]) for c in _group_candidates(n, m, faults, tr, mask, r_group,
                                                                                  settings)]
     k = settings.random_starts_for(n, m) if random_starts is None else random_starts
@@ -445,7 +468,7 @@ def _schedule(n, m, faults, limits, mask, seed, settings: GlobalSearchSettings, 
     starts = groups[:1] + structured[:1] + randoms[:1] + groups[1:2] + randoms[1:2] + structured[1:] \
         + groups[2:] + randoms[2:]
     per_candidate = stats.get("seconds", 0.0) / max(1, stats.get("screened", 0))
-    return top, starts, len(X), per_candidate
+    return top, starts, frames, len(X) + nf, per_candidate
 
 
 def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings: GlobalSearchSettings = DEFAULT_SETTINGS,
@@ -482,7 +505,7 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
     scale = R * float(limits.tension_max)
     bound = capacity_upper_bound(n, m, faults, limits, R, mask)
     steps: list[StepRecord] = []
-    best = None                 # (capacity, Realisation)
+    best = None                 # (capacity, Realisation, index of the step that gave it)
 
     def consider(M, kind, source, start_cap, t1, iters=0, msg=""):
         nonlocal best
@@ -507,13 +530,13 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
                                      fault_tolerant_capacity=ftc, torque_box_scale=None, objective="capacity",
                                      faults=faults, limits=limits, seed=spec.seed, starts_tried=len(steps) + 1,
                                      iterations=iters, seconds=time.monotonic() - t0,
-                                     message=msg or f"global search, {kind} start"))
+                                     message=msg or f"global search, {kind} start"), len(steps))
         steps.append(StepRecord(len(steps), kind, source, start_cap, level, ftc, time.monotonic() - t1, True,
                                 improved))
         return ftc
 
     t1 = time.monotonic()
-    top, starts, screened, per_eval = _schedule(n, m, faults, limits, mask, spec.seed, settings, rmin, random_starts,
+    top, starts, frames, screened, per_eval = _schedule(n, m, faults, limits, mask, spec.seed, settings, rmin, random_starts,
                                       screen_deadline=t0 + settings.screen_share * budget)
     if top:
         c = top[0]
@@ -533,21 +556,30 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
         # the refine: the full sequential LP; its final SLSQP rounds are left out (at (6, 13, 1) they
         # took 40 of its 50 s and changed nothing: 1.7976 with and without)
         refine_rs = base.with_(polish=base.polish.with_(final_rounds=settings.refine_final_rounds))
-        # the best after the first brief polish is refined at once (on a loaded machine the schedule
-        # may not reach its end), and the best of all at the end
-        starts = (starts[:1] + [("refine", "best so far", None, None)] + starts[1:]
-                  + [("refine", "best so far", None, None)])
+        # the tight frames first (brief), the best unrefined brief result refined after the third
+        # and twice after the last of them (on a loaded machine the schedule may not reach its end),
+        # then the other kinds, and the best of all refined at the end
+        ranked = [("refine", "best unrefined", None, None)]
+        k = settings.frame_refines
+        head = frames[:3] + ranked[:min(1, k)] + frames[3:] + ranked * max(0, k - 1) if frames else []
+        if not frames:
+            starts = starts[:1] + [("refine", "best so far", None, None)] + starts[1:]
+        starts = head + starts + [("refine", "best so far", None, None)]
     else:
         step_rs = refine_rs = full_rs
+        starts = starts + frames
     planned = 1 + len(starts)
     refined = None                  # the realisation the last refine started from or produced
+    done_from: set[int] = set()     # steps whose result a refine started from (or that are refines)
+    results: dict[int, object] = {}  # step index → its exact-checked realisation (f-fault tolerant)
     for kind, source, X0, sc in starts:
         if time.monotonic() >= deadline or (settings.max_steps is not None and len(steps) >= settings.max_steps):
             break
         # a step that would likely be cut is not started (it would be discarded, and the realiser
         # can overrun its limit): the slowest polish so far, times refine_factor for the refine
         brief = [x.seconds for x in steps[1:] if x.completed and x.kind != "refine"]
-        full = [x.seconds for x in steps if x.completed and x.kind == "refine" and x.source == "best so far"]
+        full = [x.seconds for x in steps if x.completed and x.kind == "refine"
+                and (x.source == "best so far" or x.source.startswith("best unrefined"))]
         # before any polish has been timed: a polish costs at least first_polish_evals float
         # evaluations of the capacity (measured in the screening; at (8, 24) about 4 s each, so a
         # 20 s limit is not overrun by a first polish that cannot finish)
@@ -562,12 +594,25 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
         if kind == "refine":
             if best is None:
                 break
-            if best[1] is refined:          # nothing new since the last refine
-                steps.append(StepRecord(len(steps), kind, "unchanged since the last refine", None, None, None,
-                                        0.0, True))
-                continue
-            refined = best[1]
-            X0 = best[1].matrix_float() / R
+            if source == "best unrefined":
+                # the best exact result of a completed brief polish no refine has started from (ties:
+                # the earlier step) — deterministic, like every step
+                pool = [(-steps[i].fault_tolerant_capacity, i) for i in results if i not in done_from]
+                if not pool:
+                    steps.append(StepRecord(len(steps), kind, "nothing left to refine", None, None, None, 0.0, True))
+                    continue
+                src = min(pool)[1]
+                done_from.add(src)
+                source = f"best unrefined (step {src})"
+                X0 = results[src].matrix_float() / R
+            else:
+                if best[1] is refined or best[2] in done_from:      # nothing new since the last refine
+                    steps.append(StepRecord(len(steps), kind, "unchanged since the last refine", None, None, None,
+                                            0.0, True))
+                    continue
+                refined = best[1]
+                done_from.add(best[2])
+                X0 = best[1].matrix_float() / R
         try:
             r = _polish(replace(spec, time_limit=max(1e-3, deadline - time.monotonic())), np.asarray(X0) * R,
                         refine_rs if kind == "refine" else step_rs)
@@ -579,8 +624,12 @@ def global_search(problem: ProblemSpec | int, m: int | None = None, *, settings:
             break
         if r is not None and r.matrix is not None and r.status == Status.REALISED:
             v = consider(r.matrix, kind, source, sc_user, t1, r.iterations, r.message)
-            if kind == "refine" and steps[-1].improved:
-                refined = best[1]
+            if kind == "refine":
+                done_from.add(len(steps) - 1)
+                if steps[-1].improved:
+                    refined = best[1]
+            elif v is not None and v > 0:
+                results[len(steps) - 1] = r        # a start for a later refine (exact or float figure)
         else:
             steps.append(StepRecord(len(steps), kind, source, sc_user, None, None, time.monotonic() - t1, True))
             v = None

@@ -17,6 +17,9 @@ float matrices in units of r_max (entries in [−1, 1]):
 * :func:`cyclic_pool` — cyclic designs: row i is the ±1 sequence a shifted by i·step
   positions and multiplied by s_i = ±1, i.e. matrices invariant under the tendon
   renumbering j ↦ j + step combined with a permutation and sign changes of the joints;
+* :func:`frame_pool` — balanced tight frames pushed onto the box (orthogonal rows of equal
+  norm summing to zero, about 0.6 of the entries on the radius limit): the kind of matrix the
+  long searches end at past (6, 13);
 * :func:`chebyshev_starts` — the reoriented alternating (moment-curve) start of
   :func:`synth.realise.cyclic_start`, and its projection onto the faces of the box.
 
@@ -189,6 +192,36 @@ def cyclic_pool(n: int, m: int, count: int, rng: np.random.Generator,
         cols = (j[None, :] + i * steps[:, None]) % m
         X[:, i, :] = signs[:, i:i + 1] * np.take_along_axis(A, cols, axis=1)
     return _apply_mask(X, mask)
+
+
+def frame_pool(n: int, m: int, count: int, rng: np.random.Generator, mask: np.ndarray | None = None,
+               saturate: float = 0.6, iters: int = 30) -> np.ndarray:
+    """``count`` balanced tight frames pushed onto the faces of the box, (count, n, m).
+
+    The strongest designs found at (6, 13, 1) (CMA-ES restarts, then polished) have rows that sum
+    to about zero, are nearly orthogonal and of nearly equal norm (B·Bᵀ ≈ c·I: the columns form a
+    tight frame whose sum is zero), columns of similar norm, and about half their entries on the
+    radius limit; the Sylvester–Hadamard rows of (4, 8, 1) are the exact case (±1 entries, B·Bᵀ =
+    8·I, B·1 = 0). These starts are found by alternating projections from a random Gaussian
+    matrix: subtract each row's mean (ξ = 1 a null vector), scale the columns to equal norm,
+    replace B by the nearest matrix with orthonormal rows (U·Vᵀ of its SVD), scale so that a
+    ``saturate`` share of the entries reaches |b| ≥ 1 and clip to the box — ``iters`` times. A
+    routing mask's zeros and sides are imposed at every round."""
+    X = rng.normal(size=(count, n, m))
+    if mask is not None:
+        zero, pos, neg = (mask == "0"), (mask == "+"), (mask == "-")
+    for _ in range(max(1, iters)):
+        X = X - X.mean(axis=2, keepdims=True)
+        X = X / np.maximum(np.linalg.norm(X, axis=1, keepdims=True), 1e-300)
+        U, _, Vt = np.linalg.svd(X, full_matrices=False)
+        X = U @ Vt
+        q = np.quantile(np.abs(X).reshape(count, -1), 1.0 - saturate, axis=1)
+        X = np.clip(X / np.maximum(q, 1e-300)[:, None, None], -1.0, 1.0)
+        if mask is not None:
+            X[:, zero] = 0.0
+            X[:, pos] = np.abs(X[:, pos])
+            X[:, neg] = -np.abs(X[:, neg])
+    return X
 
 
 def chebyshev_starts(n: int, m: int, r_min: float = 0.0) -> np.ndarray:
