@@ -1,0 +1,164 @@
+"""The labelled count by single-element extension (synth.search.extend, synth.distributed.extension_count).
+
+Checked against independent computations: the extensions of a parent against a SAT solver's
+enumeration of the same constraints (pysat, blocking clauses), every listed extension against the
+chirotope and fault-tolerance checks of synth.signs.chirotope, and the summed count against the
+orbit classification's labelled count (a different decomposition of the same set).
+"""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from itertools import combinations
+
+import numpy as np
+import pytest
+
+from synth.distributed.classify import classify
+from synth.distributed.extension_count import count_by_extension
+from synth.errors import InputError
+from synth.search.extend import count_extensions, list_extensions
+from synth.signs.chirotope import fault_tolerance_from_signs, is_uniform_chirotope
+from synth.signs.combinatorics import minor_index
+
+
+def _sat_count(x, n, m, f):
+    """Extensions of x by SAT: the exact encoding on m tendons with the parent's signs fixed."""
+    from synth.search.backends import SatBackend
+    from synth.search.encoding import encode_exact
+    enc = encode_exact(n, m, f)
+    for S, s in zip(minor_index(n, m - 1).sets.tolist(), x.tolist()):
+        v = enc.var(tuple(S))
+        enc.clauses.append([v if s > 0 else -v])
+    new = [enc.var(tuple(A) + (m - 1,)) for A in combinations(range(m - 1), n - 1)]
+    be = SatBackend(enc)
+    k = 0
+    try:
+        while be.s.solve():
+            model = be.s.get_model()
+            k += 1
+            be.s.add_clause([-v if model[v - 1] > 0 else v for v in new])
+    finally:
+        be.close()
+    return k
+
+
+def _random_parent(rng, n, m1, f):
+    """The chirotope of a random n × m1 matrix tolerating f faults (f < 0: any)."""
+    mi = minor_index(n, m1)
+    while True:
+        B = rng.standard_normal((n, m1))
+        x = np.sign([np.linalg.det(B[:, S]) for S in mi.sets.tolist()]).astype(np.int8)
+        if f < 0 or fault_tolerance_from_signs(x, n, m1) >= f:
+            return x
+
+
+@pytest.mark.parametrize("n,m,f", [(2, 5, 1), (3, 7, 1), (3, 8, 2), (4, 8, 1), (4, 9, 1), (3, 7, 0)])
+def test_extension_count_equals_sat_enumeration(n, m, f):
+    rng = np.random.default_rng(n * 100 + m * 10 + f)
+    for _ in range(1 if m >= 9 else 3):        # (4, 9, 1): thousands of SAT models per parent
+        x = _random_parent(rng, n, m - 1, f - 1)
+        assert count_extensions(x, n, m, f) == _sat_count(x, n, m, f)
+
+
+def test_listed_extensions_are_distinct_fault_tolerant_chirotopes_over_the_parent():
+    rng = np.random.default_rng(7)
+    n, m, f = 4, 8, 1
+    mi, mp = minor_index(n, m), minor_index(n, m - 1)
+    old = [mi.position(S) for S in mp.sets.tolist()]
+    for _ in range(3):
+        x = _random_parent(rng, n, m - 1, f - 1)
+        Z = list_extensions(x, n, m, f)
+        assert len(Z) == count_extensions(x, n, m, f) > 0
+        assert len({z.tobytes() for z in Z}) == len(Z)
+        for z in Z:
+            assert (z[old] == x).all()
+            assert is_uniform_chirotope(z, n, m)
+            assert fault_tolerance_from_signs(z, n, m) >= f
+    with pytest.raises(InputError, match="limit"):
+        list_extensions(x, n, m, f, limit=1)
+
+
+def test_a_parent_that_tolerates_too_little_has_no_extension():
+    """A parent on m−1 tendons that is not (f−1)-tolerant cannot become f-tolerant (the guard of
+    the decomposition: deleting a tendon costs at most one fault)."""
+    rng = np.random.default_rng(3)
+    mi = minor_index(3, 6)
+    while True:
+        x = _random_parent(rng, 3, 6, -1)
+        if fault_tolerance_from_signs(x, 3, 6) < 0:
+            break
+    assert count_extensions(x, 3, 7, 1) == 0
+    assert len(mi.sets) == len(x)
+
+
+def test_bad_parents_are_refused():
+    with pytest.raises(InputError, match="signs"):
+        count_extensions(np.ones(5, dtype=np.int8), 3, 7, 1)
+    with pytest.raises(InputError, match="signs"):
+        count_extensions(np.zeros(20, dtype=np.int8), 3, 7, 1)
+    with pytest.raises(InputError, match="faults"):
+        count_extensions(np.ones(20, dtype=np.int8), 3, 7, -1)
+
+
+@pytest.mark.parametrize("n,m,f", [(3, 7, 1), (3, 8, 1), (4, 8, 1), (3, 8, 2), (4, 7, 1)])
+def test_count_by_extension_equals_the_orbit_classification(n, m, f):
+    r = count_by_extension(n, m, f)
+    c = classify(n, m, f, keep=0).result
+    assert r.complete and c.complete
+    assert r.count == c.count
+    assert r.parents_done == r.parent_classes
+    assert r.classes_lower_bound <= c.classes          # a proved bound: orbits hold at most 2·m! patterns
+    assert r.parent_count == classify(n, m - 1, f - 1, keep=0).result.count
+
+
+def test_count_by_extension_on_two_local_workers():
+    r = count_by_extension(3, 8, 1, workers=2, chunk=20)
+    assert r.complete and r.where != "in-process"
+    assert r.count == count_by_extension(3, 8, 1).count
+    assert r.tasks[0] == r.tasks[1] > 1
+
+
+def test_resumed_count_equals_uninterrupted(tmp_path):
+    ck = tmp_path / "count.jsonl"
+    full = count_by_extension(3, 8, 1, chunk=25, resume=str(ck))
+    lines = ck.read_text().splitlines()
+    assert len(lines) == 1 + full.tasks[1]
+    ck.write_text("\n".join(lines[:4]) + "\n" + lines[4][:10])       # three chunks kept, a torn line
+    again = count_by_extension(3, 8, 1, chunk=25, resume=str(ck))
+    assert again.count == full.count and again.complete
+    assert len(ck.read_text().splitlines()) == 1 + full.tasks[1]
+    with pytest.raises(InputError, match="header differs"):
+        count_by_extension(3, 8, 1, chunk=30, resume=str(ck))
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text(lines[0] + "\n" + json.dumps({"first": 3, "count": 1, "done": 25}) + "\n")
+    with pytest.raises(InputError, match="chunk"):
+        count_by_extension(3, 8, 1, chunk=25, resume=str(bad))
+
+
+def test_time_limit_gives_an_incomplete_count_never_a_total():
+    r = count_by_extension(3, 9, 2, chunk=1, time_limit=1e-3)
+    assert not r.complete and r.stopped_by in ("time", "interrupt")
+    assert r.parents_done < r.parent_classes or r.parent_classes == 0
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "synth.cli", "patterns", *args], capture_output=True, text=True,
+                          timeout=300)
+
+
+def test_cli_count_only_and_its_errors():
+    p = _cli("--dof", "3", "--tendons", "8", "--faults", "1", "--criterion", "exact", "--count-only", "--json")
+    assert p.returncode == 0, p.stderr
+    j = json.loads(p.stdout)
+    assert j["count"] == classify(3, 8, 1, keep=0).result.count and j["complete"] is True
+    assert j["method"] == "extension-count" and j["classes"] is None
+    for bad, word in ((["--faults", "0"], "--faults"), (["--realise"], "--realise"), (["--limit", "3"], "--limit"),
+                      (["--tendons", "12"], "--tendons")):
+        args = ["--dof", "3", "--tendons", "8", "--faults", "1", "--criterion", "exact", "--count-only", *bad]
+        p = _cli(*args)
+        assert p.returncode == 2 and "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1, p.stderr
+        assert word in p.stderr
+    p = _cli("--dof", "3", "--tendons", "8", "--count-only")
+    assert p.returncode == 2 and "--criterion exact" in p.stderr
