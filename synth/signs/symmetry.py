@@ -224,10 +224,14 @@ class SymmetryGroup:
         compared with the normalised key of g·(π·x) for every lex-leader element g; the smaller of
         ±g·y is its normalised form, so y ≤ g·y and y ≤ −g·y together read y ≤ norm(g·y).
         """
-        index, compose, weights = self._scan_tables
+        index, compose, _ = self._scan_tables
         x = np.asarray(x, dtype=np.int8)
-        neg = np.concatenate([x < 0, x > 0]).astype(np.uint64)
-        keys = (neg[index] * weights).sum(axis=1, dtype=np.uint64)
+        # keys as integers: the images' "negative" bits packed 8 to a byte, read big-endian
+        # (a third of the time of summing bit × weight)
+        packed = np.packbits(np.concatenate([x < 0, x > 0])[index], axis=1)
+        buf = np.zeros((len(packed), 8), dtype=np.uint8)
+        buf[:, 8 - packed.shape[1]:] = packed
+        keys = buf.view(">u8")[:, 0].astype(np.uint64) >> np.uint64(8 * packed.shape[1] - self.N)
         full = np.uint64((1 << self.N) - 1)
         top = np.uint64(1) << np.uint64(self.N - 1)
         flipped = (keys & top) != 0
