@@ -243,8 +243,11 @@ class SymmetryGroup:
         if not members:
             return canon, stab, canon[None, :]
         alive = np.arange(len(nk))
-        for c in compose:                      # a shrinking candidate set: most images fail early
+        for i, c in enumerate(compose):        # a shrinking candidate set: most images fail early
             alive = alive[nk[alive] <= nk[c[alive]]]
+            if len(alive) <= 64:               # the other elements at once (a step costs more than the check)
+                alive = alive[(nk[alive][None, :] <= nk[compose[i + 1:, alive]]).all(axis=0)]
+                break
         _, first = np.unique(nk[alive], return_index=True)
         rows = alive[np.sort(first)]
         Y = np.array([self._image_of(x, int(k), bool(flipped[k])) for k in rows], dtype=np.int8)
