@@ -402,3 +402,35 @@ def test_cli_default_from_8_tendons_is_the_split_with_the_same_classes(capsys):
     pairs = lambda j: sorted(zip(map(json.dumps, j["representatives"]), j["orbit_sizes"]))
     assert pairs(auto) == pairs(single)
     assert sum(auto["orbit_sizes"]) == auto["count"] == 229_506_480
+
+
+def test_session_warms_every_worker_before_any_task():
+    """open_session submits the warm-up to each worker (pinned to it), not to the driver."""
+    from synth.distributed.engine import open_session
+    s = open_session(2, None, warm=(os.getpid, ()))
+    try:
+        pids = [f.result(timeout=60) for f in s.warm]
+        assert len(s.warm) == 2 and len(set(pids)) == 2 and os.getpid() not in pids
+    finally:
+        s.close()
+    assert s.client.status == "closed"
+
+
+def test_interrupted_planning_closes_the_session(monkeypatch):
+    """Ctrl-C while the driver plans (the workers warming up): the cluster started for the run is closed."""
+    import synth.distributed.classify as C
+    import synth.distributed.engine as engine
+    opened = []
+    real = engine.open_session
+
+    def spy(*a, **k):
+        opened.append(real(*a, **k))
+        return opened[-1]
+
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(engine, "open_session", spy)
+    monkeypatch.setattr(C, "plan", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        classify(3, 7, 1, workers=1)
+    assert len(opened) == 1 and opened[0].client.status == "closed" and opened[0].cluster.status.name == "closed"
