@@ -108,6 +108,8 @@ class GlobalSearchSettings:
     #: ``frame_refines`` brief results refined in full. At (6, 13, 1) they are the starts that reach
     #: past 1.93 (what CMA-ES restarts reach in 300 s); at smaller sizes they come last.
     frames: int = 128
+    #: Random starts (each kind) at small sizes when t_min > 0 (:meth:`random_starts_for`).
+    random_starts_tmin: int = 10
     frame_elements: int = 2_700_000
     frame_keep: int = 6
     frame_refines: int = 3
@@ -122,13 +124,17 @@ class GlobalSearchSettings:
     #: far, or before the first, this many float capacity evaluations (timed in the screening).
     first_polish_evals: float = 3.0
 
-    def random_starts_for(self, n: int, m: int) -> int:
-        """Polished random starts (alternating and uniform, interleaved) for an n × m problem."""
+    def random_starts_for(self, n: int, m: int, tension_ratio: float = 0.0) -> int:
+        """Polished random starts (alternating and uniform, interleaved) for an n × m problem;
+        ``tension_ratio`` = t_min/t_max: with t_min > 0 the polishes end at many distinct local
+        optima (at (4, 8, 1), t_min = 0.1, r_max = 0.5: 24 random starts gave 0.3656 once, 0.3624
+        three times, 0.35 or less otherwise), so more starts are polished at small sizes — after
+        the steps a t_min = 0 schedule has, which stay its prefix."""
         if self.random_starts is not None:
             return self.random_starts
         work = comb(m, n - 1) * m          # facet rows x tendons: the cost of one evaluation
         if work <= 3_000:
-            return 2
+            return self.random_starts_tmin if tension_ratio > 0 else 2
         return 1
 
     def frames_for(self, n: int, m: int) -> int:
@@ -448,7 +454,7 @@ def _schedule(n, m, faults, limits, mask, seed, settings: GlobalSearchSettings, 
     frames = [("frame", "balanced tight frame", c.matrix, c.score) for c in ftop]
     grp = [replace(c, matrix=clip(c.matrix[None])[0]) for c in _group_candidates(n, m, faults, tr, mask, r_group,
                                                                                  settings)]
-    k = settings.random_starts_for(n, m) if random_starts is None else random_starts
+    k = settings.random_starts_for(n, m, tr) if random_starts is None else random_starts
     alt = ST.alternating_starts(n, m, k, r_alt)
     if mask is not None:
         alt = np.where(mask[None] == "0", 0.0, alt)
