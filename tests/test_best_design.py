@@ -516,3 +516,36 @@ def test_no_frames_when_switched_off():
         assert all(x.kind != "frame" for x in g.steps)
     g = global_search(3, 7, faults=1, settings=replace(QUICK, frames=16))
     assert any(x.kind == "frame" for x in g.steps)
+
+
+# ------------------------------------------------------------------ verification within a time limit
+class _Clock:
+    def __init__(self, left):
+        self.deadline = 0.0 if left is not None else None
+        self.left = left
+
+    def remaining(self):
+        return self.left
+
+
+def test_verification_under_a_limit_checks_the_asked_level_and_the_fatal_set():
+    from synth.analysis.analyse import analyse
+    from synth.pipeline.solve import _verify_within
+    from synth.problem.design import Design
+
+    B = [[int(x) for x in row] for row in ST.hadamard_starts(4, 8)[0]]
+    a = analyse(Design(matrix=tuple(tuple(Fraction(x) for x in r) for r in B), faults=1), faults=1)
+    level, fatal = a.fault_tolerance, list(a.fatal_failures[:1])
+    assert level == 1
+    full = verify_fault_tolerance(B, level, fatal)
+    # no limit, or time enough: the full independent check
+    assert _verify_within(_Clock(None), B, level, 0, fatal) == full
+    assert _verify_within(_Clock(1e9), B, level, 0, fatal) == full
+    # no time left: the asked level (0: the whole matrix) and the fatal set are still checked exactly
+    v = _verify_within(_Clock(0.0), B, level, 0, fatal)
+    assert v.ok and "size 0 (the level asked)" in v.checked[0] and "is fatal" in v.checked[1]
+    # guards: a set claimed fatal that is not, and a matrix that is not controllable at all
+    assert not _verify_within(_Clock(0.0), B, level, 0, [(0,)]).ok
+    C = [row[:] for row in B]
+    C[0] = [abs(x) for x in C[0]]                   # row 0 all ≥ 0: no positive null vector
+    assert not _verify_within(_Clock(0.0), C, level, 0, fatal).ok

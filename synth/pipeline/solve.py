@@ -23,6 +23,7 @@ realiser's settings).
 from __future__ import annotations
 
 import time
+from itertools import combinations
 from dataclasses import dataclass, field, replace
 from math import comb
 from typing import Callable
@@ -488,6 +489,50 @@ def winner_round(run: Run, board: Board) -> None:
 
 
 # ------------------------------------------------------------------ 3. verify
+def _verify_within(run: Run, B, level: int, faults: int, fatal):
+    """The independent fault-tolerance check of a design of exact ``level`` (from its exact minor
+    signs) when ``faults`` were asked, kept within the time limit.
+
+    Without a limit, or when it fits, :func:`synth.verify.verify_fault_tolerance` at ``level``: all
+    C(m, level) failure sets (one exact LP each: 1820 of them, about 10 s, for a 4-fault-tolerant
+    7 × 16 design). Under a limit with ``level`` > ``faults``, the C(m, faults) sets of the asked
+    level are checked first (which times one exact LP); if the C(m, level) sets would not fit in the
+    time left, the independent check stops there: it confirms every asked failure set and the
+    fatal set of size level + 1, and says that the level itself rests on the exact minor signs
+    (``synth check`` re-verifies it in full). Every statement made is checked exactly."""
+    from math import comb
+
+    from synth.verify.checks import Verification, _columns, controllable_exact
+
+    m = len(B[0])
+    if run.deadline is None or level <= faults or faults < 0:
+        return verify_fault_tolerance(B, level, fatal)
+    Bq = [[X.to_fraction(x) for x in r] for r in B]
+    t1 = time.monotonic()
+    sets = list(combinations(range(m), faults))
+    for F in sets:
+        keep = [j for j in range(m) if j not in F]
+        ok, _ = controllable_exact(_columns(Bq, keep))
+        if not ok:
+            return Verification(False, (), (f"after breaking {[i + 1 for i in F]} not controllable",))
+    per = (time.monotonic() - t1) / max(1, len(sets))
+    if run.remaining() is not None and comb(m, level) * per * 1.2 <= run.remaining():
+        return verify_fault_tolerance(B, level, fatal)
+    checked = [f"all {len(sets)} failure sets of size {faults} (the level asked) keep an exact positive null vector; "
+               f"the {comb(m, level)} sets of size {level} were not re-checked by LP to keep the time limit (the level "
+               f"{level} is decided by the exact minor signs; synth check re-verifies it)"]
+    problems = []
+    if fatal and level + 1 <= m - len(B):
+        F = tuple(fatal[0])
+        keep = [j for j in range(m) if j not in F]
+        ok, cert = controllable_exact(_columns(Bq, keep))
+        if ok:
+            problems.append(f"claimed fatal set {[i + 1 for i in F]} leaves the manipulator controllable")
+        else:
+            checked.append(f"breaking {[i + 1 for i in F]} is fatal (exact witness)")
+    return Verification(not problems, tuple(checked), tuple(problems))
+
+
 def verified_result(run: Run, plan: Plan, outcome: Outcome) -> SolveResult:
     """The winner, analysed exactly and re-checked by the independent verifier."""
     spec = run.spec
@@ -498,7 +543,7 @@ def verified_result(run: Run, plan: Plan, outcome: Outcome) -> SolveResult:
     a = analyse(Design(matrix=r.matrix, faults=faults, limits=limits), faults=faults)
     checks: list[str] = []
     problems: list[str] = []
-    v = verify_fault_tolerance(B, a.fault_tolerance, list(a.fatal_failures[:1]) or None)
+    v = _verify_within(run, B, a.fault_tolerance, faults, list(a.fatal_failures[:1]) or None)
     checks += v.checked
     problems += v.problems
     if p:
