@@ -434,3 +434,21 @@ def test_interrupted_planning_closes_the_session(monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         classify(3, 7, 1, workers=1)
     assert len(opened) == 1 and opened[0].client.status == "closed" and opened[0].cluster.status.name == "closed"
+
+
+def test_split_grows_with_the_workers_only_past_balanced():
+    import synth.distributed.split as sp
+    assert all(sp.target_tasks(w) == sp.TARGET_TASKS for w in (None, 1, 2, sp.BALANCED_WORKERS))
+    assert sp.target_tasks(sp.BALANCED_WORKERS + 1) == max(sp.TARGET_TASKS, sp.TARGET_PER_WORKER * (sp.BALANCED_WORKERS + 1))
+    bits = [sp.choose_bits(4, 8, sp.target_tasks(w)) for w in (2, 6, 8, 12, 100)]
+    assert bits == sorted(bits) and bits[0] < bits[-1] <= 35            # never past the 7-tendon bits
+
+
+def test_cluster_size_sets_the_split_and_the_classes_do_not_change(cluster, monkeypatch):
+    """With the per-worker target in force (BALANCED_WORKERS lowered), 2 workers get a finer split, same classes."""
+    import synth.distributed.split as sp
+    monkeypatch.setattr(sp, "BALANCED_WORKERS", 1)
+    monkeypatch.setattr(sp, "TARGET_PER_WORKER", 40)
+    s = classify(3, 8, 1, scheduler=cluster.scheduler_address)
+    assert s.bits == sp.choose_bits(3, 8, 80) != sp.choose_bits(3, 8, sp.TARGET_TASKS)
+    same(s.result, reference(3, 8, 1))

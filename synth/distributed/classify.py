@@ -21,6 +21,7 @@ from synth.distributed.split import (
     classify_prefix,
     parse_signs,
     plan,
+    target_tasks,
 )
 from synth.errors import InputError, SolverError
 
@@ -147,7 +148,8 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
     n, m, faults : joints, tendons (at most 9: the orbit method), failures to tolerate.
     workers : start a :class:`distributed.LocalCluster` of this many worker processes.
     scheduler : address of a running Dask scheduler (``tcp://host:8786``).
-    bits : key bits fixed per task (default: :func:`synth.distributed.split.choose_bits`).
+    bits : key bits fixed per task (default: :func:`synth.distributed.split.choose_bits`, asking for
+        more prefixes on more workers: :func:`synth.distributed.split.target_tasks`).
     backend : ``"sat"``/``"auto"`` or ``"z3"``.
     time_limit : seconds; unfinished tasks are cancelled, ``complete`` False.
     resume : checkpoint file (JSON lines): created if missing, else its finished tasks are skipped.
@@ -200,8 +202,10 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
                 ck.close()
             raise
         startup = time.monotonic() - ts
+    # more workers, more (smaller) tasks; a resumed run keeps the checkpoint's bits
+    target = target_tasks(None if session is None else len(session.client.scheduler_info().get("workers", {})))
     try:
-        p = plan(n, m, faults, bits)
+        p = plan(n, m, faults, bits, target)
     except BaseException:
         if session is not None:
             session.close()

@@ -73,6 +73,18 @@ from synth.signs.combinatorics import minor_index
 #: workers stay busy; fewer bits leave one prefix (the alternating sub-configuration) most of it.
 TARGET_TASKS = 60
 
+#: Workers up to which the default split is kept: its largest task holds about a fifth of the work
+#: (measured 21 % at (4, 8, 1), 17 % at (3, 9, 2)), so up to about 5 workers the tasks are balanced
+#: (list scheduling in run order finishes them in 1.00 × total / workers at 2 workers) and more
+#: tasks would only cost: each builds its own solver and meets foreign patterns again — at
+#: (4, 8, 1) the 35-bit split's 110 tasks take a fifth more task time than the 22-bit split's 23
+#: (largest task 8 % instead of 21 %; one run each on the loaded machine).
+BALANCED_WORKERS = 5
+
+#: Beyond :data:`BALANCED_WORKERS`, candidate prefixes asked for per worker (about a third of the
+#: candidates become tasks: some ten tasks per worker; at most all the 7-tendon key bits).
+TARGET_PER_WORKER = 32
+
 #: Largest number of tendons whose sub-configurations are classified to list the candidate prefixes
 #: (rank-n uniform chirotopes on j ≤ 7 elements: at most a few thousand classes, seconds).
 MAX_PREFIX_TENDONS = 7
@@ -146,6 +158,13 @@ def candidate_prefixes(n: int, m: int, k: int) -> tuple[str, ...]:
     G = symmetry_group(n, j)
     pre = {bits_text(c[G.key_order[:k]] < 0) for c in _chirotope_classes(n, j)}
     return tuple(sorted(pre))
+
+
+def target_tasks(workers: int | None) -> int:
+    """Candidate prefixes the automatic split asks for on ``workers`` workers (None: in-process)."""
+    if not workers or workers <= BALANCED_WORKERS:
+        return TARGET_TASKS
+    return max(TARGET_TASKS, TARGET_PER_WORKER * workers)
 
 
 def choose_bits(n: int, m: int, target: int = TARGET_TASKS) -> int:
@@ -418,15 +437,15 @@ class SplitPlan:
     candidates: int = 0
 
 
-def plan(n: int, m: int, faults: int, bits: int | None = None) -> SplitPlan:
-    """The prefix tasks for (n, m, faults): ``bits`` key bits (default :func:`choose_bits`).
+def plan(n: int, m: int, faults: int, bits: int | None = None, target: int = TARGET_TASKS) -> SplitPlan:
+    """The prefix tasks for (n, m, faults): ``bits`` key bits (default :func:`choose_bits` for ``target``).
 
     A candidate prefix is kept when the criterion with the lex-leader constraints has a pattern
     starting with it (one SAT call under assumptions each): the canonical form of a class owned by
     the prefix would be such a pattern, so a dropped prefix owns nothing.
     """
     from synth.search import add_symmetry_breaking, encode_exact, make_backend
-    k = choose_bits(n, m) if bits is None else bits
+    k = choose_bits(n, m, target) if bits is None else bits
     cands = candidate_prefixes(n, m, k)
     enc = encode_exact(n, m, faults)
     add_symmetry_breaking(enc, n, m)
