@@ -404,7 +404,7 @@ def test_fuzz_sweep(tmp_path_factory, dof, tendons, faults, rmax, criterion):
     d = tmp_path_factory.mktemp("sweep")
     out = d / "table.csv"
     r = synth("sweep", f"--dof={dof}", f"--tendons={tendons}", f"--faults={faults}", f"--radius-max={rmax}",
-              f"--criterion={criterion}", "--time-limit", "2", "--sweep-time-limit", "20", "--out", str(out),
+              f"--criterion={criterion}", "--case-time-limit", "2", "--time-limit", "20", "--out", str(out),
               "--designs", str(d / "designs"), "--json", category="sweep flags")
     assert_clean(r, ok_codes=(0, 1, 2))
     if r.returncode == 2:
