@@ -38,8 +38,8 @@ class SplitClassification:
 
     ``bits``: key bits fixed per task; ``tasks``: prefixes; ``resumed``: tasks taken from the
     checkpoint; ``run``: how the remaining tasks ran (:class:`synth.distributed.engine.RunSummary`);
-    ``empty``: tasks that own no class; ``startup``: seconds spent starting the local cluster (or connecting to the scheduler)
-    (``workers``).
+    ``empty``: tasks that own no class; ``startup``: seconds spent starting the local cluster
+    (``workers``) or connecting to the scheduler.
     """
 
     result: object
@@ -202,9 +202,9 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
                 ck.close()
             raise
         startup = time.monotonic() - ts
-    # more workers, more (smaller) tasks; a resumed run keeps the checkpoint's bits
-    target = target_tasks(None if session is None else len(session.client.scheduler_info().get("workers", {})))
     try:
+        # more workers, more (smaller) tasks (counted now); a resumed run keeps the checkpoint's bits
+        target = target_tasks(None if session is None else len(session.client.scheduler_info().get("workers", {})))
         p = plan(n, m, faults, bits, target)
     except BaseException:
         if session is not None:
