@@ -9,6 +9,10 @@ of (name, function, arguments) tasks, run
 - on an existing cluster, ``scheduler`` = its address (``tcp://host:8786``,
   started with ``dask scheduler`` and ``dask worker ADDRESS``).
 
+A caller that must plan its tasks first opens the connection before planning
+(:func:`open_session`) and sends every worker a warm-up call, so that the
+workers build what the tasks share while the caller plans.
+
 Results are handed to ``on_result`` as they finish (``as_completed``), so the
 caller can checkpoint each one at once. Tasks must be pure functions of their
 arguments: when a worker dies, the scheduler reruns its tasks elsewhere
