@@ -77,15 +77,28 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", default="3,9,2;4,8,1", help="n,m,f;... (default 3,9,2;4,8,1)")
     ap.add_argument("--time-limit", type=float, default=1200.0, help="seconds per row (default 1200)")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="runs per row, interleaved (row 1..4, row 1..4, …); the table shows the fastest run of "
+                         "each row (the least disturbed on a shared machine; every run's result is compared)")
     a = ap.parse_args(argv)
+    if a.repeat < 1:
+        raise SystemExit("--repeat: expected a whole number >= 1")
     head = ("case", "run", "tasks", "seconds", "of which cluster start", "CPU s", "speed-up", "vs best in-process",
             "overhead",
             "classes", "count", "result", "driver MB", "workers MB")
     rows, ok, notes = [], True, []
     for case in a.cases.split(";"):
         n, m, f = (int(v) for v in case.split(","))
-        res = {mode: run_one(n, m, f, mode, a.time_limit) for mode, _ in MODES}
+        runs = {mode: [] for mode, _ in MODES}
+        for _ in range(a.repeat):          # interleaved, so that a change of load hits every row alike
+            for mode, _ in MODES:
+                runs[mode].append(run_one(n, m, f, mode, a.time_limit))
+        res = {mode: min(rs, key=lambda r: r["seconds"]) for mode, rs in runs.items()}
         base = res["in-process"]
+        ok &= all(r["digest"] == base["digest"] and r["complete"] for rs in runs.values() for r in rs)
+        if a.repeat > 1:
+            notes.append(f"({n},{m},{f}) seconds of every run: " + "; ".join(
+                f"{name} " + ", ".join(f"{r['seconds']:.1f}" for r in runs[mode]) for mode, name in MODES))
         best = min(base["seconds"], res["split"]["seconds"])       # the fastest way to run it in one process
         for mode, name in MODES:
             r = res[mode]
@@ -109,7 +122,7 @@ def main(argv=None):
           "the split in-process (goal < 10 %). Each row in a fresh process, seconds include imports, planning and "
           f"the cluster start; {os.cpu_count()} CPUs, load average at the end "
           f"{os.getloadavg()[0]:.1f}.")
-    print("balance (from the split in-process row's task times, in run order):")
+    print("notes (balance: from the split in-process row's task times, in run order):")
     for line in notes:
         print("  " + line)
     return 0 if ok else 1
