@@ -25,6 +25,7 @@ column does much less.
 
     python benchmarks/bench_distributed.py                       # (3,9,2) and (4,8,1), a few minutes
     python benchmarks/bench_distributed.py --cases "3,8,1" --time-limit 300
+    python benchmarks/bench_distributed.py --repeat 3          # the fastest of 3 interleaved runs per row
 """
 from __future__ import annotations
 
@@ -87,6 +88,7 @@ def main(argv=None):
             "overhead",
             "classes", "count", "result", "driver MB", "workers MB")
     rows, ok, notes = [], True, []
+    load0 = os.getloadavg()[0]
     for case in a.cases.split(";"):
         n, m, f = (int(v) for v in case.split(","))
         runs = {mode: [] for mode, _ in MODES}
@@ -120,8 +122,8 @@ def main(argv=None):
     print("speed-up: in-process (single search) seconds / this row's; vs best in-process: the faster of the two "
           "in-process rows / this row's (goal >= 1.6 for 2 workers); overhead: 1 worker over "
           "the split in-process (goal < 10 %). Each row in a fresh process, seconds include imports, planning and "
-          f"the cluster start; {os.cpu_count()} CPUs, load average at the end "
-          f"{os.getloadavg()[0]:.1f}.")
+          f"the cluster start; {os.cpu_count()} CPUs, load average (1 min) {load0:.1f} at the start, "
+          f"{os.getloadavg()[0]:.1f} at the end.")
     print("notes (balance: from the split in-process row's task times, in run order):")
     for line in notes:
         print("  " + line)
