@@ -36,7 +36,7 @@ CASES = [
     ("solve 8x20 (30 s)", 30, ["solve", "--dof", "8", "--tendons", "20", "--json", "--quiet"]),
     ("solve 8x24", 20, ["solve", "--dof", "8", "--tendons", "24", "--json", "--quiet"]),
     ("bound --dof 9 --faults 3", 3, ["bound", "--dof", "9", "--faults", "3", "--json"]),
-    ("sweep 3x7:9 (limit per case)", 5, ["sweep", "--dof", "3", "--tendons", "7:9", "--out", "{tmp}/sweep.csv",
+    ("sweep 3x7:9 (whole sweep)", 5, ["sweep", "--dof", "3", "--tendons", "7:9", "--out", "{tmp}/sweep.csv",
                                          "--json"]),
     ("check --workspace hand", 5, ["check", "problems/hand_23joint.xml", "--workspace", "--samples", "100000",
                                    "--json"]),
