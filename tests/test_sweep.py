@@ -209,3 +209,17 @@ def test_cli_sweep_time_limit_is_total_and_case_limit_per_case(tmp_path):
     assert [r["time_limit"] for r in rows_of(out)] == ["30.0"]            # the case's own limit is recorded
     p = run_cli("sweep", "--dof", "2", "--tendons", "5", "--case-time-limit", "-1", "--out", str(out))
     assert p.returncode == 2 and "--case-time-limit" in p.stderr and p.stderr.count("\n") == 1
+
+
+def test_a_solved_case_the_budget_decided_says_so():
+    from synth.distributed.sweep import NOT_BINDING, reason_with_budget
+    case = SweepSpec(dof=(2,), tendons=(5,), time_limit=600).cases()[0]
+
+    def res(status, seconds, shortened, reason=""):
+        return {"row": {"status": status, "seconds": seconds, "reason": reason}, "shortened": shortened}
+    assert reason_with_budget(case, res("solved", 9.0, None)) == ""                  # its own limit
+    assert reason_with_budget(case, res("solved", NOT_BINDING * 0.5, 10.0)) == ""    # ended long before
+    said = reason_with_budget(case, res("solved", 9.0, 10.0))
+    assert "ran with 10 s of its 600 s case limit" in said
+    assert reason_with_budget(case, res("solved", 9.0, 10.0, "x")).startswith("x; ran with 10 s")
+    assert reason_with_budget(case, res("no_pattern", 9.0, 10.0, "why")) == "why"

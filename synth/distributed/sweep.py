@@ -168,6 +168,16 @@ def time_not_binding(res: dict) -> bool:
     return res["row"]["seconds"] < NOT_BINDING * res["shortened"]
 
 
+def reason_with_budget(case: dict, res: dict) -> str:
+    """The row's ``reason``, with a note when the sweep's budget shortened a solved case's limit and it may have mattered."""
+    reason = res["row"].get("reason") or ""
+    if res.get("shortened") is None or res["row"]["status"] != "solved" or time_not_binding(res):
+        return reason
+    note = (f"ran with {res['shortened']:g} s of its {_cell(case['time_limit']) or 'unlimited'} s "
+            f"case limit (the sweep's --time-limit)")
+    return f"{reason}; {note}" if reason else note
+
+
 def kept_when_shortened(res: dict) -> bool:
     """Whether a case's row goes into the table although the sweep's budget shortened its limit.
 
@@ -353,10 +363,7 @@ def run_sweep(spec: SweepSpec, out: str, *, designs: str | None = None, workers:
                 cut[0] += 1               # cut short by the sweep's budget: left for a rerun
                 return
             row = dict(res["row"])
-            if res.get("shortened") is not None and row["status"] == "solved" and not time_not_binding(res):
-                note = (f"ran with {res['shortened']:g} s of its {_cell(case['time_limit']) or 'unlimited'} s "
-                        f"case limit (the sweep's --time-limit)")
-                row["reason"] = f"{row['reason']}; {note}" if row.get("reason") else note
+            row["reason"] = reason_with_budget(case, res)
             path = ""
             if res.get("design") and ddir is not None:
                 from synth.problem.design import atomic_write_text
