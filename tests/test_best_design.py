@@ -549,3 +549,17 @@ def test_verification_under_a_limit_checks_the_asked_level_and_the_fatal_set():
     C = [row[:] for row in B]
     C[0] = [abs(x) for x in C[0]]                   # row 0 all ≥ 0: no positive null vector
     assert not _verify_within(_Clock(0.0), C, level, 0, fatal).ok
+
+
+def test_frames_that_are_not_fault_tolerant_are_not_polished():
+    """Guard: at (4, 9, 2) the tight frames are not 2-fault tolerant (screened capacity 0, which
+    the screening would keep as a candidate); none becomes a step. At one fault they are, and
+    every frame step starts from a positive screened capacity."""
+    s = replace(QUICK, frames=32, max_steps=12)
+    X = ST.frame_pool(4, 9, 32, GS._streams(0)[5])
+    assert ST.screen(X, ["frame"] * 32, 2, 0.0, 1.0, 6)[0].score == 0.0
+    g = global_search(4, 9, faults=2, settings=s)
+    assert not [x for x in g.steps if x.kind == "frame"]
+    g = global_search(4, 9, faults=1, settings=s)
+    fr = [x for x in g.steps if x.kind == "frame"]
+    assert fr and all(x.start_capacity is not None and x.start_capacity > 0 for x in fr)

@@ -451,7 +451,9 @@ def _schedule(n, m, faults, limits, mask, seed, settings: GlobalSearchSettings, 
     if nf:
         F = clip(ST.frame_pool(n, m, nf, r_frame, mask))
         ftop = ST.screen(F, ["frame"] * len(F), faults, tr, 1.0, settings.frame_keep, deadline=screen_deadline)
-    frames = [("frame", "balanced tight frame", c.matrix, c.score) for c in ftop]
+    # a frame whose screened capacity is not positive is not f-fault tolerant: its polish (14.7 s at
+    # (5, 11, 2) under load) seldom gives a design, so it is not a start
+    frames = [("frame", "balanced tight frame", c.matrix, c.score) for c in ftop if c.score > 0]
     grp = [replace(c, matrix=clip(c.matrix[None])[0]) for c in _group_candidates(n, m, faults, tr, mask, r_group,
                                                                                  settings)]
     k = settings.random_starts_for(n, m, tr) if random_starts is None else random_starts
