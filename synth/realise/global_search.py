@@ -14,14 +14,18 @@ exact analysis below):
    verified design exists after the first second. Box vertices of **Klein-group-invariant
    subspaces** (:func:`_group_candidates`: every type of action of Z2 × Z2 on joints by signed
    permutations and on tendons, up to conjugacy) are screened too, ranked with a tie-break;
+   balanced tight frames pushed onto the box (:func:`synth.realise.structured.frame_pool`) are
+   screened separately (those of positive capacity are starts);
 1. *polish* — in this order: the best group vertex, the best structured candidate, the first
    alternating start (the chirotope of points on the moment curve: maximally fault tolerant,
    the only kind that reaches f ≥ 2 reliably), a second vertex of the best group, a uniform
    random start (f = 1 only), the other structured candidates, the next group, and the
    remaining alternating / uniform starts; each polished by the realiser;
-2. at large sizes (``quick_above``) those polishes are brief, and a *refine* (the full realiser
-   from the best so far) runs after the first of them and again at the end (skipped when nothing
-   improved since the last one).
+2. at large sizes (``quick_above``) those polishes are brief and the schedule starts with the
+   tight frames: three brief polishes, a *refine* (the full realiser) of the best brief result,
+   three more, two refines of the best brief results no refine has used; then the kinds above and
+   a refine of the best of all at the end (skipped when it is a refine's result). At smaller
+   sizes the tight frames come after every other step.
 
 **Determinism and "more time never gives a worse design".** The sequence depends only on
 (n, m, f, limits, mask, seed). A step either completes — then its result is a deterministic
