@@ -124,11 +124,15 @@ def test_resumed_count_equals_uninterrupted(tmp_path):
     ck = tmp_path / "count.jsonl"
     full = count_by_extension(3, 8, 1, chunk=25, resume=str(ck))
     lines = ck.read_text().splitlines()
-    assert len(lines) == 1 + full.tasks[1]
-    ck.write_text("\n".join(lines[:4]) + "\n" + lines[4][:10])       # three chunks kept, a torn line
+    chunks = [ln for ln in lines[1:] if '"first"' in ln]
+    from synth.search.extend import symmetric_tables
+    searched = sum(1 for ct, s, *_ in full.fixed if symmetric_tables(3, 8, 1, tuple(permutation_of(ct)), s))
+    assert len(chunks) == -(-full.parent_classes // 25)
+    assert len(lines) - 1 - len(chunks) == searched      # a record per searched symmetry (not the refuted at once)
+    ck.write_text("\n".join(lines[:4]) + "\n" + lines[4][:10])       # three records kept, a torn line
     again = count_by_extension(3, 8, 1, chunk=25, resume=str(ck))
-    assert again.count == full.count and again.complete
-    assert len(ck.read_text().splitlines()) == 1 + full.tasks[1]
+    assert (again.count, again.classes) == (full.count, full.classes) and again.complete
+    assert sorted(ck.read_text().splitlines()) == sorted(lines)
     with pytest.raises(InputError, match="header differs"):
         count_by_extension(3, 8, 1, chunk=30, resume=str(ck))
     bad = tmp_path / "bad.jsonl"
@@ -153,7 +157,7 @@ def test_cli_count_only_and_its_errors():
     assert p.returncode == 0, p.stderr
     j = json.loads(p.stdout)
     assert j["count"] == classify(3, 8, 1, keep=0).result.count and j["complete"] is True
-    assert j["method"] == "extension-count" and j["classes"] is None
+    assert j["method"] == "extension-count" and j["classes"] == classify(3, 8, 1, keep=0).result.classes
     for bad, word in ((["--faults", "0"], "--faults"), (["--realise"], "--realise"), (["--limit", "3"], "--limit"),
                       (["--tendons", "12"], "--tendons")):
         args = ["--dof", "3", "--tendons", "8", "--faults", "1", "--criterion", "exact", "--count-only", *bad]
@@ -162,3 +166,78 @@ def test_cli_count_only_and_its_errors():
         assert word in p.stderr
     p = _cli("--dof", "3", "--tendons", "8", "--count-only")
     assert p.returncode == 2 and "--criterion exact" in p.stderr
+
+
+# --- classes by Burnside's lemma (synth.search.burnside) -------------------------------------------
+
+from synth.search.burnside import (  # noqa: E402
+    burnside_classes, class_size, cycle_types, fixed_count_sat, permutation_of)
+from synth.search.extend import count_symmetric  # noqa: E402
+
+
+def test_cycle_types_and_class_sizes_partition_the_symmetric_group():
+    from math import factorial
+    for m in range(1, 10):
+        assert sum(class_size(ct) for ct in cycle_types(m)) == factorial(m)
+        for ct in cycle_types(m):
+            pi = permutation_of(ct)
+            assert sorted(pi) == list(range(m))
+            seen, lengths = set(), []
+            for e in range(m):          # the cycle lengths of the permutation built
+                if e in seen:
+                    continue
+                k, x = 0, e
+                while x not in seen:
+                    seen.add(x)
+                    x = pi[x]
+                    k += 1
+                lengths.append(k)
+            assert sorted(lengths, reverse=True) == list(ct)
+
+
+@pytest.mark.parametrize("n,m,f", [(3, 7, 1), (3, 8, 2), (2, 6, 1)])
+def test_symmetric_count_equals_sat_enumeration(n, m, f):
+    for ct in cycle_types(m)[:-1]:          # not the identity: its count is checked against the classification
+        for s in (1, -1):
+            pi = permutation_of(ct)
+            assert count_symmetric(n, m, f, pi, s) == fixed_count_sat(n, m, f, pi, s)[0], (ct, s)
+
+
+def test_symmetric_count_of_the_identity_is_the_labelled_count():
+    c = classify(3, 7, 1, keep=0).result
+    assert count_symmetric(3, 7, 1, tuple(range(7)), 1) == c.count
+    assert count_symmetric(3, 7, 1, tuple(range(7)), -1) == 0
+
+
+@pytest.mark.parametrize("n,m,f", [(3, 6, 1), (2, 6, 1), (2, 7, 2)])
+def test_symmetric_count_equals_brute_force_over_every_listed_pattern(n, m, f):
+    """Every labelled pattern listed (the sizes are small), and for every (cycle type, sign) those it
+    fixes counted directly."""
+    from synth.signs.chirotope import _sort_sign
+    r = classify(n, m, f, keep=10 ** 6).result
+    assert len(r.patterns) == r.count
+    total = 0
+    for ct in cycle_types(m):
+        for s in (1, -1):
+            pi = permutation_of(ct)
+            img = {S: _sort_sign([pi[e] for e in S]) for S in r.variables}
+            brute = sum(1 for p in r.patterns if all(p[T] == s * eps * p[S] for S, (T, eps) in img.items()))
+            assert count_symmetric(n, m, f, pi, s) == brute, (ct, s)
+            total += class_size(ct) * brute
+    from math import factorial
+    assert total == 2 * factorial(m) * r.classes                     # Burnside's lemma, by hand
+
+
+@pytest.mark.parametrize("n,m,f", [(3, 7, 1), (4, 8, 1), (3, 8, 2)])
+def test_burnside_classes_equal_the_orbit_classification(n, m, f):
+    c = classify(n, m, f, keep=0).result
+    b = burnside_classes(n, m, f, c.count)
+    assert b.complete and b.classes == c.classes
+    assert count_by_extension(n, m, f).classes == c.classes
+
+
+def test_burnside_refuses_a_wrong_labelled_count():
+    from synth.errors import SolverError
+    c = classify(3, 8, 1, keep=0).result
+    with pytest.raises(SolverError, match="not divisible"):
+        burnside_classes(3, 8, 1, c.count + 1).classes

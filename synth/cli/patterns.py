@@ -123,16 +123,25 @@ def _count_only(args, spec, progress) -> int:
         print_json(j)
         return 0
     verdict = "complete" if r.complete else f"INCOMPLETE (stopped by {stopped}: the parents done only)"
-    print(f"{r.count} patterns — {verdict}")
+    cls = f", {r.classes:,} classes up to symmetry" if r.classes is not None else ""
+    print(f"{r.count} patterns{cls} — {verdict}")
+    sym = [f"{'·'.join(map(str, ct))}{'+' if sg > 0 else '−'}: {fix:,}" for ct, sg, _, fix in r.fixed if fix]
     rows = [("criterion", "exact (uniform chirotopes, hyperplane counts)"),
             ("size", f"{n} joints, {m} tendons, {f} fault(s)"),
             ("method", f"extension count: every pattern is one of the {r.parent_classes:,} classes of "
                        f"({n}, {m - 1}, {f - 1}) ({r.parent_count:,} patterns, {r.parent_seconds:.1f} s) "
                        f"plus the signs of the minors with tendon {m}"),
             ("parents done", f"{r.parents_done:,} of {r.parent_classes:,} classes, {r.tasks[0]} of {r.tasks[1]} "
-                             f"tasks, {r.where}, {r.elapsed:.1f} s"),
-            ("classes", f"at least {r.classes_lower_bound:,} (patterns / 2·{m}!, every class has at most "
-                        f"2·{m}! patterns); not listed" if r.complete else "not counted (incomplete)")]
+                             f"tasks, {r.where}, {r.elapsed:.1f} s")]
+    if r.classes is not None:
+        rows.append(("classes", f"{r.classes:,} by Burnside's lemma: (patterns + Σ over the {len(r.fixed)} "
+                                f"conjugacy classes of g ≠ 1 of size × fixed patterns) / 2·{m}!, an exact "
+                                "division; not listed"))
+        rows.append(("symmetric", "patterns fixed by a renumbering (cycle type, sign): "
+                                  + ("; ".join(sym) if sym else "none")))
+    else:
+        rows.append(("classes", f"at least {r.classes_lower_bound:,} (patterns / 2·{m}!); not counted "
+                                "(incomplete)" if r.complete else "not counted (incomplete)"))
     w = max(len(k) for k, _ in rows)
     for k, v in rows:
         print(f"  {k:<{w}}  {v}")

@@ -53,6 +53,8 @@ class ExtensionCount:
     parent_seconds: float
     where: str = "in-process"
     tasks: tuple = field(default=(0, 0))      # (finished, total)
+    fixed: tuple = ()                         # ((cycle type, sign, class size, Fix), ...) counted, g ≠ 1
+    fixed_complete: bool = False              # every g ≠ 1 counted (those proved 0 at once included)
 
     @property
     def classes_lower_bound(self) -> int:
@@ -60,11 +62,23 @@ class ExtensionCount:
         g = 2 * factorial(self.tendons)
         return -(-self.count // g)
 
+    @property
+    def classes(self) -> int | None:
+        """The number of classes by Burnside's lemma (synth.search.burnside), or None if not complete."""
+        if not (self.complete and self.fixed_complete):
+            return None
+        from synth.search.burnside import BurnsideCount
+        return BurnsideCount(self.dof, self.tendons, self.faults, self.count,
+                             tuple((ct, s, size, fix, True) for ct, s, size, fix in self.fixed), True).classes
+
     def to_json(self) -> dict:
         return {"criterion": "exact", "dof": self.dof, "tendons": self.tendons, "faults": self.faults,
                 "method": "extension-count", "count": self.count, "complete": self.complete,
-                "stopped_by": self.stopped_by, "classes": None,
+                "stopped_by": self.stopped_by, "classes": self.classes,
                 "classes_lower_bound": self.classes_lower_bound,
+                "fixed_points": [{"cycle_type": list(ct), "sign": s, "class_size": size, "fixed": fix}
+                                 for ct, s, size, fix in self.fixed if fix],
+                "fixed_points_complete": self.fixed_complete,
                 "parents": {"dof": self.dof, "tendons": self.tendons - 1, "faults": self.faults - 1,
                             "classes": self.parent_classes, "count": self.parent_count,
                             "done": self.parents_done, "seconds": round(self.parent_seconds, 2)},
@@ -84,20 +98,31 @@ def count_chunk(n: int, m: int, faults: int, X: np.ndarray, orbits: np.ndarray,
     return total, done
 
 
+def fixed_points(n: int, m: int, faults: int, cycle_type: tuple, sign: int) -> int:
+    """A Burnside task: the patterns fixed by (a permutation of this cycle type, sign)."""
+    from synth.search.burnside import permutation_of
+    from synth.search.extend import count_symmetric
+    return count_symmetric(n, m, faults, permutation_of(tuple(cycle_type)), sign)
+
+
 def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None = None,
                        scheduler: str | None = None, time_limit: float | None = None,
                        progress: bool = False, chunk: int = CHUNK, resume: str | None = None) -> ExtensionCount:
     """Labelled count of the exact (n, m, faults) patterns (module docstring), ``faults`` ≥ 1.
 
-    ``resume``: checkpoint file (JSON lines): each finished chunk of parents is appended to it,
-    and a rerun skips the chunks it holds; the parents' classification is checkpointed to
-    ``FILE.parents`` (:func:`synth.distributed.classify.classify`'s ``resume``).
+    The classes are then counted exactly by Burnside's lemma (:mod:`synth.search.burnside`): one
+    more task per conjugacy class of the symmetry group that can fix a pattern, run with the
+    chunks (a task runs to its end: seconds, or minutes for the involutions at 9 tendons).
+
+    ``resume``: checkpoint file (JSON lines): each finished chunk of parents and fixed-point count
+    is appended to it, and a rerun skips what it holds; the parents' classification is
+    checkpointed to ``FILE.parents`` (:func:`synth.distributed.classify.classify`'s ``resume``).
 
     Examples
     --------
     >>> r = count_by_extension(3, 7, 1)
-    >>> r.count, r.parent_classes, r.complete
-    (241920, 16, True)
+    >>> r.count, r.parent_classes, r.complete, r.classes
+    (241920, 16, True, 30)
     """
     from synth.distributed.classify import classify
     from synth.distributed.engine import Progress, check_where, run_tasks
@@ -135,21 +160,44 @@ def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None =
             ck.close()
         return ExtensionCount(n, m, faults, 0, len(X), int(pr.count), 0, False, pr.stopped_by or "time",
                               time.monotonic() - t0, t_par)
+    from synth.search.burnside import class_size, cycle_types, permutation_of
+    from synth.search.extend import symmetric_tables
     totals = {"count": 0, "done": 0}
-    held = {}
+    held, fixed = {}, {}
     if ck is not None:
         try:
-            held = ck.open(X, O)
+            held, fixed = ck.open(X, O)
         except BaseException:
             ck.close()
             raise
         totals["count"] = sum(c for c, _ in held.values())
         totals["done"] = sum(d for _, d in held.values())
+    # the symmetries g ≠ 1 to count: one per (cycle type, sign); those whose orbits on the minors
+    # close with the wrong sign fix nothing (decided here, at once)
+    todo_fixed = []
+    for ct in cycle_types(m):
+        for sg in (1, -1):
+            if (ct == (1,) * m and sg == 1) or (ct, sg) in fixed:
+                continue
+            if symmetric_tables(n, m, faults, tuple(permutation_of(ct)), sg) is None:
+                fixed[(ct, sg)] = 0
+            else:
+                todo_fixed.append((ct, sg))
+    n_fixed = 2 * len(cycle_types(m)) - 1
     starts = [s for s in range(0, len(X), chunk) if s not in held]
-    tasks = [(str(s), count_chunk, (n, m, faults, X[s:s + chunk], O[s:s + chunk], deadline)) for s in starts]
+    # the fixed-point tasks first: few, and the longest of them should not be the last to start
+    tasks = [(f"fixed {','.join(map(str, ct))} {sg}", fixed_points, (n, m, faults, ct, sg)) for ct, sg in todo_fixed]
+    tasks += [(str(s), count_chunk, (n, m, faults, X[s:s + chunk], O[s:s + chunk], deadline)) for s in starts]
     prog = Progress(progress, f"exact ({n},{m},{faults}) extension count")
 
     def on_result(name, r):
+        if name.startswith("fixed "):
+            _, ct, sg = name.split(" ")
+            key = (tuple(int(c) for c in ct.split(",")), int(sg))
+            fixed[key] = int(r)
+            if ck is not None:
+                ck.add_fixed(key, int(r))
+            return []
         totals["count"] += r[0]
         totals["done"] += r[1]
         s = int(name)
@@ -168,9 +216,12 @@ def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None =
         if ck is not None:
             ck.close()
     complete = totals["done"] == len(X)
+    done_before = len(held) + n_fixed - len(todo_fixed)
+    table = tuple((ct, sg, class_size(ct), fix) for (ct, sg), fix in sorted(fixed.items(), reverse=True))
     return ExtensionCount(n, m, faults, totals["count"], len(X), int(pr.count), totals["done"], complete,
-                          None if complete else (run.stopped_by or "time"), time.monotonic() - t0, t_par,
-                          run.where, (run.finished + len(held), run.total + len(held)))
+                          None if complete and len(fixed) == n_fixed else (run.stopped_by or "time"),
+                          time.monotonic() - t0, t_par, run.where,
+                          (run.finished + done_before, run.total + done_before), table, len(fixed) == n_fixed)
 
 
 class _Checkpoint:
@@ -199,21 +250,33 @@ class _Checkpoint:
         if first != header:
             raise InputError(f"--resume {self.path}: not the checkpoint of this count (its header differs: "
                              f"another size, chunk or version); give a new file")
-        held = {}
+        held, fixed = {}, {}
+        m = self.key["tendons"]
         for i, line in enumerate(self.file.lines[1:], 2):
             try:
                 rec = json.loads(line)
+                if "fixed" in rec:
+                    ct, sg, c = tuple(int(v) for v in rec["fixed"]), int(rec["sign"]), int(rec["count"])
+                    if sum(ct) != m or sg not in (1, -1) or c < 0 or list(ct) != sorted(ct, reverse=True):
+                        raise ValueError
+                    fixed[(ct, sg)] = c
+                    continue
                 s, c, d = int(rec["first"]), int(rec["count"]), int(rec["done"])
             except (ValueError, KeyError, TypeError):
-                raise InputError(f"--resume {self.path}: line {i} is not a chunk record; give a new file") from None
+                raise InputError(f"--resume {self.path}: line {i} is not a chunk or fixed-point record; "
+                                 f"give a new file") from None
             if s % self.key["chunk"] or not 0 <= s < len(X) or d != len(X[s:s + self.key["chunk"]]) or c < 0:
                 raise InputError(f"--resume {self.path}: line {i} names a chunk this count does not have")
             held[s] = (c, d)
-        return held
+        return held, fixed
 
     def add(self, first: int, count: int, done: int) -> None:
         import json
         self.file.append(json.dumps({"first": first, "count": count, "done": done}))
+
+    def add_fixed(self, key: tuple, count: int) -> None:
+        import json
+        self.file.append(json.dumps({"fixed": list(key[0]), "sign": key[1], "count": count}))
 
     def close(self) -> None:
         if self.file is not None:

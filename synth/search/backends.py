@@ -176,6 +176,10 @@ class SatBackend:
     def block(self, x: np.ndarray):
         self.s.add_clause([-(i + 1) if x[i] > 0 else (i + 1) for i in range(self.nv)])
 
+    def block_on(self, x: np.ndarray, variables: list[int]):
+        """Exclude the values x takes on ``variables`` (1-based ids that determine the rest)."""
+        self.s.add_clause([-v if x[v - 1] > 0 else v for v in variables])
+
     def close(self):
         with _ACTIVE_LOCK:
             _ACTIVE_SAT.discard(self.s)

@@ -37,45 +37,63 @@ from synth.signs.combinatorics import minor_index
 
 
 @dataclass(frozen=True)
-class ExtensionTables:
-    """The constraints of the extension search for rank n on m tendons (the last one new)."""
+class SearchTables:
+    """The constraints of a sign search over groups of minors, rank n on m tendons.
+
+    A decision sets a group: every minor of group k gets ``grp_sign`` times the decision's sign
+    (one minor per group for an extension; an orbit of a symmetry for :func:`symmetric_tables`).
+    Minors in no group are given (the parent's)."""
 
     n: int
     m: int
     faults: int
-    old_pos: np.ndarray      # (C(m−1, n),) position on m tendons of each parent minor (parent's order)
-    var_pos: np.ndarray      # (K,) positions of the new minors, in search order
-    gp_pos: np.ndarray       # (R, 3, 2) minor positions of the relations that involve a new minor
+    old_pos: np.ndarray      # positions of the given minors (for an extension: the parent's, in its order)
+    grp_start: np.ndarray    # (K+1,) group k is grp_pos[grp_start[k]:grp_start[k+1]], in search order
+    grp_pos: np.ndarray
+    grp_sign: np.ndarray
+    gp_pos: np.ndarray       # (R, 3, 2) minor positions of the relations that involve a group
     gp_coef: np.ndarray      # (R, 3)
-    gp_start: np.ndarray     # (K+1,) relations whose last variable is k: gp_list[gp_start[k]:gp_start[k+1]]
+    gp_start: np.ndarray     # (K+1,) relations whose last group is k: gp_list[gp_start[k]:gp_start[k+1]]
     gp_list: np.ndarray
     card_pos: np.ndarray     # (H, L) minor positions of the tendons off each hyperplane
     card_fac: np.ndarray     # (H, L) side factors
-    card_start: np.ndarray   # (K+1,) hyperplanes touched by variable k (CSR, as for gp)
+    card_start: np.ndarray   # (K+1,) hyperplanes touched by group k (CSR, as for gp)
     card_list: np.ndarray
 
 
-@lru_cache(maxsize=16)
-def extension_tables(n: int, m: int, faults: int) -> ExtensionTables:
-    mi, mp = minor_index(n, m), minor_index(n, m - 1)
-    old_pos = np.array([mi.position(S) for S in mp.sets.tolist()], dtype=np.int64)
-    new = m - 1
-    var_pos = np.array([mi.position(tuple(A) + (new,)) for A in combinations(range(m - 1), n - 1)],
-                       dtype=np.int64)
-    order = np.full(mi.size, -1, dtype=np.int64)            # minor position -> variable index
-    order[var_pos] = np.arange(len(var_pos))
+def _csr(lists, K):
+    start = np.zeros(K + 1, dtype=np.int64)
+    for vs in lists:
+        for v in vs:
+            start[v + 1] += 1
+    start = np.cumsum(start)
+    out = np.empty(start[-1], dtype=np.int64)
+    fill = start[:-1].copy()
+    for i, vs in enumerate(lists):
+        for v in vs:
+            out[fill[v]] = i
+            fill[v] += 1
+    return start, out
+
+
+def _tables(n: int, m: int, faults: int, old_pos: np.ndarray, groups: list) -> SearchTables:
+    mi = minor_index(n, m)
+    K = len(groups)
+    order = np.full(mi.size, -1, dtype=np.int64)            # minor position -> group
+    for k, g in enumerate(groups):
+        for p, _ in g:
+            order[p] = k
     rels = []
     for r in gp_relations(n, m):
         pos = [[mi.position(S), mi.position(T)] for _, S, T in r.terms]
         vs = {int(order[p]) for t in pos for p in t if order[p] >= 0}
-        if vs:                          # (a relation of the parent alone holds already)
+        if vs:                          # (a relation of the given minors alone holds already)
             rels.append((pos, [c for c, _, _ in r.terms], vs))
     hs = hyperplane_sides(n, m)
     cards = [([p for _, p, _ in row], [f for _, _, f in row], {int(order[p]) for _, p, _ in row if order[p] >= 0})
              for row in hs.sides]
-    # search order: greedily the variable that completes the most relations (they prune only when
+    # search order: greedily the group that completes the most relations (they prune only when
     # complete), then the one in most hyperplanes already begun
-    K = len(var_pos)
     rank = np.full(K, -1, dtype=np.int64)
     left = [len(vs) for _, _, vs in rels]
     of_var = [[] for _ in range(K)]
@@ -83,7 +101,10 @@ def extension_tables(n: int, m: int, faults: int) -> ExtensionTables:
         for v in vs:
             of_var[v].append(i)
     begun = np.zeros(len(cards), dtype=np.int64)
-    card_of = [[h for h, (_, _, vs) in enumerate(cards) if v in vs] for v in range(K)]
+    card_of = [[] for _ in range(K)]
+    for h, (_, _, vs) in enumerate(cards):
+        for v in vs:
+            card_of[v].append(h)
     for step in range(K):
         free = np.flatnonzero(rank < 0)
         score = [(sum(1 for i in of_var[v] if left[i] == 1), sum(int(begun[h]) for h in card_of[v]), -v) for v in free]
@@ -93,40 +114,61 @@ def extension_tables(n: int, m: int, faults: int) -> ExtensionTables:
             left[i] -= 1
         for h in card_of[v]:
             begun[h] += 1
-    var_pos = var_pos[np.argsort(rank)]
-    gp_pos = [pos for pos, _, _ in rels]
-    gp_coef = [c for _, c, _ in rels]
-    gp_last = [[max(int(rank[v]) for v in vs)] for _, _, vs in rels]     # checked when its last sign is set
-    card_pos = [ps for ps, _, _ in cards]
-    card_fac = [fs for _, fs, _ in cards]
+    ordered = [groups[k] for k in np.argsort(rank)]
+    grp_start = np.cumsum([0] + [len(g) for g in ordered]).astype(np.int64)
+    grp_pos = np.array([p for g in ordered for p, _ in g], dtype=np.int64)
+    grp_sign = np.array([s for g in ordered for _, s in g], dtype=np.int8)
+    gp_last = [[max(int(rank[v]) for v in vs)] for _, _, vs in rels]     # checked when its last group is set
     touch = [sorted(int(rank[v]) for v in vs) for _, _, vs in cards]
-
-    def csr(lists):
-        start = np.zeros(K + 1, dtype=np.int64)
-        for vs in lists:
-            for v in vs:
-                start[v + 1] += 1
-        start = np.cumsum(start)
-        out = np.empty(start[-1], dtype=np.int64)
-        fill = start[:-1].copy()
-        for i, vs in enumerate(lists):
-            for v in vs:
-                out[fill[v]] = i
-                fill[v] += 1
-        return start, out
-
-    gp_start, gp_list = csr(gp_last)
-    card_start, card_list = csr(touch)
-    return ExtensionTables(
-        n, m, faults, old_pos, var_pos,
-        np.array(gp_pos, dtype=np.int64).reshape(-1, 3, 2), np.array(gp_coef, dtype=np.int64).reshape(-1, 3),
-        gp_start, gp_list,
-        np.array(card_pos, dtype=np.int64), np.array(card_fac, dtype=np.int64), card_start, card_list)
+    gp_start, gp_list = _csr(gp_last, K)
+    card_start, card_list = _csr(touch, K)
+    return SearchTables(
+        n, m, faults, np.asarray(old_pos, dtype=np.int64), grp_start, grp_pos, grp_sign,
+        np.array([pos for pos, _, _ in rels], dtype=np.int64).reshape(-1, 3, 2),
+        np.array([c for _, c, _ in rels], dtype=np.int64).reshape(-1, 3), gp_start, gp_list,
+        np.array([ps for ps, _, _ in cards], dtype=np.int64), np.array([fs for _, fs, _ in cards], dtype=np.int64),
+        card_start, card_list)
 
 
-def _search(z, var_pos, gp_pos, gp_coef, gp_start, gp_list, card_pos, card_fac, card_start,
-            card_list, lo, hi, cap, out):
-    """Depth-first search over the new signs (z holds the parent's, 0 at the new positions).
+@lru_cache(maxsize=16)
+def extension_tables(n: int, m: int, faults: int) -> SearchTables:
+    """The extension search: the parent's minors given, one group per minor holding tendon m."""
+    mi, mp = minor_index(n, m), minor_index(n, m - 1)
+    old_pos = np.array([mi.position(S) for S in mp.sets.tolist()], dtype=np.int64)
+    new = [mi.position(tuple(A) + (m - 1,)) for A in combinations(range(m - 1), n - 1)]
+    return _tables(n, m, faults, old_pos, [[(p, 1)] for p in new])
+
+
+def symmetric_tables(n: int, m: int, faults: int, perm: tuple, sign: int) -> SearchTables | None:
+    """The search for the patterns g·χ = χ, g = (perm, sign) (:mod:`synth.search.burnside`): one group
+    per orbit of g on the minors, χ(π(S)) = sign·ε(π, S)·χ(S) along it; None when an orbit comes
+    back to its start with the opposite sign (then no pattern has this symmetry)."""
+    from synth.signs.chirotope import _sort_sign
+    mi = minor_index(n, m)
+    seen = np.zeros(mi.size, dtype=bool)
+    groups = []
+    for S in map(tuple, mi.sets.tolist()):
+        p = mi.position(S)
+        if seen[p]:
+            continue
+        g, T, s = [], S, 1
+        while True:
+            q = mi.position(T)
+            if seen[q]:
+                if q != p or s != 1:        # back at the start: the signs must agree
+                    return None
+                break
+            seen[q] = True
+            g.append((q, s))
+            U, eps = _sort_sign([perm[e] for e in T])
+            T, s = U, s * sign * eps
+        groups.append(g)
+    return _tables(n, m, faults, np.zeros(0, dtype=np.int64), groups)
+
+
+def _search(z, grp_start, grp_pos, grp_sign, gp_pos, gp_coef, gp_start, gp_list, card_pos, card_fac,
+            card_start, card_list, lo, hi, cap, out):
+    """Depth-first search over the groups' signs (z holds the given minors, 0 at the groups').
 
     A relation is checked when its last sign (in search order) is set; a hyperplane's side counts
     whenever one of its signs is set (a side already too full prunes at once). Counts every
@@ -134,19 +176,24 @@ def _search(z, var_pos, gp_pos, gp_coef, gp_start, gp_list, card_pos, card_fac, 
 
     (Unit propagation was tried: it visits fewer nodes, but each costs more, and the search took
     twice as long at (4, 9, 1).)"""
-    K = var_pos.shape[0]
+    K = grp_start.shape[0] - 1
     L = card_pos.shape[1]
+    if K == 0:                               # (callers always have a group to set)
+        return 0
     val = np.zeros(K, dtype=np.int8)         # 0: not tried, 1: trying +1, 2: trying −1
     k = 0
     count = 0
     while k >= 0:
         if val[k] == 2:
             val[k] = 0
-            z[var_pos[k]] = 0
+            for i in range(grp_start[k], grp_start[k + 1]):
+                z[grp_pos[i]] = 0
             k -= 1
             continue
         val[k] += 1
-        z[var_pos[k]] = 1 if val[k] == 1 else -1
+        v = 1 if val[k] == 1 else -1
+        for i in range(grp_start[k], grp_start[k + 1]):
+            z[grp_pos[i]] = v * grp_sign[i]
         ok = True
         for q in range(gp_start[k], gp_start[k + 1]):
             r = gp_list[q]
@@ -204,15 +251,37 @@ def _check(x, n: int, m: int, faults: int) -> np.ndarray:
     return x.astype(np.int8)
 
 
+def _count(t: SearchTables, z: np.ndarray, cap: int):
+    L = t.card_pos.shape[1]
+    out = np.zeros((cap, z.size), dtype=np.int8)
+    c = _kernel()(z, t.grp_start, t.grp_pos, t.grp_sign, t.gp_pos, t.gp_coef, t.gp_start, t.gp_list,
+                  t.card_pos, t.card_fac, t.card_start, t.card_list, t.faults + 1, L - t.faults - 1, cap, out)
+    return int(c), out[:min(c, cap)]
+
+
 def _run(x, n, m, faults, cap):
     t = extension_tables(n, m, faults)
     z = np.zeros(minor_index(n, m).size, dtype=np.int8)
     z[t.old_pos] = _check(x, n, m, faults)
-    L = t.card_pos.shape[1]
-    out = np.zeros((cap, z.size), dtype=np.int8)
-    c = _kernel()(z, t.var_pos, t.gp_pos, t.gp_coef, t.gp_start, t.gp_list, t.card_pos, t.card_fac,
-                  t.card_start, t.card_list, faults + 1, L - faults - 1, cap, out)
-    return int(c), out[:min(c, cap)]
+    return _count(t, z, cap)
+
+
+def count_symmetric(n: int, m: int, faults: int, perm, sign: int) -> int:
+    """Number of f-fault-tolerant uniform chirotopes χ on m tendons with (perm, sign)·χ = χ, i.e.
+    χ(π(S)) = sign·ε(π, S)·χ(S) for every minor S (ε: the sign of sorting π(S)).
+
+    >>> count_symmetric(3, 7, 1, (1, 2, 0, 4, 5, 3, 6), 1)     # a (3, 3, 1) rotation
+    72
+    """
+    perm = tuple(int(e) for e in perm)
+    if sorted(perm) != list(range(m)) or sign not in (1, -1):
+        raise InputError(f"count_symmetric: need a permutation of 0..{m - 1} and a sign ±1, got {perm}, {sign}")
+    if not (1 <= n <= m) or faults < 0:
+        raise InputError(f"count_symmetric: need 1 <= n <= m and faults >= 0, got n={n}, m={m}, faults={faults}")
+    t = symmetric_tables(n, m, faults, perm, sign)
+    if t is None:
+        return 0
+    return _count(t, np.zeros(minor_index(n, m).size, dtype=np.int8), 0)[0]
 
 
 def count_extensions(x, n: int, m: int, faults: int) -> int:
