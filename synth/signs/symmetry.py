@@ -561,6 +561,37 @@ def kernel_ready() -> bool:
 _CUT_KERNEL = None
 
 
+def _tuple_ranks(q, newS, binom, n, seq, rank, odd, lo, hi, pm):
+    """For the minors p in lo..hi−1 (S ∪ {k}, S = newS[p]): the colex rank of the set q(S) and the
+    parity of the ordered tuple q(S) — ``odd[p]`` 1/0, or −1/+1 with ``pm`` (compiled with the
+    searches that call it)."""
+    for p in range(lo, hi):
+        r = 0
+        par = 0
+        for i in range(n - 1):
+            seq[i] = q[newS[p, i]]
+        for i in range(n - 1):
+            below = 0
+            for j in range(n - 1):
+                if seq[j] < seq[i]:
+                    below += 1
+                if j > i and seq[i] > seq[j]:
+                    par += 1
+            r += binom[seq[i], below + 1]
+        rank[p] = r
+        if pm:
+            odd[p] = -1 if par & 1 else 1
+        else:
+            odd[p] = par & 1
+
+
+def _jit_helpers(numba) -> None:
+    """Compile the helpers the searches call (numba resolves them as globals when it compiles a search)."""
+    g = globals()
+    if not hasattr(g["_tuple_ranks"], "py_func"):
+        g["_tuple_ranks"] = numba.njit(cache=True, nogil=True)(g["_tuple_ranks"])
+
+
 def _cut_kernel():
     """:func:`_below_prefix_dfs` compiled (numba, cached on disk), or None without numba."""
     global _CUT_KERNEL
@@ -570,6 +601,7 @@ def _cut_kernel():
         except ImportError:          # pragma: no cover - numba is a dependency
             _CUT_KERNEL = False
         else:
+            _jit_helpers(numba)
             _CUT_KERNEL = numba.njit(cache=True, nogil=True)(_below_prefix_dfs)
     return _CUT_KERNEL or None
 
@@ -583,6 +615,7 @@ def _kernel():
         except ImportError:          # pragma: no cover - numba is a dependency; numpy fallback
             _KERNEL = False
         else:
+            _jit_helpers(numba)
             _KERNEL = numba.njit(cache=True, nogil=True)(_lex_leader_dfs)
     return _KERNEL or None
 
@@ -636,21 +669,7 @@ def _lex_leader_dfs(tab, newS, binom, cum, tpos, tflip, act, act_start, m, n, N,
         if cnext[k] == 0:
             # first child of this parent: colex rank and parity of the ordered tuples q(S) for the
             # minors S ∪ {k}, S ⊆ {0..k−1} (the same for every choice of q(k))
-            for p in range(cum[k], cum[k + 1]):
-                r = 0
-                par = 0
-                for i in range(n - 1):
-                    seq[i] = q[newS[p, i]]
-                for i in range(n - 1):
-                    below = 0
-                    for j in range(n - 1):
-                        if seq[j] < seq[i]:
-                            below += 1
-                        if j > i and seq[i] > seq[j]:
-                            par += 1
-                    r += binom[seq[i], below + 1]
-                rank[p] = r
-                odd[p] = par & 1
+            _tuple_ranks(q, newS, binom, n, seq, rank, odd, cum[k], cum[k + 1], False)
         cnext[k] = c + 1
         q[k] = c
         # key bits of the new minors: χ(q(S), c) = ±tab[rank, c], normalised by the sign s
@@ -750,21 +769,7 @@ def _below_prefix_dfs(tab, ltab, newS, binom, cum, m, n, pre, out, ends):
             continue
         hi = min(cum[k + 1], kp)
         if cnext[k] == 0:
-            for p in range(cum[k], hi):
-                r = 0
-                par = 0
-                for i in range(n - 1):
-                    seq[i] = q[newS[p, i]]
-                for i in range(n - 1):
-                    below = 0
-                    for j in range(n - 1):
-                        if seq[j] < seq[i]:
-                            below += 1
-                        if j > i and seq[i] > seq[j]:
-                            par += 1
-                    r += binom[seq[i], below + 1]
-                rank[p] = r
-                odd[p] = -1 if par & 1 else 1
+            _tuple_ranks(q, newS, binom, n, seq, rank, odd, cum[k], hi, True)
         cnext[k] = c + 1
         q[k] = c
         go = True
