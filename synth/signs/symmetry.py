@@ -585,11 +585,23 @@ def _tuple_ranks(q, newS, binom, n, seq, rank, odd, lo, hi, pm):
             odd[p] = par & 1
 
 
+def _compare_image(bits, tpos, tflip, flip, t, lo, hi):
+    """Compare the key bits lo..hi−1 with those of their image under element t (normalised by the
+    global flip ``flip``): 1 if the image is smaller, −1 if larger, 0 if equal there."""
+    for p in range(lo, hi):
+        o = bits[p]
+        w = bits[tpos[t, p]] ^ tflip[t, p] ^ flip
+        if o != w:
+            return 1 if o > w else -1
+    return 0
+
+
 def _jit_helpers(numba) -> None:
     """Compile the helpers the searches call (numba resolves them as globals when it compiles a search)."""
     g = globals()
-    if not hasattr(g["_tuple_ranks"], "py_func"):
-        g["_tuple_ranks"] = numba.njit(cache=True, nogil=True)(g["_tuple_ranks"])
+    for name in ("_tuple_ranks", "_compare_image"):
+        if not hasattr(g[name], "py_func"):
+            g[name] = numba.njit(cache=True, nogil=True)(g[name])
 
 
 def _cut_kernel():
@@ -694,13 +706,7 @@ def _lex_leader_dfs(tab, newS, binom, cum, tpos, tflip, act, act_start, m, n, N,
         # elements still equal on the old prefix: compare the new bits (they map new bits to new bits)
         for i in range(eqn[k]):
             t = eql[k, i]
-            res = 0
-            for p in range(cum[k], L):
-                o = bits[p]
-                w = bits[tpos[t, p]] ^ tflip[t, p] ^ nf[t]
-                if o != w:
-                    res = 1 if o > w else -1
-                    break
+            res = _compare_image(bits, tpos, tflip, nf[t], t, cum[k], L)
             if res > 0:
                 ok = False
                 break
@@ -711,13 +717,7 @@ def _lex_leader_dfs(tab, newS, binom, cum, tpos, tflip, act, act_start, m, n, N,
             for i in range(act_start[k], act_start[k + 1]):
                 t = act[i]
                 nf[t] = bits[tpos[t, 0]] ^ tflip[t, 0]
-                res = 0
-                for p in range(L):
-                    o = bits[p]
-                    w = bits[tpos[t, p]] ^ tflip[t, p] ^ nf[t]
-                    if o != w:
-                        res = 1 if o > w else -1
-                        break
+                res = _compare_image(bits, tpos, tflip, nf[t], t, 0, L)
                 if res > 0:
                     ok = False
                     break
