@@ -15,10 +15,12 @@ ROOT = Path(__file__).resolve().parents[1] / "synth"
 #: problem → signs → criteria → search → realise → verify → report; cli sits on top of everything.
 FORBIDDEN = {
     "errors": {"*"}, "tolerances": {"*"}, "status": {"*"}, "settings": {"*"}, "progress": {"*"},
-    "signs": {"problem", "criteria", "search", "realise", "analysis", "verify", "pipeline", "report", "cli"},
+    "signs": {"problem", "criteria", "search", "realise", "analysis", "verify", "pipeline", "report", "cli",
+              "atlas", "distributed", "models"},
     "problem": {"criteria", "search", "realise", "analysis", "verify", "pipeline", "report", "cli"},
     "criteria": {"search", "realise", "analysis", "verify", "pipeline", "report", "cli"},
-    "search": {"realise", "analysis", "verify", "pipeline", "report", "cli"},
+    "search": {"realise", "analysis", "verify", "pipeline", "report", "cli", "atlas", "distributed", "models"},
+    "atlas": {"pipeline", "report", "cli", "distributed", "models"},
     "realise": {"search", "pipeline", "report", "cli"},
     "analysis": {"search", "realise", "pipeline", "report", "cli"},
     "verify": {"search", "realise", "pipeline", "report", "cli"},
