@@ -563,3 +563,27 @@ def test_frames_that_are_not_fault_tolerant_are_not_polished():
     g = global_search(4, 9, faults=1, settings=s)
     fr = [x for x in g.steps if x.kind == "frame"]
     assert fr and all(x.start_capacity is not None and x.start_capacity > 0 for x in fr)
+
+
+def test_the_slsqp_polish_gets_the_realisers_deadline_and_runs_nothing_past_it(monkeypatch):
+    """The final SLSQP rounds watched no clock (a polish started in time could end far past the
+    limit). Now the realiser passes its deadline, and past it sqp_polish returns its start unchanged
+    with no iteration."""
+    from synth.realise import realise, sqp
+
+    real = sqp.sqp_polish
+    seen = []
+
+    def spy(x0, *a, deadline=None, **k):
+        seen.append(deadline)
+        x, v, it = real(x0, *a, deadline=time.monotonic() - 1.0, **k)
+        assert it == 0 and np.array_equal(x, x0)
+        return x, v, it
+
+    monkeypatch.setattr(sqp, "sqp_polish", spy)
+    monkeypatch.setitem(sqp.POLISHERS, "slsqp", spy)
+    r = realise({}, 4, 8, faults=1, seed=0, time_limit=120, starts=1)
+    assert seen and all(d is not None for d in seen) and r.status.value == "realised"
+    seen.clear()
+    realise({}, 4, 8, faults=1, seed=0, starts=1)             # no limit: no deadline is passed
+    assert all(d is None for d in seen)

@@ -219,7 +219,7 @@ def improve(setup: Setup, x: np.ndarray, found: Found, k: int):
         xq, sq, nq = polisher(s.polish.method)(
             x, setup.fac, setup.sets, setup.sig, delta * s.keep_shift, delta * s.accept_shift, setup.bounds, n, m,
             rounds=s.polish.rounds, max_iter=s.polish.iters, settings=s.polish, split_extra=s.trust.split_extra,
-            all_rows=setup.full_pattern)
+            all_rows=setup.full_pattern, **_deadline_kw(s.polish.method, setup.deadline))
         found.iterations += nq
         it += nq
         if sq > score:
@@ -251,6 +251,14 @@ def screened(setup: Setup, found: Found) -> Realisation:
                           f"iteration(s)")
 
 
+def _deadline_kw(method, deadline) -> dict:
+    """``deadline=`` for the built-in SLSQP polish (it stops between and inside its runs past it; a
+    user's polish function keeps its own signature)."""
+    from synth.realise.sqp import sqp_polish
+
+    return {"deadline": deadline} if deadline is not None and polisher(method) is sqp_polish else {}
+
+
 def final_polish(setup: Setup, found: Found) -> None:
     """Polish the winner to convergence (so that rounding, not the optimiser, sets the last digits),
     unless its start was polished to convergence already. Updates ``found``."""
@@ -272,7 +280,7 @@ def final_polish(setup: Setup, found: Found) -> None:
     xq, sq, nq = polisher(p.method)(
         found.x, setup.fac, p_sets, p_sig, delta * s.keep_shift, delta * s.accept_shift, setup.bounds, n, m,
         rounds=p.final_rounds, max_iter=p.final_iters, settings=p, split_extra=s.trust.split_extra,
-        all_rows=setup.full_pattern)
+        all_rows=setup.full_pattern, **_deadline_kw(p.method, setup.deadline))
     found.iterations += nq
     if floor_margin is not None and sq > found.score:
         if worst_minor(setup, np.asarray(xq), all_sets) < floor_margin * (1 - MARGIN_KEEP):

@@ -23,7 +23,7 @@ from synth.tolerances import POLISH_GAIN_TOL, SLSQP_FTOL
 
 def sqp_polish(x0: np.ndarray, fac: Facets, sets: np.ndarray, sig: np.ndarray, shift: float,
                need: float, bounds: Bounds, n: int, m: int, *, rounds: int, max_iter: int,
-               settings: PolishSettings, split_extra: int, all_rows: bool = False):
+               settings: PolishSettings, split_extra: int, all_rows: bool = False, deadline: float | None = None):
     """Second-order polish of a (local) optimum of the fault-tolerant capacity: SLSQP on
     max t s.t. g_r(B) ≥ t (the lowest facet rows, coefficients frozen at the start), σ_S·D_S ≥ shift,
     the entry bounds.
@@ -38,8 +38,10 @@ def sqp_polish(x0: np.ndarray, fac: Facets, sets: np.ndarray, sig: np.ndarray, s
     feasible set) the rows are every f-subset of each facet's facing tendons: then they are the
     fault-tolerant capacity exactly, not a local model. ``rounds`` and ``max_iter``: SLSQP runs
     (the frozen rows are re-read before each) and iterations per run. Returns (x, value, SLSQP
-    iterations).
+    iterations). ``deadline`` (a :func:`time.monotonic` value): no run starts past it, and a run
+    past it stops at its next constraint evaluation (the best of the completed runs is returned).
     """
+    import time
     from scipy.optimize import minimize
 
     def true_val(x):
@@ -57,6 +59,8 @@ def sqp_polish(x0: np.ndarray, fac: Facets, sets: np.ndarray, sig: np.ndarray, s
         extra, cap = m, settings.all_rows
     iters = 0
     for _ in range(rounds):
+        if deadline is not None and time.monotonic() > deadline:
+            break
         B0 = x_best.reshape(n, m)
         vals, aux = fac.evaluate_split(B0, extra) if fac.f else fac.evaluate(B0)
         fin = np.flatnonzero(np.isfinite(vals))
@@ -80,6 +84,8 @@ def sqp_polish(x0: np.ndarray, fac: Facets, sets: np.ndarray, sig: np.ndarray, s
             return x
 
         def cons(z):          # constraint values (line searches need only these)
+            if deadline is not None and time.monotonic() > deadline:
+                raise _OutOfTime
             key = z.tobytes()
             if key not in vcache:
                 B = full(z).reshape(n, m)
@@ -123,6 +129,8 @@ def sqp_polish(x0: np.ndarray, fac: Facets, sets: np.ndarray, sig: np.ndarray, s
                                options={"maxiter": max_iter, "ftol": SLSQP_FTOL})
         except (ValueError, np.linalg.LinAlgError):      # pragma: no cover - defensive
             break
+        except _OutOfTime:
+            break
         iters += int(getattr(res, "nit", 0) or 0)
         x = np.clip(full(np.asarray(res.x, float)), bounds.lo, bounds.hi)
         fx = true_val(x)
@@ -138,6 +146,10 @@ def sqp_polish(x0: np.ndarray, fac: Facets, sets: np.ndarray, sig: np.ndarray, s
         if gain <= POLISH_GAIN_TOL * max(1.0, abs(fx)):
             break
     return x_best, f_best, iters
+
+
+class _OutOfTime(Exception):
+    """Raised inside an SLSQP run past the polish's deadline (caught by :func:`sqp_polish`)."""
 
 
 #: Polish methods by name (``PolishSettings.method``).
