@@ -1,6 +1,6 @@
 """Count the labelled fault-tolerant patterns past the reach of a listing, by single-element extension.
 
-Listing the classes of (4, 9, 1) is out of reach of one machine (of the order of 10⁸ classes;
+Listing the classes of (4, 9, 1) is out of reach of one machine (172,123,907 classes;
 docs/distributed.md), but their number of *labelled* patterns is not: every f-fault-tolerant
 chirotope on m tendons is exactly one (f−1)-fault-tolerant parent on the first m−1 tendons plus
 the signs of the minors holding the last tendon, and the number of such extensions depends only
