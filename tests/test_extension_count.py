@@ -144,7 +144,11 @@ def test_resumed_count_equals_uninterrupted(tmp_path):
 def test_time_limit_gives_an_incomplete_count_never_a_total():
     r = count_by_extension(3, 9, 2, chunk=1, time_limit=1e-3)
     assert not r.complete and r.stopped_by in ("time", "interrupt")
-    assert r.parents_done < r.parent_classes or r.parent_classes == 0
+    assert not r.parents_complete and r.parents_done == 0 and r.count == 0 and r.classes is None
+    assert r.to_json()["parents"]["complete"] is False
+    p = _cli("--dof", "3", "--tendons", "9", "--faults", "2", "--criterion", "exact", "--count-only",
+             "--time-limit", "1e-3")
+    assert p.returncode == 0 and "INCOMPLETE" in p.stdout and "(incomplete)" in p.stdout, p.stdout
 
 
 def _cli(*args):
@@ -159,7 +163,8 @@ def test_cli_count_only_and_its_errors():
     assert j["count"] == classify(3, 8, 1, keep=0).result.count and j["complete"] is True
     assert j["method"] == "extension-count" and j["classes"] == classify(3, 8, 1, keep=0).result.classes
     for bad, word in ((["--faults", "0"], "--faults"), (["--realise"], "--realise"), (["--limit", "3"], "--limit"),
-                      (["--tendons", "12"], "--tendons")):
+                      (["--tendons", "12"], "--tendons"), (["--resume", "/nonexistent/c.jsonl"], "--resume"),
+                      (["--resume", "/"], "--resume")):
         args = ["--dof", "3", "--tendons", "8", "--faults", "1", "--criterion", "exact", "--count-only", *bad]
         p = _cli(*args)
         assert p.returncode == 2 and "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1, p.stderr

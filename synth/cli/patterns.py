@@ -122,15 +122,22 @@ def _count_only(args, spec, progress) -> int:
         j["stopped_by"] = stopped
         print_json(j)
         return 0
-    verdict = "complete" if r.complete else f"INCOMPLETE (stopped by {stopped}: the parents done only)"
     cls = f", {r.classes:,} classes up to symmetry" if r.classes is not None else ""
-    print(f"{r.count} patterns{cls} — {verdict}")
+    if r.complete:
+        print(f"{r.count} patterns{cls} — complete")
+    elif r.parents_done == 0:
+        print(f"no patterns counted — INCOMPLETE (stopped by {stopped} before any parent was extended)")
+    else:
+        print(f"{r.count} patterns of {r.parents_done:,} of the {r.parent_classes:,} parent classes — "
+              f"INCOMPLETE (stopped by {stopped})")
     sym = [f"{'·'.join(map(str, ct))}{'+' if sg > 0 else '−'}: {fix:,}" for ct, sg, _, fix in r.fixed if fix]
     rows = [("criterion", "exact (uniform chirotopes, hyperplane counts)"),
             ("size", f"{n} joints, {m} tendons, {f} fault(s)"),
             ("method", f"extension count: every pattern is one of the {r.parent_classes:,} classes of "
                        f"({n}, {m - 1}, {f - 1}) ({r.parent_count:,} patterns, {r.parent_seconds:.1f} s) "
-                       f"plus the signs of the minors with tendon {m}"),
+                       f"plus the signs of the minors with tendon {m}" if r.parents_complete else
+                       f"extension count: the classification of the parents ({n}, {m - 1}, {f - 1}) stopped "
+                       f"at {r.parent_classes:,} classes after {r.parent_seconds:.1f} s (incomplete)"),
             ("parents done", f"{r.parents_done:,} of {r.parent_classes:,} classes, {r.tasks[0]} of {r.tasks[1]} "
                              f"tasks, {r.where}, {r.elapsed:.1f} s")]
     if r.classes is not None:

@@ -55,6 +55,7 @@ class ExtensionCount:
     tasks: tuple = field(default=(0, 0))      # (finished, total)
     fixed: tuple = ()                         # ((cycle type, sign, class size, Fix), ...) counted, g ≠ 1
     fixed_complete: bool = False              # every g ≠ 1 counted (those proved 0 at once included)
+    parents_complete: bool = True             # the parents' classification finished
 
     @property
     def classes_lower_bound(self) -> int:
@@ -81,7 +82,8 @@ class ExtensionCount:
                 "fixed_points_complete": self.fixed_complete,
                 "parents": {"dof": self.dof, "tendons": self.tendons - 1, "faults": self.faults - 1,
                             "classes": self.parent_classes, "count": self.parent_count,
-                            "done": self.parents_done, "seconds": round(self.parent_seconds, 2)},
+                            "done": self.parents_done, "complete": self.parents_complete,
+                            "seconds": round(self.parent_seconds, 2)},
                 "where": self.where, "tasks": list(self.tasks), "elapsed_s": round(self.elapsed, 2)}
 
 
@@ -159,7 +161,7 @@ def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None =
         if ck is not None:
             ck.close()
         return ExtensionCount(n, m, faults, 0, len(X), int(pr.count), 0, False, pr.stopped_by or "time",
-                              time.monotonic() - t0, t_par)
+                              time.monotonic() - t0, t_par, parents_complete=False)
     from synth.search.burnside import class_size, cycle_types, permutation_of
     from synth.search.extend import symmetric_tables
     totals = {"count": 0, "done": 0}
@@ -231,7 +233,14 @@ class _Checkpoint:
     KIND = "synth-extension-count-checkpoint"
 
     def __init__(self, path: str, n: int, m: int, faults: int, chunk: int):
+        from pathlib import Path
+
         from synth.distributed.checkpoint import AppendFile
+        where = Path(path)
+        if where.is_dir():           # checked before any work (the file itself is opened later)
+            raise InputError(f"--resume {path}: is a directory; give a file name")
+        if not where.parent.exists():
+            raise InputError(f"--resume {path}: the folder {where.parent} does not exist")
         self.path, self.key = path, {"kind": self.KIND, "version": 1, "dof": n, "tendons": m, "faults": faults,
                                      "chunk": chunk}
         self.file = None
