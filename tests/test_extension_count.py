@@ -246,3 +246,30 @@ def test_burnside_refuses_a_wrong_labelled_count():
     c = classify(3, 8, 1, keep=0).result
     with pytest.raises(SolverError, match="not divisible"):
         burnside_classes(3, 8, 1, c.count + 1).classes
+
+
+def test_the_search_resumed_in_small_steps_counts_the_same(monkeypatch):
+    """The compiled search stops every NODES_PER_CALL nodes (to look at the clock) and resumes: in
+    steps of 7 nodes it must count exactly what one call counts."""
+    import synth.search.extend as ext
+    rng = np.random.default_rng(11)
+    x = _random_parent(rng, 4, 7, 0)
+    pi = permutation_of((2, 2, 2, 1))
+    whole = (count_extensions(x, 4, 8, 1), count_symmetric(3, 8, 1, permutation_of((2, 2, 2, 2)), 1),
+             len(list_extensions(x, 4, 8, 1)))
+    monkeypatch.setattr(ext, "NODES_PER_CALL", 7)
+    assert (count_extensions(x, 4, 8, 1), count_symmetric(3, 8, 1, permutation_of((2, 2, 2, 2)), 1),
+            len(list_extensions(x, 4, 8, 1))) == whole
+    assert count_symmetric(3, 7, 1, pi, 1, deadline=float("inf")) == (count_symmetric(3, 7, 1, pi, 1), True)
+
+
+def test_symmetric_count_and_burnside_stop_at_the_deadline(monkeypatch):
+    import time
+    import synth.search.extend as ext
+    monkeypatch.setattr(ext, "NODES_PER_CALL", 50)
+    pi = permutation_of((2, 2, 2, 2))
+    full = count_symmetric(3, 8, 1, pi, 1)
+    c, done = count_symmetric(3, 8, 1, pi, 1, deadline=time.monotonic() - 1)
+    assert not done and c < full
+    b = burnside_classes(3, 8, 1, classify(3, 8, 1, keep=0).result.count, time_limit=1e-9)
+    assert not b.complete and b.classes is None

@@ -100,11 +100,16 @@ def count_chunk(n: int, m: int, faults: int, X: np.ndarray, orbits: np.ndarray,
     return total, done
 
 
-def fixed_points(n: int, m: int, faults: int, cycle_type: tuple, sign: int) -> int:
-    """A Burnside task: the patterns fixed by (a permutation of this cycle type, sign)."""
+def fixed_points(n: int, m: int, faults: int, cycle_type: tuple, sign: int,
+                 deadline_epoch: float | None = None) -> int | None:
+    """A Burnside task: the patterns fixed by (a permutation of this cycle type, sign); None when
+    the deadline (``time.time()``) passed first."""
     from synth.search.burnside import permutation_of
     from synth.search.extend import count_symmetric
-    return count_symmetric(n, m, faults, permutation_of(tuple(cycle_type)), sign)
+    left = float("inf") if deadline_epoch is None else deadline_epoch - time.time()
+    c, done = count_symmetric(n, m, faults, permutation_of(tuple(cycle_type)), sign,
+                              deadline=time.monotonic() + left)
+    return c if done else None
 
 
 def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None = None,
@@ -114,7 +119,7 @@ def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None =
 
     The classes are then counted exactly by Burnside's lemma (:mod:`synth.search.burnside`): one
     more task per conjugacy class of the symmetry group that can fix a pattern, run with the
-    chunks (a task runs to its end: seconds, or minutes for the involutions at 9 tendons).
+    chunks (each stops at the time limit; an unfinished one leaves the classes uncounted).
 
     ``resume``: checkpoint file (JSON lines): each finished chunk of parents and fixed-point count
     is appended to it, and a rerun skips what it holds; the parents' classification is
@@ -188,7 +193,8 @@ def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None =
     n_fixed = 2 * len(cycle_types(m)) - 1
     starts = [s for s in range(0, len(X), chunk) if s not in held]
     # the fixed-point tasks first: few, and the longest of them should not be the last to start
-    tasks = [(f"fixed {','.join(map(str, ct))} {sg}", fixed_points, (n, m, faults, ct, sg)) for ct, sg in todo_fixed]
+    tasks = [(f"fixed {','.join(map(str, ct))} {sg}", fixed_points, (n, m, faults, ct, sg, deadline))
+             for ct, sg in todo_fixed]
     tasks += [(str(s), count_chunk, (n, m, faults, X[s:s + chunk], O[s:s + chunk], deadline)) for s in starts]
     prog = Progress(progress, f"exact ({n},{m},{faults}) extension count")
 
@@ -196,6 +202,8 @@ def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None =
         if name.startswith("fixed "):
             _, ct, sg = name.split(" ")
             key = (tuple(int(c) for c in ct.split(",")), int(sg))
+            if r is None:                  # stopped by the time limit: not counted
+                return []
             fixed[key] = int(r)
             if ck is not None:
                 ck.add_fixed(key, int(r))

@@ -138,8 +138,8 @@ class BurnsideCount:
 
 def burnside_classes(n: int, m: int, faults: int, labelled: int, time_limit: float | None = None,
                      progress=None) -> BurnsideCount:
-    """The number of classes from the ``labelled`` count (module docstring). ``time_limit``: no
-    fixed-point count is started after it (``complete`` False, ``classes`` None).
+    """The number of classes from the ``labelled`` count (module docstring). ``time_limit``: the
+    fixed-point counts stop at it (``complete`` False, ``classes`` None).
 
     Examples
     --------
@@ -155,8 +155,8 @@ def burnside_classes(n: int, m: int, faults: int, labelled: int, time_limit: flo
         for s in (1, -1):
             if ct == (1,) * m and s == 1:
                 continue                   # the identity: the labelled count
-            done = deadline is None or time.monotonic() < deadline
-            fix = count_symmetric(n, m, faults, permutation_of(ct), s) if done else 0
+            fix, done = count_symmetric(n, m, faults, permutation_of(ct), s,
+                                        deadline=float("inf") if deadline is None else deadline)
             complete = complete and done
             fixed.append((ct, s, class_size(ct), fix, done))
             if progress:

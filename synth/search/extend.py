@@ -167,23 +167,33 @@ def symmetric_tables(n: int, m: int, faults: int, perm: tuple, sign: int) -> Sea
 
 
 def _search(z, grp_start, grp_pos, grp_sign, gp_pos, gp_coef, gp_start, gp_list, card_pos, card_fac,
-            card_start, card_list, lo, hi, cap, out):
+            card_start, card_list, lo, hi, cap, out, val, state, budget):
     """Depth-first search over the groups' signs (z holds the given minors, 0 at the groups').
 
     A relation is checked when its last sign (in search order) is set; a hyperplane's side counts
     whenever one of its signs is set (a side already too full prunes at once). Counts every
     completion; the first ``cap`` are written to ``out`` (rows of full sign vectors).
 
+    Resumable: ``val`` (0: not tried, 1: trying +1, 2: trying −1 per group), ``z`` and
+    ``state`` = [depth, count, finished] carry the search between calls; a call visits at most
+    ``budget`` nodes (so that the caller can watch a clock) and returns the count so far.
+
     (Unit propagation was tried: it visits fewer nodes, but each costs more, and the search took
     twice as long at (4, 9, 1).)"""
     K = grp_start.shape[0] - 1
     L = card_pos.shape[1]
     if K == 0:                               # (callers always have a group to set)
+        state[2] = 1
         return 0
-    val = np.zeros(K, dtype=np.int8)         # 0: not tried, 1: trying +1, 2: trying −1
-    k = 0
-    count = 0
+    k = state[0]
+    count = state[1]
+    nodes = 0
     while k >= 0:
+        if nodes >= budget:
+            state[0] = k
+            state[1] = count
+            return count
+        nodes += 1
         if val[k] == 2:
             val[k] = 0
             for i in range(grp_start[k], grp_start[k + 1]):
@@ -227,7 +237,14 @@ def _search(z, grp_start, grp_pos, grp_sign, gp_pos, gp_coef, gp_start, gp_list,
             count += 1
             continue
         k += 1
+    state[0] = k
+    state[1] = count
+    state[2] = 1
     return count
+
+
+#: Nodes the compiled search visits between two looks at the clock (a few milliseconds).
+NODES_PER_CALL = 200_000
 
 
 @lru_cache(maxsize=1)
@@ -251,24 +268,38 @@ def _check(x, n: int, m: int, faults: int) -> np.ndarray:
     return x.astype(np.int8)
 
 
-def _count(t: SearchTables, z: np.ndarray, cap: int):
+def _count(t: SearchTables, z: np.ndarray, cap: int, deadline: float | None = None):
+    """(count, the first ``cap`` completions, finished): ``finished`` False when ``deadline``
+    (time.monotonic) passed first, the count then being of the completions found so far."""
+    import time
     L = t.card_pos.shape[1]
     out = np.zeros((cap, z.size), dtype=np.int8)
-    c = _kernel()(z, t.grp_start, t.grp_pos, t.grp_sign, t.gp_pos, t.gp_coef, t.gp_start, t.gp_list,
-                  t.card_pos, t.card_fac, t.card_start, t.card_list, t.faults + 1, L - t.faults - 1, cap, out)
-    return int(c), out[:min(c, cap)]
+    val = np.zeros(max(len(t.grp_start) - 1, 1), dtype=np.int8)
+    state = np.zeros(3, dtype=np.int64)
+    kern = _kernel()
+    while True:
+        c = kern(z, t.grp_start, t.grp_pos, t.grp_sign, t.gp_pos, t.gp_coef, t.gp_start, t.gp_list,
+                 t.card_pos, t.card_fac, t.card_start, t.card_list, t.faults + 1, L - t.faults - 1, cap, out,
+                 val, state, NODES_PER_CALL)
+        if state[2]:
+            return int(c), out[:min(c, cap)], True
+        if deadline is not None and time.monotonic() > deadline:
+            return int(c), out[:min(c, cap)], False
 
 
 def _run(x, n, m, faults, cap):
     t = extension_tables(n, m, faults)
     z = np.zeros(minor_index(n, m).size, dtype=np.int8)
     z[t.old_pos] = _check(x, n, m, faults)
-    return _count(t, z, cap)
+    return _count(t, z, cap)[:2]
 
 
-def count_symmetric(n: int, m: int, faults: int, perm, sign: int) -> int:
+def count_symmetric(n: int, m: int, faults: int, perm, sign: int, deadline: float | None = None):
     """Number of f-fault-tolerant uniform chirotopes χ on m tendons with (perm, sign)·χ = χ, i.e.
     χ(π(S)) = sign·ε(π, S)·χ(S) for every minor S (ε: the sign of sorting π(S)).
+
+    With ``deadline`` (time.monotonic) returns (count, finished): the count found so far and False
+    when the deadline passed first.
 
     >>> count_symmetric(3, 7, 1, (1, 2, 0, 4, 5, 3, 6), 1)     # a (3, 3, 1) rotation
     72
@@ -280,8 +311,10 @@ def count_symmetric(n: int, m: int, faults: int, perm, sign: int) -> int:
         raise InputError(f"count_symmetric: need 1 <= n <= m and faults >= 0, got n={n}, m={m}, faults={faults}")
     t = symmetric_tables(n, m, faults, perm, sign)
     if t is None:
-        return 0
-    return _count(t, np.zeros(minor_index(n, m).size, dtype=np.int8), 0)[0]
+        c, done = 0, True
+    else:
+        c, _, done = _count(t, np.zeros(minor_index(n, m).size, dtype=np.int8), 0, deadline)
+    return c if deadline is None else (c, done)
 
 
 def count_extensions(x, n: int, m: int, faults: int) -> int:
