@@ -73,6 +73,11 @@ def register(sub) -> None:
                         "the classes of (dof, tendons-1, faults-1) of orbit size x fault-tolerant extensions; "
                         "reaches sizes with too many classes to list, e.g. 4 x 9 (with --workers/--scheduler "
                         "on Dask; docs/distributed.md)")
+    p.add_argument("--count-by", choices=("deletion", "contraction"), default=None,
+                   help="--count-only: split by deleting the last tendon (default; extensions of the "
+                        "(dof, tendons-1, faults-1) classes) or by contracting it (liftings of the "
+                        "(dof-1, tendons-1, faults) classes: a second, different split of the same count; "
+                        "also counts --faults 0)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run, soft_interrupt=True)    # Ctrl-C: the partial result, exit 130
 
@@ -114,7 +119,14 @@ def _count_only(args, spec, progress) -> int:
         raise InputError(f"--count-only: lists no classes, so it takes no {clash[0]}; drop one of the two")
     from synth.distributed.extension_count import count_by_extension
     r = count_by_extension(n, m, f, workers=args.workers, scheduler=args.scheduler, time_limit=spec.time_limit,
-                           progress=progress, resume=args.resume)
+                           progress=progress, resume=args.resume, by=args.count_by or "deletion")
+    pn, pm, pf = r.parent_size
+    how = (f"extension count: every pattern is one of the {r.parent_classes:,} classes of ({pn}, {pm}, {pf}) "
+           f"({r.parent_count:,} patterns, {r.parent_seconds:.1f} s) plus the signs of the minors with tendon {m}"
+           if r.by == "deletion" else
+           f"lifting count: every pattern's contraction by tendon {m} is one of the {r.parent_classes:,} classes "
+           f"of ({pn}, {pm}, {pf}) ({r.parent_count:,} patterns, {r.parent_seconds:.1f} s); plus the signs of "
+           f"the minors without tendon {m}")
     from synth.cli.main import INTERRUPTED
     stopped = "interrupt" if INTERRUPTED and not r.complete else r.stopped_by
     if args.json:
@@ -133,10 +145,8 @@ def _count_only(args, spec, progress) -> int:
     sym = [f"{'·'.join(map(str, ct))}{'+' if sg > 0 else '−'}: {fix:,}" for ct, sg, _, fix in r.fixed if fix]
     rows = [("criterion", "exact (uniform chirotopes, hyperplane counts)"),
             ("size", f"{n} joints, {m} tendons, {f} fault(s)"),
-            ("method", f"extension count: every pattern is one of the {r.parent_classes:,} classes of "
-                       f"({n}, {m - 1}, {f - 1}) ({r.parent_count:,} patterns, {r.parent_seconds:.1f} s) "
-                       f"plus the signs of the minors with tendon {m}" if r.parents_complete else
-                       f"extension count: the classification of the parents ({n}, {m - 1}, {f - 1}) stopped "
+            ("method", how if r.parents_complete else
+                       f"{how.split(':')[0]}: the classification of the parents ({pn}, {pm}, {pf}) stopped "
                        f"at {r.parent_classes:,} classes after {r.parent_seconds:.1f} s (incomplete)"),
             ("parents done", f"{r.parents_done:,} of {r.parent_classes:,} classes, {r.tasks[0]} of {r.tasks[1]} "
                              f"tasks, {r.where}, {r.elapsed:.1f} s")]
@@ -159,6 +169,8 @@ def run(args) -> int:
     spec = ProblemSpec(args.dof, args.tendons, faults=args.faults, time_limit=command_time_limit(args.time_limit))
     n, m, f = spec.n, spec.m, spec.faults
     progress = args.progress or (sys.stderr.isatty() and not args.json)
+    if args.count_by is not None and not args.count_only:
+        raise InputError("--count-by: chooses the split of --count-only; add --count-only or drop --count-by")
     if args.count_only:     # sized by its parents (m − 1 tendons): guarded in count_by_extension
         return _count_only(args, spec, progress)
     guard_patterns(n, m, f, args.criterion)

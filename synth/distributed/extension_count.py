@@ -18,6 +18,17 @@ so ``count / (2·m!)`` rounded up is a proved lower bound on the number of class
 number itself when no class has a symmetry (nearly all do not: the orbits found in a partial
 classification of (4, 9, 1) average 725,654 of the 725,760 possible).
 
+**A second split, by contraction** (``by="contraction"``): every f-fault-tolerant chirotope is
+also exactly one f-fault-tolerant *contraction* of rank n−1 on the first m−1 tendons (the minors
+holding tendon m) plus the signs of the minors without tendon m — a lifting
+(:func:`synth.search.extend.count_liftings`) — so
+
+    count(n, m, f) = Σ over the classes c of (n−1, m−1, f)  |orbit(c)| · liftings(c),
+
+the same set cut along other lines (other parents, other signs searched). The two routes agreeing
+is the "second, different split" check of a count; liftings also count f = 0 and reach sizes whose
+deletion parents are too many to classify (e.g. (3, 10, 1) from the 18 classes of (2, 9, 1)).
+
 With a time limit the run returns what it finished: the counts of the chunks done
 (``complete`` False), never a total passed off as complete.
 """
@@ -35,10 +46,15 @@ from synth.errors import InputError
 #: so that the load is balanced and a time limit loses little).
 CHUNK = 400
 
+#: Contractions per task of the count by contraction: each has about 30 times the liftings a
+#: deletion parent has extensions (about 1 s each at (4, 9, 1)), so chunks of 20 are about as long.
+LIFT_CHUNK = 20
+
 
 @dataclass(frozen=True)
 class ExtensionCount:
-    """Labelled count of the exact (n, m, f) patterns, by extension of the (n, m−1, f−1) classes."""
+    """Labelled count of the exact (n, m, f) patterns, by extension of the (n, m−1, f−1) classes
+    (``by`` "deletion") or by lifting of the (n−1, m−1, f) classes (``by`` "contraction")."""
 
     dof: int
     tendons: int
@@ -56,6 +72,14 @@ class ExtensionCount:
     fixed: tuple = ()                         # ((cycle type, sign, class size, Fix), ...) counted, g ≠ 1
     fixed_complete: bool = False              # every g ≠ 1 counted (those proved 0 at once included)
     parents_complete: bool = True             # the parents' classification finished
+    by: str = "deletion"                      # "deletion": extensions; "contraction": liftings
+
+    @property
+    def parent_size(self) -> tuple[int, int, int]:
+        """(dof, tendons, faults) of the parents: the deletion's or the contraction's."""
+        if self.by == "contraction":
+            return self.dof - 1, self.tendons - 1, self.faults
+        return self.dof, self.tendons - 1, self.faults - 1
 
     @property
     def classes_lower_bound(self) -> int:
@@ -74,13 +98,14 @@ class ExtensionCount:
 
     def to_json(self) -> dict:
         return {"criterion": "exact", "dof": self.dof, "tendons": self.tendons, "faults": self.faults,
-                "method": "extension-count", "count": self.count, "complete": self.complete,
+                "method": "extension-count" if self.by == "deletion" else "lifting-count", "split": self.by,
+                "count": self.count, "complete": self.complete,
                 "stopped_by": self.stopped_by, "classes": self.classes,
                 "classes_lower_bound": self.classes_lower_bound,
                 "fixed_points": [{"cycle_type": list(ct), "sign": s, "class_size": size, "fixed": fix}
                                  for ct, s, size, fix in self.fixed if fix],
                 "fixed_points_complete": self.fixed_complete,
-                "parents": {"dof": self.dof, "tendons": self.tendons - 1, "faults": self.faults - 1,
+                "parents": {**dict(zip(("dof", "tendons", "faults"), self.parent_size)),
                             "classes": self.parent_classes, "count": self.parent_count,
                             "done": self.parents_done, "complete": self.parents_complete,
                             "seconds": round(self.parent_seconds, 2)},
@@ -88,14 +113,16 @@ class ExtensionCount:
 
 
 def count_chunk(n: int, m: int, faults: int, X: np.ndarray, orbits: np.ndarray,
-                deadline_epoch: float | None = None) -> tuple[int, int]:
-    """Σ orbit · extensions over the parents X (rows of ±1), and how many were done before the deadline."""
-    from synth.search.extend import count_extensions
+                deadline_epoch: float | None = None, by: str = "deletion") -> tuple[int, int]:
+    """Σ orbit · extensions (or liftings, ``by`` "contraction") over the parents X (rows of ±1), and
+    how many were done before the deadline."""
+    from synth.search.extend import count_extensions, count_liftings
+    each = count_liftings if by == "contraction" else count_extensions
     total, done = 0, 0
     for x, o in zip(X, orbits):
         if deadline_epoch is not None and time.time() > deadline_epoch:
             break
-        total += int(o) * count_extensions(x, n, m, faults)
+        total += int(o) * each(x, n, m, faults)
         done += 1
     return total, done
 
@@ -114,8 +141,11 @@ def fixed_points(n: int, m: int, faults: int, cycle_type: tuple, sign: int,
 
 def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None = None,
                        scheduler: str | None = None, time_limit: float | None = None,
-                       progress: bool = False, chunk: int = CHUNK, resume: str | None = None) -> ExtensionCount:
-    """Labelled count of the exact (n, m, faults) patterns (module docstring), ``faults`` ≥ 1.
+                       progress: bool = False, chunk: int | None = None, resume: str | None = None,
+                       by: str = "deletion") -> ExtensionCount:
+    """Labelled count of the exact (n, m, faults) patterns (module docstring): ``by`` "deletion"
+    (the default; ``faults`` ≥ 1) sums the extensions of the (n, m−1, faults−1) classes,
+    "contraction" (``dof`` ≥ 3) the liftings of the (n−1, m−1, faults) classes.
 
     The classes are then counted exactly by Burnside's lemma (:mod:`synth.search.burnside`): one
     more task per conjugacy class of the symmetry group that can fix a pattern, run with the
@@ -130,6 +160,9 @@ def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None =
     >>> r = count_by_extension(3, 7, 1)
     >>> r.count, r.parent_classes, r.complete, r.classes
     (241920, 16, True, 30)
+    >>> r = count_by_extension(3, 7, 1, by="contraction")       # the second split: 2 contractions
+    >>> r.count, r.parent_classes, r.classes
+    (241920, 2, 30)
     """
     from synth.distributed.classify import classify
     from synth.distributed.engine import Progress, check_where, run_tasks
@@ -138,20 +171,29 @@ def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None =
     t0 = time.monotonic()
     ProblemSpec(n, m, faults=faults, time_limit=time_limit)          # the size rules, one wording
     check_where(workers, scheduler)
-    if faults < 1:
+    if by not in ("deletion", "contraction"):
+        raise InputError(f"--count-by: expected deletion or contraction, got {by!r}")
+    if by == "deletion" and faults < 1:
         raise InputError(f"--count-only: counts by extension of the (faults − 1)-tolerant patterns, so "
-                         f"needs --faults >= 1, got {faults}; list the patterns instead", params=("faults",))
+                         f"needs --faults >= 1, got {faults}; count by contraction (--count-by contraction) "
+                         f"or list the patterns instead", params=("faults",))
+    if by == "contraction" and n < 3:
+        raise InputError(f"--count-by contraction: the contractions have dof − 1 joints, so needs --dof >= 3, "
+                         f"got {n}; count by deletion or list the patterns instead", params=("n",))
     from synth.signs.symmetry import MAX_TABULATED_TENDONS
     if m - 1 > MAX_TABULATED_TENDONS:
         raise InputError(f"--count-only: classifies the parents on m − 1 tendons by the orbit method, tabulated "
                          f"for at most {MAX_TABULATED_TENDONS}, so --tendons at most "
                          f"{MAX_TABULATED_TENDONS + 1}, got {m}", params=("m",))
+    if chunk is None:
+        chunk = LIFT_CHUNK if by == "contraction" else CHUNK
     if not (isinstance(chunk, int) and chunk >= 1):
         raise InputError(f"chunk: expected a whole number >= 1, got {chunk!r}")
     deadline = None if time_limit is None else time.time() + time_limit
-    ck = _Checkpoint(resume, n, m, faults, chunk) if resume else None
+    ck = _Checkpoint(resume, n, m, faults, chunk, by) if resume else None
+    pn, pf = (n - 1, faults) if by == "contraction" else (n, faults - 1)
     try:
-        parents = classify(n, m - 1, faults - 1, workers=workers, scheduler=scheduler, time_limit=time_limit,
+        parents = classify(pn, m - 1, pf, workers=workers, scheduler=scheduler, time_limit=time_limit,
                            progress=progress, keep=0, resume=None if resume is None else f"{resume}.parents")
     except BaseException:
         if ck is not None:
@@ -159,14 +201,14 @@ def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None =
         raise
     pr = parents.result
     t_par = time.monotonic() - t0
-    labels = [tuple(S) for S in minor_index(n, m - 1).sets.tolist()]
+    labels = [tuple(S) for S in minor_index(pn, m - 1).sets.tolist()]
     X = np.array([[r[S] for S in labels] for r in pr.representatives], dtype=np.int8).reshape(-1, len(labels))
     O = np.array(pr.orbit_sizes, dtype=np.int64)
     if not pr.complete:
         if ck is not None:
             ck.close()
         return ExtensionCount(n, m, faults, 0, len(X), int(pr.count), 0, False, pr.stopped_by or "time",
-                              time.monotonic() - t0, t_par, parents_complete=False)
+                              time.monotonic() - t0, t_par, parents_complete=False, by=by)
     from synth.search.burnside import class_size, cycle_types, permutation_of
     from synth.search.extend import symmetric_tables
     totals = {"count": 0, "done": 0}
@@ -195,8 +237,8 @@ def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None =
     # the fixed-point tasks first: few, and the longest of them should not be the last to start
     tasks = [(f"fixed {','.join(map(str, ct))} {sg}", fixed_points, (n, m, faults, ct, sg, deadline))
              for ct, sg in todo_fixed]
-    tasks += [(str(s), count_chunk, (n, m, faults, X[s:s + chunk], O[s:s + chunk], deadline)) for s in starts]
-    prog = Progress(progress, f"exact ({n},{m},{faults}) extension count")
+    tasks += [(str(s), count_chunk, (n, m, faults, X[s:s + chunk], O[s:s + chunk], deadline, by)) for s in starts]
+    prog = Progress(progress, f"exact ({n},{m},{faults}) {'extension' if by == 'deletion' else 'lifting'} count")
 
     def on_result(name, r):
         if name.startswith("fixed "):
@@ -231,7 +273,8 @@ def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None =
     return ExtensionCount(n, m, faults, totals["count"], len(X), int(pr.count), totals["done"], complete,
                           None if complete and len(fixed) == n_fixed else (run.stopped_by or "time"),
                           time.monotonic() - t0, t_par, run.where,
-                          (run.finished + done_before, run.total + done_before), table, len(fixed) == n_fixed)
+                          (run.finished + done_before, run.total + done_before), table, len(fixed) == n_fixed,
+                          by=by)
 
 
 class _Checkpoint:
@@ -240,7 +283,7 @@ class _Checkpoint:
 
     KIND = "synth-extension-count-checkpoint"
 
-    def __init__(self, path: str, n: int, m: int, faults: int, chunk: int):
+    def __init__(self, path: str, n: int, m: int, faults: int, chunk: int, by: str = "deletion"):
         from pathlib import Path
 
         from synth.distributed.checkpoint import AppendFile
@@ -251,6 +294,8 @@ class _Checkpoint:
             raise InputError(f"--resume {path}: the folder {where.parent} does not exist")
         self.path, self.key = path, {"kind": self.KIND, "version": 1, "dof": n, "tendons": m, "faults": faults,
                                      "chunk": chunk}
+        if by != "deletion":          # (a deletion checkpoint of version 1 stays valid)
+            self.key["split"] = by
         self.file = None
         self._open = lambda header: AppendFile(path, header, "--resume")
 
@@ -266,7 +311,7 @@ class _Checkpoint:
             first = None
         if first != header:
             raise InputError(f"--resume {self.path}: not the checkpoint of this count (its header differs: "
-                             f"another size, chunk or version); give a new file")
+                             f"another size, split, chunk or version); give a new file")
         held, fixed = {}, {}
         m = self.key["tendons"]
         for i, line in enumerate(self.file.lines[1:], 2):

@@ -20,8 +20,22 @@ since the number of extensions is the same for every relabelling and for the neg
 This is a second, independent way to the labelled count that the orbit classification prints
 (:func:`synth.search.enumerate.enumerate_patterns`): different code (no SAT solver, no symmetry
 breaking), a different decomposition of the same set. The tests compare the two at several
-sizes; :mod:`synth.distributed.extension_count` runs the sum as Dask tasks and estimates it from
-a random sample of parents where the full sum is out of reach.
+sizes; :mod:`synth.distributed.extension_count` runs the sum as Dask tasks.
+
+**Liftings: the same count by contraction.** The minors that hold the last tendon are, as a
+sign vector of rank n−1 on the other m−1 tendons, the *contraction* χ/m: χ/m(A) = χ(A ∪ {m}).
+It is again a uniform chirotope, and it tolerates the same f faults: its hyperplanes are those
+of χ through tendon m, with the same tendons on the same sides. So every f-fault-tolerant χ is,
+in exactly one way, an f-fault-tolerant contraction of rank n−1 on m−1 tendons together with the
+C(m−1, n) signs of the minors without tendon m (a single-element *lifting* of the contraction,
+the dual of an extension), and
+
+    N(n, m, f) = Σ over classes c of (n−1, m−1, f)  |orbit(c)| · liftings(c).
+
+:func:`count_liftings` counts them by the same search with the roles of the two sets of minors
+exchanged. The two sums split the same set along different lines — at (4, 9, 1) 160,020
+parents of (4, 8, 0) with about 10⁴ extensions each against 2,958 contractions of (3, 8, 1)
+with about 10⁵·⁵ liftings each — so their agreement checks both. Liftings also count f = 0.
 """
 from __future__ import annotations
 
@@ -136,6 +150,16 @@ def extension_tables(n: int, m: int, faults: int) -> SearchTables:
     mi, mp = minor_index(n, m), minor_index(n, m - 1)
     old_pos = np.array([mi.position(S) for S in mp.sets.tolist()], dtype=np.int64)
     new = [mi.position(tuple(A) + (m - 1,)) for A in combinations(range(m - 1), n - 1)]
+    return _tables(n, m, faults, old_pos, [[(p, 1)] for p in new])
+
+
+@lru_cache(maxsize=16)
+def lifting_tables(n: int, m: int, faults: int) -> SearchTables:
+    """The lifting search: the contraction's minors (those holding tendon m, in the order of the
+    rank-(n−1) minors of the first m−1 tendons) given, one group per minor without tendon m."""
+    mi, mc = minor_index(n, m), minor_index(n - 1, m - 1)
+    old_pos = np.array([mi.position(tuple(A) + (m - 1,)) for A in mc.sets.tolist()], dtype=np.int64)
+    new = [mi.position(tuple(S)) for S in mi.sets.tolist() if m - 1 not in S]
     return _tables(n, m, faults, old_pos, [[(p, 1)] for p in new])
 
 
@@ -256,15 +280,17 @@ def _kernel():
     return numba.njit(cache=True, nogil=True)(_search)
 
 
-def _check(x, n: int, m: int, faults: int) -> np.ndarray:
-    if not all(isinstance(v, (int, np.integer)) for v in (n, m, faults)) or not (1 <= n < m) or faults < 0:
-        raise InputError(f"extensions: need whole numbers 1 <= n < m and faults >= 0, got n={n}, m={m}, "
+def _check(x, n: int, m: int, faults: int, lifting: bool = False) -> np.ndarray:
+    what, low = ("liftings", 2) if lifting else ("extensions", 1)
+    if not all(isinstance(v, (int, np.integer)) for v in (n, m, faults)) or not (low <= n < m) or faults < 0:
+        raise InputError(f"{what}: need whole numbers {low} <= n < m and faults >= 0, got n={n}, m={m}, "
                          f"faults={faults}")
     x = np.asarray(x)
-    size = minor_index(n, m - 1).size
+    r = n - 1 if lifting else n
+    size = minor_index(r, m - 1).size
     if x.shape != (size,) or not np.isin(x, (-1, 1)).all():
-        raise InputError(f"extensions: the parent must be {size} signs ±1 (rank {n} on {m - 1} tendons), "
-                         f"got shape {x.shape}")
+        raise InputError(f"{what}: the {'contraction' if lifting else 'parent'} must be {size} signs ±1 "
+                         f"(rank {r} on {m - 1} tendons), got shape {x.shape}")
     return x.astype(np.int8)
 
 
@@ -287,10 +313,11 @@ def _count(t: SearchTables, z: np.ndarray, cap: int, deadline: float | None = No
             return int(c), out[:min(c, cap)], False
 
 
-def _run(x, n, m, faults, cap):
-    t = extension_tables(n, m, faults)
+def _run(x, n, m, faults, cap, lifting=False):
+    x = _check(x, n, m, faults, lifting)
+    t = (lifting_tables if lifting else extension_tables)(n, m, faults)
     z = np.zeros(minor_index(n, m).size, dtype=np.int8)
-    z[t.old_pos] = _check(x, n, m, faults)
+    z[t.old_pos] = x
     return _count(t, z, cap)[:2]
 
 
@@ -338,4 +365,29 @@ def list_extensions(x, n: int, m: int, faults: int, limit: int = 100_000) -> np.
     c, out = _run(x, n, m, faults, int(limit))
     if c > limit:
         raise InputError(f"extensions: {c} extensions, more than limit={limit}; raise the limit")
+    return out
+
+
+def count_liftings(x, n: int, m: int, faults: int) -> int:
+    """Number of f-fault-tolerant uniform chirotopes χ of rank n on m tendons whose contraction by
+    the last tendon is ``x``: χ(A ∪ {m}) = x(A) for the (n−1)-subsets A of the first m−1 tendons
+    (±1 signs in lexicographic minor order). Zero unless ``x`` itself tolerates f faults.
+
+    Examples
+    --------
+    On the line, a tendon pulling each way is the contraction of a planar pattern with three
+    tendons; exactly one of its two liftings positively spans the plane:
+
+    >>> count_liftings([1, -1], 2, 3, 0)
+    1
+    """
+    return _run(x, n, m, faults, 0, lifting=True)[0]
+
+
+def list_liftings(x, n: int, m: int, faults: int, limit: int = 100_000) -> np.ndarray:
+    """The liftings :func:`count_liftings` counts, as full sign vectors on m tendons (at most
+    ``limit``; an :class:`InputError` when there are more)."""
+    c, out = _run(x, n, m, faults, int(limit), lifting=True)
+    if c > limit:
+        raise InputError(f"liftings: {c} liftings, more than limit={limit}; raise the limit")
     return out
