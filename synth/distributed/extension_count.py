@@ -46,9 +46,12 @@ from synth.errors import InputError
 #: so that the load is balanced and a time limit loses little).
 CHUNK = 400
 
-#: Contractions per task of the count by contraction: each has about 30 times the liftings a
-#: deletion parent has extensions (about 1 s each at (4, 9, 1)), so chunks of 20 are about as long.
+#: Contractions per task of the count by contraction, at most: each has about 30 times the liftings
+#: a deletion parent has extensions (about 1 s each at (4, 9, 1)), so chunks of 20 are about as
+#: long; fewer contractions are spread over about :data:`LIFT_TASKS` tasks (one each at (3, 10, 2),
+#: whose 9 contractions have 10⁷ liftings each), so that a time limit or a lost worker costs little.
 LIFT_CHUNK = 20
+LIFT_TASKS = 150
 
 
 @dataclass(frozen=True)
@@ -185,9 +188,7 @@ def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None =
         raise InputError(f"--count-only: classifies the parents on m − 1 tendons by the orbit method, tabulated "
                          f"for at most {MAX_TABULATED_TENDONS}, so --tendons at most "
                          f"{MAX_TABULATED_TENDONS + 1}, got {m}", params=("m",))
-    if chunk is None:
-        chunk = LIFT_CHUNK if by == "contraction" else CHUNK
-    if not (isinstance(chunk, int) and chunk >= 1):
+    if chunk is not None and not (isinstance(chunk, int) and chunk >= 1):
         raise InputError(f"chunk: expected a whole number >= 1, got {chunk!r}")
     deadline = None if time_limit is None else time.time() + time_limit
     ck = _Checkpoint(resume, n, m, faults, chunk, by) if resume else None
@@ -204,6 +205,10 @@ def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None =
     labels = [tuple(S) for S in minor_index(pn, m - 1).sets.tolist()]
     X = np.array([[r[S] for S in labels] for r in pr.representatives], dtype=np.int8).reshape(-1, len(labels))
     O = np.array(pr.orbit_sizes, dtype=np.int64)
+    if chunk is None:
+        chunk = min(LIFT_CHUNK, max(1, -(-len(X) // LIFT_TASKS))) if by == "contraction" else CHUNK
+    if ck is not None:
+        ck.key["chunk"] = chunk
     if not pr.complete:
         if ck is not None:
             ck.close()

@@ -1,0 +1,168 @@
+"""The labelled count by contraction (liftings: synth.search.extend.count_liftings), the second split.
+
+Checked against independent computations: the liftings of a contraction against a SAT solver's
+enumeration of the same constraints (pysat, blocking clauses); every listed lifting against the
+chirotope and fault-tolerance checks of synth.signs.chirotope; the chirotope of a random matrix
+among the liftings of its own contraction (numpy determinants); and the summed count against the
+orbit classification's labelled count and against the count by deletion (the first split).
+"""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from synth.distributed.classify import classify
+from synth.distributed.extension_count import count_by_extension
+from synth.errors import InputError
+from synth.search.extend import count_liftings, list_liftings
+from synth.signs.chirotope import fault_tolerance_from_signs, is_uniform_chirotope
+from synth.signs.combinatorics import minor_index
+
+
+def _contraction_positions(n, m):
+    mi = minor_index(n, m)
+    return [mi.position(tuple(A) + (m - 1,)) for A in minor_index(n - 1, m - 1).sets.tolist()]
+
+
+def _sat_count(x, n, m, f):
+    """Liftings of x by SAT: the exact encoding on m tendons with the contraction's signs fixed."""
+    from synth.search.backends import SatBackend
+    from synth.search.encoding import encode_exact
+    enc = encode_exact(n, m, f)
+    for A, s in zip(minor_index(n - 1, m - 1).sets.tolist(), x.tolist()):
+        v = enc.var(tuple(A) + (m - 1,))
+        enc.clauses.append([v if s > 0 else -v])
+    new = [enc.var(tuple(S)) for S in minor_index(n, m).sets.tolist() if m - 1 not in S]
+    be = SatBackend(enc)
+    k = 0
+    try:
+        while be.s.solve():
+            model = be.s.get_model()
+            k += 1
+            be.s.add_clause([-v if model[v - 1] > 0 else v for v in new])
+    finally:
+        be.close()
+    return k
+
+
+def _random_matrix(rng, n, m, f):
+    """A random n × m matrix whose chirotope tolerates f faults, and that chirotope."""
+    mi = minor_index(n, m)
+    while True:
+        B = rng.standard_normal((n, m))
+        x = np.sign([np.linalg.det(B[:, S]) for S in mi.sets.tolist()]).astype(np.int8)
+        if fault_tolerance_from_signs(x, n, m) >= f:
+            return B, x
+
+
+@pytest.mark.parametrize("n,m,f", [(2, 5, 0), (3, 6, 0), (3, 7, 1), (3, 8, 2), (4, 8, 1), (3, 7, 0)])
+def test_lifting_count_equals_sat_enumeration(n, m, f):
+    rng = np.random.default_rng(n * 100 + m * 10 + f)
+    pos = _contraction_positions(n, m)
+    for _ in range(2):
+        _, chi = _random_matrix(rng, n, m, f)
+        x = chi[pos]                                   # its contraction by the last tendon
+        assert count_liftings(x, n, m, f) == _sat_count(x, n, m, f)
+
+
+def test_a_matrix_is_among_the_liftings_of_its_contraction():
+    """The chirotope of a random fault-tolerant matrix (numpy determinants) is one of the listed
+    liftings of its own contraction, and every listed lifting is a distinct uniform chirotope
+    with that contraction that tolerates the faults."""
+    rng = np.random.default_rng(11)
+    for n, m, f in ((3, 7, 1), (4, 8, 1), (3, 8, 2)):
+        pos = _contraction_positions(n, m)
+        _, chi = _random_matrix(rng, n, m, f)
+        Z = list_liftings(chi[pos], n, m, f)
+        assert len(Z) == count_liftings(chi[pos], n, m, f) > 0
+        assert len({z.tobytes() for z in Z}) == len(Z)
+        assert any((z == chi).all() for z in Z)
+        for z in Z:
+            assert (z[pos] == chi[pos]).all()
+            assert is_uniform_chirotope(z, n, m)
+            assert fault_tolerance_from_signs(z, n, m) >= f
+
+
+def test_a_contraction_that_tolerates_too_little_has_no_lifting():
+    """Contraction keeps every hyperplane through the last tendon with its sides, so a contraction
+    tolerating fewer than f faults has no f-tolerant lifting."""
+    rng = np.random.default_rng(5)
+    mc = minor_index(2, 6)
+    while True:
+        x = np.sign(rng.standard_normal(mc.size)).astype(np.int8)
+        if is_uniform_chirotope(x, 2, 6) and fault_tolerance_from_signs(x, 2, 6) == 0:
+            break
+    assert count_liftings(x, 3, 7, 1) == 0
+
+
+def test_bad_contractions_are_refused():
+    with pytest.raises(InputError, match="contraction must be 15 signs"):
+        count_liftings(np.ones(20, dtype=np.int8), 3, 7, 1)      # rank 3 signs given, rank 2 needed
+    with pytest.raises(InputError, match="signs"):
+        count_liftings(np.zeros(15, dtype=np.int8), 3, 7, 1)
+    with pytest.raises(InputError, match="2 <= n"):
+        count_liftings(np.ones(1, dtype=np.int8), 1, 2, 0)
+
+
+@pytest.mark.parametrize("n,m,f", [(3, 7, 1), (3, 8, 1), (4, 8, 1), (3, 8, 2), (3, 7, 0), (4, 7, 0)])
+def test_count_by_contraction_equals_the_orbit_classification(n, m, f):
+    r = count_by_extension(n, m, f, by="contraction")
+    c = classify(n, m, f, keep=0).result
+    assert r.complete and c.complete and r.by == "contraction"
+    assert r.count == c.count
+    assert r.classes == c.classes                     # Burnside's division on the contraction count
+    assert r.parent_size == (n - 1, m - 1, f)
+    assert r.parent_count == classify(n - 1, m - 1, f, keep=0).result.count
+
+
+def test_the_two_splits_agree_past_the_classification():
+    """(3, 9, 1): 399,852 classes, too many to list in a test; deletion (classes of (3, 8, 0)) and
+    contraction (classes of (2, 8, 1)) cut the same set along different lines."""
+    d = count_by_extension(3, 9, 1, chunk=2000)
+    c = count_by_extension(3, 9, 1, by="contraction")
+    assert d.complete and c.complete
+    assert d.parent_size == (3, 8, 0) and c.parent_size == (2, 8, 1)
+    assert d.count == c.count and d.classes == c.classes
+
+
+def test_contraction_on_two_workers_resumed_and_stopped(tmp_path):
+    full = count_by_extension(4, 8, 1, by="contraction")
+    two = count_by_extension(4, 8, 1, by="contraction", workers=2, chunk=3)
+    assert two.complete and two.where != "in-process" and two.count == full.count
+    ck = tmp_path / "c.jsonl"
+    count_by_extension(4, 8, 1, by="contraction", chunk=3, resume=str(ck))
+    lines = ck.read_text().splitlines()
+    ck.write_text("\n".join(lines[:5]) + "\n")
+    again = count_by_extension(4, 8, 1, by="contraction", chunk=3, resume=str(ck))
+    assert (again.count, again.classes) == (full.count, full.classes)
+    with pytest.raises(InputError, match="checkpoint is for|header differs"):   # a deletion count: other parents
+        count_by_extension(4, 8, 1, chunk=3, resume=str(ck))
+    late = count_by_extension(4, 8, 1, by="contraction", chunk=1, time_limit=1e-3)
+    assert not late.complete and late.classes is None
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "synth.cli", "patterns", *args], capture_output=True, text=True,
+                          timeout=300)
+
+
+def test_cli_count_by_contraction_and_its_errors():
+    p = _cli("--dof", "3", "--tendons", "7", "--faults", "0", "--criterion", "exact", "--count-only",
+             "--count-by", "contraction", "--json")
+    assert p.returncode == 0, p.stderr
+    j = json.loads(p.stdout)
+    c = classify(3, 7, 0, keep=0).result
+    assert (j["count"], j["classes"], j["method"], j["split"]) == (c.count, c.classes, "lifting-count", "contraction")
+    assert (j["parents"]["dof"], j["parents"]["tendons"], j["parents"]["faults"]) == (2, 6, 0)
+    base = ["--tendons", "7", "--criterion", "exact"]
+    for bad, word in ((["--dof", "2", "--count-only", "--count-by", "contraction"], "--dof"),
+                      (["--dof", "3", "--count-by", "contraction"], "--count-only"),
+                      (["--dof", "3", "--count-only", "--count-by", "both"], "--count-by"),
+                      (["--dof", "3", "--faults", "0", "--count-only"], "--count-by contraction")):
+        p = _cli(*base, *bad)
+        assert p.returncode == 2 and "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1, p.stderr
+        assert word in p.stderr
