@@ -7,8 +7,11 @@ import sys
 from synth.cli.common import (
     command_time_limit,
     finite_float,
+    flag_message,
+    guard_solve,
     nonneg_int,
     print_json,
+    search_size_problem,
     time_limit_arg,
     time_limit_of,
 )
@@ -52,6 +55,14 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def guard_case(n: int, m: int, f: int, criterion: str) -> None:
+    """The command line's size rules for one case (run in the task: a refused size is an ``impossible`` row)."""
+    guard_solve(n, m, f)
+    why = search_size_problem(n, m, f, criterion)
+    if why:
+        raise InputError(f"--dof {n} --tendons {m}: too large to search: {why}")
+
+
 def run(args) -> int:
     from synth.distributed.sweep import SweepSpec, parse_values, run_sweep
     if args.starts == 0:
@@ -68,7 +79,7 @@ def run(args) -> int:
     limits = [v for v in (args.time_limit, args.sweep_time_limit) if v]
     total = command_time_limit(min(limits)) if limits else None
     r = run_sweep(spec, args.out, designs=args.designs, workers=args.workers, scheduler=args.scheduler,
-                  time_limit=total, progress=progress)
+                  time_limit=total, progress=progress, guard=guard_case, describe=flag_message)
     bad = [row for row in r.rows if row["status"] == "solved" and row["rechecked"] != "true"]
     if args.json:
         print_json({"out": r.out, "cases": r.total, "finished": len(r.rows), "ran": r.ran, "skipped": r.skipped,

@@ -193,13 +193,19 @@ def kept_when_shortened(res: dict) -> bool:
     return res["row"]["status"] in ("solved", "impossible") or time_not_binding(res)
 
 
-def solve_case(case: dict, deadline_epoch: float | None = None) -> dict:
+def solve_case(case: dict, deadline_epoch: float | None = None, guard=None, describe=None) -> dict:
     """Run ``solve`` for one case (a pure task): the row's outcome cells and the design file text, if any.
 
     ``deadline_epoch`` (``time.time()`` seconds): the sweep's deadline; solve is given at most the
     time left (:func:`case_budget`); ``shortened`` in the result then holds the limit it ran with
     (None when the case's own limit applied), and with less than :data:`MIN_CASE_SECONDS` left the
     case is not run (``row`` None).
+
+    ``guard(n, m, faults, criterion)``: raises :class:`synth.errors.InputError` for a size that
+    must not be run (the row is then ``impossible`` with that reason), before any work;
+    ``describe(error)``: the ``reason`` text of an error (default ``str``). The command line
+    passes its size rules and its flag wording (:mod:`synth.cli.sweep`); both must be module-level
+    functions, so that a task can be sent to a Dask worker.
     """
     from synth.errors import InputError as _InputError
     from synth.errors import SynthError
@@ -217,12 +223,12 @@ def solve_case(case: dict, deadline_epoch: float | None = None) -> dict:
                            limits=Limits(tension_min=case["tension_min"], tension_max=case["tension_max"],
                                          radius_min=case["radius_min"], radius_max=case["radius_max"]),
                            margin=case["margin"], seed=case["seed"], time_limit=limit)
-        _guard(spec.n, spec.m, spec.faults, case["criterion"])
+        if guard is not None:
+            guard(spec.n, spec.m, spec.faults, case["criterion"])
         r = solve(spec, criterion=case["criterion"], starts=case["starts"])
     except SynthError as e:       # impossible sizes are rows with their reason, not errors
-        from synth.cli.common import flag_message
         row.update(status="impossible" if isinstance(e, _InputError) else "error", verified=False,
-                   reason=flag_message(e), seconds=round(time.monotonic() - t0, 3))
+                   reason=(describe or str)(e), seconds=round(time.monotonic() - t0, 3))
         return {"row": row, "design": None, "matrix": None, "shortened": short}
     row.update(status=str(r.status), verified=bool(r.verified), fault_tolerance=r.fault_tolerance,
                capacity_radius=r.capacity_radius, fault_tolerant_capacity=r.fault_tolerant_capacity,
@@ -235,14 +241,6 @@ def solve_case(case: dict, deadline_epoch: float | None = None) -> dict:
         from synth.signs import exact as X
         matrix = [[X.fmt(q) for q in row_] for row_ in r.matrix]
     return {"row": row, "design": text, "matrix": matrix, "shortened": short}
-
-
-def _guard(n: int, m: int, f: int, criterion: str) -> None:
-    from synth.cli.common import guard_solve, search_size_problem
-    guard_solve(n, m, f)
-    why = search_size_problem(n, m, f, criterion)
-    if why:
-        raise InputError(f"--dof {n} --tendons {m}: too large to search: {why}")
 
 
 def recheck_row(case: dict, out: dict) -> bool:
@@ -321,8 +319,12 @@ class SweepResult:
 
 
 def run_sweep(spec: SweepSpec, out: str, *, designs: str | None = None, workers: int | None = None,
-              scheduler: str | None = None, time_limit: float | None = None, progress: bool = False) -> SweepResult:
+              scheduler: str | None = None, time_limit: float | None = None, progress: bool = False,
+              guard=None, describe=None) -> SweepResult:
     """Run (or resume) a sweep into the CSV table ``out``; returns its rows in case order.
+
+    ``guard``, ``describe``: the size rules and the wording of a case's error (see :func:`solve_case`;
+    ``synth sweep`` passes the command line's).
 
     ``time_limit``: seconds for the whole sweep, counted from this call (cluster start included).
     No case starts after it; a case running then was given only the time left
@@ -378,7 +380,7 @@ def run_sweep(spec: SweepSpec, out: str, *, designs: str | None = None, workers:
             ran[0] += 1
 
         deadline = None if time_limit is None else t_start + time_limit
-        tasks = [(case_key(c), solve_case, (c, deadline)) for c in todo]
+        tasks = [(case_key(c), solve_case, (c, deadline, guard, describe)) for c in todo]
         prog(0, len(todo), f"{skipped} done before", force=True)
         try:
             run = run_tasks(tasks, on_result, workers=workers, scheduler=scheduler, deadline_epoch=deadline,
