@@ -268,7 +268,7 @@ def test_cli_split_and_errors(tmp_path):
 
 
 def test_unreachable_scheduler_is_one_line_error(monkeypatch):
-    import synth.distributed.engine as engine
+    from synth.distributed import engine
     monkeypatch.setattr(engine, "CONNECT_TIMEOUT", 2.0)
     with pytest.raises(InputError, match="cannot connect") as e:
         classify(3, 6, 1, scheduler="tcp://127.0.0.1:9")
@@ -419,7 +419,7 @@ def test_session_warms_every_worker_before_any_task():
 def test_interrupted_planning_closes_the_session(monkeypatch):
     """Ctrl-C while the driver plans (the workers warming up): the cluster started for the run is closed."""
     import synth.distributed.classify as C
-    import synth.distributed.engine as engine
+    from synth.distributed import engine
     opened = []
     real = engine.open_session
 
@@ -430,10 +430,14 @@ def test_interrupted_planning_closes_the_session(monkeypatch):
     def interrupted(*a, **k):
         raise KeyboardInterrupt
     monkeypatch.setattr(engine, "open_session", spy)
-    monkeypatch.setattr(C, "plan", interrupted)
-    with pytest.raises(KeyboardInterrupt):
-        classify(3, 7, 1, workers=1)
-    assert len(opened) == 1 and opened[0].client.status == "closed" and opened[0].cluster.status.name == "closed"
+    monkeypatch.setattr(C, "plan", interrupted)                          # planning here
+    monkeypatch.setattr(C.BackgroundPlan, "result", interrupted)        # waiting for the forked planner
+    for fork in (False, True):
+        monkeypatch.setattr(C, "can_fork_planner", lambda fork=fork: fork)
+        with pytest.raises(KeyboardInterrupt):
+            classify(3, 7, 1, workers=1)
+        assert opened[-1].client.status == "closed" and opened[-1].cluster.status.name == "closed"
+    assert len(opened) == 2
 
 
 def test_split_grows_with_the_workers_only_past_balanced():
@@ -452,3 +456,133 @@ def test_cluster_size_sets_the_split_and_the_classes_do_not_change(cluster, monk
     s = classify(3, 8, 1, scheduler=cluster.scheduler_address)
     assert s.bits == sp.choose_bits(3, 8, 80) != sp.choose_bits(3, 8, sp.TARGET_TASKS)
     same(s.result, reference(3, 8, 1))
+
+
+def test_background_plan_is_the_plan():
+    """The plan a forked child computed (and sent through the pipe) is plan()'s; the child is collected.
+
+    (Forked here even beside the idle threads an earlier test's cluster may leave: the child takes
+    no lock of theirs; classify itself forks only when can_fork_planner() allows it.)"""
+    from synth.distributed.split import BackgroundPlan
+    b = BackgroundPlan(3, 8, 1, None, 60)
+    pid = b.pid
+    p = b.result()
+    assert b.from_child and p == plan(3, 8, 1, None, 60)
+    assert set(p.prefixes) <= set(candidate_prefixes(3, 8, p.bits)) and len(p.prefixes) <= p.candidates
+    with pytest.raises(ChildProcessError):
+        os.waitpid(pid, os.WNOHANG)                    # reaped: no zombie left behind
+
+
+def test_background_plan_falls_back_to_planning_here(monkeypatch):
+    """Another target, a child that dies, or a bad --split-bits: the plan (or the error) is plan()'s, made here."""
+    import synth.distributed.split as sp
+    from synth.distributed.split import BackgroundPlan
+    b = BackgroundPlan(3, 8, 1, None, 60)
+    p = b.result(target=90)                            # the cluster turned out to want more prefixes
+    assert not b.from_child and p == plan(3, 8, 1, None, 90) and p.bits == sp.choose_bits(3, 8, 90)
+    parent, real = os.getpid(), sp.plan
+
+    def dies_in_the_child(*a):
+        if os.getpid() != parent:
+            os._exit(9)
+        return real(*a)
+    monkeypatch.setattr(sp, "plan", dies_in_the_child)
+    b = BackgroundPlan(3, 7, 1, None, 60)
+    assert b.result() == real(3, 7, 1, None, 60) and not b.from_child
+    monkeypatch.setattr(sp, "plan", real)
+    with pytest.raises(InputError) as here:
+        plan(3, 8, 1, 10_000)
+    with pytest.raises(InputError) as there:
+        BackgroundPlan(3, 8, 1, 10_000, 60).result()
+    assert str(there.value) == str(here.value)
+
+
+def test_background_plan_interrupted_kills_the_child(monkeypatch):
+    """Ctrl-C while the driver waits for the child's plan: the child is killed and collected at once."""
+    import _thread
+    import threading
+    import time
+
+    import synth.distributed.split as sp
+    from synth.distributed.split import BackgroundPlan
+    parent, real = os.getpid(), sp.plan
+
+    def slow_in_the_child(*a):
+        if os.getpid() != parent:
+            time.sleep(60)
+        return real(*a)
+    monkeypatch.setattr(sp, "plan", slow_in_the_child)
+    b = BackgroundPlan(3, 7, 1, None, 60)
+    pid = b.pid
+    timer = threading.Timer(0.5, _thread.interrupt_main)
+    timer.start()
+    t0 = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        b.result()
+    assert time.monotonic() - t0 < 30 and b.pid is None
+    with pytest.raises(ChildProcessError):
+        os.waitpid(pid, os.WNOHANG)
+
+
+def test_no_fork_beside_foreign_threads():
+    """A thread that is not synth's own (it may hold a lock the child needs): no background plan."""
+    import threading
+
+    from synth.distributed.split import can_fork_planner
+    stop = threading.Event()
+    t = threading.Thread(target=stop.wait, name="someone-else", daemon=True)
+    t.start()
+    try:
+        assert not can_fork_planner()
+    finally:
+        stop.set()
+        t.join()
+
+
+def test_local_cluster_run_plans_in_a_child_and_finds_the_same_classes():
+    """classify(workers=2) from a fresh (single-threaded) process: the plan comes from the forked child,
+    the classes, orbit sizes and count are the in-process search's."""
+    code = r"""
+import json
+import synth.distributed.split as sp
+seen = []
+real = sp.BackgroundPlan.result
+def spy(self, *a, **k):
+    p = real(self, *a, **k)
+    seen.append(self.from_child)
+    return p
+sp.BackgroundPlan.result = spy
+from synth.distributed.classify import classify
+s = classify(3, 7, 1, workers=2)
+r = s.result
+print(json.dumps({"seen": seen, "count": r.count, "classes": r.classes, "complete": r.complete,
+                  "sizes": r.orbit_sizes, "reps": [sorted((str(k), v) for k, v in p.items()) for p in r.representatives]}))
+"""
+    out = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, timeout=300,
+                         env={**os.environ, "PYTHONWARNINGS": "ignore"})
+    assert out.returncode == 0, out.stderr[-2000:]
+    j = json.loads(out.stdout.strip().splitlines()[-1])
+    ref = reference(3, 7, 1)
+    assert j["seen"] == [True]
+    assert (j["count"], j["classes"], j["complete"], j["sizes"]) == (ref.count, ref.classes, True, ref.orbit_sizes)
+    assert j["reps"] == [sorted([str(k), v] for k, v in p.items()) for p in ref.representatives]
+
+
+def test_merge_helpers_match_the_one_at_a_time_versions():
+    """parse_signs_many and key_sort against parse_signs and sorted(..., key=sort_key); bad text is refused alike."""
+    from synth.distributed.classify import key_sort, sort_key
+    from synth.distributed.split import parse_signs, parse_signs_many, signs_text
+    G = symmetry_group(3, 7)
+    rng = np.random.default_rng(5)
+    X = np.where(rng.random((300, G.N)) < 0.5, 1, -1).astype(np.int8)
+    X[7] = X[3]                                         # a repeat: the order stays stable
+    texts = [signs_text(x) for x in X]
+    assert (parse_signs_many(texts, G.N) == np.array([parse_signs(t, G.N) for t in texts])).all()
+    assert parse_signs_many([], G.N).shape == (0, G.N)
+    assert key_sort(G, X).tolist() == sorted(range(len(X)), key=lambda i: sort_key(G, X[i]))
+    for bad in (texts[0][:-1], texts[0][:-1] + "x", texts[0][:-1] + "é"):
+        with pytest.raises(ValueError) as one:
+            parse_signs(bad, G.N)
+        with pytest.raises(ValueError) as many:
+            parse_signs_many(texts[:2] + [bad], G.N)
+        assert str(many.value) == str(one.value)

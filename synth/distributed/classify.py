@@ -16,10 +16,11 @@ import numpy as np
 
 from synth.distributed.engine import Progress, RunSummary, check_where, run_tasks
 from synth.distributed.split import (
+    BackgroundPlan,
     TaskResult,
-    bits_text,
+    can_fork_planner,
     classify_prefix,
-    parse_signs,
+    parse_signs_many,
     plan,
     target_tasks,
 )
@@ -87,6 +88,20 @@ def sort_key(G, x: np.ndarray) -> bytes:
     return (np.asarray(x)[G.key_order] < 0).astype(np.uint8).tobytes()
 
 
+def key_sort(G, X: np.ndarray) -> np.ndarray:
+    """The row order of ascending :func:`sort_key` (stable): ``sorted(range(len(X)), key=sort_key)`` at once."""
+    X = np.asarray(X).reshape(-1, G.N)
+    if not len(X):
+        return np.zeros(0, dtype=np.intp)
+    B = X[:, G.key_order] < 0
+    return np.lexsort(B.T[::-1])                 # np.lexsort: the last key is the primary one
+
+
+def _as_dicts(variables, X) -> list[dict]:
+    """Sign vectors as {minor: sign} dicts (the :class:`PatternSearch` form)."""
+    return [dict(zip(variables, x)) for x in np.asarray(X).tolist()]
+
+
 def canonical_order(r, keep: int | None = None):
     """``r`` (an exact orbit-method :class:`PatternSearch`) with its classes sorted by ascending key.
 
@@ -98,7 +113,7 @@ def canonical_order(r, keep: int | None = None):
     G = symmetry_group(r.dof, r.tendons)
     V = r.variables
     X = [np.array([p[S] for S in V], dtype=np.int8) for p in r.representatives]
-    order = sorted(range(len(X)), key=lambda i: sort_key(G, X[i]))
+    order = key_sort(G, np.array(X, dtype=np.int8).reshape(-1, G.N)).tolist()
     reps = [r.representatives[i] for i in order]
     sizes = [r.orbit_sizes[i] for i in order]
     cap = len(r.patterns) if keep is None else keep
@@ -107,8 +122,8 @@ def canonical_order(r, keep: int | None = None):
         if len(listed) >= cap:
             break
         listed.extend(G.orbit(X[i], cap - len(listed)))
-    as_dict = lambda x: {S: int(s) for S, s in zip(V, x.tolist())}
-    return replace(r, representatives=reps, orbit_sizes=sizes, patterns=[as_dict(x) for x in listed[:cap]])
+    return replace(r, representatives=reps, orbit_sizes=sizes,
+                   patterns=_as_dicts(V, np.array(listed[:cap], dtype=np.int8).reshape(-1, G.N)))
 
 
 def verify_classes(n: int, m: int, faults: int, X: np.ndarray) -> None:
@@ -188,6 +203,11 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
         bits = ck.bits if bits is None else bits
     session = None
     startup = 0.0
+    background = None
+    if workers is not None and can_fork_planner():
+        # a local cluster: a child forked now lists the prefixes while this process starts the
+        # cluster (the workers are forked from this one, so the child is forked first)
+        background = BackgroundPlan(n, m, faults, bits, target_tasks(workers))
     if workers is not None or scheduler:
         # connect first (a local cluster's worker processes are forked from this one, with its
         # imports), and have every worker build the tables, encoding and compiled searches the
@@ -198,6 +218,8 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
         try:
             session = open_session(workers, scheduler, warm=(warm_up, (n, m, faults)))
         except BaseException:
+            if background is not None:
+                background.close()
             if ck is not None:
                 ck.close()
             raise
@@ -205,8 +227,10 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
     try:
         # more workers, more (smaller) tasks (counted now); a resumed run keeps the checkpoint's bits
         target = target_tasks(None if session is None else len(session.client.scheduler_info().get("workers", {})))
-        p = plan(n, m, faults, bits, target)
+        p = plan(n, m, faults, bits, target) if background is None else background.result(target)
     except BaseException:
+        if background is not None:
+            background.close()
         if session is not None:
             session.close()
         if ck is not None:
@@ -268,6 +292,8 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
         prog(sum(1 for v in found.values() if v[2]), len(p.prefixes), f"{classes[0]} classes")
 
     tasks = [task(pre) for pre in todo]
+    if session is not None:
+        session.close_later = True       # run_tasks starts closing it: the workers shut down during the merge
     try:
         prog(resumed, len(p.prefixes), f"{classes[0]} classes", force=True)
         run = run_tasks(tasks, on_result, workers=workers, scheduler=scheduler, deadline_epoch=deadline,
@@ -277,42 +303,52 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
         prog.done()
         if ck is not None:
             ck.close()
-    # merge: every task's classes, re-checked, in canonical order
-    texts, sizes, owner = [], [], []
-    for pre in p.prefixes:
-        if pre in found:
-            texts.extend(found[pre][0])
-            sizes.extend(found[pre][1])
-            owner.extend([pre] * len(found[pre][0]))
+
+    def merge() -> SplitClassification:
+        # merge: every task's classes, re-checked, in canonical order
+        texts, sizes, owner = [], [], []
+        for pre in p.prefixes:
+            if pre in found:
+                texts.extend(found[pre][0])
+                sizes.extend(found[pre][1])
+                owner.extend([pre] * len(found[pre][0]))
+        try:
+            X = parse_signs_many(texts, N)
+        except ValueError as e:
+            raise InputError(f"--resume {resume}: a record holds a malformed pattern ({e})") from None
+        verify_classes(n, m, faults, X)
+        # each class lies in the task that owns its prefix (a checkpoint record cannot move a class)
+        if len(X):
+            own = np.frombuffer("".join(owner).encode("ascii"), dtype=np.uint8).reshape(len(X), p.bits) == ord("1")
+            if (own != (X[:, G.key_order[:p.bits]] < 0)).any():
+                raise SolverError("internal: a task holds a class whose canonical form has another prefix "
+                                  "(was the checkpoint edited?)")
+        order = key_sort(G, X)
+        X = X[order]
+        sizes = [int(sizes[i]) for i in order.tolist()]
+        complete = len(p.prefixes) == sum(1 for v in found.values() if v[2])
+        stopped = None if complete else (run.stopped_by or "time")
+        from synth.signs.combinatorics import minor_index
+        variables = [tuple(S) for S in minor_index(n, m).sets.tolist()]
+        cap = keep if keep is not None else SearchSettings().pattern_list_cap
+        listed: list = []
+        for x in X:
+            if len(listed) >= cap:
+                break
+            listed.extend(G.orbit(x, cap - len(listed)))
+        result = PatternSearch(
+            criterion="exact", dof=n, tendons=m, faults=faults, variables=variables,
+            patterns=_as_dicts(variables, np.array(listed[:cap], dtype=np.int8).reshape(-1, N)),
+            count=int(sum(sizes)), classes=len(X), representatives=_as_dicts(variables, X), complete=complete,
+            backend=be, method="orbits",
+            symmetry="tendon renumbering and global sign", orbit_sizes=sizes, elapsed=time.monotonic() - t0,
+            solver_calls=sum(v[3] for v in found.values()), stopped_by=stopped)
+        empty = sum(1 for v in found.values() if v[2] and not v[0])
+        return SplitClassification(result, p.bits, len(p.prefixes), resumed, run, empty,
+                                   None if resume is None else str(resume), startup)
+
     try:
-        X = np.array([parse_signs(t, N) for t in texts], dtype=np.int8).reshape(-1, N)
-    except ValueError as e:
-        raise InputError(f"--resume {resume}: a record holds a malformed pattern ({e})") from None
-    verify_classes(n, m, faults, X)
-    # each class lies in the task that owns its prefix (a checkpoint record cannot move a class)
-    if any(bits_text(b) != o for b, o in zip((X[:, G.key_order[:p.bits]] < 0).tolist(), owner)):
-        raise SolverError("internal: a task holds a class whose canonical form has another prefix "
-                          "(was the checkpoint edited?)")
-    order = sorted(range(len(X)), key=lambda i: sort_key(G, X[i]))
-    X = X[order]
-    sizes = [int(sizes[i]) for i in order]
-    complete = len(p.prefixes) == sum(1 for v in found.values() if v[2])
-    stopped = None if complete else (run.stopped_by or "time")
-    from synth.signs.combinatorics import minor_index
-    variables = [tuple(S) for S in minor_index(n, m).sets.tolist()]
-    cap = keep if keep is not None else SearchSettings().pattern_list_cap
-    listed: list = []
-    for x in X:
-        if len(listed) >= cap:
-            break
-        listed.extend(G.orbit(x, cap - len(listed)))
-    as_dict = lambda x: {S: int(s) for S, s in zip(variables, x.tolist())}
-    result = PatternSearch(
-        criterion="exact", dof=n, tendons=m, faults=faults, variables=variables,
-        patterns=[as_dict(x) for x in listed[:cap]], count=int(sum(sizes)), classes=len(X),
-        representatives=[as_dict(x) for x in X], complete=complete, backend=be, method="orbits",
-        symmetry="tendon renumbering and global sign", orbit_sizes=sizes, elapsed=time.monotonic() - t0,
-        solver_calls=sum(v[3] for v in found.values()), stopped_by=stopped)
-    empty = sum(1 for v in found.values() if v[2] and not v[0])
-    return SplitClassification(result, p.bits, len(p.prefixes), resumed, run, empty,
-                               None if resume is None else str(resume), startup)
+        return merge()
+    finally:
+        if session is not None:
+            session.join()

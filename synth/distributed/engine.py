@@ -223,6 +223,11 @@ class Session:
     cluster: Any
     where: str
     warm: list
+    #: :func:`run_tasks` starts closing it in a background thread (shutting the workers down while the
+    #: caller merges the results) instead of waiting; the caller then calls :meth:`join`
+    close_later: bool = False
+    _closer: Any = None
+    _close_error: BaseException | None = None
 
     def close(self) -> None:
         try:
@@ -230,6 +235,30 @@ class Session:
         finally:
             if self.cluster is not None:
                 self.cluster.close()
+
+    def finish(self) -> None:
+        """Close (in a background thread with ``close_later``: see :meth:`join`)."""
+        if not self.close_later:
+            self.close()
+            return
+        import threading
+
+        def close():
+            try:
+                self.close()
+            except BaseException as e:          # noqa: BLE001 - re-raised by join()
+                self._close_error = e
+        self._closer = threading.Thread(target=close, name="synth-close-cluster", daemon=True)
+        self._closer.start()
+
+    def join(self) -> None:
+        """Wait until a background close (:meth:`finish`) has ended; re-raise its error."""
+        if self._closer is not None:
+            self._closer.join()
+            self._closer = None
+            if self._close_error is not None:
+                e, self._close_error = self._close_error, None
+                raise e
 
 
 def open_session(workers: int | None, scheduler: str | None, warm: tuple | None = None,
@@ -332,5 +361,5 @@ def _run_dask(tasks, on_result, workers, scheduler, deadline_epoch, progress, cl
             client.cancel([fut for _, fut in futures.values() if not fut.done()])
         except Exception:  # noqa: BLE001, S110 - best effort while shutting down
             pass
-        session.close()
+        session.finish()
     return RunSummary(done, len(tasks), stopped, where, n_workers)

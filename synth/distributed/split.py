@@ -114,6 +114,21 @@ def parse_signs(text: str, size: int) -> np.ndarray:
     return np.array([1 if c == "+" else -1 for c in text], dtype=np.int8)
 
 
+def parse_signs_many(texts, size: int) -> np.ndarray:
+    """:func:`parse_signs` of every text at once: a (len(texts), size) int8 array (same errors)."""
+    texts = list(texts)
+    if any(len(t) != size for t in texts):
+        parse_signs(next(t for t in texts if len(t) != size), size)
+    try:
+        raw = np.frombuffer("".join(texts).encode("ascii"), dtype=np.uint8).reshape(len(texts), size)
+    except UnicodeEncodeError:
+        raw = None
+    if raw is None or not np.isin(raw, (ord("+"), ord("-"))).all():
+        for t in texts:
+            parse_signs(t, size)      # raises for the first bad one
+    return np.where(raw == ord("+"), 1, -1).astype(np.int8)
+
+
 # ---------------------------------------------------------------------------
 # Candidate prefixes
 # ---------------------------------------------------------------------------
@@ -134,7 +149,9 @@ def _chirotope_classes(n: int, j: int) -> tuple[np.ndarray, ...]:
     try:
         while True:
             x = be.solve(None)
-            if x is False or x is None:
+            if x is None:                 # interrupted (Ctrl-C): no partial classification may be cached
+                raise KeyboardInterrupt
+            if x is False:
                 break
             canon, _, members = G.analyse(x, compiled=False)
             for y in members:
@@ -418,6 +435,107 @@ def _add_clause(be, clause: list[int]) -> None:
     else:
         z3 = be.z3
         be.s.add(z3.Or([be.v[v] if v > 0 else z3.Not(be.v[-v]) for v in clause]))
+
+
+def can_fork_planner() -> bool:
+    """Whether :class:`BackgroundPlan` may fork: Linux, and no thread but synth's own (``synth-*``: the
+    Ctrl-C watcher, the SAT deadline watchdog), so that no lock the planner needs can be held by a
+    thread that does not exist in the child."""
+    import os
+    import sys
+    import threading
+    if not (sys.platform.startswith("linux") and hasattr(os, "fork")):
+        return False
+    me = threading.current_thread()
+    return all(t is me or t.name.startswith("synth-") for t in threading.enumerate())
+
+
+class BackgroundPlan:
+    """:func:`plan` computed in a forked child process while the caller does something else.
+
+    The driver of a Dask run starts its cluster (importing Dask, starting the scheduler, forking
+    the workers: about half a second) while a child forked just before lists the prefixes (the
+    sub-configuration classification and one SAT call per candidate: about as long), so that the
+    two overlap on a machine with two or more cores. The child only computes; it sends the plan
+    back through a pipe (pickled) and exits. The result is exactly :func:`plan`'s: if the child
+    fails in any way (an error, killed, a plan for another target), :meth:`result` runs
+    :func:`plan` in this process — which gives the same plan or raises the same error.
+
+    Fork before any thread that is not synth's own exists (:func:`can_fork_planner`): the caller
+    checks, and plans in-process otherwise.
+    """
+
+    def __init__(self, n: int, m: int, faults: int, bits: int | None, target: int):
+        import os
+        import signal
+        self.args = (n, m, faults, bits, target)
+        r, w = os.pipe()
+        pid = os.fork()
+        if pid == 0:                                   # the child: compute, send, exit (no cleanup)
+            code = 1
+            try:
+                os.close(r)
+                signal.signal(signal.SIGINT, signal.SIG_IGN)       # the parent decides; it kills this one
+                import pickle
+                data = pickle.dumps(plan(*self.args), protocol=pickle.HIGHEST_PROTOCOL)
+                view = memoryview(data)
+                while view:
+                    view = view[os.write(w, view):]
+                code = 0
+            except BaseException:                      # noqa: BLE001 - exit 1, "no plan": the parent plans itself
+                code = 1
+            finally:
+                os._exit(code)
+        os.close(w)
+        self.pid, self.fd = pid, r
+        #: whether :meth:`result` returned the child's plan (False: computed in this process)
+        self.from_child = False
+
+    def result(self, target: int | None = None) -> SplitPlan:
+        """The plan (waits for the child); ``target``: the candidate prefixes now wanted (another
+        value than the child was given: the plan is computed here)."""
+        import os
+        import pickle
+        import select
+        data, eof = bytearray(), False
+        try:
+            # a first (soft) Ctrl-C does not stop the child (it ignores SIGINT and plans to the end,
+            # as an in-process plan would); a KeyboardInterrupt here kills it. Short waits, so that
+            # this thread runs the signal handlers soon whichever thread the signal reached.
+            while target is None or target == self.args[4]:
+                if not select.select([self.fd], [], [], 0.05)[0]:
+                    continue
+                chunk = os.read(self.fd, 1 << 16)
+                if not chunk:
+                    eof = True
+                    break
+                data += chunk
+        finally:
+            status = self.close(wait=eof)
+        if eof and status == 0 and data:
+            self.from_child = True
+            return pickle.loads(bytes(data))
+        n, m, faults, bits, old = self.args
+        return plan(n, m, faults, bits, old if target is None else target)
+
+    def close(self, wait: bool = False) -> int | None:
+        """Collect the child (``wait``: it has sent everything and is exiting; else it is killed
+        first); its exit status, or None."""
+        import os
+        import signal
+        if self.pid is None:
+            return None
+        status = None
+        try:
+            if not wait:
+                os.kill(self.pid, signal.SIGKILL)
+            status = os.waitstatus_to_exitcode(os.waitpid(self.pid, 0)[1])
+        except (ChildProcessError, ProcessLookupError):
+            pass
+        finally:
+            self.pid = None
+            os.close(self.fd)
+        return status
 
 
 @dataclass(frozen=True)
