@@ -562,12 +562,10 @@ def plan(n: int, m: int, faults: int, bits: int | None = None, target: int = TAR
     starting with it (one SAT call under assumptions each): the canonical form of a class owned by
     the prefix would be such a pattern, so a dropped prefix owns nothing.
     """
-    from synth.search import add_symmetry_breaking, encode_exact, make_backend
+    from synth.search import make_backend
     k = choose_bits(n, m, target) if bits is None else bits
     cands = candidate_prefixes(n, m, k)
-    enc = encode_exact(n, m, faults)
-    add_symmetry_breaking(enc, n, m)
-    be = make_backend(enc, "sat")
+    be = make_backend(_task_encoding(n, m, faults), "sat")     # the tasks' encoding (built once, shared)
     try:
         keep = tuple(p for p in cands if be.s.solve(assumptions=[u[0] for u in prefix_units(n, m, p)]))
     finally:
