@@ -586,3 +586,32 @@ def test_merge_helpers_match_the_one_at_a_time_versions():
         with pytest.raises(ValueError) as many:
             parse_signs_many(texts[:2] + [bad], G.N)
         assert str(many.value) == str(one.value)
+
+
+def _note_where(path):
+    """Warm-up stand-in: append (process id, thread name) to ``path``."""
+    import threading
+    with open(path, "a") as f:
+        f.write(f"{os.getpid()} {threading.current_thread().name}\n")
+
+
+def test_forked_workers_warm_up_as_they_start(tmp_path):
+    """A local cluster's forked workers run the warm-up while they start (the Dask preload, on their
+    main thread, before the cluster is up), and the pinned warm-up call once more as a task."""
+    from synth.distributed import engine
+    if not (engine.FORK_WORKERS and sys.platform.startswith("linux")):
+        pytest.skip("workers are forked only on Linux")
+    path = tmp_path / "warm.txt"
+    s = engine.open_session(2, None, warm=(_note_where, (str(path),)))
+    try:
+        at_start = [line.split(" ", 1) for line in path.read_text().splitlines()]
+        workers = {int(pid) for pid, _ in at_start}
+        assert len(workers) == 2 and os.getpid() not in workers
+        assert all(name == "MainThread" for _, name in at_start)           # not a task: the preload
+        for f in s.warm:
+            f.result(timeout=60)
+        later = [line.split(" ", 1) for line in path.read_text().splitlines()]
+        assert {int(pid) for pid, name in later if name != "MainThread"} == workers   # and the pinned call
+    finally:
+        s.close()
+    assert engine._FORK_WARM is None              # a worker forked later (restarted) is not sent it

@@ -181,13 +181,37 @@ def start_local_cluster(workers: int):
     return _local_cluster(workers, logging.CRITICAL)
 
 
-def _local_cluster(workers: int, log_level: int):
+#: The warm-up (fn, args) a worker process forked from this one runs as it starts (:func:`dask_setup`);
+#: set by :func:`open_session` while it starts a local cluster, inherited by the fork.
+_FORK_WARM: tuple | None = None
+
+
+def dask_setup(worker) -> None:
+    """Dask preload hook (this module is the local cluster's ``preload``): run the session's warm-up
+    in a worker process forked from the driver as soon as it starts, before it registers with the
+    scheduler — so the warm-up overlaps the rest of the cluster's start instead of waiting for the
+    client's pinned warm-up call (which then finds everything built). A failing warm-up is left to
+    the tasks (they build the same on first use and report the error)."""
+    warm = _FORK_WARM
+    if warm is None:
+        return
+    fn, args = warm
+    try:
+        fn(*args)
+    except Exception:  # noqa: BLE001, S110 - the first task builds the same and raises there
+        pass
+
+
+def _local_cluster(workers: int, log_level: int, warm: tuple | None = None):
     """A LocalCluster whose worker processes ignore SIGINT.
 
     Ctrl-C on a terminal signals the whole process group; the worker processes inherit an
     ignored SIGINT (Python leaves an ignored signal ignored at start-up), so only the driver
     sees it, cancels the tasks and closes the cluster, without a traceback from every worker.
+
+    ``warm`` = (fn, args): with forked workers, each runs ``fn(*args)`` as it starts (:func:`dask_setup`).
     """
+    global _FORK_WARM
     import signal
     import threading
     import warnings
@@ -200,13 +224,16 @@ def _local_cluster(workers: int, log_level: int):
     # searches the caller loaded: about 1 s of start-up instead of 3–6 s for fresh interpreters);
     # a worker the nanny restarts later is spawned afresh (Dask's default)
     method = FORK_WORKERS and sys.platform.startswith("linux")
+    preload = {"preload": [__name__]} if method and warm is not None else {}
     try:
         with warnings.catch_warnings(), dask.config.set({**QUIET_CLUSTER, **(
                 {"distributed.worker.multiprocessing-method": "fork"} if method else {})}):
             warnings.simplefilter("ignore")          # "port 8787 in use" and similar start-up notes
+            _FORK_WARM = warm if preload else None
             return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                dashboard_address=None, silence_logs=log_level)
+                                dashboard_address=None, silence_logs=log_level, **preload)
     finally:
+        _FORK_WARM = None                    # workers forked later (a restarted one) warm up on their first task
         if main:
             signal.signal(signal.SIGINT, old)
 
@@ -284,7 +311,7 @@ def open_session(workers: int | None, scheduler: str | None, warm: tuple | None 
                                  f"with 'dask scheduler' and workers with 'dask worker {scheduler}'") from None
             where = f"scheduler {scheduler}"
         else:
-            cluster = cluster or _local_cluster(workers, logging.CRITICAL)
+            cluster = cluster or _local_cluster(workers, logging.CRITICAL, warm)
             client = Client(cluster, timeout=CONNECT_TIMEOUT)
             where = f"local cluster of {workers} worker process{'es' if workers != 1 else ''}"
         futures = []
