@@ -40,7 +40,8 @@ class SplitClassification:
     ``bits``: key bits fixed per task; ``tasks``: prefixes; ``resumed``: tasks taken from the
     checkpoint; ``run``: how the remaining tasks ran (:class:`synth.distributed.engine.RunSummary`);
     ``empty``: tasks that own no class; ``startup``: seconds spent starting the local cluster
-    (``workers``) or connecting to the scheduler.
+    (``workers``; with forked workers this includes their warm-up, run as they start) or
+    connecting to the scheduler.
     """
 
     result: object
@@ -211,7 +212,8 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
     if workers is not None or scheduler:
         # connect first (a local cluster's worker processes are forked from this one, with its
         # imports), and have every worker build the tables, encoding and compiled searches the
-        # tasks share while this process lists the prefixes: planning and warming up overlap
+        # tasks share (forked workers as they start, others by a pinned call) while the prefixes
+        # are listed (by the child above, or here after connecting): planning and warming up overlap
         from synth.distributed.engine import open_session
         from synth.distributed.split import warm_up
         ts = time.monotonic()
