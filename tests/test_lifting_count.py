@@ -166,3 +166,27 @@ def test_cli_count_by_contraction_and_its_errors():
         p = _cli(*base, *bad)
         assert p.returncode == 2 and "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1, p.stderr
         assert word in p.stderr
+
+
+def test_ten_tendons_both_splits_and_the_symmetric_counts():
+    """At 10 tendons (past the classification's 9): (3, 10, 3) by deletion (the 10,914 classes of
+    (3, 9, 2)) and by contraction (the one class of (2, 9, 3)) agree, Burnside's division over the
+    84 conjugacy classes of the 10-tendon group is exact for both, and the patterns each symmetry
+    fixes equal a SAT enumeration (all but the involutions 2·2·2·2·2, whose SAT runs take minutes)."""
+    from synth.search.burnside import cycle_types, fixed_count_sat, permutation_of
+    from synth.search.extend import count_symmetric
+    d = count_by_extension(3, 10, 3, chunk=2000)
+    c = count_by_extension(3, 10, 3, by="contraction")
+    assert d.complete and c.complete and d.parent_classes > 10 * c.parent_classes
+    assert d.count == c.count > 0 and d.classes == c.classes is not None
+    assert d.classes_lower_bound <= d.classes
+    nonzero = 0
+    for ct in cycle_types(10)[:-1]:
+        if ct == (2, 2, 2, 2, 2):
+            continue
+        for s in (1, -1):
+            pi = permutation_of(ct)
+            k = count_symmetric(3, 10, 3, pi, s)
+            assert k == fixed_count_sat(3, 10, 3, pi, s)[0], (ct, s)
+            nonzero += k > 0
+    assert nonzero >= 3          # the test meets symmetric patterns, not only zeros
