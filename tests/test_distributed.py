@@ -512,13 +512,20 @@ def test_background_plan_interrupted_kills_the_child(monkeypatch):
             time.sleep(60)
         return real(*a)
     monkeypatch.setattr(sp, "plan", slow_in_the_child)
-    b = BackgroundPlan(3, 7, 1, None, 60)
-    pid = b.pid
-    timer = threading.Timer(0.5, _thread.interrupt_main)
-    timer.start()
-    t0 = time.monotonic()
-    with pytest.raises(KeyboardInterrupt):
-        b.result()
+    import signal
+    # Python's own SIGINT handler, whatever an earlier test left installed (synth's soft Ctrl-C
+    # handler turns a first interrupt into a flag, and the wait would then run to the child's end)
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        b = BackgroundPlan(3, 7, 1, None, 60)
+        pid = b.pid
+        timer = threading.Timer(0.5, _thread.interrupt_main)
+        timer.start()
+        t0 = time.monotonic()
+        with pytest.raises(KeyboardInterrupt):
+            b.result()
+    finally:
+        signal.signal(signal.SIGINT, old)
     assert time.monotonic() - t0 < 30 and b.pid is None
     with pytest.raises(ChildProcessError):
         os.waitpid(pid, os.WNOHANG)
