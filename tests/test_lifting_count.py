@@ -190,3 +190,20 @@ def test_ten_tendons_both_splits_and_the_symmetric_counts():
             assert k == fixed_count_sat(3, 10, 3, pi, s)[0], (ct, s)
             nonzero += k > 0
     assert nonzero >= 3          # the test meets symmetric patterns, not only zeros
+
+
+def test_a_long_lifting_count_stops_at_the_deadline():
+    """One contraction's liftings can take minutes (10 tendons): the search stops at the deadline
+    and the unfinished contraction is not counted (never a partial count as a whole one)."""
+    import time
+
+    from synth.distributed.extension_count import count_chunk
+    from synth.search.extend import count_until
+    pr = classify(3, 8, 1, keep=0).result
+    labels = [tuple(S) for S in minor_index(3, 8).sets.tolist()]
+    X = np.array([[r[S] for S in labels] for r in pr.representatives[:2]], dtype=np.int8)
+    O = np.array(pr.orbit_sizes[:2], dtype=np.int64)
+    assert count_until(X[0], 4, 9, 1, True, time.monotonic()) is None
+    assert count_chunk(4, 9, 1, X, O, time.time() + 0.05, by="contraction") == (0, 0)
+    whole = count_until(X[0], 4, 9, 1, True, None)
+    assert whole == count_liftings(X[0], 4, 9, 1) > 200_000       # more than one step of the search

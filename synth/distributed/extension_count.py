@@ -119,13 +119,18 @@ def count_chunk(n: int, m: int, faults: int, X: np.ndarray, orbits: np.ndarray,
                 deadline_epoch: float | None = None, by: str = "deletion") -> tuple[int, int]:
     """Σ orbit · extensions (or liftings, ``by`` "contraction") over the parents X (rows of ±1), and
     how many were done before the deadline."""
-    from synth.search.extend import count_extensions, count_liftings
-    each = count_liftings if by == "contraction" else count_extensions
+    from synth.search.extend import count_until
+    # one contraction's liftings can take minutes (at 10 tendons): the search itself stops at the
+    # deadline, and a parent it did not finish is not counted
+    until = None if deadline_epoch is None else time.monotonic() + (deadline_epoch - time.time())
     total, done = 0, 0
     for x, o in zip(X, orbits):
         if deadline_epoch is not None and time.time() > deadline_epoch:
             break
-        total += int(o) * each(x, n, m, faults)
+        c = count_until(x, n, m, faults, by == "contraction", until)
+        if c is None:
+            break
+        total += int(o) * c
         done += 1
     return total, done
 

@@ -313,12 +313,19 @@ def _count(t: SearchTables, z: np.ndarray, cap: int, deadline: float | None = No
             return int(c), out[:min(c, cap)], False
 
 
-def _run(x, n, m, faults, cap, lifting=False):
+def _run(x, n, m, faults, cap, lifting=False, deadline=None):
     x = _check(x, n, m, faults, lifting)
     t = (lifting_tables if lifting else extension_tables)(n, m, faults)
     z = np.zeros(minor_index(n, m).size, dtype=np.int8)
     z[t.old_pos] = x
-    return _count(t, z, cap)[:2]
+    return _count(t, z, cap, deadline)
+
+
+def count_until(x, n: int, m: int, faults: int, lifting: bool, deadline: float | None) -> int | None:
+    """:func:`count_extensions` (or :func:`count_liftings`, ``lifting``) that stops at ``deadline``
+    (time.monotonic): None when it passed first (a partial count is no count)."""
+    c, _, done = _run(x, n, m, faults, 0, lifting, deadline)
+    return c if done else None
 
 
 def count_symmetric(n: int, m: int, faults: int, perm, sign: int, deadline: float | None = None):
@@ -362,7 +369,7 @@ def count_extensions(x, n: int, m: int, faults: int) -> int:
 def list_extensions(x, n: int, m: int, faults: int, limit: int = 100_000) -> np.ndarray:
     """The extensions :func:`count_extensions` counts, as full sign vectors on m tendons (at most
     ``limit``; an :class:`InputError` when there are more)."""
-    c, out = _run(x, n, m, faults, int(limit))
+    c, out, _ = _run(x, n, m, faults, int(limit))
     if c > limit:
         raise InputError(f"extensions: {c} extensions, more than limit={limit}; raise the limit")
     return out
@@ -387,7 +394,7 @@ def count_liftings(x, n: int, m: int, faults: int) -> int:
 def list_liftings(x, n: int, m: int, faults: int, limit: int = 100_000) -> np.ndarray:
     """The liftings :func:`count_liftings` counts, as full sign vectors on m tendons (at most
     ``limit``; an :class:`InputError` when there are more)."""
-    c, out = _run(x, n, m, faults, int(limit), lifting=True)
+    c, out, _ = _run(x, n, m, faults, int(limit), lifting=True)
     if c > limit:
         raise InputError(f"liftings: {c} liftings, more than limit={limit}; raise the limit")
     return out
