@@ -25,13 +25,17 @@ from synth.signs.combinatorics import minor_index
 
 def _sat_count(x, n, m, f):
     """Extensions of x by SAT: the exact encoding on m tendons with the parent's signs fixed."""
-    from synth.search.backends import SatBackend
     from synth.search.encoding import encode_exact
     enc = encode_exact(n, m, f)
     for S, s in zip(minor_index(n, m - 1).sets.tolist(), x.tolist()):
         v = enc.var(tuple(S))
         enc.clauses.append([v if s > 0 else -v])
-    new = [enc.var(tuple(A) + (m - 1,)) for A in combinations(range(m - 1), n - 1)]
+    return _count_models(enc, [enc.var(tuple(A) + (m - 1,)) for A in combinations(range(m - 1), n - 1)])
+
+
+def _count_models(enc, new):
+    """Models of the encoding, told apart by the variables ``new`` (blocking clauses on them)."""
+    from synth.search.backends import SatBackend
     be = SatBackend(enc)
     k = 0
     try:

@@ -21,6 +21,7 @@ from synth.errors import InputError
 from synth.search.extend import count_liftings, list_liftings
 from synth.signs.chirotope import fault_tolerance_from_signs, is_uniform_chirotope
 from synth.signs.combinatorics import minor_index
+from test_extension_count import _count_models     # the same blocking-clause enumeration
 
 
 def _contraction_positions(n, m):
@@ -30,23 +31,12 @@ def _contraction_positions(n, m):
 
 def _sat_count(x, n, m, f):
     """Liftings of x by SAT: the exact encoding on m tendons with the contraction's signs fixed."""
-    from synth.search.backends import SatBackend
     from synth.search.encoding import encode_exact
     enc = encode_exact(n, m, f)
     for A, s in zip(minor_index(n - 1, m - 1).sets.tolist(), x.tolist()):
         v = enc.var(tuple(A) + (m - 1,))
         enc.clauses.append([v if s > 0 else -v])
-    new = [enc.var(tuple(S)) for S in minor_index(n, m).sets.tolist() if m - 1 not in S]
-    be = SatBackend(enc)
-    k = 0
-    try:
-        while be.s.solve():
-            model = be.s.get_model()
-            k += 1
-            be.s.add_clause([-v if model[v - 1] > 0 else v for v in new])
-    finally:
-        be.close()
-    return k
+    return _count_models(enc, [enc.var(tuple(S)) for S in minor_index(n, m).sets.tolist() if m - 1 not in S])
 
 
 def _random_matrix(rng, n, m, f):
