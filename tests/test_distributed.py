@@ -79,9 +79,14 @@ def test_in_process_split_371():
 
 
 def test_local_cluster_2_workers_371():
+    from synth.distributed import engine, split
+    split._task_encoding.cache_clear()
     s = classify(3, 7, 1, workers=2)
     assert s.run.where.startswith("local cluster of 2") and s.run.workers == 2
     same(s.result, reference(3, 7, 1))
+    if engine.forks_local_workers() and split.can_fork_planner():
+        # the driver built the tasks' encoding once (the forked workers inherit it; the plan ran in a child)
+        assert split._task_encoding.cache_info().currsize == 1
 
 
 def test_scheduler_381(cluster):

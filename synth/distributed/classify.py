@@ -14,7 +14,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from synth.distributed.engine import Progress, RunSummary, check_where, run_tasks
+from synth.distributed.engine import Progress, RunSummary, check_where, forks_local_workers, run_tasks
 from synth.distributed.split import (
     BackgroundPlan,
     TaskResult,
@@ -23,6 +23,7 @@ from synth.distributed.split import (
     parse_signs_many,
     plan,
     target_tasks,
+    warm_up,
 )
 from synth.errors import InputError, SolverError
 
@@ -40,8 +41,8 @@ class SplitClassification:
     ``bits``: key bits fixed per task; ``tasks``: prefixes; ``resumed``: tasks taken from the
     checkpoint; ``run``: how the remaining tasks ran (:class:`synth.distributed.engine.RunSummary`);
     ``empty``: tasks that own no class; ``startup``: seconds spent starting the local cluster
-    (``workers``; with forked workers this includes their warm-up, run as they start) or
-    connecting to the scheduler.
+    (``workers``: importing Dask, building what the tasks share in this process when the workers
+    are forked from it, starting the scheduler and the workers) or connecting to the scheduler.
     """
 
     result: object
@@ -205,20 +206,31 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
     session = None
     startup = 0.0
     background = None
+    warm = (warm_up, (n, m, faults))
+    ts = time.monotonic()
     if workers is not None and can_fork_planner():
         # a local cluster: a child forked now lists the prefixes while this process starts the
         # cluster (the workers are forked from this one, so the child is forked first)
         background = BackgroundPlan(n, m, faults, bits, target_tasks(workers))
+        if forks_local_workers():
+            # the workers will be forked from this process: build what the tasks share (tables,
+            # encoding, the compiled searches numba loads) here, once, while the child plans, and
+            # the workers inherit it. Dask is imported first: a core the child has left idle then
+            # does the cluster's start, not half the warm-up. Measured at (4, 8, 1) on 2 cores: the
+            # two workers' own warm-ups (half a CPU-second each, with the child planning on the
+            # same cores) made the run about 0.2 s (5 %) longer.
+            import distributed  # noqa: F401 - imported now, used by open_session below
+            warm_up(n, m, faults)
+            warm = None
     if workers is not None or scheduler:
         # connect first (a local cluster's worker processes are forked from this one, with its
         # imports), and have every worker build the tables, encoding and compiled searches the
-        # tasks share (forked workers as they start, others by a pinned call) while the prefixes
-        # are listed (by the child above, or here after connecting): planning and warming up overlap
+        # tasks share (workers not forked from a warm driver by a pinned call, or as they start)
+        # while the prefixes are listed (by the child above, or here after connecting): planning
+        # and warming up overlap
         from synth.distributed.engine import open_session
-        from synth.distributed.split import warm_up
-        ts = time.monotonic()
         try:
-            session = open_session(workers, scheduler, warm=(warm_up, (n, m, faults)))
+            session = open_session(workers, scheduler, warm=warm)
         except BaseException:
             if background is not None:
                 background.close()

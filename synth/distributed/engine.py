@@ -174,6 +174,11 @@ def _run_here(tasks, on_result, deadline_epoch, progress) -> RunSummary:
     return RunSummary(done, len(tasks), stopped, "in-process", 1)
 
 
+def forks_local_workers() -> bool:
+    """Whether a LocalCluster's worker processes are forked from this one (:data:`FORK_WORKERS`, Linux)."""
+    return FORK_WORKERS and sys.platform.startswith("linux")
+
+
 def start_local_cluster(workers: int):
     """A LocalCluster of ``workers`` single-threaded worker processes (close it, or pass it to :func:`run_tasks`)."""
     import logging
@@ -223,7 +228,7 @@ def _local_cluster(workers: int, log_level: int, warm: tuple | None = None):
     # Linux: fork the worker processes from this one (they inherit the imports, tables and compiled
     # searches the caller loaded: about 1 s of start-up instead of 3–6 s for fresh interpreters);
     # a worker the nanny restarts later is spawned afresh (Dask's default)
-    method = FORK_WORKERS and sys.platform.startswith("linux")
+    method = forks_local_workers()
     preload = {"preload": [__name__]} if method and warm is not None else {}
     try:
         with warnings.catch_warnings(), dask.config.set({**QUIET_CLUSTER, **(
