@@ -14,7 +14,13 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from synth.distributed.engine import Progress, RunSummary, check_where, forks_local_workers, run_tasks
+from synth.distributed.engine import (
+    Progress,
+    RunSummary,
+    check_where,
+    forks_local_workers,
+    run_tasks,
+)
 from synth.distributed.split import (
     BackgroundPlan,
     TaskResult,
