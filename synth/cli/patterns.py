@@ -138,7 +138,8 @@ def _count_only(args, spec, progress) -> int:
     if r.complete:
         print(f"{r.count} patterns{cls} — complete")
     elif r.parents_done == 0:
-        print(f"no patterns counted — INCOMPLETE (stopped by {stopped} before any parent was extended)")
+        done = "extended" if r.by == "deletion" else "lifted"
+        print(f"no patterns counted — INCOMPLETE (stopped by {stopped} before any parent was {done})")
     else:
         print(f"{r.count} patterns of {r.parents_done:,} of the {r.parent_classes:,} parent classes — "
               f"INCOMPLETE (stopped by {stopped})")
