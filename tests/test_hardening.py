@@ -598,3 +598,23 @@ def test_backends_enumerate_exactly_the_cardinality_solutions(backend, lo, hi):
     finally:
         be.close()
     assert len(got) == len(set(got)) and set(got) == want
+
+
+@pytest.mark.parametrize("content", [b"garbage\x00\xff", b"my notes\nlast line without a newline",
+                                     b"\n", b'{"kind": "something else"}\n'])
+@pytest.mark.parametrize("argv", [
+    ["sweep", "--dof", "2", "--tendons", "4", "--out", "{f}"],
+    ["patterns", "--dof", "2", "--tendons", "4", "--criterion", "exact", "--resume", "{f}"],
+    ["patterns", "--dof", "3", "--tendons", "7", "--criterion", "exact", "--count-only", "--resume", "{f}"],
+])
+def test_an_existing_file_not_written_by_synth_is_refused_untouched(tmp_path, capsys, argv, content):
+    """--out of a sweep and --resume of a classification or a count append to an existing file of
+    theirs; any other file (binary, someone's notes whose last line has no newline — which the torn-line
+    repair would have cut — a blank line, another JSON header) is a one-line error, byte for byte unchanged."""
+    from synth.cli.main import main
+    f = tmp_path / "theirs.txt"
+    f.write_bytes(content)
+    rc = main([a.replace("{f}", str(f)) for a in argv])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and len(err.splitlines()) == 1 and "give a new file name" in err and "Traceback" not in err
+    assert f.read_bytes() == content

@@ -14,37 +14,48 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Callable
 from pathlib import Path
 
 from synth.errors import InputError
 
 
 class AppendFile:
-    """An append-only text file of whole lines (created with ``header`` if it does not exist)."""
+    """An append-only text file of whole lines (created with ``header`` if it does not exist).
 
-    def __init__(self, path: str | os.PathLike, header: str, flag: str):
+    An existing file is first recognised by its first line — ``recognise(first_line)``, by default
+    "equals ``header``" — and refused with a one-line error, untouched, when it is not one of
+    synth's (``what`` names the kind in the error). Only then is a torn last line (from a crash in
+    the middle of an append) dropped.
+    """
+
+    def __init__(self, path: str | os.PathLike, header: str, flag: str,
+                 recognise: Callable[[str], bool] | None = None, what: str = "a file"):
         self.path = Path(path)
         self.flag = flag
         if self.path.is_dir():
             raise InputError(f"{flag} {self.path}: is a directory; give a file name")
         if not self.path.parent.exists():
             raise InputError(f"{flag} {self.path}: the folder {self.path.parent} does not exist")
+        if recognise is None:
+            recognise = header.rstrip("\n").__eq__
         if self.path.exists() and self.path.stat().st_size > 0:
             data = self.path.read_bytes()
-            cut = data.rfind(b"\n") + 1
+            cut = data.rfind(b"\n") + 1         # what follows the last newline: a torn last line
+            try:
+                text = data[:cut].decode("utf-8")
+                ours = cut > 0 and recognise(text.split("\n", 1)[0])
+            except (UnicodeDecodeError, ValueError):
+                ours = False
+            if not ours:
+                raise InputError(f"{flag} {self.path}: not {what} written by synth (its first line "
+                                 f"is not the header); give a new file name") from None
             if cut < len(data):                  # a torn last line from a crash: drop it
                 with open(self.path, "r+b") as f:
                     f.truncate(cut)
                     f.flush()
                     os.fsync(f.fileno())
-                data = data[:cut]
-            try:
-                text = data.decode("utf-8")
-            except UnicodeDecodeError:
-                raise InputError(f"{flag} {self.path}: not a text file written by synth") from None
             self.lines = text.splitlines()
-            if not self.lines:
-                self._create(header)
         else:
             self.lines = []
             self._create(header)
@@ -76,6 +87,17 @@ class AppendFile:
 
     def __exit__(self, *exc):
         self.close()
+
+
+def _is_kind(kind: str) -> Callable[[str], bool]:
+    """``recognise`` of :class:`AppendFile` for a JSON-lines file whose header has ``"kind": kind``."""
+    def recognise(first: str) -> bool:
+        try:
+            head = json.loads(first)
+        except ValueError:
+            return False
+        return isinstance(head, dict) and head.get("kind") == kind
+    return recognise
 
 
 CHECKPOINT_KIND = "synth-classification-checkpoint"
@@ -129,7 +151,8 @@ class ClassificationCheckpoint:
         """Create the file (header with ``bits``) or read the finished records of an existing one."""
         header = json.dumps({**self._want, "bits": bits})
         self.bits = bits
-        self._file = AppendFile(self.path, header, "--resume")
+        self._file = AppendFile(self.path, header, "--resume", recognise=_is_kind(CHECKPOINT_KIND),
+                                what="a classification checkpoint")
         for i, line in enumerate(self._file.lines[1:], start=2):
             try:
                 rec = json.loads(line)

@@ -296,7 +296,7 @@ class _Checkpoint:
     def __init__(self, path: str, n: int, m: int, faults: int, chunk: int, by: str = "deletion"):
         from pathlib import Path
 
-        from synth.distributed.checkpoint import AppendFile
+        from synth.distributed.checkpoint import AppendFile, _is_kind
         where = Path(path)
         if where.is_dir():           # checked before any work (the file itself is opened later)
             raise InputError(f"--resume {path}: is a directory; give a file name")
@@ -307,7 +307,8 @@ class _Checkpoint:
         if by != "deletion":          # (a deletion checkpoint of version 1 stays valid)
             self.key["split"] = by
         self.file = None
-        self._open = lambda header: AppendFile(path, header, "--resume")
+        self._open = lambda header: AppendFile(path, header, "--resume", recognise=_is_kind(self.KIND),
+                                               what="an extension-count checkpoint")
 
     def open(self, X: np.ndarray, O: np.ndarray) -> dict:
         import hashlib

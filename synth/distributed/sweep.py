@@ -285,6 +285,12 @@ def row_line(row: dict) -> str:
     return buf.getvalue()
 
 
+def _is_sweep_header(first: str) -> bool:
+    """Whether a file's first line is a sweep table's header (the check of :func:`read_table`)."""
+    row = next(csv.reader([first]), [])
+    return tuple(row) == COLUMNS
+
+
 def read_table(lines: list[str], path) -> list[dict]:
     """Rows (dicts of text cells) of a sweep table; its header must be :data:`COLUMNS`."""
     rows = list(csv.reader(lines))
@@ -348,7 +354,7 @@ def run_sweep(spec: SweepSpec, out: str, *, designs: str | None = None, workers:
         if not ddir.parent.exists():
             raise InputError(f"--designs {designs}: the folder {ddir.parent} does not exist")
         ddir.mkdir(exist_ok=True)
-    table = AppendFile(out, ",".join(COLUMNS), "--out")
+    table = AppendFile(out, ",".join(COLUMNS), "--out", recognise=_is_sweep_header, what="a sweep table")
     try:
         have = {case_key(r): r for r in read_table(table.lines, out)}
         todo = [c for c in cases if case_key(c) not in have]
