@@ -618,3 +618,37 @@ def test_an_existing_file_not_written_by_synth_is_refused_untouched(tmp_path, ca
     err = capsys.readouterr().err.strip()
     assert rc == 2 and len(err.splitlines()) == 1 and "give a new file name" in err and "Traceback" not in err
     assert f.read_bytes() == content
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["theirs.txt"]     # nothing else written (FILE.parents)
+
+
+def test_a_broken_mjb_is_one_line_and_writes_no_mujoco_log(tmp_path, monkeypatch, capsys):
+    """MuJoCo's own warning handler prints a second line and appends to MUJOCO_LOG.TXT in the working
+    directory; synth collects the warning into its one-line error instead."""
+    pytest.importorskip("mujoco")
+    from synth.cli.main import main
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "broken.mjb").write_bytes(b"not a compiled model")
+    rc = main(["check", "broken.mjb"])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and len(err.splitlines()) == 1 and "MuJoCo warned: Model" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["broken.mjb"]
+
+
+def test_capacity_past_its_size_is_an_input_error_and_plot_writes_nothing(tmp_path, capsys):
+    """C(200, 59) hyperplanes: refused at once with a one-line error (it was an OverflowError from
+    listing the minors), and ``synth plot`` of such a design leaves no figure behind."""
+    from synth.analysis.capacity import MAX_HYPERPLANE_ENTRIES
+    from synth.cli.main import main
+    rng = np.random.default_rng(0)
+    B = rng.integers(-2, 3, size=(60, 200)).astype(float)
+    with pytest.raises(InputError, match="hyperplanes"):
+        capacity_profile(B, 0.0, 1.0, 1)
+    n, m = 4, 30                         # C(30, 3)·30 = 121,800: within the limit, computed
+    assert math.comb(m, n - 1) * m <= MAX_HYPERPLANE_ENTRIES
+    assert capacity_profile(rng.standard_normal((n, m)), 0.0, 1.0, 1).capacity_radius > 0
+    design = tmp_path / "big.toml"
+    design.write_text(f"dof = 60\ntendons = 200\nstructure_matrix = {B.astype(int).tolist()}\n")
+    rc = main(["plot", str(design), "--kind", "capacity", "--out", str(tmp_path / "cap.png")])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and len(err.splitlines()) == 1 and "hyperplanes" in err
+    assert not (tmp_path / "cap.png").exists()

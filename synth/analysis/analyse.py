@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from synth.analysis.capacity import CapacityReport, capacity_profile
+from synth.analysis.capacity import MAX_HYPERPLANE_ENTRIES, CapacityReport, capacity_profile
 from synth.criteria.generate import paper_structure
 from synth.criteria.named import NAMED_PATTERNS, match_named
 from synth.errors import InputError
@@ -38,9 +38,6 @@ from synth.verify.certificates import (
     positive_null_vector,
 )
 
-#: Largest C(m, n−1)·m (hyperplane × tendon table) analysed: the tables take ~20 bytes per
-#: entry, so this keeps memory near 250 MB; (8, 20) needs 1.6 million, (8, 24) 8.1 million.
-MAX_HYPERPLANE_ENTRIES = 12_000_000
 
 
 @dataclass(frozen=True)

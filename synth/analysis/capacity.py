@@ -33,6 +33,11 @@ from synth.errors import InputError
 from synth.signs.combinatorics import MinorIndex, minor_index
 from synth.signs.minors import float_minors, hadamard_bounds, sign_threshold
 
+#: Largest C(m, n−1)·m (hyperplane × tendon table) analysed exactly, here and by
+#: :func:`synth.analysis.analyse.analyse`: the tables take ~20 bytes per entry, so this keeps
+#: memory near 250 MB; (8, 20) needs 1.6 million, (8, 24) 8.1 million.
+MAX_HYPERPLANE_ENTRIES = 12_000_000
+
 #: A radius within this fraction of t_max·Σ‖b_j‖ (the largest a support value can be) is
 #: reported as exactly 0: the sums of about m float terms carry errors of a few ulps of
 #: that scale, and an origin exactly on a facet (which happens with round numbers, e.g.
@@ -123,7 +128,8 @@ def capacity_profile(Bf: np.ndarray, t_min: float, t_max: float, max_faults: int
 
     Raises
     ------
-    InputError : limits that overflow the capacity (a radius beyond what a float holds).
+    InputError : limits that overflow the capacity (a radius beyond what a float holds), or a size
+        past :data:`MAX_HYPERPLANE_ENTRIES`.
 
     Examples
     --------
@@ -143,6 +149,12 @@ def capacity_profile(Bf: np.ndarray, t_min: float, t_max: float, max_faults: int
                                side_signs=side_signs)
         return _scaled_report(rep, t_max)
     n, m = Bf.shape
+    hyp = math.comb(m, n - 1) if n >= 1 else 0
+    if hyp * m > MAX_HYPERPLANE_ENTRIES:
+        raise InputError(f"capacity: {n} joints × {m} tendons have "
+                         f"{'more than 1e30' if hyp >= 10 ** 30 else f'{hyp:,}'} hyperplanes, more than the "
+                         f"capacity computation handles ({MAX_HYPERPLANE_ENTRIES:,} hyperplane × tendon pairs, "
+                         f"e.g. 8 × 24); 'synth check --method lp' gives each joint's torque range at any size")
     mi = minor_index(n, m)
     if values is None:
         values = float_minors(Bf, mi.sets)

@@ -306,9 +306,28 @@ class _Checkpoint:
                                      "chunk": chunk}
         if by != "deletion":          # (a deletion checkpoint of version 1 stays valid)
             self.key["split"] = by
+        if where.is_file() and where.stat().st_size > 0:
+            self._check_header(where)
         self.file = None
         self._open = lambda header: AppendFile(path, header, "--resume", recognise=_is_kind(self.KIND),
                                                what="an extension-count checkpoint")
+
+    def _check_header(self, where) -> None:
+        """Refuse, before the parents are classified (and ``FILE.parents`` written), a file that is not
+        an extension-count checkpoint, or one of another count (the parents' hash is checked later)."""
+        import json
+        with open(where, "rb") as fh:
+            first = fh.readline()
+        try:
+            head = json.loads(first) if first.endswith(b"\n") else None
+        except ValueError:
+            head = None
+        if not (isinstance(head, dict) and head.get("kind") == self.KIND):
+            raise InputError(f"--resume {self.path}: not an extension-count checkpoint written by synth (its first "
+                             f"line is not the header); give a new file name")
+        if any(head.get(k) != v for k, v in self.key.items()) or ("split" in head) != ("split" in self.key):
+            raise InputError(f"--resume {self.path}: not the checkpoint of this count (its header differs: "
+                             f"another size, split, chunk or version); give a new file")
 
     def open(self, X: np.ndarray, O: np.ndarray) -> dict:
         import hashlib

@@ -432,17 +432,25 @@ def load_model_file(path: str | Path):
         raise InputError(f"{p}: {size / 2**20:.0f} MB is more than the {MAX_MODEL_BYTES // 2**20} MB a model "
                          "file may have; is this a MuJoCo model?")
     suffix = p.suffix.lower()
+    if suffix not in (".xml", ".mjcf", ".mjb"):
+        raise InputError(f"{p}: unknown model type {suffix or '(no suffix)'}; expected .xml, .mjcf or .mjb")
+    # MuJoCo's default warning handler prints to the terminal and appends to MUJOCO_LOG.TXT in the
+    # working directory (a broken .mjb: "Model file has an incomplete header"); while loading, the
+    # warnings are collected instead and named in the one-line error if the load fails
+    warned: list[str] = []
+    old = mj.get_mju_user_warning()
+    mj.set_mju_user_warning(warned.append)
     try:
         if suffix == ".mjb":
             return mj.MjModel.from_binary_path(str(p))
-        if suffix not in (".xml", ".mjcf"):
-            raise InputError(f"{p}: unknown model type {suffix or '(no suffix)'}; expected .xml, .mjcf or .mjb")
         return mj.MjModel.from_xml_path(str(p))
-    except InputError:
-        raise
     except Exception as e:  # noqa: BLE001  mujoco raises ValueError (XML, compile) and others for broken files
         msg = re.sub(r"\s+", " ", str(e)).strip() or type(e).__name__
+        if warned:
+            msg += "; MuJoCo warned: " + re.sub(r"\s+", " ", "; ".join(warned)).strip()
         raise InputError(f"{p}: MuJoCo cannot load this model ({msg[:300]})") from None
+    finally:
+        mj.set_mju_user_warning(old)
 
 
 def read_model(path_or_model, data=None, name: str = "") -> TendonModel:
