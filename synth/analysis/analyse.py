@@ -16,7 +16,11 @@ from typing import Any
 
 import numpy as np
 
-from synth.analysis.capacity import MAX_HYPERPLANE_ENTRIES, CapacityReport, capacity_profile
+from synth.analysis.capacity import (
+    MAX_HYPERPLANE_ENTRIES,
+    CapacityReport,
+    capacity_profile,
+)
 from synth.criteria.generate import paper_structure
 from synth.criteria.named import NAMED_PATTERNS, match_named
 from synth.errors import InputError
@@ -37,7 +41,6 @@ from synth.verify.certificates import (
     left_null_vector,
     positive_null_vector,
 )
-
 
 
 @dataclass(frozen=True)
