@@ -50,6 +50,7 @@ nav:
       - "synth export": export.md
       - "Export: the fixed-tendon model": manual/export-fixed.md
       - Classification and sweeps on Dask: distributed.md
+      - "Dask: where the time goes": distributed-speed.md
       - Design files: manual/design-files.md
       - Python API: manual/python-api.md
       - How results are verified: manual/verification.md
