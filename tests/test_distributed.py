@@ -147,6 +147,22 @@ def test_resume_equals_uninterrupted(tmp_path):
     same(third.result, reference(3, 7, 1))
 
 
+def test_tasks_stopped_by_the_time_limit_are_not_counted_as_finished(tmp_path):
+    """A task cut by the time limit returns what it found (checkpointed, complete false) but is not
+    finished: the split line counts only the complete ones, as the checkpoint does."""
+    from synth.distributed.classify import split_row
+    ck = tmp_path / "c481.jsonl"
+    s = classify(4, 8, 1, time_limit=2.0, resume=str(ck))
+    assert not s.result.complete and s.result.stopped_by == "time"
+    records = [json.loads(x) for x in ck.read_text().splitlines()[1:]]
+    done = {r["prefix"] for r in records if r["complete"]}
+    assert s.finished == len(done) < s.tasks
+    assert s.run.finished >= s.finished
+    assert f"{s.finished} finished" in split_row(s)[1] and s.to_json()["split"]["finished"] == s.finished
+    again = classify(4, 8, 1, resume=str(ck))
+    assert again.result.complete and again.finished == again.tasks and again.resumed == len(done)
+
+
 def test_checkpoint_of_another_problem_is_refused(tmp_path):
     ck = tmp_path / "c.jsonl"
     classify(3, 6, 1, resume=str(ck))

@@ -46,7 +46,9 @@ class SplitClassification:
 
     ``bits``: key bits fixed per task; ``tasks``: prefixes; ``resumed``: tasks taken from the
     checkpoint; ``run``: how the remaining tasks ran (:class:`synth.distributed.engine.RunSummary`);
-    ``empty``: tasks that own no class; ``startup``: seconds spent starting the local cluster
+    ``empty``: tasks that own no class; ``finished``: tasks complete, those from the checkpoint
+    included (a task stopped by the time limit returns what it found but is not complete);
+    ``startup``: seconds spent starting the local cluster
     (``workers``: importing Dask, building what the tasks share in this process when the workers
     are forked from it, starting the scheduler and the workers) or connecting to the scheduler.
     """
@@ -59,12 +61,13 @@ class SplitClassification:
     empty: int
     checkpoint: str | None = None
     startup: float = 0.0
+    finished: int = 0
 
     def to_json(self, result_json: dict | None = None) -> dict:
         """The result's JSON (``result_json`` if the caller has it already) with a ``split`` entry."""
         j = self.result.to_json() if result_json is None else result_json
         j["split"] = {"bits": self.bits, "tasks": self.tasks, "resumed": self.resumed, "empty": self.empty,
-                      "finished": self.run.finished + self.resumed, "where": self.run.where,
+                      "finished": self.finished, "where": self.run.where,
                       "workers": self.run.workers, "checkpoint": self.checkpoint}
         return j
 
@@ -85,8 +88,7 @@ def check_split_request(criterion: str, method: str = "auto", limit=None, drop="
 def split_row(s: SplitClassification) -> tuple[str, str]:
     """The ``split`` line of ``synth patterns``' text output."""
     run = s.run
-    done = run.finished + s.resumed
-    text = (f"{s.tasks} prefix tasks of {s.bits} key bits ({s.empty} own no class), {done} finished"
+    text = (f"{s.tasks} prefix tasks of {s.bits} key bits ({s.empty} own no class), {s.finished} finished"
             + (f" ({s.resumed} from {s.checkpoint})" if s.resumed else "") + f", {run.where}")
     return "split", text
 
@@ -365,7 +367,8 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
             solver_calls=sum(v[3] for v in found.values()), stopped_by=stopped)
         empty = sum(1 for v in found.values() if v[2] and not v[0])
         return SplitClassification(result, p.bits, len(p.prefixes), resumed, run, empty,
-                                   None if resume is None else str(resume), startup)
+                                   None if resume is None else str(resume), startup,
+                                   sum(1 for v in found.values() if v[2]))
 
     try:
         return merge()
