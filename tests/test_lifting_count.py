@@ -135,6 +135,15 @@ def test_contraction_on_two_workers_resumed_and_stopped(tmp_path):
     assert not late.complete and late.classes is None
 
 
+def test_a_chunk_cut_by_the_time_limit_is_not_a_finished_task():
+    """(3, 9, 1) by contraction: 8 parents, a lifting search of about a second each; at a 4 s limit
+    some chunks finish and the running one returns unfinished. Finished tasks = whole chunks (one
+    parent each) + symmetries counted (those decided at once included)."""
+    r = count_by_extension(3, 9, 1, by="contraction", chunk=1, time_limit=4.0)
+    assert r.tasks[0] == r.parents_done + len(r.fixed) <= r.tasks[1]
+    assert r.complete == (r.parents_done == r.parent_classes)
+
+
 def _cli(*args):
     return subprocess.run([sys.executable, "-m", "synth.cli", "patterns", *args], capture_output=True, text=True,
                           timeout=300)

@@ -250,6 +250,8 @@ def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None =
     tasks += [(str(s), count_chunk, (n, m, faults, X[s:s + chunk], O[s:s + chunk], deadline, by)) for s in starts]
     prog = Progress(progress, f"exact ({n},{m},{faults}) {'extension' if by == 'deletion' else 'lifting'} count")
 
+    finished = [0]              # tasks complete (a task cut by the time limit returns, unfinished)
+
     def on_result(name, r):
         if name.startswith("fixed "):
             _, ct, sg = name.split(" ")
@@ -257,14 +259,17 @@ def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None =
             if r is None:                  # stopped by the time limit: not counted
                 return []
             fixed[key] = int(r)
+            finished[0] += 1
             if ck is not None:
                 ck.add_fixed(key, int(r))
             return []
         totals["count"] += r[0]
         totals["done"] += r[1]
         s = int(name)
-        if ck is not None and r[1] == len(X[s:s + chunk]):      # only whole chunks are kept
-            ck.add(s, r[0], r[1])
+        if r[1] == len(X[s:s + chunk]):
+            finished[0] += 1
+            if ck is not None:             # only whole chunks are kept
+                ck.add(s, r[0], r[1])
         return []
 
     def show(done, total):
@@ -283,7 +288,7 @@ def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None =
     return ExtensionCount(n, m, faults, totals["count"], len(X), int(pr.count), totals["done"], complete,
                           None if complete and len(fixed) == n_fixed else (run.stopped_by or "time"),
                           time.monotonic() - t0, t_par, run.where,
-                          (run.finished + done_before, run.total + done_before), table, len(fixed) == n_fixed,
+                          (finished[0] + done_before, run.total + done_before), table, len(fixed) == n_fixed,
                           by=by)
 
 
