@@ -206,3 +206,18 @@ def test_a_long_lifting_count_stops_at_the_deadline():
     assert count_chunk(4, 9, 1, X, O, time.time() + 0.05, by="contraction") == (0, 0)
     whole = count_until(X[0], 4, 9, 1, True, None)
     assert whole == count_liftings(X[0], 4, 9, 1) > 200_000       # more than one step of the search
+
+
+def test_an_unfinished_listing_names_the_count_that_finishes():
+    """A classification stopped by its time limit points to --count-only with the split its size
+    allows (f = 0: by contraction), and that command is accepted as printed."""
+    import shlex
+    p = _cli("--dof", "3", "--tendons", "9", "--faults", "0", "--criterion", "exact", "--time-limit", "2")
+    assert p.returncode == 0 and "INCOMPLETE" in p.stdout
+    hint = [line for line in p.stdout.splitlines() if line.strip().startswith("totals")]
+    assert len(hint) == 1 and "--count-only --count-by contraction" in hint[0]
+    cmd = shlex.split(hint[0].split("'")[1])
+    assert cmd[:2] == ["synth", "patterns"]
+    q = _cli(*cmd[2:], "--time-limit", "3", "--json")
+    assert q.returncode == 0 and json.loads(q.stdout)["method"] == "lifting-count"
+

@@ -272,6 +272,13 @@ def run(args) -> int:
     named = _named(r)
     if named:
         rows.append(("paper's", "; ".join(f"{k} {v}" for k, v in named.items())))
+    if not r.complete and r.criterion == "exact" and r.stopped_by == "time":
+        from synth.signs.symmetry import MAX_TABULATED_TENDONS
+        if m - 1 <= MAX_TABULATED_TENDONS and (f >= 1 or n >= 3):   # count_by_extension's preconditions
+            how = "" if f >= 1 else " --count-by contraction"
+            rows.append(("totals", f"too many to list in the time? 'synth patterns --dof {n} --tendons {m} "
+                                   f"--faults {f} --criterion exact --count-only{how}' counts every pattern and "
+                                   "class exactly without listing them"))
     w = max(len(k) for k, _ in rows)
     for k, v in rows:
         print(f"  {k:<{w}}  {v}")
