@@ -145,6 +145,18 @@ def test_resumed_count_equals_uninterrupted(tmp_path):
         count_by_extension(3, 8, 1, chunk=25, resume=str(bad))
 
 
+def test_resumed_count_with_the_automatic_chunk(tmp_path):
+    """The CLI gives no chunk: the file's header (written with the automatic one) must be accepted
+    on the rerun, and a file of another size refused before the parents are classified."""
+    ck = tmp_path / "auto.jsonl"
+    full = count_by_extension(3, 8, 1, resume=str(ck))
+    again = count_by_extension(3, 8, 1, resume=str(ck))
+    assert again.complete and (again.count, again.classes) == (full.count, full.classes)
+    assert again.tasks[0] == again.tasks[1]             # everything from the file
+    with pytest.raises(InputError, match="header differs"):
+        count_by_extension(3, 8, 2, resume=str(ck))
+
+
 def test_time_limit_gives_an_incomplete_count_never_a_total():
     r = count_by_extension(3, 9, 2, chunk=1, time_limit=1e-3)
     assert not r.complete and r.stopped_by in ("time", "interrupt")

@@ -330,7 +330,9 @@ class _Checkpoint:
         if not (isinstance(head, dict) and head.get("kind") == self.KIND):
             raise InputError(f"--resume {self.path}: not an extension-count checkpoint written by synth (its first "
                              f"line is not the header); give a new file name")
-        if any(head.get(k) != v for k, v in self.key.items()) or ("split" in head) != ("split" in self.key):
+        # the chunk is known here only when given (an automatic one is compared in open())
+        if (any(head.get(k) != v for k, v in self.key.items() if not (k == "chunk" and v is None))
+                or ("split" in head) != ("split" in self.key)):
             raise InputError(f"--resume {self.path}: not the checkpoint of this count (its header differs: "
                              f"another size, split, chunk or version); give a new file")
 
