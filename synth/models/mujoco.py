@@ -61,6 +61,14 @@ MAX_MODEL_BYTES = 64 * 2**20
 #: any sensible model.
 MOMENT_ZERO = 1e-10
 
+#: Moment arms are rounded to this many significant digits. MuJoCo's geometry leaves ~1e-16
+#: relative rounding in ``ten_J`` (an exported pulley of radius 0.3 reads back as
+#: 0.30000000000000004), and the exact test decides minors of the matrix it is given: an exactly
+#: degenerate routing (antiparallel tendons, proportional rows) would otherwise be decided by
+#: the sign of that rounding, e.g. reported controllable with a certificate of ratio 1e16.
+#: Twelve digits (5e-13 relative) is far above that noise and far below any geometry.
+MOMENT_DIGITS = 12
+
 #: Postures on a joint's range are accepted within this (radians or metres): a value typed
 #: from a range printed to 6 digits must not be refused for its last digit.
 RANGE_SLACK = 1e-6
@@ -366,10 +374,14 @@ def _list(names, k: int = 12) -> str:
 
 
 def _clean(B: np.ndarray) -> np.ndarray:
-    """Moment arms below MOMENT_ZERO of their column's largest set to exactly 0 (per posture)."""
+    """Moment arms below MOMENT_ZERO of their column's largest set to exactly 0 (per posture), the
+    others rounded to MOMENT_DIGITS significant digits (MuJoCo's rounding is not geometry)."""
     B = np.array(B, dtype=float)
     col = np.abs(B).max(axis=-2, keepdims=True)
     B[np.abs(B) <= MOMENT_ZERO * col] = 0.0
+    nz = np.flatnonzero(B)
+    fmt = f"%.{MOMENT_DIGITS}g"
+    B.flat[nz] = [float(fmt % x) for x in B.flat[nz].tolist()]
     return B + 0.0        # no −0.0
 
 
