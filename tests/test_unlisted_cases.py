@@ -39,3 +39,32 @@ def test_exported_degenerate_design_reads_back_with_the_same_verdict(tmp_path, c
     for key in ("controllable", "fault_tolerance", "rank"):
         assert from_model[key] == from_matrix[key], key
     assert from_model["controllable"] is False
+
+
+def test_sub_chain_at_a_bent_posture_leaves_out_tendons_with_only_rounding_on_it(capsys):
+    """--joints mcp at pip=1: tendon t3 does not cross mcp, but MuJoCo's ten_J gives it ~1e-19 there;
+    that is rounding (its real moment arms, on pip and dip, are 1e-3), not a 1e-19 moment arm."""
+    mujoco = pytest.importorskip("mujoco")
+    from pathlib import Path
+    xml = str(Path(__file__).resolve().parent.parent / "problems" / "finger_3joint.xml")
+    assert main(["check", xml, "--joints", "mcp", "--posture", "pip=1", "--json"]) == 0
+    got = json.loads(capsys.readouterr().out)
+    # independently: -dL/dq_mcp by central differences of MuJoCo's tendon lengths
+    m = mujoco.MjModel.from_xml_path(xml)
+    d = mujoco.MjData(m)
+    q = m.qpos0.copy()
+    q[m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "pip")]] = 1.0
+    a = m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "mcp")]
+    h = 1e-6
+    lengths = []
+    for s in (h, -h):
+        qq = q.copy()
+        qq[a] += s
+        d.qpos[:] = qq
+        mujoco.mj_forward(m, d)
+        lengths.append(d.ten_length.copy())
+    arm = -(lengths[0] - lengths[1]) / (2 * h)
+    names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_TENDON, t) for t in range(m.ntendon)]
+    crossing = [nm for nm, b in zip(names, arm) if abs(b) > 1e-8]
+    assert got["tendon_names"] == crossing
+    assert np.allclose(got["structure_matrix"][0], [arm[names.index(nm)] for nm in crossing], rtol=1e-6)

@@ -309,7 +309,9 @@ class TendonModel:
         idx = self._sparsity()
         nt, nv = self.model.ntendon, self.model.nv
         sel = self._rows(rows)
-        dofs = np.array([self.joints[i].dof for i in sel], dtype=np.intp)
+        # every joint's moment arms, so that rounding is judged against the column's largest
+        # over all joints (a tendon that crosses none of ``rows`` has only rounding there)
+        dofs = np.array([j.dof for j in self.joints], dtype=np.intp)
         if idx is not None:
             r, c = idx
             keep = np.isin(c, dofs)
@@ -332,7 +334,7 @@ class TendonModel:
         out = out[:done]
         Sg = self.element_matrix()[self._cols(cols)]
         B = np.einsum("et,ntj->nje", Sg, out)
-        return _clean(B)
+        return _clean(B)[:, sel]
 
     def _rows(self, rows):
         return list(range(len(self.joints))) if rows is None else list(rows)
@@ -341,9 +343,9 @@ class TendonModel:
         return list(range(len(self.elements))) if cols is None else list(cols)
 
     def _assemble(self, J: np.ndarray, rows, cols) -> np.ndarray:
-        dofs = [self.joints[i].dof for i in self._rows(rows)]
+        dofs = [j.dof for j in self.joints]       # cleaned over every joint, then ``rows`` kept
         Sg = self.element_matrix()[self._cols(cols)]
-        return _clean(np.einsum("et,ntj->nje", Sg, J[:, :, dofs]))
+        return _clean(np.einsum("et,ntj->nje", Sg, J[:, :, dofs]))[:, self._rows(rows)]
 
     def ball_free_moments(self, q: np.ndarray | None = None) -> dict[str, float]:
         """Largest |moment arm| of any pulling element on each ball/free joint's dofs at q."""
@@ -374,7 +376,8 @@ def _list(names, k: int = 12) -> str:
 
 
 def _clean(B: np.ndarray) -> np.ndarray:
-    """Moment arms below MOMENT_ZERO of their column's largest set to exactly 0 (per posture), the
+    """Moment arms below MOMENT_ZERO of their column's largest (over every joint of ``B``) set to
+    exactly 0 (per posture), the
     others rounded to MOMENT_DIGITS significant digits (MuJoCo's rounding is not geometry)."""
     B = np.array(B, dtype=float)
     col = np.abs(B).max(axis=-2, keepdims=True)
