@@ -20,6 +20,7 @@ from synth.analysis.capacity import (
     MAX_HYPERPLANE_ENTRIES,
     CapacityReport,
     capacity_profile,
+    failure_sets_problem,
 )
 from synth.criteria.generate import paper_structure
 from synth.criteria.named import NAMED_PATTERNS, match_named
@@ -277,6 +278,9 @@ def analyse(design_or_matrix, faults: int | None = None, limits: Limits | None =
     if faults is None:
         faults = design.faults
     faults = max(0, min(faults, m - n))
+    why = failure_sets_problem(m, faults)      # the paper criterion and the capacity visit every set
+    if why:
+        raise InputError(why, params=("faults",))
     limits = (limits or design.limits).validate("limits")
     mn = compute_minors(B, Bf)
     signs = mn.signs

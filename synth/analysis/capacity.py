@@ -44,6 +44,31 @@ MAX_HYPERPLANE_ENTRIES = 12_000_000
 #: the paper's Fig. 2 with t_min = 0.1 after tendon 1 breaks) would otherwise print 2e-16.
 RADIUS_ZERO = 1e-12
 
+#: Most failure sets (every set of at most ``faults`` broken tendons) whose capacity, or paper
+#: criterion in :func:`synth.analysis.analyse.analyse`, is evaluated: about 0.2 ms (capacity)
+#: and 0.6 ms (criterion) a set, so at most ~20 s; 20 tendons with 5 faults are 21,700 sets,
+#: while 1 joint × 40 tendons with 19 faults would be 3e11 (hours, before this guard).
+MAX_FAILURE_SETS = 25_000
+
+
+def failure_sets_problem(m: int, faults: int) -> str | None:
+    """Why the failure sets of at most ``faults`` of ``m`` tendons are too many to evaluate, or None.
+
+    The message starts with ``faults`` (``InputError.params``: the CLI shows ``--faults``).
+
+    >>> failure_sets_problem(20, 5) is None
+    True
+    >>> failure_sets_problem(40, 19)
+    'faults: 19 broken of 40 tendons is more than 25,000 failure sets to evaluate (20 tendons with 5 broken are 21,700); give a smaller number'
+    """
+    total = 0
+    for k in range(max(0, min(faults, m)) + 1):
+        total += math.comb(m, k)
+        if total > MAX_FAILURE_SETS:
+            return (f"faults: {faults} broken of {m} tendons is more than {MAX_FAILURE_SETS:,} failure sets to "
+                    "evaluate (20 tendons with 5 broken are 21,700); give a smaller number")
+    return None
+
 
 @dataclass(frozen=True)
 class CapacityReport:
@@ -181,6 +206,9 @@ def capacity_profile(Bf: np.ndarray, t_min: float, t_max: float, max_faults: int
         return (t_max * P + t_min * N) * c, -(t_min * P + t_max * N) * c
 
     if failure_sets is None:
+        why = failure_sets_problem(m, max_faults)
+        if why:
+            raise InputError(why, params=("faults",))
         failure_sets = [F for k in range(max_faults + 1) for F in combinations(range(m), k)]
     failure_sets = [tuple(sorted(F)) for F in failure_sets]
     asked = set(failure_sets)

@@ -225,6 +225,8 @@ def _check_dir(path) -> Path:
         if not p.parent.exists():
             raise InputError(f"--certificates {p}: parent directory {p.parent} does not exist; create it first")
         p.mkdir()
+    elif not os.access(p, os.W_OK | os.X_OK):      # found only at the end, after the whole atlas, otherwise
+        raise InputError(f"--certificates {p}: the directory is not writable; name one you can write to")
     return p
 
 

@@ -315,7 +315,11 @@ def guard_solve(n: int, m: int, f: int) -> None:
     :data:`synth.analysis.analyse.MAX_HYPERPLANE_ENTRIES`), so that is the largest size.
     """
     from synth.analysis.analyse import MAX_HYPERPLANE_ENTRIES
+    from synth.analysis.capacity import failure_sets_problem
 
+    why = failure_sets_problem(m, min(f, m - n)) if 0 < n <= m else None   # the capacity visits every set
+    if why:
+        raise InputError(why, params=("faults",))
     work = _c(m, n - 1) * m
     if work > MAX_HYPERPLANE_ENTRIES:
         hyp = _c(m, n - 1)
@@ -333,18 +337,27 @@ def guard_bound(n: int, f: int, max_tendons: int | None) -> int:
     """
     if n < 1 or f < 0:
         return max_tendons if max_tendons is not None else n + 2 * max(f, 0) + 6   # the spec says why
+    from synth.analysis.capacity import MAX_FAILURE_SETS, failure_sets_problem
+
+    def problem(m: int) -> str | None:     # the search, then the capacity of a design at m tendons
+        why = search_size_problem(n, m, f, "exact")
+        if why is None and failure_sets_problem(m, f):
+            why = (f"more than {MAX_FAILURE_SETS:,} sets of at most {f} broken tendons to evaluate (the capacity "
+                   "of a design)")
+        return why
+
     low = n + f + 1
-    why = search_size_problem(n, low, f, "exact")
+    why = problem(low)
     if why:
         raise InputError(f"--dof {n} --faults {f}: too large: the smallest candidate, {low} tendons, has {why}")
     top = low
-    while top < low + 200 and search_size_problem(n, top + 1, f, "exact") is None:
+    while top < low + 200 and problem(top + 1) is None:
         top += 1
     if max_tendons is None:
         return min(n + 2 * f + 6, top)
     if max_tendons > top:
         raise InputError(f"--max-tendons {max_tendons}: the search handles up to {top} tendons for {n} joints "
-                         f"and {f} fault(s) ({search_size_problem(n, top + 1, f, 'exact')} at {top + 1})")
+                         f"and {f} fault(s) ({problem(top + 1)} at {top + 1})")
     return max_tendons
 
 

@@ -8,6 +8,7 @@ Errors a user can cause print one line ``synth: error: ...`` and exit 2. Exit st
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import signal
 import socket
@@ -79,6 +80,17 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except BrokenPipeError:
         return 0
+    except OSError as e:
+        # a path the user gave that the system refuses (a folder without search permission,
+        # a name past NAME_MAX): Path.exists() and friends raise these instead of answering
+        if interrupted() or e.errno not in _PATH_ERRNOS or e.filename is None:
+            if interrupted():
+                sys.stderr.write("synth: interrupted\n")
+                return 130
+            from synth.cli import internal_error
+            return internal_error(e)
+        sys.stderr.write(f"synth: error: {path_error_message(e)}\n")
+        return 2
     except MemoryError:
         sys.stderr.write("synth: error: out of memory; try a smaller size (see docs/limits.md)\n")
         return 3
@@ -90,6 +102,27 @@ def main(argv: list[str] | None = None) -> int:
         return internal_error(e)
     finally:
         restore()
+
+
+#: OS errors that mean "this path cannot be used" (the user's path, not synth's state).
+_PATH_ERRNOS = {errno.EACCES, errno.EPERM, errno.ENAMETOOLONG, errno.ELOOP, errno.EROFS}
+
+
+def path_error_message(e: OSError) -> str:
+    """One line for an OS error on a user's path: the path (shortened), the reason, the fix."""
+    name = str(e.filename)
+    if len(name) > 80:
+        name = name[:60] + f"… ({len(name):,} characters)"
+    name = name.replace("\n", " ")
+    if e.errno == errno.ENAMETOOLONG:
+        fix = "give a shorter path (at most 255 bytes a name)"
+    elif e.errno == errno.ELOOP:
+        fix = "a symbolic link on the path loops; fix or remove it"
+    elif e.errno == errno.EROFS:
+        fix = "the file system is read-only; write somewhere else"
+    else:
+        fix = "check the permissions of the file and of the folders above it"
+    return f"{name}: {e.strerror}; {fix}"
 
 
 def _catch_interrupts(soft: bool):

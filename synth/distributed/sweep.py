@@ -24,6 +24,7 @@ import csv
 import io
 import itertools
 import math
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -353,6 +354,8 @@ def run_sweep(spec: SweepSpec, out: str, *, designs: str | None = None, workers:
             raise InputError(f"--designs {designs}: exists and is not a folder")
         if not ddir.parent.exists():
             raise InputError(f"--designs {designs}: the folder {ddir.parent} does not exist")
+        if ddir.is_dir() and not os.access(ddir, os.W_OK | os.X_OK):   # else found at the first solved case
+            raise InputError(f"--designs {designs}: the folder is not writable; name one you can write to")
         ddir.mkdir(exist_ok=True)
     table = AppendFile(out, ",".join(COLUMNS), "--out", recognise=_is_sweep_header, what="a sweep table")
     try:

@@ -442,6 +442,11 @@ def load_model_file(path: str | Path):
         raise InputError(f"{p}: no such file; give the path of a MuJoCo model (.xml, .mjcf or .mjb)")
     if not p.is_file():
         raise InputError(f"{p}: not a file; give the path of a MuJoCo model (.xml, .mjcf or .mjb)")
+    try:        # MuJoCo reports an unreadable file as "empty file"
+        with open(p, "rb"):
+            pass
+    except OSError as e:
+        raise InputError(f"{p}: cannot read the MuJoCo model ({e.strerror})") from None
     size = p.stat().st_size
     if size > MAX_MODEL_BYTES:
         raise InputError(f"{p}: {size / 2**20:.0f} MB is more than the {MAX_MODEL_BYTES // 2**20} MB a model "

@@ -128,7 +128,8 @@ def grid_catalogue(step, radius_max: float = 1.0, radius_min: float = 0.0, param
     rmax = X.to_fraction(radius_max)
     k = int(rmax / g)
     if k > MAX_SIZES:
-        raise InputError(f"{param} {step!r}: {k:.3g} sizes up to radius-max {radius_max:g}, at most {MAX_SIZES}; "
+        many = f"{k:.3g}" if k < 10 ** 300 else f"~1e{len(str(k)) - 1}"     # float(k) would overflow
+        raise InputError(f"{param} {step!r}: {many} sizes up to radius-max {radius_max:g}, at most {MAX_SIZES}; "
                          "use a coarser grid")
     sizes = [g * i for i in range(1, k + 1) if g * i >= X.to_fraction(radius_min)]
     if not sizes:

@@ -1,0 +1,188 @@
+"""More bad inputs, each a one-line error with exit status 2 and nothing written (helper h1's fuzzing).
+
+Paths the system refuses (a name past NAME_MAX, a folder without search permission), folders
+that cannot be written found before the work, unreadable models, a --grid step so fine that its
+count overflows a float, and failure-set counts that would run for hours.
+"""
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from synth.analysis.capacity import MAX_FAILURE_SETS, capacity_profile, failure_sets_problem
+from synth.cli.main import main
+from synth.errors import InputError
+
+ROOT = Path(__file__).parent.parent
+FIG2 = ROOT / "problems" / "fig2.toml"
+FINGER = ROOT / "problems" / "finger_3joint.xml"
+AS_ROOT = hasattr(os, "geteuid") and os.geteuid() == 0
+
+
+def one_line_error(capsys, *words) -> str:
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and "internal error" not in err
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("synth: error:"), err
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+    return lines[0]
+
+
+def listing(d: Path) -> list[str]:
+    return sorted(str(p.relative_to(d)) for p in d.rglob("*"))
+
+
+LONG = "a" * 300          # one name past NAME_MAX (255 bytes on Linux and macOS)
+
+
+@pytest.mark.parametrize("argv", [
+    ["export", str(FIG2), "--mjcf", f"{LONG}.xml"],
+    ["plot", str(FIG2), "--kind", "vectors", "-o", f"{LONG}.png"],
+    ["solve", "--dof", "2", "--tendons", "4", "--quiet", "-o", f"{LONG}.toml"],
+    ["sweep", "--dof", "2", "--tendons", "4", "--out", f"{LONG}.csv"],
+    ["sweep", "--dof", "2", "--tendons", "4", "--out", "s.csv", "--designs", LONG],
+    ["patterns", "--dof", "2", "--tendons", "4", "--criterion", "exact", "--resume", f"{LONG}.jsonl"],
+    ["patterns", "--dof", "2", "--tendons", "4", "--criterion", "exact", "--realise", "--certificates", LONG],
+    ["check", str(FINGER), "--workspace", "--samples", "2", "--out", f"{LONG}.csv"],
+    ["check", f"{LONG}.xml"],
+    ["certify", f"{LONG}.json"],
+])
+def test_a_file_name_too_long_is_one_line_and_writes_nothing(argv, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    line = one_line_error(capsys, "File name too long", "shorter path")
+    assert len(line) < 300                       # the name is shortened in the message
+    assert listing(tmp_path) == []
+
+
+@pytest.mark.skipif(AS_ROOT, reason="root may enter any folder")
+@pytest.mark.parametrize("argv", [
+    ["export", str(FIG2), "--mjcf", "locked/e.xml"],
+    ["solve", "--dof", "2", "--tendons", "4", "--quiet", "-o", "locked/o.toml"],
+    ["sweep", "--dof", "2", "--tendons", "4", "--out", "locked/s.csv"],
+    ["check", "locked/m.xml"],
+    ["certify", "locked/c.json"],
+])
+def test_a_folder_without_search_permission_is_one_line(argv, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "locked").mkdir()
+    os.chmod(tmp_path / "locked", 0)
+    try:
+        assert main(argv) == 2
+        one_line_error(capsys, "locked/", "Permission denied", "permissions")
+    finally:
+        os.chmod(tmp_path / "locked", 0o755)
+    assert listing(tmp_path) == ["locked"]
+
+
+def _deny_writes_to(monkeypatch, folder: Path):
+    """os.access says ``folder`` cannot be written (what a read-only folder says to a user who is not root)."""
+    real = os.access
+
+    def access(path, mode, *a, **k):
+        if Path(path).resolve() == folder.resolve() and mode & os.W_OK:
+            return False
+        return real(path, mode, *a, **k)
+    monkeypatch.setattr(os, "access", access)
+
+
+def test_certificates_in_a_folder_that_cannot_be_written_are_refused_before_the_atlas(tmp_path, monkeypatch, capsys):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    _deny_writes_to(monkeypatch, ro)
+    assert main(["patterns", "--dof", "2", "--tendons", "5", "--criterion", "exact", "--realise",
+                 "--certificates", str(ro)]) == 2
+    one_line_error(capsys, "--certificates", "not writable")
+    assert capsys.readouterr().out == ""                # refused before the classification
+    assert listing(ro) == []
+
+
+def test_sweep_designs_in_a_folder_that_cannot_be_written_are_refused_before_the_table(tmp_path, monkeypatch, capsys):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    _deny_writes_to(monkeypatch, ro)
+    table = tmp_path / "s.csv"
+    assert main(["sweep", "--dof", "2", "--tendons", "5", "--out", str(table), "--designs", str(ro)]) == 2
+    one_line_error(capsys, "--designs", "not writable")
+    assert not table.exists()                           # no table with only its header left behind
+    assert listing(ro) == []
+
+
+@pytest.mark.skipif(AS_ROOT, reason="root reads any file")
+def test_an_unreadable_model_says_so_not_empty_file(tmp_path, capsys):
+    m = tmp_path / "m.xml"
+    m.write_bytes(FINGER.read_bytes())
+    os.chmod(m, 0)
+    try:
+        assert main(["check", str(m)]) == 2
+        line = one_line_error(capsys, "cannot read", "Permission denied")
+        assert "empty file" not in line
+    finally:
+        os.chmod(m, 0o644)
+
+
+@pytest.mark.parametrize("step", ["1e-320", "1e-400"])
+def test_a_grid_step_whose_count_overflows_a_float_is_one_line(step, capsys):
+    assert main(["solve", "--dof", "2", "--tendons", "5", "--quiet", "--grid", step]) == 2
+    one_line_error(capsys, "--grid", "coarser grid")
+
+
+# ------------------------------------------------------------------ failure sets
+
+def test_failure_set_count_boundary_is_exact():
+    total = lambda m, f: sum(math.comb(m, k) for k in range(f + 1))      # noqa: E731
+    assert total(20, 5) <= MAX_FAILURE_SETS < total(20, 6)
+    assert failure_sets_problem(20, 5) is None
+    assert failure_sets_problem(20, 6).startswith("faults:")
+    assert failure_sets_problem(10 ** 6, 10 ** 5) is not None            # answers at once at any size
+    with pytest.raises(InputError):
+        capacity_profile(np.array([[(-1.0) ** j for j in range(40)]]), 0.0, 1.0, 19)
+
+
+def _one_joint(tmp_path: Path, m: int, faults: int) -> Path:
+    p = tmp_path / "wide.toml"
+    row = ", ".join(str((-1) ** j) for j in range(m))
+    p.write_text(f"faults = {faults}\nstructure_matrix = [[{row}]]\n")
+    return p
+
+
+@pytest.mark.parametrize("cmd", [
+    ["check"], ["check", "--json"], ["tensions", "--torque", "1", "--each-break"],
+    ["plot", "-o", "OUT.png"], ["check", "--faults", "19"],
+])
+def test_a_design_with_too_many_failure_sets_is_refused_at_once(cmd, tmp_path, capsys):
+    d = _one_joint(tmp_path, 40, 19)            # 1 joint, 40 tendons, 19 faults: 1.1e12 failure sets
+    argv = [cmd[0], str(d)] + [str(tmp_path / a) if a == "OUT.png" else a for a in cmd[1:]]
+    before = listing(tmp_path)
+    rc = main(argv)
+    if cmd[0] == "tensions":                    # tensions does not visit the failure sets: it answers
+        assert rc == 0
+        return
+    assert rc == 2
+    one_line_error(capsys, "--faults", "failure sets")
+    assert listing(tmp_path) == before
+
+
+def test_the_same_design_with_fewer_faults_is_analysed(tmp_path, capsys):
+    d = _one_joint(tmp_path, 40, 19)
+    assert main(["check", str(d), "--faults", "2", "--json"]) == 0
+    import json
+    js = json.loads(capsys.readouterr().out)
+    assert js["fault_tolerance"] == 19          # 20 tendons pull each way: any 19 may break
+
+
+@pytest.mark.parametrize("argv", [
+    ["solve", "--dof", "2", "--tendons", "20", "--faults", "9", "--criterion", "exact", "--quiet"],
+    ["solve", "--dof", "1", "--tendons", "40", "--faults", "19", "--criterion", "exact", "--quiet"],
+    ["bound", "--dof", "1", "--faults", "15"],
+    ["bound", "--dof", "2", "--faults", "4", "--max-tendons", "30"],
+])
+def test_searches_whose_designs_have_too_many_failure_sets_are_refused_before_the_search(argv, capsys):
+    assert main(argv) == 2
+    one_line_error(capsys, "failure" if argv[0] == "solve" else "broken tendons")
+    assert capsys.readouterr().out == ""
