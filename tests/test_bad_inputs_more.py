@@ -186,3 +186,43 @@ def test_searches_whose_designs_have_too_many_failure_sets_are_refused_before_th
     assert main(argv) == 2
     one_line_error(capsys, "failure" if argv[0] == "solve" else "broken tendons")
     assert capsys.readouterr().out == ""
+
+
+# ------------------------------------------------------------------ figures
+
+def test_vectors_of_a_two_joint_design_with_many_tendons_are_refused_before_drawing(tmp_path, capsys):
+    from synth.report.plot import MAX_CONE_TENDONS
+    m = MAX_CONE_TENDONS + 1
+    th = [2 * math.pi * (j + 0.5) / m for j in range(m)]
+    rows = [[round(math.cos(t), 6) for t in th], [round(math.sin(t), 6) for t in th]]
+    d = tmp_path / "wide.toml"
+    d.write_text("structure_matrix = [\n" + ",\n".join("  [" + ", ".join(map(str, r)) + "]" for r in rows) + "\n]\n")
+    for kind in ("vectors", "all"):
+        assert main(["plot", str(d), "--kind", kind, "-o", str(tmp_path / "p.png")]) == 2
+        one_line_error(capsys, "--kind", "capacity or routing")
+    assert not (tmp_path / "p.png").exists()
+    assert main(["plot", str(d), "--kind", "capacity", "-o", str(tmp_path / "p.png")]) == 0
+    assert (tmp_path / "p.png").exists()
+
+
+@pytest.mark.parametrize("name", ["w.toml", "w.", "w.pgf"])
+def test_a_workspace_figure_format_that_cannot_be_written_is_refused_before_the_map(name, tmp_path, monkeypatch, capsys):
+    import synth.models.workspace as ws
+    import shutil
+    monkeypatch.setattr(shutil, "which", lambda *a, **k: None)       # no LaTeX here, for .pgf
+    mapped = []
+    monkeypatch.setattr(ws, "map_workspace", lambda *a, **k: mapped.append(1))
+    monkeypatch.chdir(tmp_path)
+    assert main(["plot", str(FINGER), "--workspace", "--axes", "mcp,pip", "--grid", "3", "-o", name]) == 2
+    one_line_error(capsys, "-o")
+    assert mapped == [] and listing(tmp_path) == []
+
+
+def test_a_pgf_figure_without_latex_is_one_line_and_writes_nothing(tmp_path, monkeypatch, capsys):
+    import shutil
+    monkeypatch.setattr(shutil, "which", lambda *a, **k: None)
+    out = tmp_path / "p.pgf"
+    out.write_text("precious\n")
+    assert main(["plot", str(FIG2), "--kind", "vectors", "-o", str(out)]) == 2
+    one_line_error(capsys, ".pgf", "LaTeX")
+    assert out.read_text() == "precious\n" and listing(tmp_path) == ["p.pgf"]

@@ -51,6 +51,8 @@ def run_model(args) -> int:
         raise InputError("--axes: name exactly two joints, e.g. --axes mcp,pip")
     if not 2 <= args.grid <= 400:
         raise InputError(f"--grid: expected 2 to 400 points per axis, got {args.grid}")
+    from synth.report.plot import check_figure_format      # before the workspace is mapped
+    check_figure_format(args.output.rsplit(".", 1)[-1].lower() if "." in args.output else "png")
     tm = read_model(args.design)
     q = tm.posture(parse_posture(args.posture), args.keyframe)
     rows, cols, _ = select(tm, parse_names(args.joints, "--joints") if args.joints else None, q)

@@ -614,12 +614,21 @@ def _n_panels(m: int, n: int, faults: int, cap: int = 12) -> int:
     return min(cap, 1 + math.comb(m, f))
 
 
+#: Most tendons of a 2-joint design whose arcs (:func:`tolerance_arcs`, m × 720 sign tests of
+#: C(m, 2) minors: ~m³/10⁴ s) the vectors panel draws: 60 tendons take ~18 s, 500 hours.
+MAX_CONE_TENDONS = 60
+
+
 def figure(design, kind: str = "all", limits: Limits | None = None, faults: int | None = None):
     """A matplotlib Figure of the requested kind (see the module notes)."""
     if kind not in KINDS:
         raise InputError(f"kind: expected one of {', '.join(KINDS)}, got {kind!r}", params=("kind",))
     d = _design(design)
     n, m = d.dof, d.tendons
+    if n == 2 and kind in ("vectors", "all") and m > MAX_CONE_TENDONS:
+        raise InputError(f"kind {kind}: the arcs of the vectors panel take {m} × 720 fault-tolerance tests of "
+                         f"{math.comb(m, 2):,} minors each, too slow past {MAX_CONE_TENDONS} tendons (this design "
+                         f"has {m}); use kind capacity or routing", params=("kind",))
     panels: list[str] = []
     if kind == "vectors":
         if n != 2:
@@ -684,12 +693,32 @@ def figure(design, kind: str = "all", limits: Limits | None = None, faults: int 
     return fig
 
 
+def check_figure_format(fmt: str) -> str:
+    """Refuse, before any drawing, a figure format matplotlib cannot write here (``fmt``: the suffix).
+
+    A .pgf figure needs the LaTeX program of ``pgf.texsystem`` (xelatex): without it
+    matplotlib fails only when it writes the file.
+    """
+    import shutil
+
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    types = FigureCanvasBase.get_supported_filetypes()
+    if fmt not in types:
+        raise InputError(f"-o: Format {fmt!r} is not supported (supported formats: {', '.join(sorted(types))})")
+    tex = matplotlib.rcParams["pgf.texsystem"]
+    if fmt == "pgf" and shutil.which(tex) is None:
+        raise InputError(f"-o: a .pgf figure needs {tex} (LaTeX), which is not installed; use .pdf, .svg or .png")
+    return fmt
+
+
 def plot(design, path: str | Path, kind: str = "all", limits: Limits | None = None,
          faults: int | None = None, dpi: int = DPI) -> PlotResult:
     """Draw and write a PNG (or any format matplotlib knows from the suffix)."""
     p = Path(path)
     if not p.suffix:
         raise InputError(f"-o: {p} has no suffix; give a file name such as {p}.png")
+    check_figure_format(p.suffix.lower().lstrip("."))
     fig = figure(design, kind, limits, faults)
     try:
         fig.savefig(p, dpi=dpi, bbox_inches="tight")
