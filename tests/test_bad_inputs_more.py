@@ -226,3 +226,25 @@ def test_a_pgf_figure_without_latex_is_one_line_and_writes_nothing(tmp_path, mon
     assert main(["plot", str(FIG2), "--kind", "vectors", "-o", str(out)]) == 2
     one_line_error(capsys, ".pgf", "LaTeX")
     assert out.read_text() == "precious\n" and listing(tmp_path) == ["p.pgf"]
+
+
+# ------------------------------------------------------------------ empty names, time limits
+
+@pytest.mark.parametrize("argv,flag", [
+    (["patterns", "--dof", "2", "--tendons", "4", "--criterion", "exact", "--realise", "--certificates="], "--certificates"),
+    (["patterns", "--dof", "2", "--tendons", "4", "--criterion", "exact", "--realise", "--certificates", "  "],
+     "--certificates"),
+    (["sweep", "--dof", "2", "--tendons", "4", "--out", "s.csv", "--designs", "  "], "--designs"),
+])
+def test_an_empty_folder_name_is_refused_not_the_working_directory(argv, flag, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)          # --certificates "" wrote atlas.json here; "  " made a folder "  "
+    assert main(argv) == 2
+    one_line_error(capsys, flag, "empty folder name")
+    assert listing(tmp_path) == []
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "-0"])
+def test_check_refuses_a_time_limit_that_is_not_positive_for_design_files_too(value, capsys):
+    assert main(["check", str(FIG2), "--method", "lp", f"--time-limit={value}"]) == 2
+    one_line_error(capsys, "--time-limit", "positive")
+    assert capsys.readouterr().out == ""

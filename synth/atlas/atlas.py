@@ -218,6 +218,9 @@ def check_request(criterion: str, m: int, certificates=None, method: str = "auto
 
 
 def _check_dir(path) -> Path:
+    if not str(path).strip():       # Path("") is the working directory: its atlas.json would land there
+        raise InputError("--certificates: empty folder name; give the folder for the class files, "
+                         "e.g. --certificates atlas")
     p = Path(path)
     if p.exists() and not p.is_dir():
         raise InputError(f"--certificates {p}: exists and is not a directory; name a directory")

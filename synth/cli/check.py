@@ -95,6 +95,8 @@ def run_model(args, lim) -> int:
 def run(args) -> int:
     from synth.models.mujoco import is_model_path
 
+    if args.time_limit is not None and args.time_limit <= 0:     # the LP method's budget too, not only a workspace's
+        raise InputError(f"--time-limit: expected a positive number of seconds, got {args.time_limit:g}")
     if is_model_path(args.design):
         lim = Limits()
         if args.tension_min is not None or args.tension_max is not None:

@@ -348,6 +348,8 @@ def run_sweep(spec: SweepSpec, out: str, *, designs: str | None = None, workers:
         raise InputError(f"--time-limit: expected a positive number of seconds, got {time_limit!r}")
     cases = spec.cases()
     ddir = None
+    if designs is not None and not designs.strip():
+        raise InputError("--designs: empty folder name; give the folder for the design files, e.g. --designs designs")
     if designs:
         ddir = Path(designs)
         if ddir.exists() and not ddir.is_dir():
