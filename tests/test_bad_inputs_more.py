@@ -248,3 +248,22 @@ def test_check_refuses_a_time_limit_that_is_not_positive_for_design_files_too(va
     assert main(["check", str(FIG2), "--method", "lp", f"--time-limit={value}"]) == 2
     one_line_error(capsys, "--time-limit", "positive")
     assert capsys.readouterr().out == ""
+
+
+# ------------------------------------------------------------------ MuJoCo names
+
+def test_control_characters_in_mujoco_names_are_shown_escaped_not_sent_to_the_terminal(tmp_path, capsys):
+    pytest.importorskip("mujoco")
+    j = "h&#10;x&#27;[31m"                     # a newline and an ESC colour sequence in the joint's name
+    m = tmp_path / "m.xml"
+    m.write_text(f"""<mujoco><worldbody><body><joint name="{j}" type="hinge" range="-1 1"/><geom size="0.1"/></body>
+</worldbody><tendon><fixed name="f&#10;1"><joint joint="{j}" coef="1"/></fixed><fixed name="f2"><joint joint="{j}"
+coef="-1"/></fixed></tendon><actuator><motor tendon="f&#10;1" ctrlrange="-1 0" ctrllimited="true"/>
+<motor tendon="f2" ctrlrange="-1 0" ctrllimited="true"/></actuator></mujoco>""")
+    assert main(["check", str(m)]) == 0
+    out = capsys.readouterr().out
+    assert "\x1b" not in out and "h\\nx\\x1b[31m" in out and "f\\n1" in out
+    assert main(["check", str(m), "--json"]) == 0
+    import json
+    js = json.loads(capsys.readouterr().out)
+    assert list(js["posture"]) == ["h\\nx\\x1b[31m"]

@@ -138,7 +138,10 @@ def _name(mj, model, obj, i: int, prefix: str) -> str:
 
 
 def mujoco_name(mj, model, obj, i: int) -> str:
-    return mj.mj_id2name(model, obj, i) or ""
+    """A model's name as printable text: control characters (a newline, ESC, a bidi override), which
+    would be printed raw to the terminal, are shown escaped (``\\n``, ``\\x1b``), as by ``ascii()``."""
+    s = mj.mj_id2name(model, obj, i) or ""
+    return s if s.isprintable() else "".join(c if c.isprintable() else ascii(c)[1:-1] for c in s)
 
 
 def _signs_of_range(lo: float, hi: float) -> set[int]:
