@@ -267,3 +267,32 @@ coef="-1"/></fixed></tendon><actuator><motor tendon="f&#10;1" ctrlrange="-1 0" c
     import json
     js = json.loads(capsys.readouterr().out)
     assert list(js["posture"]) == ["h\\nx\\x1b[31m"]
+
+
+# ------------------------------------------------------------------ integers past Python's 4,300 digits
+
+BIG = "9" * 5000
+
+
+@pytest.mark.parametrize("text", [f"structure_matrix = [[{BIG}, -1]]\n", f"dof = {BIG}\nstructure_matrix = [[1, -1]]\n"])
+def test_a_design_file_with_an_integer_of_5000_digits_is_one_line(text, tmp_path, capsys):
+    d = tmp_path / "big.toml"
+    d.write_text(text)
+    assert main(["check", str(d)]) == 2
+    one_line_error(capsys, "big.toml", "digits")
+
+
+def test_a_certificate_with_an_integer_of_5000_digits_is_one_line(tmp_path, capsys):
+    c = tmp_path / "class-00001.json"
+    c.write_text('{"format": "synth-realisability-certificate", "dof": ' + BIG + "}")
+    assert main(["certify", str(c)]) == 2
+    one_line_error(capsys, "class-00001.json", "digits")
+
+
+def test_a_resume_file_whose_header_has_an_integer_of_5000_digits_is_refused_untouched(tmp_path, capsys):
+    ck = tmp_path / "ck.jsonl"
+    ck.write_text('{"kind": ' + BIG + "}\n")
+    before = ck.read_bytes()
+    assert main(["patterns", "--dof", "2", "--tendons", "4", "--criterion", "exact", "--resume", str(ck)]) == 2
+    one_line_error(capsys, "--resume", "not a synth classification checkpoint")
+    assert ck.read_bytes() == before and listing(tmp_path) == ["ck.jsonl"]

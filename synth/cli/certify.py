@@ -27,6 +27,7 @@ from __future__ import annotations
 import json
 import os
 import stat
+import sys
 from dataclasses import dataclass
 from fractions import Fraction
 from itertools import combinations
@@ -130,6 +131,11 @@ def _read(path: Path) -> dict:
         raise InputError(f"{path}: cannot read the certificate file ({e.strerror})") from None
     except (UnicodeDecodeError, json.JSONDecodeError) as e:
         raise InputError(f"{path}: not a JSON certificate file ({e})") from None
+    except InputError:
+        raise
+    except ValueError:           # an integer of more digits than Python converts (4,300)
+        raise InputError(f"{path}: not a certificate file (a number of more than "
+                         f"{sys.get_int_max_str_digits():,} digits)") from None
     except RecursionError:       # "[[[[…" nested deeper than the parser goes (found by the fuzz harness)
         raise InputError(f"{path}: not a certificate file (JSON nested too deeply)") from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:

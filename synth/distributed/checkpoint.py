@@ -124,7 +124,7 @@ class ClassificationCheckpoint:
             first = self.path.open("rb").readline()
             try:
                 existing = json.loads(first)
-            except (json.JSONDecodeError, UnicodeDecodeError):
+            except ValueError:       # not JSON, not UTF-8, or an integer of more than 4,300 digits
                 raise InputError(f"--resume {self.path}: not a synth classification checkpoint "
                                  f"(its first line is not JSON); give a new file name") from None
             if not isinstance(existing, dict) or existing.get("kind") != CHECKPOINT_KIND:

@@ -34,6 +34,7 @@ from __future__ import annotations
 import math
 import os
 import stat
+import sys
 import tempfile
 import tomllib
 import unicodedata
@@ -388,6 +389,9 @@ def load_design(path: str | Path) -> Design:
         raise InputError(f"{p}: not valid TOML ({e})") from None
     except RecursionError:
         raise InputError(f"{p}: not valid TOML (nested too deeply)") from None
+    except ValueError:          # an integer of more digits than Python converts (4,300)
+        raise InputError(f"{p}: a number of more than {sys.get_int_max_str_digits():,} digits; moment arms are at "
+                         f"most {MAX_ENTRY:g} (change the length unit)") from None
     return design_from_dict(data, where=str(p))
 
 
