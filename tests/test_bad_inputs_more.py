@@ -296,3 +296,14 @@ def test_a_resume_file_whose_header_has_an_integer_of_5000_digits_is_refused_unt
     assert main(["patterns", "--dof", "2", "--tendons", "4", "--criterion", "exact", "--resume", str(ck)]) == 2
     one_line_error(capsys, "--resume", "not a synth classification checkpoint")
     assert ck.read_bytes() == before and listing(tmp_path) == ["ck.jsonl"]
+
+
+def test_a_raster_figure_past_its_pixel_limit_is_refused_before_drawing(tmp_path, capsys):
+    from synth.report.plot import MAX_FIGURE_PIXELS
+    out = tmp_path / "p.png"
+    out.write_bytes(b"old figure")
+    # the paper's 3-joint design, all panels, at 1200 dpi: 14,400 x 18,240 px (8 GB, minutes) before this guard
+    assert main(["plot", str(ROOT / "problems" / "paper_3dof.toml"), "--dpi", "1200", "-o", str(out)]) == 2
+    line = one_line_error(capsys, "--dpi 1200", "lower --dpi")
+    assert f"{MAX_FIGURE_PIXELS / 1e6:.0f} million" in line
+    assert out.read_bytes() == b"old figure" and listing(tmp_path) == ["p.png"]

@@ -693,6 +693,13 @@ def figure(design, kind: str = "all", limits: Limits | None = None, faults: int 
     return fig
 
 
+#: Largest raster figure drawn (pixels): the renderer takes about 32 bytes a pixel, so 100 million
+#: is ~3 GB; a 3-joint design's full figure at --dpi 1200 would be 263 million (8 GB, minutes).
+MAX_FIGURE_PIXELS = 100_000_000
+#: Suffixes of vector formats, whose size in bytes does not grow with the dpi.
+VECTOR_SUFFIXES = (".pdf", ".svg", ".svgz", ".eps", ".ps", ".pgf")
+
+
 def check_figure_format(fmt: str) -> str:
     """Refuse, before any drawing, a figure format matplotlib cannot write here (``fmt``: the suffix).
 
@@ -720,6 +727,14 @@ def plot(design, path: str | Path, kind: str = "all", limits: Limits | None = No
         raise InputError(f"-o: {p} has no suffix; give a file name such as {p}.png")
     check_figure_format(p.suffix.lower().lstrip("."))
     fig = figure(design, kind, limits, faults)
+    w_in, h_in = fig.get_size_inches()
+    px = w_in * dpi * h_in * dpi
+    if p.suffix.lower() not in VECTOR_SUFFIXES and px > MAX_FIGURE_PIXELS:
+        plt.close(fig)
+        raise InputError(f"--dpi {dpi}: this figure would be about {w_in * dpi:,.0f}×{h_in * dpi:,.0f} px, more "
+                         f"than {MAX_FIGURE_PIXELS / 1e6:.0f} million (about {32 * px / 2 ** 30:.0f} GB to draw); "
+                         f"use a lower --dpi (at most {int((MAX_FIGURE_PIXELS / (w_in * h_in)) ** 0.5)} here) "
+                         "or a .pdf/.svg file")
     try:
         fig.savefig(p, dpi=dpi, bbox_inches="tight")
     except OSError as e:
