@@ -307,3 +307,51 @@ def test_a_raster_figure_past_its_pixel_limit_is_refused_before_drawing(tmp_path
     line = one_line_error(capsys, "--dpi 1200", "lower --dpi")
     assert f"{MAX_FIGURE_PIXELS / 1e6:.0f} million" in line
     assert out.read_bytes() == b"old figure" and listing(tmp_path) == ["p.png"]
+
+
+# ------------------------------------------------------------------ outputs that would destroy an input; schedulers
+
+def test_check_workspace_out_onto_its_own_model_is_refused(tmp_path, capsys):
+    pytest.importorskip("mujoco")
+    m = tmp_path / "m.xml"
+    m.write_bytes(FINGER.read_bytes())
+    before = m.read_bytes()
+    assert main(["check", str(m), "--workspace", "--samples", "2", "--out", str(m)]) == 2
+    one_line_error(capsys, "--out", "input file")
+    assert m.read_bytes() == before          # was replaced by the workspace table
+
+
+@pytest.mark.parametrize("via_link", [False, True])
+def test_export_onto_its_own_design_file_is_refused(via_link, tmp_path, capsys):
+    d = tmp_path / "d.toml"
+    d.write_bytes(FIG2.read_bytes())
+    out = d
+    if via_link:
+        out = tmp_path / "link.toml"
+        out.symlink_to(d)
+    assert main(["export", str(d), "--mjcf", str(out)]) == 2
+    one_line_error(capsys, "--mjcf", "input file")
+    assert d.read_bytes() == FIG2.read_bytes()
+
+
+def test_sweep_designs_and_out_the_same_path_and_a_refused_out_leave_nothing(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["sweep", "--dof", "2", "--tendons", "4", "--out", "s.csv", "--designs", "s.csv"]) == 2
+    one_line_error(capsys, "--designs", "same path as --out")
+    assert listing(tmp_path) == []
+    Path("notes.txt").write_text("mine\n")
+    assert main(["sweep", "--dof", "2", "--tendons", "4", "--out", "notes.txt", "--designs", "newdir"]) == 2
+    one_line_error(capsys, "--out")
+    assert listing(tmp_path) == ["notes.txt"]          # the designs folder was made before --out was refused
+
+
+@pytest.mark.parametrize("cmd", [
+    ["sweep", "--dof", "2", "--tendons", "4", "--out", "s.csv"],
+    ["patterns", "--dof", "2", "--tendons", "5", "--criterion", "exact"],
+])
+@pytest.mark.parametrize("address", ["not a url", "\u00e9\u00e9://::::", "tcp://host-without-port"])
+def test_a_scheduler_address_that_is_not_one_is_refused_before_anything(cmd, address, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(cmd + ["--scheduler", address]) == 2     # Dask's ValueError was an internal error
+    one_line_error(capsys, "--scheduler", "tcp://127.0.0.1:8786")
+    assert listing(tmp_path) == []

@@ -72,6 +72,8 @@ def run_model(args, lim) -> int:
     if args.time_limit is not None and args.time_limit <= 0:
         raise InputError(f"--time-limit: expected a positive number of seconds, got {args.time_limit:g}")
     if args.out:
+        from synth.cli.common import refuse_input_as_output
+        refuse_input_as_output(args.out, args.design, "--out")
         try:
             from synth.problem.design import check_output_path
             check_output_path(args.out, "workspace table", "--out")

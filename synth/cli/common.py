@@ -361,6 +361,21 @@ def guard_bound(n: int, f: int, max_tendons: int | None) -> int:
     return max_tendons
 
 
+def refuse_input_as_output(out: str | None, source: str | None, flag: str) -> None:
+    """Refuse an output path that is the input file itself (``check model.xml --out model.xml``
+    replaced the model with the workspace table)."""
+    if not out or not source:
+        return
+    import os
+    try:
+        same = os.path.exists(out) and os.path.exists(source) and os.path.samefile(out, source)
+    except OSError:
+        return              # the output check says what is wrong with the path
+    if same:
+        raise InputError(f"{flag} {out}: this is the input file {source}; writing there would replace it; "
+                         "give another file name")
+
+
 def check_output_arg(path: str | None, flag: str, what: str):
     """The output path checked before the work starts (see :func:`synth.problem.design.check_output_path`)."""
     if path is None:

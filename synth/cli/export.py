@@ -9,6 +9,7 @@ from synth.cli.common import (
     design_from_args,
     finite_float,
     print_json,
+    refuse_input_as_output,
 )
 from synth.errors import InputError
 from synth.problem.design import Limits, atomic_write_text
@@ -57,6 +58,7 @@ def run(args) -> int:
     if args.scale is not None and not pulley:
         raise InputError("--scale: only the pulley model has pulleys; drop --scale or use --tendon-model pulley")
     scale = (default_scale(d, geo) if args.scale is None else args.scale) if pulley else None
+    refuse_input_as_output(args.mjcf, args.design, "--mjcf")
     check_output_arg(args.mjcf, "--mjcf", "MJCF file")
     text = to_mjcf(d, limits=lim, geometry=geo, tendon_model=args.tendon_model, scale=scale)
     loaded = None

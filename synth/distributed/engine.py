@@ -26,6 +26,7 @@ returns what finished before.
 """
 from __future__ import annotations
 
+import re
 import sys
 import time
 import uuid
@@ -77,6 +78,15 @@ def check_where(workers: int | None, scheduler: str | None) -> None:
         raise InputError(f"--workers: expected 1..256 worker processes, got {workers}")
     if scheduler is not None and not scheduler.strip():
         raise InputError("--scheduler: expected an address like tcp://127.0.0.1:8786")
+    if scheduler is not None and not _ADDRESS.fullmatch(scheduler.strip()):
+        # Dask raises a bare ValueError for these ("unknown address scheme", "missing port number")
+        shown = scheduler if len(scheduler) <= 80 else scheduler[:60] + "…"
+        raise InputError(f"--scheduler {shown!r}: expected an address like tcp://127.0.0.1:8786 (tcp, tls, ws, "
+                         "wss or ucx://, a host name or IP address, a port)")
+
+
+#: A scheduler address: optional scheme, host (name, IPv4 or [IPv6]), port.
+_ADDRESS = re.compile(r"(?:(?:tcp|tls|ws|wss|ucx)://)?(?:\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9._-]+):\d{1,5}/?")
 
 
 class Progress:

@@ -356,10 +356,15 @@ def run_sweep(spec: SweepSpec, out: str, *, designs: str | None = None, workers:
             raise InputError(f"--designs {designs}: exists and is not a folder")
         if not ddir.parent.exists():
             raise InputError(f"--designs {designs}: the folder {ddir.parent} does not exist")
-        if ddir.is_dir() and not os.access(ddir, os.W_OK | os.X_OK):   # else found at the first solved case
-            raise InputError(f"--designs {designs}: the folder is not writable; name one you can write to")
-        ddir.mkdir(exist_ok=True)
+        if ddir.absolute() == Path(out).absolute():
+            raise InputError(f"--designs {designs}: the same path as --out; give the designs their own folder")
+        where = ddir if ddir.is_dir() else (ddir.parent if str(ddir.parent) else Path("."))
+        if not os.access(where, os.W_OK | os.X_OK):     # else found at the first solved case
+            raise InputError(f"--designs {designs}: the folder {'is' if where == ddir else f'{where} is'} not "
+                             "writable; name one you can write to")
     table = AppendFile(out, ",".join(COLUMNS), "--out", recognise=_is_sweep_header, what="a sweep table")
+    if ddir is not None:
+        ddir.mkdir(exist_ok=True)        # after the table is accepted: a refused --out leaves no folder behind
     try:
         have = {case_key(r): r for r in read_table(table.lines, out)}
         todo = [c for c in cases if case_key(c) not in have]
