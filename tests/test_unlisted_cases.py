@@ -68,3 +68,20 @@ def test_sub_chain_at_a_bent_posture_leaves_out_tendons_with_only_rounding_on_it
     crossing = [nm for nm, b in zip(names, arm) if abs(b) > 1e-8]
     assert got["tendon_names"] == crossing
     assert np.allclose(got["structure_matrix"][0], [arm[names.index(nm)] for nm in crossing], rtol=1e-6)
+
+
+@pytest.mark.parametrize("radius_min", ["0.3", "0.9"])
+def test_one_joint_with_a_radius_floor_is_designed(tmp_path, capsys, radius_min):
+    """1 joint, 4 tendons, 1 fault, every pulley in [radius_min, 1]: (1, 1, -1, -1) does it, but the
+    realiser kept each entry on the side of its random start (|b| >= r_min cannot cross 0), and
+    with one joint the entries are the pattern's minors: 'no matrix found'."""
+    import tomllib
+    out = tmp_path / "d.toml"
+    assert main(["solve", "--dof", "1", "--tendons", "4", "--faults", "1", "--radius-min", radius_min,
+                 "--time-limit", "30", "--quiet", "-o", str(out)]) == 0
+    capsys.readouterr()
+    B = np.array(tomllib.loads(out.read_text())["structure_matrix"], dtype=float)
+    assert B.shape == (1, 4)
+    assert (np.abs(B) >= float(radius_min) - 1e-12).all() and (np.abs(B) <= 1 + 1e-12).all()
+    for k in range(4):       # still positively spanning after any one tendon breaks
+        assert _positively_spans(np.delete(B, k, axis=1))

@@ -82,6 +82,10 @@ def random_starts(setup: "Setup", offset: int) -> Iterator[np.ndarray]:
     while True:
         rng = np.random.default_rng(master.spawn(k + 1)[k])
         x = random_matrices(rng, N, setup.rmin, setup.settings.starts.magnitude_min)
+        if setup.n == 1 and setup.rmin > 0 and len(setup.sig):
+            # one joint: the minors are the entries, and with |b| >= r_min no step moves an entry
+            # across 0, so a start on the wrong side of a minor could never reach the pattern
+            x[setup.sets[:, 0]] = np.abs(x[setup.sets[:, 0]]) * setup.sig
         yield impose_mask(x, setup.mask, setup.fixed_min)
         k += 1
 
@@ -148,7 +152,10 @@ def feasible_starts(patterns: Sequence[Mapping[tuple[int, ...], int]], problem, 
             sig[i, pos[tuple(S)]] = v
     sig = np.repeat(sig, starts, axis=0)                     # (P, K), 0: minor not constrained
     rng = np.random.default_rng(np.random.SeedSequence([spec.seed, 0x6E]))
-    X = impose_mask(random_matrices(rng, (len(sig), N), rmin, st.magnitude_min), mask, fixed_min)
+    X = random_matrices(rng, (len(sig), N), rmin, st.magnitude_min)
+    if n == 1 and rmin > 0:        # one joint: the entries are the minors (see random_starts)
+        X = np.where(sig != 0, np.abs(X) * sig, X)
+    X = impose_mask(X, mask, fixed_min)
     free = bounds.hi - bounds.lo > FREE_TOL
     need, target = st.gn_keep_margins * delta, max(st.gn_target, st.gn_target_margins * delta)
     flat = np.arange(n)[None, :, None] * m + sets[:, None, :]          # (K, n, n): entry (i, S_j)
