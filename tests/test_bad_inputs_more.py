@@ -355,3 +355,22 @@ def test_a_scheduler_address_that_is_not_one_is_refused_before_anything(cmd, add
     assert main(cmd + ["--scheduler", address]) == 2     # Dask's ValueError was an internal error
     one_line_error(capsys, "--scheduler", "tcp://127.0.0.1:8786")
     assert listing(tmp_path) == []
+
+
+@pytest.mark.parametrize("argv", [
+    ["export", str(FIG2), "--mjcf", "a\nb.xml"],
+    ["solve", "--dof", "2", "--tendons", "5", "--quiet", "-o", "x\x1b[31m.toml"],
+    ["sweep", "--dof", "2", "--tendons", "4", "--out", "s\x01.csv"],
+    ["plot", str(FIG2), "-o", "p\tq.png"],
+])
+def test_an_output_name_with_a_control_character_is_refused(argv, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)              # "wrote a<newline>b.xml" was two lines, ESC sequences raw
+    assert main(argv) == 2
+    one_line_error(capsys, "control character")
+    assert listing(tmp_path) == []
+
+
+def test_an_output_name_with_unicode_letters_is_written(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["export", str(FIG2), "--mjcf", "ünïcødé 😀.xml"]) == 0
+    assert listing(tmp_path) == ["ünïcødé 😀.xml"]

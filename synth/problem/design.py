@@ -496,6 +496,10 @@ def check_output_path(path: str | Path, what: str = "file", flag: str = "") -> P
     p = Path(path)
     if not str(path).strip():
         raise InputError(f"{label}empty file name; give the path of the {what}")
+    bad = next((c for c in str(path) if unicodedata.category(c) == "Cc"), None)
+    if bad is not None:     # a newline or ESC in a name would be printed raw ("wrote a<newline>b")
+        raise InputError(f"{label}{ascii(str(path))[1:-1][:80]}: the file name has a control character "
+                         f"(U+{ord(bad):04X}); give a printable name")
     if os.path.islink(p):
         try:
             target = Path(os.path.realpath(p))
