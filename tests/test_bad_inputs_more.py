@@ -374,3 +374,22 @@ def test_an_output_name_with_unicode_letters_is_written(tmp_path, monkeypatch, c
     monkeypatch.chdir(tmp_path)
     assert main(["export", str(FIG2), "--mjcf", "ünïcødé 😀.xml"]) == 0
     assert listing(tmp_path) == ["ünïcødé 😀.xml"]
+
+
+def test_a_sweep_that_fails_before_its_first_row_leaves_no_table_of_its_own(tmp_path, monkeypatch, capsys):
+    import synth.distributed.engine as engine
+
+    def no_scheduler(*a, **k):          # what an unreachable --scheduler does after its 30 s
+        raise InputError("--scheduler tcp://127.0.0.1:1: cannot connect")
+    monkeypatch.setattr(engine, "run_tasks", no_scheduler)
+    monkeypatch.chdir(tmp_path)
+    assert main(["sweep", "--dof", "2", "--tendons", "4", "--out", "s.csv", "--designs", "dd"]) == 2
+    one_line_error(capsys, "--scheduler")
+    assert listing(tmp_path) == []                     # a header-only s.csv and dd/ were left behind
+    monkeypatch.undo()
+    monkeypatch.chdir(tmp_path)
+    assert main(["sweep", "--dof", "2", "--tendons", "4", "--out", "s.csv"]) == 0
+    before = Path("s.csv").read_bytes()
+    monkeypatch.setattr(engine, "run_tasks", no_scheduler)
+    assert main(["sweep", "--dof", "2", "--tendons", "4:5", "--out", "s.csv"]) == 2
+    assert Path("s.csv").read_bytes() == before        # an existing table stays

@@ -362,7 +362,9 @@ def run_sweep(spec: SweepSpec, out: str, *, designs: str | None = None, workers:
         if not os.access(where, os.W_OK | os.X_OK):     # else found at the first solved case
             raise InputError(f"--designs {designs}: the folder {'is' if where == ddir else f'{where} is'} not "
                              "writable; name one you can write to")
+    created = not Path(out).exists()
     table = AppendFile(out, ",".join(COLUMNS), "--out", recognise=_is_sweep_header, what="a sweep table")
+    made_dir = ddir is not None and not ddir.exists()
     if ddir is not None:
         ddir.mkdir(exist_ok=True)        # after the table is accepted: a refused --out leaves no folder behind
     try:
@@ -403,6 +405,18 @@ def run_sweep(spec: SweepSpec, out: str, *, designs: str | None = None, workers:
                             progress=(lambda d, t: prog(d, t, f"{skipped} done before")) if progress else None)
         finally:
             prog.done()
+    except BaseException:
+        # a run that fails before its first row (a --scheduler that does not answer) leaves no
+        # header-only table or empty designs folder of its own making behind
+        table.close()
+        if created and len(table.lines) <= 1:
+            Path(out).unlink(missing_ok=True)
+            if made_dir:
+                try:
+                    ddir.rmdir()
+                except OSError:
+                    pass
+        raise
     finally:
         table.close()
     rows = tuple(have[case_key(c)] for c in cases if case_key(c) in have)
