@@ -118,7 +118,7 @@ def test_sweep_on_two_local_workers_matches_in_process(tmp_path):
 def test_table_of_another_kind_is_refused(tmp_path):
     bad = tmp_path / "x.csv"
     bad.write_text("a,b,c\n1,2,3\n")
-    with pytest.raises(InputError, match="not a synth sweep table"):
+    with pytest.raises(InputError, match="not a sweep table written by synth"):
         run_sweep(SweepSpec(dof=(2,), tendons=(5,)), str(bad))
     assert bad.read_text() == "a,b,c\n1,2,3\n"     # untouched
 
