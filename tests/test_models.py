@@ -573,3 +573,13 @@ def test_posture_in_degrees(tmp_path):
     p.write_text(TWO_JOINTS_ONE_PULL)
     with pytest.raises(InputError, match="slide joint; give its value in metres"):
         check_model(p, posture="s=3deg")
+
+
+def test_faults_past_what_the_model_can_lose_are_refused_not_capped(capsys):
+    """7 pulling elements on 3 joints can lose at most 4; --faults 5 was quietly analysed as 1."""
+    with pytest.raises(InputError, match="at most 4"):
+        check_model(FINGER, faults=5)
+    assert check_model(FINGER, faults=4).analysis.fault_tolerance <= 4
+    assert main(["check", str(FINGER), "--faults", "5"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("synth: error: --faults: 5 is impossible") and len(err.splitlines()) == 1

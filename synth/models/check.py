@@ -137,8 +137,10 @@ def check_model(path, posture: str | dict | None = None, keyframe: str | None = 
         raise InputError(f"{tm.path}: {n} joints but only {m} pulling elements cross them; a controllable "
                          f"chain needs at least {n + 1} (pick fewer joints with --joints)")
     lim = (limits or Limits()).validate("limits")
-    f = 1 if faults is None else faults
-    f = max(0, min(f, m - n))
+    if faults is not None and faults > m - n:
+        raise InputError(f"faults: {faults} is impossible with {m} pulling elements on {n} joints (after more "
+                         f"than {m - n} break fewer than {n + 1} remain); give at most {m - n}", params=("faults",))
+    f = max(0, min(1 if faults is None else faults, m - n))
     d = Design(matrix=as_exact_matrix(B, where=f"{tm.path}: structure matrix"), faults=f, limits=lim,
                name=f"{tm.path}", joint_names=tuple(tm.joints[i].name for i in rows),
                tendon_names=tuple(tm.elements[j].name for j in cols), source=tm.path)
