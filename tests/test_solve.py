@@ -277,3 +277,21 @@ def test_direct_mode_polish_does_not_collapse_a_minor():
     r = solve(4, 9, faults=1, seed=0, settings=SolveSettings(realise=rs.with_(polish=rs.polish.with_(method=collapsing))))
     assert calls and r.method == "direct" and r.verified
     assert r.minor_margin > 1e-3
+
+
+@pytest.mark.parametrize("n,m,f", [(2, 4, 1), (3, 5, 1), (4, 6, 1), (2, 6, 2), (3, 7, 2)])
+def test_below_n_plus_2f_plus_1_tendons_no_pattern_exists(n, m, f):
+    """m = n + 2f: the exhaustive exact search finds no fault-tolerant pattern (the theorem's
+    instances, independently of its proof), and solve says so at once, with the reason."""
+    from synth.search.enumerate import enumerate_patterns
+    ps = enumerate_patterns(n, m, f, criterion="exact", keep=0)
+    assert ps.complete and ps.count == 0
+    r = solve(n, m, faults=f, criterion="exact")
+    assert r.status == "no_pattern" and r.matrix is None and "n + 2f + 1" in r.message
+
+
+def test_a_size_too_large_to_search_below_the_bound_is_no_pattern_not_unrealised():
+    """(4, 8, 2): the class search cannot finish in seconds, so solve used to answer 'no matrix
+    found' (not realised); 8 < 4 + 2·2 + 1 proves that none exists."""
+    r = solve(4, 8, faults=2, criterion="exact", time_limit=20)
+    assert r.status == "no_pattern" and "9 tendons are needed" in r.message

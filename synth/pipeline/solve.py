@@ -278,6 +278,14 @@ def find_candidates(run: Run, given: dict | None) -> Plan:
     (direct optimisation) when there are too many minors or classes."""
     spec, st = run.spec, run.settings
     n, m, faults, criterion = spec.n, spec.m, spec.faults, run.criterion
+    if m < n + 2 * faults + 1:
+        # n−1 independent tendons span a hyperplane; if either open side held at most f of the
+        # other m−n+1, breaking those f would leave a closed half-space: each side needs f+1
+        return Plan("patterns", note=f"{m} tendons: fewer than n + 2f + 1 = {n + 2 * faults + 1}",
+                    status=Status.NO_PATTERN,
+                    message=f"no {n}×{m} structure matrix is {faults}-fault tolerant: at least n + 2f + 1 = "
+                            f"{n + 2 * faults + 1} tendons are needed (the n−1 tendons spanning a hyperplane leave "
+                            f"m−n+1 others, and each side of it must keep f+1 of them); add tendons or lower --faults")
     if given is not None:
         return Plan("given", [given], f"pattern given: {len(given)} minor sign(s)")
     if comb(m, n) > st.search_max_minors:
