@@ -393,3 +393,12 @@ def test_a_sweep_that_fails_before_its_first_row_leaves_no_table_of_its_own(tmp_
     monkeypatch.setattr(engine, "run_tasks", no_scheduler)
     assert main(["sweep", "--dof", "2", "--tendons", "4:5", "--out", "s.csv"]) == 2
     assert Path("s.csv").read_bytes() == before        # an existing table stays
+
+
+def test_a_dot_file_figure_name_gets_a_sensible_suggestion(tmp_path, capsys):
+    """'-o .png' is a hidden file name without a suffix: suggest figure.png, not .png.png."""
+    from synth.cli.main import main as cli_main
+    root = Path(__file__).parent.parent
+    assert cli_main(["plot", str(root / "problems" / "fig2.toml"), "-o", str(tmp_path / ".png")]) == 2
+    err = capsys.readouterr().err
+    assert "figure.png" in err and ".png.png" not in err and not list(tmp_path.iterdir())

@@ -724,7 +724,8 @@ def plot(design, path: str | Path, kind: str = "all", limits: Limits | None = No
     """Draw and write a PNG (or any format matplotlib knows from the suffix)."""
     p = Path(path)
     if not p.suffix:
-        raise InputError(f"-o: {p} has no suffix; give a file name such as {p}.png")
+        such = p.with_name("figure.png") if p.name.startswith(".") else f"{p}.png"   # ".png" is a name, no suffix
+        raise InputError(f"-o: {p} has no suffix; give a file name such as {such}")
     check_figure_format(p.suffix.lower().lstrip("."))
     fig = figure(design, kind, limits, faults)
     w_in, h_in = fig.get_size_inches()
