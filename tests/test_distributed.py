@@ -147,6 +147,43 @@ def test_resume_equals_uninterrupted(tmp_path):
     same(third.result, reference(3, 7, 1))
 
 
+_WARM_UP_INTERRUPTED = r"""
+import os, sys
+from synth.distributed import classify as C, engine, split
+if not (engine.forks_local_workers() and split.can_fork_planner()):
+    print("skip"); sys.exit(0)
+made = []
+real = split.BackgroundPlan
+def recording(*a, **k):
+    made.append(real(*a, **k)); return made[-1]
+def interrupted(*a):
+    raise KeyboardInterrupt
+C.BackgroundPlan, C.warm_up = recording, interrupted
+try:
+    C.classify(3, 7, 1, workers=2)
+except KeyboardInterrupt:
+    pass
+else:
+    raise SystemExit("no KeyboardInterrupt")
+assert len(made) == 1
+try:
+    os.waitpid(made[0].pid or -1, os.WNOHANG)
+    raise SystemExit("the planner child was not collected")
+except ChildProcessError:
+    print("ok")
+"""
+
+
+def test_ctrl_c_in_the_drivers_warm_up_leaves_no_planner_child():
+    """The driver warms up while a forked child plans; a Ctrl-C there kills and reaps the child
+    (in a fresh interpreter: the child is forked only when no foreign thread runs)."""
+    p = subprocess.run([sys.executable, "-c", _WARM_UP_INTERRUPTED], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr[-2000:]
+    if p.stdout.strip() == "skip":
+        pytest.skip("the planner child and forked workers are Linux-only")
+    assert p.stdout.strip() == "ok"
+
+
 def test_tasks_stopped_by_the_time_limit_are_not_counted_as_finished(tmp_path):
     """A task cut by the time limit returns what it found (checkpointed, complete false) but is not
     finished: the split line counts only the complete ones, as the checkpoint does."""

@@ -227,8 +227,14 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
             # does the cluster's start, not half the warm-up. Measured at (4, 8, 1) on 2 cores: the
             # two workers' own warm-ups (half a CPU-second each, with the child planning on the
             # same cores) made the run about 0.2 s (5 %) longer.
-            import distributed  # noqa: F401 - imported now, used by open_session below
-            warm_up(n, m, faults)
+            try:
+                import distributed  # noqa: F401 - imported now, used by open_session below
+                warm_up(n, m, faults)
+            except BaseException:           # Ctrl-C here: the child is killed, nothing left open
+                background.close()
+                if ck is not None:
+                    ck.close()
+                raise
             warm = None
     if workers is not None or scheduler:
         # connect first (a local cluster's worker processes are forked from this one, with its
