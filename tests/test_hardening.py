@@ -39,6 +39,7 @@ from synth.problem.design import (
     read_text_file,
 )
 from synth.signs.exact import to_fraction
+from synth.signs.combinatorics import minor_index
 from synth.signs.minors import compute_minors
 from synth.verify.certificates import (
     check_positive_null_vector,
@@ -209,10 +210,32 @@ def test_certificates_at_the_extremes_of_the_entry_range(B):
 
 # ------------------------------------------------------------------ minors: float signs trusted only when sure
 
-def test_float_noise_is_not_taken_for_a_sign():
-    # the decimals 0.1 … 0.9 make an exactly singular matrix; numpy's det is about 6.7e-17, not 0
+def _inject_float_noise(monkeypatch, rel_noise):
+    """Make every float minor off by ``rel_noise`` times its Hadamard bound (alternating sign).
+
+    Whether a platform's LAPACK returns exactly 0.0 for a singular matrix depends on its BLAS
+    kernel (OpenBLAS core type), so tests that need float noise make it themselves."""
+    import synth.signs.minors as minors_mod
+
+    true_minors = minors_mod.float_minors
+
+    def noisy(Bf, sets):
+        vals = np.array(true_minors(Bf, sets), dtype=float)
+        had = minors_mod.hadamard_bounds(Bf, sets)
+        flip = np.where(np.arange(len(vals)) % 2 == 0, 1.0, -1.0)
+        return vals + flip * rel_noise * had
+
+    monkeypatch.setattr(minors_mod, "float_minors", noisy)
+    return noisy
+
+
+@pytest.mark.parametrize("rel_noise", [1e-16, 1e-12])
+def test_float_noise_is_not_taken_for_a_sign(monkeypatch, rel_noise):
+    # the decimals 0.1 … 0.9 (as their exact binary values) make an exactly singular matrix
     B = [[to_fraction(x) for x in r] for r in ([0.1, 0.2, 0.3, 1], [0.4, 0.5, 0.6, 0], [0.7, 0.8, 0.9, -1])]
-    assert np.linalg.det(np.array([[float(x) for x in r[:3]] for r in B])) != 0
+    assert det_frac([r[:3] for r in B]) == 0
+    noisy = _inject_float_noise(monkeypatch, rel_noise)
+    assert noisy(np.array([[float(x) for x in r] for r in B]), minor_index(3, 4).sets)[0] != 0
     mn = compute_minors(B)
     assert mn.sign_dict()["123"] == 0 and mn.values[0] == 0.0
     for S, s in exact_minor_signs(B).items():
@@ -471,16 +494,20 @@ def test_sign_threshold_is_highams_bound_for_large_n(n):
     assert sign_threshold(n) == pytest.approx(2 * ((1 + delta) ** n - 1), rel=1e-9)
 
 
-def test_float_noise_of_large_entries_is_not_taken_for_a_sign():
-    # an integer matrix with exact determinant 0 whose float determinant is about -2e5:
-    # the trust threshold must scale *with* the Hadamard bound (about 1e22 here)
+@pytest.mark.parametrize("rel_noise", [1e-16, 1e-13, 1e-11])
+def test_float_noise_of_large_entries_is_not_taken_for_a_sign(monkeypatch, rel_noise):
+    # an integer matrix with exact determinant 0 and a Hadamard bound near 1e22: the trust
+    # threshold must scale *with* the Hadamard bound and send the noisy minors to exact
     rows = [[3, 6, 9, 1], [12, 15, 18, 0], [21, 24, 27, -1]]
     B = [[F(x) * 10**6 for x in r] for r in rows]
     assert det_frac([r[:3] for r in B]) == 0
-    assert np.linalg.det(np.array([[float(x) for x in r[:3]] for r in B])) != 0
+    noisy = _inject_float_noise(monkeypatch, rel_noise)
+    noisy_vals = noisy(np.array([[float(x) for x in r] for r in B]), minor_index(3, 4).sets)
+    assert noisy_vals[0] != 0                  # the precondition: the singular minor looks nonzero
     mn = compute_minors(B)
     for S, s in exact_minor_signs(B).items():
         assert mn.signs[mn.index.position(S)] == s
+    assert mn.signs[mn.index.position((0, 1, 2))] == 0
 
 
 def test_exact_null_space_fallback():
