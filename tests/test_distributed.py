@@ -16,6 +16,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from synth.distributed.checkpoint import record_digest
 from synth.distributed.classify import canonical_order, classify, verify_classes
 from synth.distributed.split import (
     below_prefix_clauses,
@@ -223,8 +224,11 @@ def test_edited_checkpoint_moving_a_class_is_caught(tmp_path):
     empty = next(i for i, r in enumerate(recs) if not r["representatives"])
     recs[empty]["representatives"] = [recs[full]["representatives"].pop()]
     recs[empty]["orbit_sizes"] = [recs[full]["orbit_sizes"].pop()]
+    key = json.loads(lines[0])["run_key"]
+    for r in recs:                       # re-signed, so that the re-check itself is what fails
+        r["digest"] = record_digest(key, r)
     ck.write_text("\n".join([lines[0]] + [json.dumps(r) for r in recs]) + "\n")
-    with pytest.raises(SolverError, match="another prefix"):
+    with pytest.raises(InputError, match="does not start with its task's prefix"):
         classify(3, 7, 1, resume=str(ck))
     assert s.result.complete
 
@@ -434,7 +438,7 @@ def test_checkpoint_record_after_a_complete_one_is_refused(tmp_path):
     last = ck.read_text().splitlines()[-1]
     with ck.open("a") as f:
         f.write(last + "\n")
-    with pytest.raises(InputError, match="line 3 is not a task record"):
+    with pytest.raises(InputError, match="line 3: a record of task .* after its last one"):
         classify(3, 6, 1, resume=str(ck))
 
 

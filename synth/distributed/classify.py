@@ -62,13 +62,26 @@ class SplitClassification:
     checkpoint: str | None = None
     startup: float = 0.0
     finished: int = 0
+    rechecked: int = 0
+
+    def resume_check(self) -> dict | None:
+        """What a resumed run re-checked of the checkpoint and what it took from it (None: not resumed)."""
+        if self.checkpoint is None:
+            return None
+        return {"classes_rechecked": self.rechecked,
+                "rechecked": "each class read back: canonical, fault tolerant, distinct, in its task's "
+                             "prefix; orbit sizes re-derived as |G|/|Stab|",
+                "tasks_from_checkpoint": self.resumed,
+                "not_rechecked": "that each task the checkpoint marks complete found all its classes "
+                                 "(its records' integrity digests are checked; the search is not rerun)"}
 
     def to_json(self, result_json: dict | None = None) -> dict:
         """The result's JSON (``result_json`` if the caller has it already) with a ``split`` entry."""
         j = self.result.to_json() if result_json is None else result_json
         j["split"] = {"bits": self.bits, "tasks": self.tasks, "resumed": self.resumed, "empty": self.empty,
                       "finished": self.finished, "where": self.run.where,
-                      "workers": self.run.workers, "checkpoint": self.checkpoint}
+                      "workers": self.run.workers, "checkpoint": self.checkpoint,
+                      "resume_check": self.resume_check()}
         return j
 
 
@@ -90,6 +103,10 @@ def split_row(s: SplitClassification) -> tuple[str, str]:
     run = s.run
     text = (f"{s.tasks} prefix tasks of {s.bits} key bits ({s.empty} own no class), {s.finished} finished"
             + (f" ({s.resumed} from {s.checkpoint})" if s.resumed else "") + f", {run.where}")
+    if s.resumed or s.rechecked:
+        text += (f"; resumed: {s.rechecked} classes re-checked (canonical, fault tolerant, distinct, orbit "
+                 f"sizes re-derived), not re-checked: that the {s.resumed} tasks marked complete in the "
+                 f"checkpoint found all their classes")
     return "split", text
 
 
@@ -160,6 +177,54 @@ def verify_classes(n: int, m: int, faults: int, X: np.ndarray) -> None:
     G = symmetry_group(n, m)
     if not (X[:, G.key_order[0]] > 0).all():
         raise SolverError("internal: a representative is not normalised (D_{1…n} < 0)")
+
+
+def recheck_resumed(n: int, m: int, faults: int, ck, path) -> dict[str, tuple]:
+    """Re-check the classes a checkpoint holds before they are counted; prefix → re-derived orbit sizes.
+
+    Every class read back is parsed, checked distinct, a uniform chirotope, ``faults``-fault
+    tolerant, canonical (its own smallest image) and owned by its task's prefix, and its orbit
+    size is re-derived as |G| / |Stab| from its stabiliser and compared with the file's. Any
+    failure is a one-line :class:`InputError` naming the line. Not re-derived: that a task marked
+    complete found all its classes (that needs the task's search again).
+    """
+    from synth.signs.symmetry import symmetry_group
+    G = symmetry_group(n, m)
+    out: dict[str, tuple] = {}
+    allx = []
+    for pre, rec in ck.records.items():
+        lines = ck.lines.get(pre, [])
+        texts = rec["representatives"]
+        try:
+            X = parse_signs_many(texts, G.N)
+        except ValueError as e:
+            raise InputError(f"--resume {path}: line {lines[0] if lines else '?'}: a malformed pattern "
+                             f"({str(e)[:80]}); give a new file name") from None
+        sizes = []
+        for j, x in enumerate(X):
+            canon, stab = G.analyse(x, members=False)[:2]
+            where = f"--resume {path}: line {lines[j] if j < len(lines) else '?'}"
+            if not np.array_equal(canon, x):
+                raise InputError(f"{where}: representative {j + 1} of task {pre} is not the canonical form of "
+                                 f"its class (the file was edited); give a new file name")
+            if "".join("1" if v < 0 else "0" for v in x[G.key_order[:len(pre)]].tolist()) != pre:
+                raise InputError(f"{where}: representative {j + 1} does not start with its task's prefix "
+                                 f"{pre} (the file was edited); give a new file name")
+            size = G.order // int(stab)
+            if rec["orbit_sizes"][j] != size:
+                raise InputError(f"{where}: orbit size {rec['orbit_sizes'][j]} of task {pre}, but its "
+                                 f"representative's stabiliser gives |G|/|Stab| = {G.order}/{int(stab)} = "
+                                 f"{size} (the file was edited); give a new file name")
+            sizes.append(size)
+        out[pre] = tuple(sizes)
+        allx.append(X)
+    if allx:
+        try:
+            verify_classes(n, m, faults, np.concatenate(allx))
+        except SolverError as e:
+            raise InputError(f"--resume {path}: {str(e).removeprefix('internal: ')} — the checkpoint's "
+                             f"classes fail the re-check (the file was edited); give a new file name") from None
+    return out
 
 
 def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, scheduler: str | None = None,
@@ -268,23 +333,24 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
     N = G.N
     found: dict[str, tuple] = {}         # prefix → (reps text, sizes, complete, calls)
     resumed = 0
+    rechecked = 0
     if ck is not None:
         try:
-            ck.open(p.bits)
+            ck.open(p.bits, G.order)
+            unknown = [pre for pre in ck.records if pre not in set(p.prefixes)]
+            if unknown:
+                raise InputError(f"--resume {resume}: records for prefixes this split does not have "
+                                 f"(e.g. {unknown[0]}); the file belongs to another version")
+            sizes_of = recheck_resumed(n, m, faults, ck, resume)
         except BaseException:
-            if session is not None:
-                session.close()
-            raise
-        unknown = [pre for pre in ck.records if pre not in set(p.prefixes)]
-        if unknown:
             ck.close()
             if session is not None:
                 session.close()
-            raise InputError(f"--resume {resume}: records for prefixes this split does not have "
-                             f"(e.g. {unknown[0]}); the file belongs to another version")
+            raise
         for pre, rec in ck.records.items():
-            found[pre] = (tuple(rec["representatives"]), tuple(rec["orbit_sizes"]), bool(rec["complete"]),
-                          int(rec.get("solver_calls", 0)))
+            found[pre] = (tuple(rec["representatives"]), sizes_of[pre], rec["complete"],
+                          rec.get("solver_calls", 0))
+            rechecked += len(rec["representatives"])
         resumed = sum(1 for v in found.values() if v[2])
     todo = [pre for pre in p.prefixes if not (pre in found and found[pre][2])]
     # the limit counts from the call (planning and cluster start-up included); a tenth of it and a
@@ -374,7 +440,7 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
         empty = sum(1 for v in found.values() if v[2] and not v[0])
         return SplitClassification(result, p.bits, len(p.prefixes), resumed, run, empty,
                                    None if resume is None else str(resume), startup,
-                                   sum(1 for v in found.values() if v[2]))
+                                   sum(1 for v in found.values() if v[2]), rechecked)
 
     try:
         return merge()
