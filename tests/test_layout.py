@@ -14,7 +14,7 @@ ROOT = Path(__file__).resolve().parents[1] / "synth"
 #: What each stage must not import (subpackages and top-level modules of synth). The pipeline reads
 #: problem → signs → criteria → search → realise → verify → report; cli sits on top of everything.
 FORBIDDEN = {
-    "errors": {"*"}, "tolerances": {"*"}, "status": {"*"}, "settings": {"*"}, "progress": {"*"},
+    "errors": {"*"}, "tolerances": {"*"}, "status": {"*"}, "settings": {"*"}, "progress": {"*"}, "numfmt": {"*"},
     "signs": {"problem", "criteria", "search", "realise", "analysis", "verify", "pipeline", "report", "cli",
               "atlas", "distributed", "models"},
     "problem": {"criteria", "search", "realise", "analysis", "verify", "pipeline", "report", "cli"},
@@ -29,7 +29,7 @@ FORBIDDEN = {
     "distributed": {"cli"},      # a library module: the command line passes in what it needs (synth sweep)
 }
 #: Modules a forbidden "*" still allows (the leaf modules need nothing but the standard library).
-LEAF_OK = {"errors", "tolerances"}
+LEAF_OK = {"errors", "tolerances", "numfmt"}
 
 
 def _modname(p: Path) -> str:
