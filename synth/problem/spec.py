@@ -136,6 +136,8 @@ class ProblemSpec:
     seed : random starts are reproducible for a seed.
     time_limit : seconds for the whole run, or None.
     max_tendons : with ``m`` None, the largest number of tendons tried (default n + 2·faults + 6).
+    topology : a :class:`synth.problem.topology.Topology` or its text form
+        (``"wrist:2 > (index:4[7], thumb:5[8])"``): sets n, and with tendons m and the routing mask.
 
     Raises
     ------
@@ -161,8 +163,11 @@ class ProblemSpec:
     seed: int = 0
     time_limit: float | None = None
     max_tendons: int | None = None
+    topology: Any = None
 
     def __post_init__(self):
+        if self.topology is not None:
+            self._take_topology()
         n, m, faults = self.n, self.m, self.faults
         if m is None:
             if not _whole(n) or n < 1:
@@ -207,6 +212,25 @@ class ProblemSpec:
             if not _number(self.time_limit) or not self.time_limit > 0:
                 raise _bad("time_limit", f"expected a positive number of seconds, got {self.time_limit!r}")
             object.__setattr__(self, "time_limit", float(self.time_limit))
+
+    def _take_topology(self) -> None:
+        """``topology`` (text or :class:`synth.problem.topology.Topology`) sets n, m and the routing."""
+        from synth.problem.topology import Topology, parse_topology
+        t = parse_topology(self.topology) if isinstance(self.topology, str) else self.topology
+        if not isinstance(t, Topology):
+            raise _bad("topology", f"expected a topology text or a synth Topology, got {type(t).__name__}")
+        if self.routing is not None:
+            raise _bad("routing", "give a routing mask or a topology, not both (the topology sets the mask)",
+                       "topology")
+        if _whole(self.n) and self.n != t.n:
+            raise _bad("n", f"the topology has {t.n} joints, got n = {self.n}", "topology")
+        object.__setattr__(self, "topology", t)
+        object.__setattr__(self, "n", t.n)
+        if self.m is not None and t.m and self.m != t.m:
+            raise _bad("m", f"the topology has {t.m} tendons, got m = {self.m}", "topology")
+        if t.m:
+            object.__setattr__(self, "m", t.m)
+            object.__setattr__(self, "routing", t.routing())
 
     @property
     def delta(self) -> float:
