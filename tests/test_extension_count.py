@@ -15,6 +15,7 @@ from itertools import combinations
 import numpy as np
 import pytest
 
+from synth.distributed.checkpoint import record_digest
 from synth.distributed.classify import classify
 from synth.distributed.extension_count import count_by_extension
 from synth.errors import InputError
@@ -140,7 +141,9 @@ def test_resumed_count_equals_uninterrupted(tmp_path):
     with pytest.raises(InputError, match="header differs"):
         count_by_extension(3, 8, 1, chunk=30, resume=str(ck))
     bad = tmp_path / "bad.jsonl"
-    bad.write_text(lines[0] + "\n" + json.dumps({"first": 3, "count": 1, "done": 25}) + "\n")
+    rec = {"first": 3, "count": 1, "done": 25}
+    rec["digest"] = record_digest(json.loads(lines[0])["run_key"], rec)    # signed: the chunk check refuses it
+    bad.write_text(lines[0] + "\n" + json.dumps(rec) + "\n")
     with pytest.raises(InputError, match="chunk"):
         count_by_extension(3, 8, 1, chunk=25, resume=str(bad))
 

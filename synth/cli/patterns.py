@@ -160,6 +160,10 @@ def _count_only(args, spec, progress) -> int:
     else:
         rows.append(("classes", f"at least {r.classes_lower_bound:,} (patterns / 2·{m}!); not counted "
                                 "(incomplete)" if r.complete else "not counted (incomplete)"))
+    if any(r.resumed):
+        rows.append(("resumed", f"{r.resumed[0]} chunk count(s) and {r.resumed[1]} fixed-point count(s) from "
+                                f"{args.resume}: integrity digests and bounds checked, the counts themselves "
+                                "NOT recounted"))
     w = max(len(k) for k, _ in rows)
     for k, v in rows:
         print(f"  {k:<{w}}  {v}")

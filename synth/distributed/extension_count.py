@@ -76,6 +76,18 @@ class ExtensionCount:
     fixed_complete: bool = False              # every g ≠ 1 counted (those proved 0 at once included)
     parents_complete: bool = True             # the parents' classification finished
     by: str = "deletion"                      # "deletion": extensions; "contraction": liftings
+    resumed: tuple = (0, 0)                   # (chunk counts, fixed-point counts) taken from a checkpoint
+
+    def resume_check(self) -> dict | None:
+        """What a resumed count took from its checkpoint without recounting it (None: nothing)."""
+        chunks, fixed = self.resumed
+        if not (chunks or fixed):
+            return None
+        return {"chunk_counts_from_checkpoint": chunks, "fixed_point_counts_from_checkpoint": fixed,
+                "rechecked": "each record's integrity digest; each count a whole number within the "
+                             "patterns its chunk (or symmetry) can have, a multiple of the gcd of the "
+                             "chunk's orbit sizes; Burnside's sum divisible by the group order",
+                "not_rechecked": "the counts themselves (not recounted)"}
 
     @property
     def parent_size(self) -> tuple[int, int, int]:
@@ -112,7 +124,8 @@ class ExtensionCount:
                             "classes": self.parent_classes, "count": self.parent_count,
                             "done": self.parents_done, "complete": self.parents_complete,
                             "seconds": round(self.parent_seconds, 2)},
-                "where": self.where, "tasks": list(self.tasks), "elapsed_s": round(self.elapsed, 2)}
+                "where": self.where, "tasks": list(self.tasks), "elapsed_s": round(self.elapsed, 2),
+                "resume_check": self.resume_check()}
 
 
 def count_chunk(n: int, m: int, faults: int, X: np.ndarray, orbits: np.ndarray,
@@ -225,12 +238,13 @@ def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None =
     held, fixed = {}, {}
     if ck is not None:
         try:
-            held, fixed = ck.open(X, O)
+            held, fixed = ck.open(X, O, by)
         except BaseException:
             ck.close()
             raise
         totals["count"] = sum(c for c, _ in held.values())
         totals["done"] = sum(d for _, d in held.values())
+    resumed = (len(held), len(fixed))
     # the symmetries g ≠ 1 to count: one per (cycle type, sign); those whose orbits on the minors
     # close with the wrong sign fix nothing (decided here, at once)
     todo_fixed = []
@@ -285,11 +299,29 @@ def count_by_extension(n: int, m: int, faults: int = 1, *, workers: int | None =
     complete = totals["done"] == len(X)
     done_before = len(held) + n_fixed - len(todo_fixed)
     table = tuple((ct, sg, class_size(ct), fix) for (ct, sg), fix in sorted(fixed.items(), reverse=True))
-    return ExtensionCount(n, m, faults, totals["count"], len(X), int(pr.count), totals["done"], complete,
-                          None if complete and len(fixed) == n_fixed else (run.stopped_by or "time"),
-                          time.monotonic() - t0, t_par, run.where,
-                          (finished[0] + done_before, run.total + done_before), table, len(fixed) == n_fixed,
-                          by=by)
+    out = ExtensionCount(n, m, faults, totals["count"], len(X), int(pr.count), totals["done"], complete,
+                         None if complete and len(fixed) == n_fixed else (run.stopped_by or "time"),
+                         time.monotonic() - t0, t_par, run.where,
+                         (finished[0] + done_before, run.total + done_before), table, len(fixed) == n_fixed,
+                         by=by, resumed=resumed)
+    if any(resumed):
+        # counts read back: a fixed-point count above the whole count, or a Burnside sum that does not
+        # divide, is the checkpoint's fault (an input error), not the program's
+        from synth.errors import SolverError
+        big = [fix for _, _, _, fix in table if complete and fix > out.count]
+        if big:
+            raise InputError(f"--resume {resume}: a fixed-point count {big[0]} exceeds the total count "
+                             f"{out.count} (the checkpoint was edited); give a new file name")
+        try:
+            out.classes
+        except SolverError as e:
+            raise InputError(f"--resume {resume}: {str(e).removeprefix('internal: ')} (the checkpoint's "
+                             f"counts were edited); give a new file name") from None
+    return out
+
+
+class _DigestMismatch(Exception):
+    """A checkpoint record whose integrity digest does not match (raised and caught in _Checkpoint.open)."""
 
 
 class _Checkpoint:
@@ -307,9 +339,9 @@ class _Checkpoint:
             raise InputError(f"--resume {path}: is a directory; give a file name")
         if not where.parent.exists():
             raise InputError(f"--resume {path}: the folder {where.parent} does not exist")
-        self.path, self.key = path, {"kind": self.KIND, "version": 1, "dof": n, "tendons": m, "faults": faults,
+        self.path, self.key = path, {"kind": self.KIND, "version": 2, "dof": n, "tendons": m, "faults": faults,
                                      "chunk": chunk}
-        if by != "deletion":          # (a deletion checkpoint of version 1 stays valid)
+        if by != "deletion":          # (a deletion checkpoint names no split)
             self.key["split"] = by
         if where.is_file() and where.stat().st_size > 0:
             self._check_header(where)
@@ -331,51 +363,93 @@ class _Checkpoint:
             raise InputError(f"--resume {self.path}: not an extension-count checkpoint written by synth (its first "
                              f"line is not the header); give a new file name")
         # the chunk is known here only when given (an automatic one is compared in open())
-        if (any(head.get(k) != v for k, v in self.key.items() if not (k == "chunk" and v is None))
+        if (any(head.get(k) != v or type(head.get(k)) is not type(v)
+                for k, v in self.key.items() if not (k == "chunk" and v is None))
                 or ("split" in head) != ("split" in self.key)):
             raise InputError(f"--resume {self.path}: not the checkpoint of this count (its header differs: "
                              f"another size, split, chunk or version); give a new file")
 
-    def open(self, X: np.ndarray, O: np.ndarray) -> dict:
+    def open(self, X: np.ndarray, O: np.ndarray, by: str = "deletion") -> tuple[dict, dict]:
+        """Create the file, or read its records: (first parent → (count, done), (cycle type, sign) →
+        fixed patterns). Every record's digest, field types and bounds are checked (one-line
+        :class:`InputError`): a chunk count is at most Σ orbit · 2^E over its parents (E: the signs an
+        extension or lifting chooses) and a multiple of the gcd of their orbit sizes; a fixed-point
+        count at most 2^C(m, n)."""
         import hashlib
         import json
+        from math import comb, gcd
+
+        from synth.distributed.checkpoint import new_run_key, record_digest, valid_run_key, whole_number
         h = hashlib.sha256(X.tobytes() + O.tobytes()).hexdigest()
         header = dict(self.key, parents=len(X), parents_sha256=h)
-        self.file = self._open(json.dumps(header))
+        self.file = self._open(json.dumps(dict(header, run_key=new_run_key())))
         try:
             first = json.loads(self.file.lines[0])
         except ValueError:
             first = None
-        if first != header:
+        key = first.get("run_key") if isinstance(first, dict) else None
+        if not valid_run_key(key) or json.dumps(first, sort_keys=True) != json.dumps(dict(header, run_key=key),
+                                                                                      sort_keys=True):
             raise InputError(f"--resume {self.path}: not the checkpoint of this count (its header differs: "
-                             f"another size, split, chunk or version); give a new file")
+                             f"another size, split, chunk, parents or version); give a new file")
+        self.run_key, self._digest = key, record_digest
         held, fixed = {}, {}
-        m = self.key["tendons"]
+        n, m = self.key["dof"], self.key["tendons"]
+        chunk = self.key["chunk"]
+        free = comb(m - 1, n) if by == "contraction" else comb(m - 1, n - 1)   # signs an extension chooses
+        most_fixed = 1 << comb(m, n)
         for i, line in enumerate(self.file.lines[1:], 2):
+            where = f"--resume {self.path}: line {i}"
             try:
                 rec = json.loads(line)
+                if not isinstance(rec, dict):
+                    raise ValueError("not an object")
+                if not (isinstance(rec.get("digest"), str) and rec["digest"] == record_digest(key, rec)):
+                    raise _DigestMismatch
                 if "fixed" in rec:
-                    ct, sg, c = tuple(int(v) for v in rec["fixed"]), int(rec["sign"]), int(rec["count"])
-                    if sum(ct) != m or sg not in (1, -1) or c < 0 or list(ct) != sorted(ct, reverse=True):
-                        raise ValueError
-                    fixed[(ct, sg)] = c
+                    if not isinstance(rec["fixed"], list):
+                        raise ValueError("'fixed' is not a list")
+                    ct = tuple(whole_number(v, 1, m) for v in rec["fixed"])
+                    sg = rec["sign"]
+                    if type(sg) is not int or sg not in (1, -1):
+                        raise ValueError("'sign' is not 1 or -1")
+                    if sum(ct) != m or list(ct) != sorted(ct, reverse=True) or (ct, sg) in fixed:
+                        raise ValueError("not a cycle type of this count, or given twice")
+                    fixed[(ct, sg)] = whole_number(rec["count"], 0, most_fixed)
                     continue
-                s, c, d = int(rec["first"]), int(rec["count"]), int(rec["done"])
-            except (ValueError, KeyError, TypeError):
-                raise InputError(f"--resume {self.path}: line {i} is not a chunk or fixed-point record; "
+                s = whole_number(rec["first"], 0, max(len(X) - 1, 0))
+                d = whole_number(rec["done"], 0, chunk)
+                c = whole_number(rec["count"], 0)
+            except _DigestMismatch:
+                raise InputError(f"{where}: its integrity digest does not match its fields (the file was "
+                                 f"edited, truncated or belongs to another run); give a new file") from None
+            except (ValueError, KeyError, TypeError) as e:
+                raise InputError(f"{where}: not a chunk or fixed-point record ({str(e)[:80]}); "
                                  f"give a new file") from None
-            if s % self.key["chunk"] or not 0 <= s < len(X) or d != len(X[s:s + self.key["chunk"]]) or c < 0:
-                raise InputError(f"--resume {self.path}: line {i} names a chunk this count does not have")
+            if s % chunk or d != len(X[s:s + chunk]) or s in held:
+                raise InputError(f"{where}: names a chunk this count does not have (or twice); give a new file")
+            orbits = [int(o) for o in O[s:s + chunk].tolist()]
+            g = 0
+            for o in orbits:
+                g = gcd(g, o)
+            if c > sum(orbits) << free or (g and c % g):
+                raise InputError(f"{where}: count {c} is not a possible count of its chunk (at most "
+                                 f"Σ orbit · 2^{free} = {sum(orbits) << free}, a multiple of {g}); the file "
+                                 f"was edited; give a new file")
             held[s] = (c, d)
         return held, fixed
 
     def add(self, first: int, count: int, done: int) -> None:
         import json
-        self.file.append(json.dumps({"first": first, "count": count, "done": done}))
+        rec = {"first": first, "count": count, "done": done}
+        rec["digest"] = self._digest(self.run_key, rec)
+        self.file.append(json.dumps(rec))
 
     def add_fixed(self, key: tuple, count: int) -> None:
         import json
-        self.file.append(json.dumps({"fixed": list(key[0]), "sign": key[1], "count": count}))
+        rec = {"fixed": list(key[0]), "sign": key[1], "count": count}
+        rec["digest"] = self._digest(self.run_key, rec)
+        self.file.append(json.dumps(rec))
 
     def close(self) -> None:
         if self.file is not None:
