@@ -80,13 +80,17 @@ def run(args) -> int:
     total = command_time_limit(min(limits)) if limits else None
     r = run_sweep(spec, args.out, designs=args.designs, workers=args.workers, scheduler=args.scheduler,
                   time_limit=total, progress=progress, guard=guard_case, describe=flag_message)
-    bad = [row for row in r.rows if row["status"] == "solved" and row["rechecked"] != "true"]
+    bad = [row for row in r.rows if row["status"] == "solved" and row["rechecked"] not in ("true", "unchecked")]
+    unchecked = sum(1 for row in r.rows if row["status"] == "solved" and row["rechecked"] == "unchecked")
     if args.json:
         print_json({"out": r.out, "cases": r.total, "finished": len(r.rows), "ran": r.ran, "skipped": r.skipped,
                     "complete": r.complete, "stopped_by": r.run.stopped_by or ("time" if r.cut else None), "where": r.run.where, "cut": r.cut,
-                    "rows": list(r.rows)})
+                    "unchecked": unchecked, "rows": list(r.rows)})
     else:
         print(sweep_text(r))
+        if unchecked:
+            print(f"{unchecked} solved row(s) read back from {r.out} name no design file to re-verify "
+                  "(checked: unchecked); rerun with --designs DIR to keep the designs")
     if bad:
         sys.stderr.write(f"synth sweep: {len(bad)} solved row(s) failed the exact re-check (column rechecked)\n")
         return 1

@@ -306,6 +306,53 @@ def read_table(lines: list[str], path) -> list[dict]:
     return out
 
 
+def _outcome_problem(row: dict) -> str | None:
+    """Why a row read back from a table has an outcome cell of the wrong type (None: all well-formed)."""
+    from synth.status import Status
+    if row["status"] not in {str(v) for v in Status} | {"impossible", "error"}:
+        return f"status {row['status'][:30]!r} is not one of synth's"
+    for k, allowed in (("verified", ("true", "false")), ("rechecked", ("true", "false", ""))):
+        if row[k] not in allowed:
+            return f"{k} {row[k][:30]!r} is not {' or '.join(repr(a) for a in allowed)}"
+    ft = row["fault_tolerance"]
+    if ft and not (ft.isascii() and ft.isdigit() and len(ft) <= 6):
+        return f"fault_tolerance {ft[:30]!r} is not a whole number"
+    for k in ("capacity_radius", "fault_tolerant_capacity", "minor_margin", "seconds"):
+        v = row[k]
+        if not v:
+            continue
+        try:
+            x = float(v) if len(v) <= 40 else math.nan
+        except ValueError:
+            x = math.nan
+        if not math.isfinite(x) or (k == "seconds" and x < 0):
+            return f"{k} {v[:30]!r} is not a finite number"
+    if row["status"] == "solved" and not ft:
+        return "a solved row without fault_tolerance"
+    return None
+
+
+def recheck_read_row(case: dict, row: dict) -> str:
+    """The ``rechecked`` cell of a solved row read back from an existing table, re-derived now:
+    ``"true"`` when its design file re-verifies (:func:`recheck_row`: the fault tolerance exactly,
+    the radius limits, the capacities it states), ``"false"`` when the design file is unreadable,
+    another size or fails, ``"unchecked"`` when the row names no design file or it is gone (the table
+    alone holds no matrix)."""
+    from synth.problem.design import load_design
+    where = row["design"]
+    if not where or not Path(where).exists():
+        return "unchecked"
+    try:
+        d = load_design(where)
+    except InputError:
+        return "false"
+    said = {"status": row["status"], "fault_tolerance": int(row["fault_tolerance"]),
+            "capacity_radius": float(row["capacity_radius"]) if row["capacity_radius"] else None,
+            "fault_tolerant_capacity": (float(row["fault_tolerant_capacity"]) if row["fault_tolerant_capacity"]
+                                        else None)}
+    return "true" if recheck_row(case, {"row": said, "matrix": d.matrix}) else "false"
+
+
 @dataclass(frozen=True)
 class SweepResult:
     """The table's rows (text cells, in case order), how many ran now, were skipped, and how the run ended."""
@@ -368,11 +415,22 @@ def run_sweep(spec: SweepSpec, out: str, *, designs: str | None = None, workers:
     if ddir is not None:
         ddir.mkdir(exist_ok=True)        # after the table is accepted: a refused --out leaves no folder behind
     try:
-        have = {case_key(r): r for r in read_table(table.lines, out)}
+        have = {}
+        by_key = {case_key(c): c for c in cases}
+        for i, r in enumerate(read_table(table.lines, out), start=2):
+            # a row read back is not trusted: its cells are parsed strictly and a solved row's design
+            # re-verified from its design file now (or marked unchecked), whatever its rechecked cell says
+            why = _outcome_problem(r)
+            if why:
+                raise InputError(f"--out {out}: line {i}: {why} (the table was edited); give a new file name "
+                                 f"or remove the line")
+            k = case_key(r)
+            if k in by_key and r["status"] == "solved":
+                r = dict(r, rechecked=recheck_read_row(by_key[k], r))
+            have[k] = r
         todo = [c for c in cases if case_key(c) not in have]
         skipped = len(cases) - len(todo)
         prog = Progress(progress, "sweep")
-        by_key = {case_key(c): c for c in cases}
 
         cut = [0]
         ran = [0]
