@@ -13,7 +13,7 @@ Python process (so every row pays its own imports, symmetry tables and compiled-
 
 Seconds are wall clock and include everything (imports, planning, starting the cluster); the
 cluster start-up (importing Dask, building the tables and compiled searches the tasks share once in
-the driver — since session 7; the workers forked from it inherit them — starting the scheduler and
+the driver — the workers forked from it inherit them — starting the scheduler and
 forking the workers) is also shown on its own; a child process forked by the driver lists the
 prefixes meanwhile. After the table, a line per
 case says how evenly the tasks split: the largest task's share of the task time and how long two

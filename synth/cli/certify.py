@@ -136,7 +136,7 @@ def _read(path: Path) -> dict:
     except ValueError:           # an integer of more digits than Python converts (4,300)
         raise InputError(f"{path}: not a certificate file (a number of more than "
                          f"{sys.get_int_max_str_digits():,} digits)") from None
-    except RecursionError:       # "[[[[…" nested deeper than the parser goes (found by the fuzz harness)
+    except RecursionError:       # "[[[[…" nested deeper than the parser goes
         raise InputError(f"{path}: not a certificate file (JSON nested too deeply)") from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise InputError(f"{path}: not a synth realisability certificate (\"format\" must be \"{FORMAT}\"; "

@@ -141,7 +141,7 @@ def run(args) -> int:
                             + lp_text(r, jn, tn)))
         return 0
     a = analyse(d, faults=args.faults, limits=lim, all_fatal=args.all_fatal, fatal_limit=args.limit)
-    from synth.verify.tolerance import tolerance_for_check   # issue 11: radius_tolerance
+    from synth.verify.tolerance import tolerance_for_check   # the design's radius_tolerance
     tol_json, tol_text = tolerance_for_check(d.matrix, lim)
     if args.json:
         out = a.to_json()

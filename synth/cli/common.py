@@ -185,7 +185,7 @@ def whole_number(name: str):
 
 
 #: The longest time budget a flag accepts (about 116 days): beyond it timers overflow
-#: (``--time-limit 1e308`` once crashed a solver thread) and no run needs more.
+#: (``--time-limit 1e308`` would crash a solver thread's timer) and no run needs more.
 MAX_TIME_LIMIT = 1e7
 #: Default time budget of the commands whose work can explode (patterns, bound, solve), in
 #: seconds; ``--time-limit 0`` removes it.

@@ -97,7 +97,7 @@ def run(args) -> int:
     return 0
 
 
-# ------------------------------------------------ synth solve --radii/--grid/--tolerance (issue 11)
+# ------------------------------------------------ synth solve --radii/--grid/--tolerance
 def add_buildable_args(p) -> None:
     """The mechanism flags of ``synth solve``: buildable pulley sizes and tolerance to manufacturing error."""
     g = p.add_mutually_exclusive_group()

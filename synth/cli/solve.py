@@ -74,7 +74,7 @@ def register(sub) -> None:
     # let "--routing -+0;..." through: argparse takes any "-..." for an option unless it looks like a
     # negative number, so masks (only + - 0 * ; , and spaces) are treated like one
     p._negative_number_matcher = _NEGATIVE_OR_MASK
-    add_buildable_args(p)             # --radii/--grid/--tolerance (issue 11)
+    add_buildable_args(p)             # --radii/--grid/--tolerance
     p.set_defaults(func=run)
 
 
