@@ -1,0 +1,550 @@
+"""The guards that decide a claim, tested on their failing side.
+
+Each test builds the case in which one guard must say no (a failure set that is fatal only at
+the end of the list, a residual ten times the tolerance, a null vector with one zero entry, a
+task that did not finish …) and checks the answer against an independent computation or a
+known answer by construction. ``tools/mutate_guards.py`` applies every one-line mutant of
+these guard lines to a copy of the package and runs these tests (grouped by the word after
+``test_``: checks, realise, tensions, capacity, fatal, bound, certificates, atlas, lp, mujoco,
+split, tolerance, minors) to show that each mutant is caught.
+"""
+from __future__ import annotations
+
+import dataclasses
+import re
+import time
+from fractions import Fraction
+from itertools import combinations
+
+import numpy as np
+import pytest
+
+from synth.signs.chirotope import fatal_sets, fault_tolerance_from_signs
+from synth.verify.checks import exact_minor_signs, verify_fault_tolerance, verify_signs
+
+FIG2 = [[1, 1, 1.5, -1.4, -2], [-1, 1, 1, -1, -1]]        # the paper's Fig. 2: 1-fault tolerant
+
+
+def level_by_signs(B) -> int:
+    """The level from the exact minor signs (hyperplane counts): shares nothing with the LP verifier."""
+    n = len(B)
+    if len(B[0]) < n:
+        return -1
+    s = exact_minor_signs(B)
+    return fault_tolerance_from_signs(np.array([s[S] for S in sorted(s)], dtype=np.int8), n, len(B[0]))
+
+
+def det(M) -> Fraction:
+    """Exact determinant by cofactor expansion (small n): independent of synth's Bareiss."""
+    if len(M) == 1:
+        return Fraction(M[0][0])
+    return sum(((-1) ** j * Fraction(M[0][j]) * det([r[:j] + r[j + 1:] for r in M[1:]])
+                for j in range(len(M))), Fraction(0))
+
+
+# ------------------------------------------------------------------ verify/checks.py
+# Tendon c alone is critical: the others are ±e1-ish and ±e2-ish pairs, so breaking any one of
+# them keeps the manipulator controllable, breaking c does not. The level is 0 wherever c sits.
+CRITICAL_LAST = [[1, 1, 0, 0, -1], [0, 0, 1, 1, -1]]
+
+
+@pytest.mark.parametrize("c", range(5))
+def test_checks_one_critical_tendon_anywhere_refutes_level_1(c):
+    order = [j for j in range(5) if j != 4]
+    order.insert(c, 4)
+    B = [[row[j] for j in order] for row in CRITICAL_LAST]
+    assert level_by_signs(B) == 0
+    assert verify_fault_tolerance(B, 0).ok
+    v = verify_fault_tolerance(B, 1)
+    assert not v.ok and any(f"after breaking [{c + 1}]" in p for p in v.problems)
+
+
+def test_checks_the_only_fatal_pair_last_still_confirms_the_level():
+    # 1-fault tolerant, and the only fatal pair is {6, 7}: the last set of size 2
+    B = [[0, 2, 2, -3, -2, -1, 2], [2, 2, 3, -3, 0, -3, -1]]
+    fatal = [F for F in combinations(range(7), 2)
+             if level_by_signs([[r[j] for j in range(7) if j not in F] for r in B]) < 0]
+    assert level_by_signs(B) == 1 and fatal == [(5, 6)]
+    v = verify_fault_tolerance(B, 1)
+    assert v.ok and "breaking [6, 7] is fatal" in " ".join(v.checked)
+    assert not verify_fault_tolerance(B, 2).ok
+    assert verify_fault_tolerance(B, 1, fatal=[(5, 6)]).ok
+
+
+def test_checks_claims_against_brute_force_levels():
+    rng = np.random.default_rng(7)
+    for _ in range(12):
+        B = rng.integers(-3, 4, size=(2, 5)).tolist()
+        k = level_by_signs(B)
+        for claim in range(-1, 4):
+            assert verify_fault_tolerance(B, claim).ok == (claim == k), (B, claim, k)
+
+
+def test_checks_a_claimed_fatal_set_that_is_not_fatal_is_refused():
+    Bx = [[Fraction(x) for x in r] for r in [[1, 1, "1.5", "-1.4", -2], [-1, 1, 1, -1, -1]]]
+    pairs = list(combinations(range(5), 2))
+    fatal = [F for F in pairs if level_by_signs([[r[j] for j in range(5) if j not in F] for r in Bx]) < 0]
+    assert fatal and len(fatal) < len(pairs)
+    for F in pairs:
+        assert verify_fault_tolerance(FIG2, 1, fatal=[F]).ok == (F in fatal), F
+    assert not verify_fault_tolerance(FIG2, 1, fatal=[(0,)]).ok      # the wrong size
+    assert not verify_fault_tolerance(FIG2, 1, fatal=[fatal[0] + (4,)]).ok
+
+
+def test_checks_signs_one_wrong_or_zero_minor_is_found():
+    B = [[1, 1, 0, -1], [0, Fraction(1, 2), 1, -1]]
+    pat = {S: (1 if det([[B[i][j] for j in S] for i in range(2)]) > 0 else -1) for S in combinations(range(4), 2)}
+    assert verify_signs(B, pat).ok
+    for S in pat:
+        bad = dict(pat)
+        bad[S] = -bad[S]
+        assert not verify_signs(B, bad).ok
+    flat = [[1, 1, 0, -1], [0, 0, 1, -1]]             # D12 = 0, every other sign as in B
+    assert not verify_signs(flat, pat).ok
+    assert exact_minor_signs(flat)[(0, 1)] == 0
+
+
+# ------------------------------------------------------------------ realise/api.py
+def test_realise_a_rounded_matrix_that_fails_the_exact_sign_check_is_not_realised(monkeypatch):
+    from synth.criteria.named import NAMED_PATTERNS
+    from synth.realise import api, realise
+    pat = NAMED_PATTERNS["(10)"][2]
+    good = realise(pat, 2, 5, starts=2)
+    assert good.status == "realised" and verify_signs([list(r) for r in good.matrix], pat).ok
+
+    real = api.round_design
+
+    def flipped(setup, x, score):        # column 1 negated: every minor with tendon 1 changes sign
+        M = real(setup, x, score)
+        return tuple(tuple(-v if j == 0 else v for j, v in enumerate(r)) for r in M)
+
+    monkeypatch.setattr(api, "round_design", flipped)
+    r = realise(pat, 2, 5, starts=2)
+    assert r.status == "not_realised" and not r.ok
+    assert r.verification is not None and not r.verification.ok
+    assert "exact sign check" in r.message
+
+
+# ------------------------------------------------------------------ analysis/tensions.py
+def test_tensions_residual_ten_times_the_tolerance_is_refused():
+    from synth.analysis.tensions import produces
+    from synth.tolerances import RESIDUAL_TOL
+    B = [[Fraction(1), Fraction(1)], [Fraction(2), Fraction(-1)]]
+    x = [0.25, 0.5]
+    exact = [sum(b * Fraction(v) for b, v in zip(row, x)) for row in B]        # (3/4, 0)
+    size = [sum(abs(b * Fraction(v)) for b, v in zip(row, x)) for row in B]    # (3/4, 1)
+    for rel, want in ((10.0, False), (1e3, False), (0.1, True)):
+        for i in range(2):
+            tau = [float(e) for e in exact]
+            # an error of rel × the tolerance on joint i (measured against |τ_i| + Σ|b ξ|)
+            tau[i] = float(exact[i] + Fraction(rel * RESIDUAL_TOL) * 2 * size[i])
+            r = abs(Fraction(tau[i]) - exact[i])
+            g = abs(Fraction(tau[i])) + size[i]
+            assert (r <= Fraction(RESIDUAL_TOL) * g) == want      # the independent arithmetic
+            ok, res = produces(B, tau, x, (), 0.0, 1.0)
+            assert ok == want, (rel, i)
+            assert res == pytest.approx(float(r), rel=1e-9)
+    assert not produces(B, [float(e) for e in exact], x, (1,), 0.0, 1.0)[0]   # a broken tendon pulls
+    assert not produces(B, [float(e) for e in exact], x, (), 0.3, 1.0)[0]     # below tension_min
+    assert produces(B, [float(e) for e in exact], x, (), 0.25, 0.5)[0]        # on both limits
+
+
+def test_tensions_distribute_never_reports_a_torque_it_cannot_make():
+    from synth.analysis.tensions import distribute
+    B = [[1, -1, 0], [0, 0, 1]]           # joint 2 can only be pulled one way
+    r = distribute(B, [0.1, -0.2])
+    assert not r.feasible
+    ok = distribute(B, [0.1, 0.2])
+    assert ok.feasible and max(abs(p - t) for p, t in zip(ok.produced, (0.1, 0.2))) <= 1e-9
+
+
+# ------------------------------------------------------------------ analysis/capacity.py
+def test_capacity_a_broken_tendon_is_gone_in_the_flat_case():
+    from synth.analysis.capacity import capacity_profile
+    B = np.array([[1.0, 2.0, -1.0], [0.0, 0.0, 1.0]])
+    rep = capacity_profile(B, 0.1, 1.0, 1)
+    # without tendon 3 the torques are {(ξ1 + 2ξ2, 0)}: ξ1 + 2ξ2 >= 0.3, so the origin lies 0.3
+    # outside the segment (measured inside its span); keeping tendon 3 would put it inside
+    assert rep.per_failure[(2,)] == pytest.approx(-0.3)
+    # without tendon 1 (or 2) the two left span the plane: a full zonotope, origin outside
+    # (no tensions in [0.1, 1] balance) -> negative too
+    assert rep.per_failure[(0,)] < 0 and rep.per_failure[(1,)] < 0
+    assert rep.fault_tolerant_capacity == pytest.approx(min(rep.per_failure.values()))
+    zero = capacity_profile(B, 0.0, 1.0, 1)
+    assert zero.per_failure[(2,)] == 0.0         # with t_min = 0 the origin is in every Z
+
+
+def test_capacity_flat_matches_a_one_dimensional_brute_force():
+    from synth.analysis.capacity import capacity_profile
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        a = rng.uniform(-2, 2, size=3)
+        B = np.array([a.tolist() + [0.0], [0.0, 0.0, 0.0, 1.0]])
+        t_min = 0.2
+        rep = capacity_profile(B, t_min, 1.0, 1)
+        lo = sum(min(t_min * v, v) for v in a)
+        hi = sum(max(t_min * v, v) for v in a)
+        want = min(hi, -lo) if lo <= 0 <= hi else -min(abs(lo), abs(hi))
+        want = min(0.0, want)                     # flat: at most 0
+        assert rep.per_failure[(3,)] == pytest.approx(want, abs=1e-12)
+
+
+# ------------------------------------------------------------------ signs/chirotope.py: fatal-set limit
+AXES = np.array([1, 0, -1, 1, 0, 1], dtype=np.int8)          # ±e1, ±e2: four fatal single tendons
+
+
+@pytest.mark.parametrize("all_minimal", [False, True])
+def test_fatal_limit_cuts_exactly_at_the_limit(all_minimal):
+    full, complete = fatal_sets(AXES, 2, 4, all_minimal=all_minimal, limit=1000)
+    assert full == [(0,), (1,), (2,), (3,)] and complete
+    for limit in range(0, 6):
+        got, done = fatal_sets(AXES, 2, 4, all_minimal=all_minimal, limit=limit)
+        assert got == full[:limit]
+        assert done == (limit >= 4), limit
+
+
+def test_fatal_limit_in_analyse_and_minimal_sets_of_two_sizes():
+    from synth.analysis.analyse import analyse
+    for limit in (3, 4, 5):
+        a = analyse(np.array([[1.0, 0, -1, 0], [0, 1.0, 0, -1]]), faults=0, fatal_limit=limit)
+        assert len(a.fatal_failures) == min(limit, 4) and a.fatal_complete == (limit >= 4)
+    # Fig. 2: the minimal fatal sets by brute force (every failure set, exact level of the rest)
+    B = [[Fraction(x) for x in r] for r in [[1, 1, "1.5", "-1.4", -2], [-1, 1, 1, -1, -1]]]
+    fatal = [F for k in range(1, 5) for F in combinations(range(5), k)
+             if level_by_signs([[r[j] for j in range(5) if j not in F] for r in B]) < 0]
+    minimal = [F for F in fatal if not any(set(G) < set(F) for G in fatal)]
+    s = exact_minor_signs(B)
+    x = np.array([s[S] for S in sorted(s)], dtype=np.int8)
+    got, done = fatal_sets(x, 2, 5, all_minimal=True, limit=len(minimal))
+    assert sorted(got) == sorted(minimal) and done
+    got, done = fatal_sets(x, 2, 5, all_minimal=True, limit=len(minimal) - 1)
+    assert len(got) == len(minimal) - 1 and not done
+
+
+# ------------------------------------------------------------------ pipeline/bound.py
+class _OnePattern:
+    """A backend with one pattern: returned until it is blocked (then UNSAT)."""
+
+    def __init__(self, x):
+        self.x, self.blocked = np.asarray(x, dtype=np.int8), []
+
+    def solve(self, deadline):
+        return False if any((b == self.x).all() for b in self.blocked) else self.x.copy()
+
+    def block(self, y):
+        self.blocked.append(np.asarray(y, dtype=np.int8).copy())
+
+    def close(self):
+        pass
+
+
+@pytest.mark.parametrize("n, m", [(2, 5), (1, 10)])
+def test_bound_a_pattern_that_failed_to_realise_is_blocked_itself(monkeypatch, n, m):
+    from synth.pipeline import bound
+    from synth.signs.combinatorics import minor_index
+    rng = np.random.default_rng(1)
+    B = rng.integers(1, 9, size=(n, m)) * np.where(rng.random((n, m)) < 0.5, 1, -1)
+    sig = exact_minor_signs(B.tolist())
+    x = np.array([sig[tuple(S)] for S in minor_index(n, m).sets.tolist()], dtype=np.int8)
+    made = {}
+
+    class Enc:
+        def __init__(self, n_, m_, f_):
+            self.m, self.variables = m_, [tuple(S) for S in minor_index(n_, m_).sets.tolist()]
+
+    def backend(enc, name):
+        made[enc.m] = be = _OnePattern(x) if enc.m == m else _OnePattern(np.zeros(0, np.int8))
+        if enc.m != m:
+            be.solve = lambda deadline: False       # smaller sizes: UNSAT at once
+        return be
+
+    monkeypatch.setattr(bound, "encode_exact", Enc)
+    monkeypatch.setattr(bound, "make_backend", backend)
+    monkeypatch.setattr(bound, "_realise_and_verify", lambda *a, **k: None)
+    r = bound.minimum_tendons(n, faults=1, max_tendons=m, max_patterns=3)
+    assert r.min_tendons is None and not r.complete
+    last = r.steps[-1]
+    assert last.tendons == m and last.status == "not_realised"
+    assert last.patterns_tried == 1                  # the retry did not get the same pattern again
+    assert any((b == x).all() for b in made[m].blocked)
+
+
+def test_bound_small_case_is_proved_on_both_sides():
+    from synth.pipeline.bound import minimum_tendons
+    r = minimum_tendons(2, faults=1)
+    assert (r.min_tendons, r.infeasible_below, r.complete) == (5, 4, True)
+    assert level_by_signs([list(row) for row in r.matrix]) >= 1
+
+
+# ------------------------------------------------------------------ verify/certificates.py
+def test_certificates_a_null_vector_with_a_zero_entry_is_not_positive():
+    from synth.verify.certificates import check_positive_null_vector
+    F = Fraction
+    B = [[F(1), F(-1), F(1), F(-1)], [F(0), F(0), F(1), F(-1)]]
+    assert check_positive_null_vector(B, [F(1), F(1), F(1), F(1)])
+    assert check_positive_null_vector(B, [F(2), F(2), F(1), F(1)])
+    assert not check_positive_null_vector(B, [F(1), F(1), F(0), F(0)])      # B ξ = 0, but ξ_3 = 0
+    assert not check_positive_null_vector(B, [F(1), F(1), F(-1), F(-1)])
+    assert not check_positive_null_vector(B, [F(1), F(1), F(1), F(2)])      # B ξ ≠ 0
+    assert not check_positive_null_vector(B, [F(1), F(1), F(1)])            # wrong length
+
+
+def test_certificates_a_zero_witness_proves_nothing():
+    from synth.verify.certificates import check_witness
+    F = Fraction
+    B = [[F(1), F(1)], [F(0), F(1)]]
+    assert check_witness(B, [F(-1), F(0)])
+    assert not check_witness(B, [F(0), F(0)])
+    assert not check_witness(B, [F(1), F(0)])
+    assert not check_witness(B, [F(0), F(1), F(0)])
+    assert check_witness(B, [F(-1), F(1)])              # dᵀb = (-1, 0): a witness with a zero product
+    # the brute force: d is a witness iff d ≠ 0 and every dᵀb_j <= 0
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        M = [[F(int(v)) for v in r] for r in rng.integers(-2, 3, size=(2, 3))]
+        d = [F(int(v)) for v in rng.integers(-1, 2, size=2)]
+        want = any(d) and all(sum(d[i] * M[i][j] for i in range(2)) <= 0 for j in range(3))
+        assert check_witness(M, d) == want
+
+
+def test_certificates_found_ones_are_checked_by_hand():
+    from synth.verify.certificates import exact_positive_null, exact_witness_by_lp, positive_null_vector
+    from synth.verify.checks import controllable_exact
+    B = [[Fraction(x) for x in r] for r in [[1, 1, "1.5", "-1.4", -2], [-1, 1, 1, -1, -1]]]
+    for xi in (positive_null_vector(B), exact_positive_null(B)):
+        assert xi is not None and all(v > 0 for v in xi)
+        assert all(sum(r[j] * xi[j] for j in range(5)) == 0 for r in B)
+    sub = [[r[j] for j in (1, 3, 4)] for r in B]          # breaking 1 and 3 is fatal
+    for d in (controllable_exact(sub)[1], exact_witness_by_lp(sub)):
+        assert d is not None and any(d)
+        assert all(sum(d[i] * sub[i][j] for i in range(2)) <= 0 for j in range(3))
+    assert controllable_exact(sub)[0] is False and controllable_exact(B)[0] is True
+    assert exact_witness_by_lp(B) is None and exact_positive_null(sub) is None
+
+
+# ------------------------------------------------------------------ atlas/check.py, atlas/decide.py
+ATLAS_B = [[1, 1, 0, -1], [0, Fraction(1, 2), 1, -1]]       # uniform
+ATLAS_FLAT = [[1, 1, 0, -1], [0, 0, 1, -1]]                  # the same signs, but D12 = 0
+
+
+def _atlas_pattern():
+    return {S: (1 if det([[ATLAS_B[i][j] for j in S] for i in range(2)]) > 0 else -1)
+            for S in combinations(range(4), 2)}
+
+
+def test_atlas_checker_refuses_a_matrix_with_a_zero_minor(monkeypatch):
+    import importlib
+
+    from synth.atlas.check import check_matrix
+    D = importlib.import_module("synth.atlas.decide")
+    pat = _atlas_pattern()
+    assert check_matrix(pat, ATLAS_B).ok
+    assert all(det([[ATLAS_FLAT[i][j] for j in S] for i in range(2)]) * pat[S] > 0 for S in pat if S != (0, 1))
+    assert not check_matrix(pat, ATLAS_FLAT).ok
+    assert D.decide(pat, 2, 4).status == "matrix"
+    monkeypatch.setattr(D, "realise_sequential", lambda *a, **k: [list(r) for r in ATLAS_FLAT])
+    with pytest.raises(Exception, match="fails the exact check"):
+        D.decide(pat, 2, 4)
+
+
+def test_atlas_checker_refuses_zero_and_negative_weights():
+    from synth.atlas.bfp import BFPRow, FinalPolynomial
+    from synth.atlas.check import check_final_polynomial, gp_term_signs
+    pat = _atlas_pattern()
+    t = gp_term_signs(pat, (), (0, 1, 2, 3))
+    big = next(k for k in range(3) if all(t[j] == -t[k] for j in range(3) if j != k))
+    small = next(k for k in range(3) if k != big)
+    row = BFPRow((), (0, 1, 2, 3), big, small)
+    # the row is a valid inequality of this (realisable) pattern; weight 0 makes the sum cancel
+    # trivially, which would "prove" the pattern unrealisable
+    for w in (0, -1, 1.0, True):
+        assert not check_final_polynomial(pat, 2, FinalPolynomial(((row, w),))).ok, w
+    assert not check_final_polynomial(pat, 2, FinalPolynomial(((row, 1),))).ok      # does not cancel
+    assert not check_final_polynomial(pat, 2, FinalPolynomial(())).ok
+    wrong = BFPRow((), (0, 1, 2, 3), small, big)                                       # big term swapped
+    assert not check_final_polynomial(pat, 2, FinalPolynomial(((row, 1), (wrong, 1)))).ok
+
+
+def test_atlas_gp_violation_needs_three_terms_of_one_sign():
+    from synth.atlas.check import check_gp_violation, gp_term_signs
+    pat = _atlas_pattern()
+    assert not check_gp_violation(pat, (), (0, 1, 2, 3)).ok
+    t = gp_term_signs(pat, (), (0, 1, 2, 3))
+    flip = dict(pat)
+    # change the one minor that occurs in the big term only: all three terms get one sign
+    big = next(k for k in range(3) if all(t[j] == -t[k] for j in range(3) if j != k))
+    S = ((0, 1), (0, 2), (0, 3))[big]
+    flip[S] = -flip[S]
+    assert check_gp_violation(flip, (), (0, 1, 2, 3)).ok
+
+
+# ------------------------------------------------------------------ analysis/lp.py
+def test_lp_a_survival_decided_only_by_the_float_lp_is_not_exact(monkeypatch):
+    from synth.analysis import lp
+    a = lp.analyse_lp(FIG2, ranges=False)
+    assert (a.fault_tolerance, a.lower_bound, a.lower_unproved) == (1, "exact", 0)
+    monkeypatch.setattr(lp._ExactSurvivors, "certify", lambda self, G, guess: False)
+    b = lp.analyse_lp(FIG2, ranges=False)
+    assert b.fault_tolerance == 1
+    assert b.lower_bound == "lp" and b.lower_unproved >= 5      # the five single failures
+    assert b.to_json()["lower_bound_float_only"] == b.lower_unproved
+
+
+def test_lp_the_fatal_set_comes_with_its_exact_witness():
+    from synth.analysis.lp import analyse_lp
+    Bx = [[Fraction(x) for x in r] for r in [[1, 1, "1.5", "-1.4", -2], [-1, 1, 1, -1, -1]]]
+    for climb in (0, 100):
+        a = analyse_lp(FIG2, ranges=False, climb=climb)
+        F, y = a.smallest_fatal, a.fatal_witness
+        assert len(F) == 2 and y is not None and any(y)
+        vals = [sum(y[i] * Bx[i][j] for i in range(2)) for j in range(5)]
+        assert all(vals[j] <= 0 for j in range(5) if j not in F)          # witness for the rest
+        assert level_by_signs([[r[j] for j in range(5) if j not in F] for r in Bx]) < 0
+
+
+def test_lp_without_an_exact_witness_no_fatal_set_is_reported(monkeypatch):
+    from synth.analysis import lp
+    from synth.errors import SolverError
+    monkeypatch.setattr(lp, "exact_witness_lp", lambda *a, **k: None)
+    monkeypatch.setattr(lp, "_hyperplane_sets", lambda *a, **k: [])
+    with pytest.raises(SolverError):
+        lp.analyse_lp(FIG2, ranges=False, time_limit=20)
+
+
+def test_lp_a_wrong_witness_from_the_lp_is_not_taken(monkeypatch):
+    from synth.analysis import lp
+    real = lp.exact_witness_lp
+
+    def bent(B, Bf, keep=None, guess=None):
+        y = real(B, Bf, keep, guess)
+        return None if y is None else [-v for v in y]      # the opposite direction: not a witness
+
+    monkeypatch.setattr(lp, "exact_witness_lp", bent)
+    try:
+        a = lp.analyse_lp(FIG2, ranges=False, time_limit=20)
+    except lp.SolverError:
+        return
+    Bx = [[Fraction(x) for x in r] for r in [[1, 1, "1.5", "-1.4", -2], [-1, 1, 1, -1, -1]]]
+    y = a.fatal_witness
+    assert all(sum(y[i] * Bx[i][j] for i in range(2)) <= 0 for j in range(5) if j not in a.smallest_fatal)
+
+
+# ------------------------------------------------------------------ models/mujoco.py
+SMALL_ARMS = """<mujoco><worldbody><body><joint name="a" type="hinge" axis="0 1 0"/><geom size=".1"/>
+<body pos=".3 0 0"><joint name="b" type="hinge" axis="0 1 0"/><geom size=".1"/></body></body></worldbody>
+<tendon><fixed name="t1"><joint joint="a" coef="1"/><joint joint="b" coef="{small}"/></fixed>
+<fixed name="t2"><joint joint="a" coef="-1"/><joint joint="b" coef="{noise}"/></fixed>
+<fixed name="t3"><joint joint="a" coef="1"/><joint joint="b" coef="-1"/></fixed></tendon>
+<actuator><motor tendon="t1" ctrlrange="-1 0"/><motor tendon="t2" ctrlrange="-1 0"/>
+<motor tendon="t3" ctrlrange="-1 0"/></actuator></mujoco>"""
+
+
+def test_mujoco_small_real_moment_arms_are_kept_noise_is_zero(tmp_path):
+    pytest.importorskip("mujoco")
+    from synth.models.mujoco import read_model
+    p = tmp_path / "arms.xml"
+    # 1e-9 of the column's largest arm is geometry (ten times above the noise threshold);
+    # 1e-13 is below it (MuJoCo's own rounding is ~1e-16 of the largest)
+    for small in ("1e-9", "-3e-9"):
+        p.write_text(SMALL_ARMS.format(small=small, noise="1e-13"))
+        B = read_model(p).structure_matrix()
+        assert B[1, 0] == pytest.approx(-float(small), rel=1e-9)        # a pull shortens the tendon
+        assert B[1, 1] == 0.0
+        assert B[0].tolist() == [-1.0, 1.0, -1.0] and B[1, 2] == 1.0
+
+
+# ------------------------------------------------------------------ distributed/split.py, classify.py
+def test_split_a_task_stopped_by_its_deadline_is_not_complete():
+    from synth.distributed.split import classify_prefix, plan
+    p = plan(3, 6, 1)
+    r = classify_prefix(3, 6, 1, p.prefixes[-1], deadline_epoch=time.time() - 1.0)
+    assert not r.complete and r.stopped_by == "time"
+    total = 0
+    for pre in p.prefixes:
+        r = classify_prefix(3, 6, 1, pre)
+        assert r.complete and r.stopped_by is None
+        total += sum(r.orbit_sizes)
+    assert total == 120            # every exact (3, 6, 1) pattern: one class of 120
+
+
+@pytest.mark.parametrize("which", [0, -1])
+def test_split_a_classification_with_one_task_unfinished_is_not_complete(monkeypatch, which):
+    from synth.distributed import classify as C
+    from synth.distributed.split import plan
+    target = plan(3, 6, 1).prefixes[which]
+    real = C.classify_prefix
+
+    def one_short(n, m, f, pre, *a, **k):
+        r = real(n, m, f, pre, *a, **k)
+        return dataclasses.replace(r, complete=False, stopped_by="time") if pre == target else r
+
+    monkeypatch.setattr(C, "classify_prefix", one_short)
+    s = C.classify(3, 6, 1)
+    assert not s.result.complete and s.result.stopped_by is not None
+    monkeypatch.setattr(C, "classify_prefix", real)
+    full = C.classify(3, 6, 1)
+    assert full.result.complete and full.result.count == 120
+
+
+# ------------------------------------------------------------------ verify/tolerance.py
+def _printed_eps(text: str) -> tuple[Fraction, Fraction | None]:
+    eps = Fraction(re.search(r"ε = ([0-9.e+-]+)", text).group(1))
+    up = re.search(r"errors of at most ([0-9.e+-]+)", text)
+    return eps, (Fraction(up.group(1)) if up else None)
+
+
+@pytest.mark.parametrize("eps, up", [(Fraction(1, 8), Fraction(1, 4)), (Fraction(1, 3), Fraction(1, 2)),
+                                     (Fraction(2, 3), Fraction(5, 7))])
+def test_tolerance_printed_eps_is_the_certified_lower_bound(eps, up):
+    from synth.verify.tolerance import ToleranceReport, tolerance_text
+    t = ToleranceReport(1, eps, up, ((Fraction(1),),), 0, (0,), (Fraction(1),), 1.0, None, 3, 0.0)
+    got, got_up = _printed_eps(tolerance_text(t))
+    assert got <= eps and got > eps * (1 - Fraction(1, 10**5))        # at most ε, and ε to 5 digits
+    assert got_up is not None and got_up >= up * (1 - Fraction(1, 10**5))
+
+
+def test_tolerance_of_fig2_is_below_its_fatal_perturbation():
+    from synth.verify.tolerance import radius_tolerance
+    t = radius_tolerance(FIG2)
+    assert t.level == 1 and t.epsilon is not None and t.epsilon <= t.epsilon_upper
+    P = [list(r) for r in t.perturbation]
+    Bx = [[Fraction(x) for x in r] for r in [[1, 1, "1.5", "-1.4", -2], [-1, 1, 1, -1, -1]]]
+    assert max(abs(P[i][j] - Bx[i][j]) for i in range(2) for j in range(5)) <= t.epsilon_upper
+    assert level_by_signs(P) < 1 == level_by_signs(Bx)
+    # every matrix with errors below ε keeps the level: sample the corners of the box at 0.999 ε
+    rng = np.random.default_rng(0)
+    e = t.epsilon * Fraction(999, 1000)
+    for _ in range(40):
+        s = rng.choice([-1, 1], size=(2, 5))
+        Q = [[Bx[i][j] + int(s[i, j]) * e for j in range(5)] for i in range(2)]
+        assert level_by_signs(Q) >= 1
+
+
+# ------------------------------------------------------------------ signs/minors.py
+def test_minors_float_errors_up_to_the_trusted_bound_never_decide_a_sign(monkeypatch):
+    """float_minors replaced by the exact minors plus an error of 0.9 × the bound the sign test
+    assumes (sign_threshold(n) × the Hadamard bound), with either sign: every sign stays exact."""
+    from synth.signs import minors as Mn
+    real_float = Mn.float_minors
+
+    def noisy(Bf, idx, chunk=100_000):
+        v = real_float(Bf, idx, chunk)
+        exact = np.array([float(det([[Fraction(float(Bf[i, j])) for j in S] for i in range(Bf.shape[0])]))
+                          for S in idx.tolist()])
+        had = Mn.hadamard_bounds(Bf, idx)
+        sign = np.where(np.arange(len(v)) % 2 == 0, 1.0, -1.0)
+        return exact + 0.9 * Mn.sign_threshold(Bf.shape[0]) * had * sign
+
+    monkeypatch.setattr(Mn, "float_minors", noisy)
+    cases = [
+        [[3, 3, 1, -2], [2, 2, -1, 5]],                       # D12 = 0
+        [[10 ** 6, 10 ** 6 + 1, 1], [10 ** 6 - 1, 10 ** 6, 1]],  # D12 = 1 among entries of 1e6
+        [[1, 2, 3, 4], [2, 4, 6, 8], [1, 0, 1, 0]],           # rank 2
+        [[7, 0, -7, 1], [0, 5, 5, 2], [1, 1, 0, 9]],
+    ]
+    for B in cases:
+        Bx = [[Fraction(v) for v in r] for r in B]
+        got = Mn.compute_minors(Bx)
+        n, m = len(B), len(B[0])
+        want = [int(np.sign(det([[Bx[i][j] for j in S] for i in range(n)]))) for S in combinations(range(m), n)]
+        assert got.signs.tolist() == want, B
