@@ -26,6 +26,7 @@ FORBIDDEN = {
     "verify": {"search", "realise", "pipeline", "report", "cli"},
     "pipeline": {"cli"},
     "report": {"cli"},
+    "forces": {"criteria", "search", "realise", "pipeline", "report", "cli", "atlas", "distributed"},
     "distributed": {"cli"},      # a library module: the command line passes in what it needs (synth sweep)
 }
 #: Modules a forbidden "*" still allows (the leaf modules need nothing but the standard library).
