@@ -21,6 +21,17 @@ def exact_criterion_holds(signs: np.ndarray, n: int, m: int, faults: int = 1) ->
     return is_uniform_chirotope(signs, n, m) and fault_tolerance_from_signs(signs, n, m) >= faults
 
 
+def masked_exact_criterion_holds(signs: np.ndarray, allowed, faults: int = 1) -> bool:
+    """The exact criterion under a routing mask: a generic pattern of the mask (zero exactly on its
+    structural zeros, GP relations with the zero terms dropped) whose every hyperplane has
+    ≥ faults+1 tendons strictly on each side (:mod:`synth.signs.structural`)."""
+    from synth.signs.structural import allowed_of, is_generic_pattern
+    a = allowed_of(allowed)
+    n, m = a.shape
+    signs = np.asarray(signs)
+    return is_generic_pattern(signs, a) and fault_tolerance_from_signs(signs, n, m) >= faults
+
+
 def format_exact_criterion(n: int, m: int, faults: int = 1) -> str:
     """Summary of the exact criterion's constraints (the full list is long)."""
     hs = hyperplane_sides(n, m)

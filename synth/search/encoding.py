@@ -120,6 +120,44 @@ def encode_exact(n: int, m: int, faults: int) -> Encoding:
     return enc
 
 
+def encode_exact_masked(n: int, m: int, faults: int, allowed) -> Encoding:
+    """The exact criterion on the generic patterns of a routing mask (:mod:`synth.signs.structural`).
+
+    Variables: the minors that are not structural zeros (the others are 0 in every pattern).
+    GP relations with their zero terms dropped (two or three terms left, not all of one strict
+    sign); for every (n−1)-set that spans a hyperplane (some D_{S∪e} not a structural zero), at
+    least f+1 of those e strictly on each side. No matrix with the mask has rank n when every
+    minor is a structural zero: then the encoding has an empty clause.
+    """
+    from synth.signs.structural import masked_gp_relations, structural_zeros
+    mi = minor_index(n, m)
+    zero = structural_zeros(allowed)
+    live = np.flatnonzero(~zero)
+    enc = Encoding([tuple(mi.sets[p].tolist()) for p in live])
+    lit = np.zeros(mi.size, dtype=np.int64)
+    lit[live] = np.arange(1, len(live) + 1)
+    if not len(live):
+        enc.clauses.append([])
+        return enc
+    for r in masked_gp_relations(allowed):
+        ts = []
+        for coef, p, q in r.terms:
+            e = enc.equiv(int(lit[p]), int(lit[q]))
+            ts.append(e if coef > 0 else -e)
+        enc.clauses.append([-t for t in ts])
+        enc.clauses.append(list(ts))
+    hs = hyperplane_sides(n, m)
+    for row in hs.sides:
+        lits = [int(lit[p]) if f > 0 else -int(lit[p]) for _, p, f in row if not zero[p]]
+        if not lits:
+            continue                  # S does not span a hyperplane for any matrix with the mask
+        if len(lits) < 2 * faults + 2:
+            enc.clauses.append([])    # a hyperplane with too few columns off it: never f-fault tolerant
+            continue
+        enc.cards.append((lits, faults + 1, len(lits) - faults - 1))
+    return enc
+
+
 def add_symmetry_breaking(enc: Encoding, n: int, m: int) -> None:
     """Lex-leader constraints matching :meth:`synth.symmetry.SymmetryGroup.analyse`.
 
@@ -141,9 +179,16 @@ def add_symmetry_breaking(enc: Encoding, n: int, m: int) -> None:
         enc.lex_leq(own, [-v for v in img])                        # bits of −g·x
 
 
+def masked(spec: ProblemSpec) -> bool:
+    """The problem's routing mask has a '0' entry (then some minors may be structural zeros)."""
+    return spec.routing is not None and "0" in spec.routing
+
+
 def encode(spec: ProblemSpec, criterion: str, drop=(), method: str = "plain") -> Encoding:
     """The constraints of ``criterion`` (with the lex-leader constraints for the orbit method)."""
     n, m, faults = spec.n, spec.m, spec.faults
+    if criterion == "exact" and masked(spec):
+        return encode_exact_masked(n, m, faults, spec.mask)
     if criterion == "paper":
         return encode_paper(n, m, faults, drop)
     enc = encode_exact(n, m, faults)

@@ -37,7 +37,7 @@ from synth.problem.spec import (
     check_whole,
 )
 from synth.search.backends import BACKENDS, Z3Backend, make_backend
-from synth.search.encoding import Encoding, encode, encode_exact, encode_paper
+from synth.search.encoding import Encoding, encode, encode_exact, encode_paper, masked
 from synth.settings import SearchSettings
 from synth.signs.chirotope import gp_relations, hyperplane_sides
 from synth.signs.combinatorics import label, minor_index, parse_label
@@ -78,6 +78,12 @@ class PatternSearch:
     elapsed: float = 0.0
     solver_calls: int = 0
     stopped_by: str | None = None
+    routing: str | None = None      # the routing mask: minors outside ``variables`` are structural zeros
+
+    @property
+    def uniform(self) -> bool:
+        """Every minor is a variable (no routing mask with structural zeros)."""
+        return len(self.variables) == comb(self.tendons, self.dof)
 
     def to_json(self) -> dict[str, Any]:
         m = self.tendons
@@ -102,7 +108,8 @@ class PatternSearch:
             "classes": self.classes,
             "complete": self.complete,
             "stopped_by": self.stopped_by,
-            "uniform": True,
+            "uniform": self.uniform,
+            "routing": self.routing,
             "symmetry": self.symmetry,
             "backend": self.backend,
             "method": self.method,
@@ -249,6 +256,7 @@ def enumerate_patterns(problem: ProblemSpec | int, m: int | None = None, faults:
     st = settings or SearchSettings()
     drop, method, limit, keep = _check_options(spec, criterion, drop, backend, limit, method, keep)
     enc = encode(spec, criterion, drop, method)
+    zeros = masked(spec)
     # a tenth of the limit and a second (at most half of it) are kept for what follows the search:
     # classifying, listing and writing what was found grows with it (50,000 plain patterns at
     # (4, 10): about 3 s of JSON)
@@ -259,7 +267,9 @@ def enumerate_patterns(problem: ProblemSpec | int, m: int | None = None, faults:
     be = make_backend(enc, backend)
     prog = _Progress(progress, f"{criterion} ({n},{m},{faults})")
     try:
-        if method == "plain":
+        if zeros:
+            symmetry = _enumerate_masked(be, tally, deadline, prog, spec, enc.variables)
+        elif method == "plain":
             symmetry = _enumerate_plain(be, tally, deadline, prog, spec, criterion, enc.variables, st)
         else:
             symmetry = _enumerate_orbits(be, tally, deadline, prog, spec, st, on_class)
@@ -272,11 +282,13 @@ def enumerate_patterns(problem: ProblemSpec | int, m: int | None = None, faults:
     return PatternSearch(
         criterion=criterion, dof=n, tendons=m, faults=faults, variables=variables,
         patterns=[as_dict(x) for x in tally.listed[:tally.cap]], count=tally.count,
-        classes=None if ((criterion == "exact" and method == "plain" and m > 9) or symmetry.startswith("none (interr"))
+        classes=None if ((criterion == "exact" and method == "plain" and m > 9 and not zeros)
+                         or symmetry.startswith("none (interr"))
         else len(tally.reps),
         representatives=[as_dict(x) for x in tally.reps], complete=tally.complete, drop=drop,
         backend="sat" if backend == "auto" else backend, method=method, symmetry=symmetry,
-        orbit_sizes=tally.sizes, elapsed=time.monotonic() - t0, solver_calls=tally.calls, stopped_by=tally.stopped)
+        orbit_sizes=tally.sizes, elapsed=time.monotonic() - t0, solver_calls=tally.calls, stopped_by=tally.stopped,
+        routing=spec.routing)
 
 
 def _check_options(spec: ProblemSpec, criterion, drop, backend, limit, method, keep):
@@ -293,6 +305,10 @@ def _check_options(spec: ProblemSpec, criterion, drop, backend, limit, method, k
     if criterion == "exact" and drop:
         raise InputError("drop: only the paper criterion disregards minors; the exact criterion uses all of them "
                          "(remove drop or use criterion paper)", params=("drop", "criterion"))
+    if criterion == "paper" and masked(spec):
+        raise InputError("criterion: the paper's criterion assumes every minor nonzero; a routing mask with 0 "
+                         "entries fixes some minors at 0 (structural zeros): use criterion exact",
+                         params=("criterion", "routing"))
     if criterion == "paper":
         pv = set(paper_variables(n, m, faults))
         bad = [label(S, m) for S in drop if S not in pv]
@@ -308,6 +324,11 @@ def _check_options(spec: ProblemSpec, criterion, drop, backend, limit, method, k
         if method == "orbits":
             raise InputError("method: orbit enumeration needs the exact criterion (the paper's is not symmetric)",
                              params=("method",))
+        return drop, "plain", limit, keep
+    if masked(spec):
+        if method == "orbits":
+            raise InputError("method: orbit enumeration is for masks without structural zeros; a routing mask "
+                             "with 0 entries is enumerated plainly (method plain or auto)", params=("method",))
         return drop, "plain", limit, keep
     from synth.signs.symmetry import MAX_TABULATED_TENDONS
     if method == "auto":
@@ -371,6 +392,31 @@ def _enumerate_plain(be, tally: _Tally, deadline, prog, spec: ProblemSpec, crite
     tally.reps, tally.sizes = _exact_classes(n, m, found)
     return ("tendon renumbering and global sign" if m <= MAX_TABULATED_TENDONS
             else "none (classes not computed above 9 tendons)")
+
+
+def _enumerate_masked(be, tally: _Tally, deadline, prog, spec: ProblemSpec, variables) -> str:
+    """Generic patterns of a routing mask: block each labelled pattern; classes under the mask's symmetries."""
+    from synth.signs.structural import classes_by_generators, mask_symmetries
+    n, m = spec.n, spec.m
+    found = []
+    while (x := tally.next_model(be, deadline)) is not None:
+        be.block(x)
+        found.append(x)
+        tally.count += 1
+        if len(tally.listed) < tally.cap:
+            tally.listed.append(x)
+        prog(tally.count, 0)
+    if not found:
+        return "tendon renumberings that keep the mask, and global sign"
+    mi = minor_index(n, m)
+    pos = np.array([mi.position(v) for v in variables], dtype=np.int64)
+    full = np.zeros((len(found), mi.size), dtype=np.int8)
+    full[:, pos] = np.array(found, dtype=np.int8)
+    reps, sizes = classes_by_generators(full, n, m, mask_symmetries(spec.mask), complete=tally.complete)
+    tally.reps = [found[i] for i in reps]
+    tally.sizes = sizes
+    return ("tendon renumberings that keep the mask (with a renumbering of the joints), and global sign"
+            + ("" if tally.complete else "; among the patterns found (a class may be split)"))
 
 
 class OrbitAnalyser:
