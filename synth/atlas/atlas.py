@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import sys
 import tempfile
 import time
@@ -203,8 +204,10 @@ def pattern_certificate(pattern, n: int, m: int, faults: int | None = None, *, p
     return out
 
 
-def check_request(criterion: str, m: int, certificates=None, method: str = "auto") -> None:
-    """Refuse an atlas request that cannot work, before any classification is run."""
+def check_request(criterion: str, m: int, certificates=None, method: str = "auto", *,
+                  n: int | None = None, faults: int | None = None) -> None:
+    """Refuse an atlas request that cannot work, before any classification is run (``n``, ``faults``:
+    the problem, so that a ``certificates`` folder holding another problem's files is refused too)."""
     from synth.signs.symmetry import MAX_TABULATED_TENDONS
     if criterion != "exact":
         raise InputError("--realise: the atlas decides uniform chirotopes; add --criterion exact")
@@ -214,10 +217,60 @@ def check_request(criterion: str, m: int, certificates=None, method: str = "auto
         raise InputError(f"--realise: the atlas needs the classes of the orbit enumeration, which is tabulated for "
                          f"at most {MAX_TABULATED_TENDONS} tendons (got --tendons {m})")
     if certificates is not None:
-        _check_dir(certificates)
+        _check_dir(certificates, (n, m, faults), create=False)
 
 
-def _check_dir(path) -> Path:
+#: Bytes of a file in a ``--certificates`` folder read to recognise it (its header: format to faults).
+HEADER_BYTES = 512
+
+_HEADER = re.compile(r'\A\{\s*"format": "(synth-realisability-certificate(?:-index)?)",\s*"version": (\d{1,6}),'
+                     r'\s*"dof": (\d{1,6}),\s*"tendons": (\d{1,6}),\s*"faults": (\d{1,6}),')
+_OWN_NAME = re.compile(r"\A(?:class-\d{5,9}\.json|atlas\.json)\Z")
+#: what an interrupted atomic write may leave (the temp file of :func:`_atomic_write`)
+_TEMP_NAME = re.compile(r"\A\.(?:class-\d{5,9}|atlas)\.json\.[A-Za-z0-9_]{1,16}\.tmp\Z")
+
+
+def own_certificate(path: Path, problem: tuple) -> str | None:
+    """Why ``path`` (an entry of a ``--certificates`` folder) is not one of the certificate files
+    synth writes for ``problem`` = (dof, tendons, faults) (None when it is): its name must be
+    ``class-NNNNN.json`` or ``atlas.json``, it must be a regular file (not a link) and its header
+    name the format and the problem (a None in ``problem`` matches any value)."""
+    import stat as _stat
+    name = path.name
+    if _TEMP_NAME.match(name):
+        return None                       # a temp file of an interrupted write: ours, removed by nobody else
+    if not _OWN_NAME.match(name):
+        return "not a certificate file's name (class-NNNNN.json, atlas.json)"
+    try:
+        st = os.lstat(path)
+    except OSError as e:
+        return f"cannot be read ({e.strerror})"
+    if not _stat.S_ISREG(st.st_mode):
+        return "not a regular file"
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0))
+        try:
+            head = os.read(fd, HEADER_BYTES)
+        finally:
+            os.close(fd)
+        text = head.decode("utf-8", errors="replace")
+    except OSError as e:
+        return f"cannot be read ({e.strerror})"
+    got = _HEADER.match(text)
+    want_format = FORMAT + "-index" if name == "atlas.json" else FORMAT
+    if got is None or got.group(1) != want_format:
+        return "not a synth certificate file (its header)"
+    theirs = tuple(int(v) for v in got.group(3, 4, 5))
+    if any(w is not None and w != t for w, t in zip(problem, theirs)):
+        return (f"the certificate of another problem (--dof {theirs[0]} --tendons {theirs[1]} "
+                f"--faults {theirs[2]})")
+    return None
+
+
+def _check_dir(path, problem: tuple = (None, None, None), create: bool = True) -> Path:
+    """The ``--certificates`` folder, checked: a new one (made when ``create``), or an existing one
+    that holds nothing but this problem's own certificate files (:func:`own_certificate`): synth
+    replaces those and nothing else."""
     if not str(path).strip():       # Path("") is the working directory: its atlas.json would land there
         raise InputError("--certificates: empty folder name; give the folder for the class files, "
                          "e.g. --certificates atlas")
@@ -227,22 +280,47 @@ def _check_dir(path) -> Path:
     if not p.exists():
         if not p.parent.exists():
             raise InputError(f"--certificates {p}: parent directory {p.parent} does not exist; create it first")
-        p.mkdir()
-    elif not os.access(p, os.W_OK | os.X_OK):      # found only at the end, after the whole atlas, otherwise
+        if create:
+            try:
+                p.mkdir()
+            except OSError as e:
+                raise InputError(f"--certificates {p}: cannot create the folder ({e.strerror})") from None
+        elif not os.access(p.parent, os.W_OK | os.X_OK):
+            raise InputError(f"--certificates {p}: the folder {p.parent} is not writable; name one you can write to")
+        return p
+    if not os.access(p, os.R_OK | os.W_OK | os.X_OK):      # found only at the end, after the whole atlas, otherwise
         raise InputError(f"--certificates {p}: the directory is not writable; name one you can write to")
+    try:
+        with os.scandir(p) as it:
+            for entry in it:
+                why = own_certificate(Path(entry.path), problem)
+                if why:
+                    raise InputError(f"--certificates {p}: holds {entry.name[:60]!r}, {why}; synth writes only "
+                                     f"into a new or empty folder or one holding this problem's certificates — "
+                                     f"name another folder")
+    except OSError as e:
+        raise InputError(f"--certificates {p}: cannot list the folder ({e.strerror})") from None
     return p
 
 
 def _atomic_write(path: Path, text: str) -> None:
     """Temp file in the same directory, then rename: a reader never sees half a file.
 
-    (No fsync per file, unlike :func:`synth.problem.design.atomic_write_text`: an atlas writes
-    thousands of files and a rename is already atomic for every other process.)
+    A file it replaces keeps its mode; a new one gets the usual mode (0666 less the umask), not the
+    temp file's 0600. (No fsync per file, unlike :func:`synth.problem.design.atomic_write_text`: an
+    atlas writes thousands of files and a rename is already atomic for every other process.)
     """
+    try:
+        mode = os.stat(path).st_mode & 0o7777
+    except OSError:
+        um = os.umask(0)
+        os.umask(um)
+        mode = 0o666 & ~um
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
             fh.write(text)
+        os.chmod(tmp, mode)
         os.replace(tmp, path)
     except OSError as e:
         Path(tmp).unlink(missing_ok=True)
@@ -292,7 +370,7 @@ class ClassDecider:
                  certificates=None, progress: bool = False, deadline: float | None = None, decider=decide):
         self.n, self.m, self.f = n, m, f
         self.class_time, self.seed, self.deadline, self.decider = class_time, seed, deadline, decider
-        self.directory = _check_dir(certificates) if certificates is not None else None
+        self.directory = _check_dir(certificates, (n, m, f)) if certificates is not None else None
         self.prog = _Progress(progress, f"atlas ({n},{m},{f})")
         self.entries: list[ClassEntry] = []
         self.written = 0
@@ -400,7 +478,7 @@ def build_atlas(n: int, m: int, faults: int = 1, *, time_limit: float | None = N
     """
     from synth.search.enumerate import enumerate_patterns
     t0 = time.monotonic()
-    check_request("exact", m, certificates)
+    check_request("exact", m, certificates, n=n, faults=faults)
     deadline = None if time_limit is None else t0 + time_limit
     cd = ClassDecider(n, m, faults, class_time=class_time, seed=seed, certificates=certificates,
                       progress=progress, deadline=deadline)

@@ -192,7 +192,7 @@ def run(args) -> int:
             print()
     if args.realise or args.certificates is not None:    # checked before the (long) classification
         from synth.atlas.atlas import check_request
-        check_request(args.criterion, m, args.certificates, args.method)
+        check_request(args.criterion, m, args.certificates, args.method, n=n, faults=f)
     split = None
     asked = args.workers is not None or args.scheduler or args.resume or args.split_bits is not None
     # the default from SPLIT_MIN_TENDONS tendons on: the same classes by prefix tasks run one after the
