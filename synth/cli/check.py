@@ -91,7 +91,7 @@ def run_model(args, lim) -> int:
         print(model_text(mc))
         if args.out:
             print(f"wrote {args.out}: {mc.workspace.count} postures")
-    return 0
+    return 0 if mc.decided else 1          # undecided at the model's precision: no verified answer
 
 
 def run(args) -> int:

@@ -33,6 +33,9 @@ class ModelCheck:
     workspace: Any = None
     notes: tuple[str, ...] = ()
     extra: dict = field(default_factory=dict)
+    units: tuple[tuple[int, ...], ...] = ()      # columns of B: pulling elements per failure unit
+    failure_unit: str = "actuator"               # "tendon" | "actuator"
+    precision: Any = None                        # Precision (exact method), None for the LP method
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -40,7 +43,19 @@ class ModelCheck:
 
     @property
     def tendon_names(self) -> tuple[str, ...]:
-        return tuple(self.model.elements[j].name for j in self.cols)
+        """Names of B's columns: the failure units (a pulling element, or a tendon with several)."""
+        return self.model.unit_names(self.units or tuple((j,) for j in self.cols))
+
+    @property
+    def status(self) -> str:
+        """``exact``, ``short`` or ``undecided`` (:data:`synth.models.precision.STATUS_WORDS`);
+        ``lp`` when the LP method decided MuJoCo's values read, without the precision assessment."""
+        return "lp" if self.precision is None else self.precision.status
+
+    @property
+    def decided(self) -> bool:
+        """False when the verdict is undecided at the model's precision (an inconclusive answer)."""
+        return self.status != "undecided"
 
     @property
     def fault_tolerance(self) -> int:
@@ -65,8 +80,13 @@ class ModelCheck:
                "tendon_names": list(self.tendon_names),
                "structure_matrix": [[float(x) for x in r] for r in self.matrix],
                "left_out": [{"kind": x.what, "name": x.name, "reason": x.reason} for x in self.model.left_out],
-               "notes": list(self.notes)}
+               "notes": list(self.notes), "failure_unit": self.failure_unit,
+               "failure_units": [[self.model.elements[j].name for j in u] for u in self.units]}
         out.update(self.analysis.to_json())
+        out["status"] = self.status
+        out["precision"] = (self.precision.to_json(self.tendon_names) if self.precision is not None else
+                            {"status": "lp", "words": "decided for MuJoCo's values as read by the LP method; "
+                             "minor signs at the model's precision are assessed by the exact method only"})
         out["fatal_failures_named"] = self.fatal_named()
         out["witness_named"] = self.witness_named()
         if self.method == "lp":
@@ -119,8 +139,14 @@ def check_model(path, posture: str | dict | None = None, keyframe: str | None = 
                 joints: str | list[str] | None = None, method: str = "auto", faults: int | None = None,
                 limits: Limits | None = None, all_fatal: bool = False, fatal_limit: int = 1000,
                 workspace: bool = False, samples: int | None = None, grid: int | None = None, seed: int = 0,
-                time_limit: float | None = None, progress: bool = True) -> ModelCheck:
+                time_limit: float | None = None, progress: bool = True,
+                failure_unit: str = "tendon") -> ModelCheck:
     """Check a MuJoCo model: B at a posture with the model's names, optionally over the workspace.
+
+    ``failure_unit`` says what breaks: ``tendon`` (default; a broken tendon removes every actuator
+    on it, and B has one column per tendon) or ``actuator`` (each actuator may be lost alone).
+    With the exact method, ``precision`` of the result says whether the verdict holds at the
+    model's precision (:mod:`synth.models.precision`); ``decided`` is False when it does not.
 
     >>> r = check_model("problems/finger_3joint.xml")
     >>> r.method, r.joint_names
@@ -131,27 +157,33 @@ def check_model(path, posture: str | dict | None = None, keyframe: str | None = 
     q = tm.posture(vals, keyframe)
     jn = parse_names(joints, "--joints") if isinstance(joints, str) else joints
     rows, cols, notes = select(tm, jn, q)
-    B = tm.structure_matrix(q, rows=rows, cols=cols)
+    units = tm.failure_units(cols, failure_unit)
+    rm = tm.read_matrix(q, rows=rows, units=units)
+    B = rm.values
     n, m = B.shape
+    what = "pulling elements" if all(len(u) == 1 for u in units) else "tendons (failure units)"
     if n > m:
-        raise InputError(f"{tm.path}: {n} joints but only {m} pulling elements cross them; a controllable "
+        raise InputError(f"{tm.path}: {n} joints but only {m} {what} cross them; a controllable "
                          f"chain needs at least {n + 1} (pick fewer joints with --joints)")
     lim = (limits or Limits()).validate("limits")
     if faults is not None and faults > m - n:
-        raise InputError(f"faults: {faults} is impossible with {m} pulling elements on {n} joints (after more "
+        raise InputError(f"faults: {faults} is impossible with {m} {what} on {n} joints (after more "
                          f"than {m - n} break fewer than {n + 1} remain); give at most {m - n}", params=("faults",))
     f = max(0, min(1 if faults is None else faults, m - n))
-    d = Design(matrix=as_exact_matrix(B, where=f"{tm.path}: structure matrix"), faults=f, limits=lim,
+    d = Design(matrix=as_exact_matrix(rm.exact, where=f"{tm.path}: structure matrix"), faults=f, limits=lim,
                name=f"{tm.path}", joint_names=tuple(tm.joints[i].name for i in rows),
-               tendon_names=tuple(tm.elements[j].name for j in cols), source=tm.path)
+               tendon_names=tm.unit_names(units), source=tm.path)
     meth = choose_method(method, n, m)
     if all_fatal and meth == "lp":
         raise InputError(f"all_fatal: {n} joints × {m} tendons is past the exact test, and the LP method finds "
                          "one smallest fatal set; drop all_fatal, or pick a sub-chain (joints)",
                          params=("all_fatal", "joints"))
+    prec = None
     if meth == "exact":
         from synth.analysis.analyse import analyse
+        from synth.models.precision import assess
         a = analyse(d, faults=f, limits=lim, all_fatal=all_fatal, fatal_limit=fatal_limit)
+        prec = assess(rm, a.minors.signs)
     else:
         from synth.analysis.lp import analyse_lp
         a = analyse_lp(d, limits=lim, time_limit=time_limit)
@@ -160,4 +192,5 @@ def check_model(path, posture: str | dict | None = None, keyframe: str | None = 
         from synth.models.workspace import map_workspace
         ws = map_workspace(tm, rows, cols, q, samples=samples, grid=grid, seed=seed, t_min=lim.tension_min,
                            t_max=lim.tension_max, faults=f, time_limit=time_limit, progress=progress)
-    return ModelCheck(tm, tuple(rows), tuple(cols), tm.posture_dict(q), keyframe, meth, a, B, ws, tuple(notes))
+    return ModelCheck(tm, tuple(rows), tuple(cols), tm.posture_dict(q), keyframe, meth, a, B, ws, tuple(notes),
+                      units=units, failure_unit=failure_unit, precision=prec)

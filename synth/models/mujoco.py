@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import math
 import re
+from fractions import Fraction
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -61,13 +62,22 @@ MAX_MODEL_BYTES = 64 * 2**20
 #: any sensible model.
 MOMENT_ZERO = 1e-10
 
-#: Moment arms are rounded to this many significant digits. MuJoCo's geometry leaves ~1e-16
-#: relative rounding in ``ten_J`` (an exported pulley of radius 0.3 reads back as
-#: 0.30000000000000004), and the exact test decides minors of the matrix it is given: an exactly
-#: degenerate routing (antiparallel tendons, proportional rows) would otherwise be decided by
-#: the sign of that rounding, e.g. reported controllable with a certificate of ratio 1e16.
-#: Twelve digits (5e-13 relative) is far above that noise and far below any geometry.
+#: The model's precision: each nonzero moment arm MuJoCo computes may be off by this fraction of
+#: its column's largest moment arm (over every joint). MuJoCo's geometry leaves a few ulps of
+#: rounding in ``ten_J`` relative to the lever arms it subtracts (an exported pulley of radius 0.3
+#: reads back as 0.30000000000000004); 2^-42 (about 2.3e-13, 1024 ulps) covers sites a hundred
+#: pulley radii from the joint axis and is far below any geometry. A minor whose sign can change
+#: within it is undecided at the model's precision (:mod:`synth.models.precision`).
+MOMENT_PRECISION = 2.0 ** -42
+
+#: A moment arm within the model's precision of a decimal of at most this many significant
+#: digits is read as that decimal (a value written in the model, or exported by synth, comes back
+#: as it was written: an exactly antiparallel design stays exactly antiparallel); the others are
+#: read as MuJoCo's float64, exactly.
 MOMENT_DIGITS = 12
+
+#: Failure units: a broken ``tendon`` removes every actuator on it; a lost ``actuator`` only itself.
+FAILURE_UNITS = ("tendon", "actuator")
 
 #: Postures on a joint's range are accepted within this (radians or metres): a value typed
 #: from a range printed to 6 digits must not be refused for its last digit.
@@ -291,6 +301,72 @@ class TendonModel:
             S[k, e.tendon] = e.force_sign * e.gear
         return S
 
+    # ---- failure units ---------------------------------------------------------------------
+    def failure_units(self, cols=None, unit: str = "tendon") -> tuple[tuple[int, ...], ...]:
+        """Columns of B as failure units: ``tendon`` groups the pulling elements ``cols`` by their
+        MuJoCo tendon (a broken tendon removes every actuator on it; its column is their sum, the
+        same torques: the actuators' columns are positive multiples of one another), ``actuator``
+        keeps one column per pulling element (each may be lost alone)."""
+        cols = self._cols(cols)
+        if unit not in FAILURE_UNITS:
+            raise InputError(f"failure_unit: expected tendon or actuator, got {unit!r}", params=("failure_unit",))
+        if unit == "actuator":
+            return tuple((j,) for j in cols)
+        by: dict[int, list[int]] = {}
+        for j in cols:
+            by.setdefault(self.elements[j].tendon, []).append(j)
+        return tuple(tuple(v) for v in by.values())
+
+    def unit_names(self, units) -> tuple[str, ...]:
+        """A unit of one pulling element is named by it; a tendon with several by the tendon's name."""
+        single = {self.elements[u[0]].name for u in units if len(u) == 1}
+        out = []
+        for u in units:
+            if len(u) == 1:
+                out.append(self.elements[u[0]].name)
+            else:
+                tn = self.elements[u[0]].tendon_name
+                out.append(tn if tn not in single else f"{tn} (tendon)")
+        return tuple(out)
+
+    def unit_matrix(self, units) -> np.ndarray:
+        """(nunits, ntendon) selection with the signed gears summed per unit: B = (S·J)[:, rows]ᵀ."""
+        S = np.zeros((len(units), self.model.ntendon))
+        for k, u in enumerate(units):
+            for j in u:
+                e = self.elements[j]
+                S[k, e.tendon] += e.force_sign * e.gear
+        return S
+
+    def read_matrix(self, q: np.ndarray | None = None, rows=None, units=None) -> ReadMatrix:
+        """B at posture ``q`` as synth reads it (:class:`ReadMatrix`): rows × failure units
+        (default: one unit per pulling element)."""
+        mj = require_mujoco()
+        units = tuple((j,) for j in self._cols(None)) if units is None else tuple(tuple(u) for u in units)
+        self.data.qpos[:] = self.model.qpos0 if q is None else q
+        mj.mj_forward(self.model, self.data)
+        J = self.tendon_jacobian()[:, [j.dof for j in self.joints]]
+        Sg = self.unit_matrix(units)
+        full, col = _zeroed((Sg @ J).T)
+        rows = self._rows(rows)
+        raw = full[rows]
+        tol = (MOMENT_PRECISION * col).reshape(-1)
+        vals, short = snap_short(raw, tol[None, :])
+        exact = [list(r) for r in zip(*exact_reading(vals, short))]     # per column
+        groups = tuple(self.elements[u[0]].tendon for u in units)
+        first: dict[int, int] = {}
+        for k, g in enumerate(groups):          # a second unit on one tendon: the first's multiple, exactly
+            if g in first:
+                a = first[g]
+                ratio = Fraction(float(Sg[k, g])) / Fraction(float(Sg[a, g]))
+                exact[k] = [ratio * x for x in exact[a]]
+                short[:, k] = short[:, a]
+            else:
+                first[g] = k
+        ex = tuple(tuple(exact[k][i] for k in range(len(units))) for i in range(len(rows)))
+        fl = np.array([[float(x) for x in r] for r in ex], dtype=float).reshape(len(rows), len(units))
+        return ReadMatrix(raw, ex, fl, short, tol, groups)
+
     def structure_matrix(self, q: np.ndarray | None = None, rows=None, cols=None) -> np.ndarray:
         """B at posture ``q`` (default qpos0) after ``mj_forward``: rows × pulling elements."""
         mj = require_mujoco()
@@ -378,17 +454,83 @@ def _list(names, k: int = 12) -> str:
     return s + (f", … ({len(names)} in all)" if len(names) > k else "") if names else "none"
 
 
-def _clean(B: np.ndarray) -> np.ndarray:
+def _zeroed(B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Moment arms below MOMENT_ZERO of their column's largest (over every joint of ``B``) set to
-    exactly 0 (per posture), the
-    others rounded to MOMENT_DIGITS significant digits (MuJoCo's rounding is not geometry)."""
+    exactly 0 (per posture), and each column's largest |moment arm| (shape (..., 1, m))."""
     B = np.array(B, dtype=float)
     col = np.abs(B).max(axis=-2, keepdims=True)
     B[np.abs(B) <= MOMENT_ZERO * col] = 0.0
-    nz = np.flatnonzero(B)
-    fmt = f"%.{MOMENT_DIGITS}g"
-    B.flat[nz] = [float(fmt % x) for x in B.flat[nz].tolist()]
-    return B + 0.0        # no −0.0
+    return B + 0.0, col        # no −0.0
+
+
+def snap_short(B: np.ndarray, tol) -> tuple[np.ndarray, np.ndarray]:
+    """Each nonzero entry replaced by the shortest decimal of at most MOMENT_DIGITS significant
+    digits within ``tol`` (broadcast to B) of it, where there is one (as the nearest float).
+
+    Returns the floats and a mask of the entries so read ("short"): the exact value of such an
+    entry is its decimal, ``Fraction(repr(x))``; the other entries are kept as they were.
+
+    >>> x, short = snap_short(np.array([[0.30000000000000004, 1.0000000000051, 0.0]]), 1e-13)
+    >>> x.tolist(), short.tolist()
+    ([[0.3, 1.0000000000051, 0.0]], [[True, False, False]])
+    """
+    B = np.asarray(B, dtype=float)
+    out, short = B.copy(), np.zeros(B.shape, dtype=bool)
+    nz = (B != 0) & np.isfinite(B)
+    if not nz.any():
+        return out, short
+    tol = np.broadcast_to(np.asarray(tol, dtype=float), B.shape)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        e = np.floor(np.log10(np.abs(np.where(nz, B, 1.0))))
+        todo = nz.copy()
+        for d in range(1, MOMENT_DIGITS + 1):
+            k = d - 1 - e                               # decimals kept
+            ok_k = np.abs(k) <= 22                      # 10^k exact in a double
+            p = 10.0 ** np.clip(np.abs(k), 0, 22)
+            # the nearest double of the d-digit decimal: one correctly rounded * or / of exact operands
+            cand = np.where(k >= 0, np.round(B * p) / p, np.round(B / p) * p)
+            ok = todo & ok_k & np.isfinite(cand) & (cand != 0) & (np.abs(cand - B) <= tol)
+            out[ok] = cand[ok]
+            short |= ok
+            todo &= ~ok
+            if not todo.any():
+                break
+    return out, short
+
+
+def _clean(B: np.ndarray) -> np.ndarray:
+    """Moment arms below MOMENT_ZERO of their column's largest set to exactly 0 (per posture), the
+    others read as short decimals where that is within the model's precision (:func:`snap_short`)."""
+    B, col = _zeroed(B)
+    return snap_short(B, MOMENT_PRECISION * col)[0] + 0.0
+
+
+def exact_reading(values: np.ndarray, short: np.ndarray) -> list[list[Fraction]]:
+    """The exact numbers a matrix of moment arms is read as: a short entry its decimal, any other
+    entry the float64 itself (``Fraction(x)``, every binary digit)."""
+    return [[Fraction(repr(float(x))) if s else Fraction(float(x)) for x, s in zip(r, sr)]
+            for r, sr in zip(np.asarray(values).tolist(), np.asarray(short).tolist())]
+
+
+@dataclass(frozen=True)
+class ReadMatrix:
+    """B at one posture as synth reads it from MuJoCo, with what is needed to judge its precision.
+
+    ``raw`` holds MuJoCo's float64 moment arms (n × m; below-MOMENT_ZERO entries 0), ``exact``
+    the values read (short decimals where within the precision, else the float64 exactly; a
+    column of a second actuator on one tendon is the first's times the ratio of their gears,
+    exactly), ``values`` their floats, ``short`` the entries read as short decimals, ``tol`` the
+    precision of each column's nonzero entries (MOMENT_PRECISION times its largest moment arm
+    over every joint), ``groups`` the MuJoCo tendon of each column.
+    """
+
+    raw: np.ndarray
+    exact: tuple[tuple[Fraction, ...], ...]
+    values: np.ndarray
+    short: np.ndarray
+    tol: np.ndarray
+    groups: tuple[int, ...]
+    relative: float = MOMENT_PRECISION
 
 
 def ten_J_indices(rownnz: np.ndarray, rowadr: np.ndarray, colind: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -80,11 +80,33 @@ def model_text(mc) -> str:
     """The report of ``synth check MODEL.xml``."""
     from synth.report.text import check_text
     tm = mc.model
-    L = [f"{tm.path}: {len(mc.rows)} joints, {len(mc.cols)} pulling elements"]
+    units = mc.units or tuple((j,) for j in mc.cols)
+    merged = any(len(u) > 1 for u in units)
+    head = f"{len(units)} tendons ({len(mc.cols)} pulling elements)" if merged else f"{len(mc.cols)} pulling elements"
+    L = [f"{tm.path}: {len(mc.rows)} joints, {head}"]
     row = lambda k, v: L.append(f"  {k:<16} {v}")
     _wrap(L, "joints", list(mc.joint_names))
-    _wrap(L, "tendons", [f"{e.name}" + (f" ({e.kind} on {e.tendon_name})" if e.tendon_name != e.name else
-                                        f" ({e.kind})") for e in (tm.elements[j] for j in mc.cols)])
+    items = []
+    for nm, u in zip(mc.tendon_names, units):
+        es = [tm.elements[j] for j in u]
+        if len(es) > 1:
+            items.append(f"{nm} ({len(es)} actuators: {', '.join(e.name for e in es)})")
+        else:
+            e = es[0]
+            items.append(f"{e.name}" + (f" ({e.kind} on {e.tendon_name})" if e.tendon_name != e.name else f" ({e.kind})"))
+    _wrap(L, "tendons", items)
+    if mc.failure_unit == "tendon":
+        shared = sum(len(u) > 1 for u in units)
+        row("failure unit", "tendon: a broken tendon removes every actuator on it"
+            + (f" ({shared} tendon{'s' if shared != 1 else ''} with several)" if shared else ""))
+    else:
+        by = {}
+        for j in mc.cols:
+            by.setdefault(tm.elements[j].tendon, []).append(j)
+        shared = sum(len(v) > 1 for v in by.values())
+        row("failure unit", "actuator: each actuator may be lost alone"
+            + (f" ({shared} tendon{'s' if shared != 1 else ''} carry several; a broken tendon there loses them all)"
+               if shared else ""))
     where = f"keyframe {mc.keyframe}" if mc.keyframe else "qpos0 unless set"
     held = [k for k in mc.posture if k not in mc.joint_names]
     shown = [f"{k}={v:.4g}" for k, v in mc.posture.items() if k in mc.joint_names or v != 0]
@@ -106,12 +128,71 @@ def model_text(mc) -> str:
         body = check_text(mc.analysis, show_minors=False).splitlines()[1:]
         cut = next((k for k, s in enumerate(body) if s.startswith("  paper")), len(body))
         body = body[:cut]              # the paper's patterns and criterion are about designs, not models
-        L += body
+        body = _precision_rows(mc, body)
     else:
-        L += lp_text(mc.analysis, mc.joint_names, mc.tendon_names)
+        body = lp_text(mc.analysis, mc.joint_names, mc.tendon_names)
+        body.append(f"  {'precision':<16} decided for MuJoCo's float64 values as read (short decimals within "
+                    "the model's precision); minor signs at the precision are assessed by the exact method")
+    if mc.failure_unit == "actuator":
+        body = [_actuator_words(s) for s in body]
+    L += body
     if mc.workspace is not None:
         L += workspace_text(mc.workspace)
     return "\n".join(L)
+
+
+def _actuator_words(s: str) -> str:
+    """A report line in the words of the actuator failure unit."""
+    for a, b in (("broken tendons", "lost actuators"), ("broken tendon", "lost actuator"),
+                 (" broken)", " lost)"), ("tendons:", "actuators:"), (" tendon:", " actuator:"),
+                 ("for every tendon", "for every actuator")):
+        s = s.replace(a, b)
+    return s
+
+
+def _precision_rows(mc, body: list[str]) -> list[str]:
+    """The verdict's lines with the model's precision: a ``precision`` row after the verdict, and for
+    an undecided verdict the level range instead of the verdict and no "checked exactly" claim."""
+    p = mc.precision
+    if p is None:
+        return body
+    rel = f"{p.relative:.2g}"
+    if p.status == "exact":
+        text = (f"{p.words}: every minor's sign holds for any moment arm within {rel} of its column's "
+                "largest (MuJoCo's float64 read exactly)")
+        if p.moved:
+            text += f"; {p.moved} moment arm{'s' if p.moved != 1 else ''} read as short decimals within it"
+    elif p.status == "short":
+        k = len(p.short_read)
+        text = (f"{p.words} ({p.moved} of {p.short_entries} moved, each by at most {rel} of its column's "
+                f"largest): {k} minor{'s' if k != 1 else ''} zero or signed only so; MuJoCo's float64 alone "
+                f"leaves {'them' if k != 1 else 'it'} undecided")
+    else:
+        lo, hi = p.level_range
+        k = len(p.undecided)
+        text = (f"{p.words}: {k} minor{'s' if k != 1 else ''} may take either sign within {rel} of "
+                f"{'their columns’' if k != 1 else 'its columns’'} largest moment arms; the fault-tolerance "
+                f"level is between {lo} and {hi} (-1: not controllable)")
+    import textwrap
+    prows = [f"  {'precision' if k == 0 else '':<16} {t}" for k, t in enumerate(textwrap.wrap(text, 80))]
+    out = []
+    for s in body:
+        if s.startswith("  verdict") and p.status == "undecided":
+            s = f"  {'verdict':<16} UNDECIDED at the model's precision (MuJoCo's values as read: {s[19:]})"
+            out.append(s)
+            out += prows
+            continue
+        if p.status == "undecided":
+            s = s.replace("[checked exactly]", "[checked exactly for the values read only]")
+            s = s.replace("[exact rationals checked; in --json]", "[exact for the values read only; in --json]")
+        out.append(s)
+        if s.startswith("  verdict") and p.status != "undecided":
+            out += prows
+    if p.status == "undecided" and p.undecided:
+        names = mc.tendon_names
+        shown = " ".join("D{" + ",".join(names[j] for j in S) + "}" for S in p.undecided[:6])
+        out.append(f"  {'undecided':<16} {shown}" + (" …" if len(p.undecided) > 6 else ""))
+    return out
 
 
 def workspace_text(ws) -> list[str]:
