@@ -43,6 +43,9 @@ def register(sub) -> None:
                                      "the rest from --keyframe or qpos0")
     g.add_argument("--keyframe", help="start from this keyframe's qpos (default qpos0)")
     g.add_argument("--joints", help="analyse a sub-chain: these joints (rows) and the tendons crossing them")
+    g.add_argument("--fail-unit", metavar="UNIT", default=None,
+                   help="what breaks: tendon (default; a broken tendon removes every actuator on it) or actuator "
+                        "(each actuator may be lost alone)")
     g.add_argument("--workspace", action="store_true", help="sample the joint ranges and analyse every posture")
     g.add_argument("--samples", type=nonneg_int("--samples"), default=None,
                    help="postures of the workspace (scrambled Sobol; default 1024)")
@@ -55,7 +58,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-_MODEL_ONLY = ("posture", "keyframe", "joints", "workspace", "samples", "grid", "out")
+_MODEL_ONLY = ("posture", "keyframe", "joints", "fail_unit", "workspace", "samples", "grid", "out")
 
 
 def run_model(args, lim) -> int:
@@ -82,7 +85,8 @@ def run_model(args, lim) -> int:
     mc = check_model(args.design, posture=args.posture, keyframe=args.keyframe, joints=args.joints,
                      method=args.method, faults=args.faults, limits=lim, all_fatal=args.all_fatal,
                      fatal_limit=args.limit, workspace=args.workspace, samples=args.samples, grid=args.grid,
-                     seed=args.seed, time_limit=args.time_limit)
+                     seed=args.seed, time_limit=args.time_limit,
+                     failure_unit="tendon" if args.fail_unit is None else args.fail_unit)
     if args.out and mc.workspace is not None:
         atomic_write_text(args.out, mc.workspace.csv_text(), "workspace table")
     if args.json:

@@ -134,7 +134,7 @@ FLAGS = {
     "text": "--matrix",          # synth.parse_matrix(text): the --matrix string
     "kind": "--kind", "scale": "--scale", "tendon_model": "--tendon-model", "damping": "--damping",
     "joint_range": "--joint-range", "link_length": "--link-length", "link_mass": "--link-mass",
-    "joints": "--joints", "all_fatal": "--all-fatal",
+    "joints": "--joints", "all_fatal": "--all-fatal", "failure_unit": "--fail-unit",
 }
 
 #: Parameters whose names are also plain words of the messages: only the leading ``name`` is

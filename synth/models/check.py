@@ -190,7 +190,7 @@ def check_model(path, posture: str | dict | None = None, keyframe: str | None = 
     ws = None
     if workspace:
         from synth.models.workspace import map_workspace
-        ws = map_workspace(tm, rows, cols, q, samples=samples, grid=grid, seed=seed, t_min=lim.tension_min,
+        ws = map_workspace(tm, rows, units, q, samples=samples, grid=grid, seed=seed, t_min=lim.tension_min,
                            t_max=lim.tension_max, faults=f, time_limit=time_limit, progress=progress)
     return ModelCheck(tm, tuple(rows), tuple(cols), tm.posture_dict(q), keyframe, meth, a, B, ws, tuple(notes),
                       units=units, failure_unit=failure_unit, precision=prec)

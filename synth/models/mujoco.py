@@ -317,6 +317,10 @@ class TendonModel:
             by.setdefault(self.elements[j].tendon, []).append(j)
         return tuple(tuple(v) for v in by.values())
 
+    def as_units(self, cols=None) -> tuple[tuple[int, ...], ...]:
+        """``cols`` as failure units: pulling-element indices each their own unit, tuples kept."""
+        return tuple(tuple(c) if isinstance(c, (tuple, list)) else (int(c),) for c in self._cols(cols))
+
     def unit_names(self, units) -> tuple[str, ...]:
         """A unit of one pulling element is named by it; a tendon with several by the tendon's name."""
         single = {self.elements[u[0]].name for u in units if len(u) == 1}
@@ -411,7 +415,7 @@ class TendonModel:
             if progress is not None and k % 256 == 0:
                 progress(k)
         out = out[:done]
-        Sg = self.element_matrix()[self._cols(cols)]
+        Sg = self.unit_matrix(self.as_units(cols))
         B = np.einsum("et,ntj->nje", Sg, out)
         return _clean(B)[:, sel]
 
@@ -423,7 +427,7 @@ class TendonModel:
 
     def _assemble(self, J: np.ndarray, rows, cols) -> np.ndarray:
         dofs = [j.dof for j in self.joints]       # cleaned over every joint, then ``rows`` kept
-        Sg = self.element_matrix()[self._cols(cols)]
+        Sg = self.unit_matrix(self.as_units(cols))
         return _clean(np.einsum("et,ntj->nje", Sg, J[:, :, dofs]))[:, self._rows(rows)]
 
     def ball_free_moments(self, q: np.ndarray | None = None) -> dict[str, float]:
@@ -442,7 +446,8 @@ class TendonModel:
         return out
 
     def crossing(self, rows, q: np.ndarray | None = None, B: np.ndarray | None = None) -> list[int]:
-        """Pulling elements with a nonzero moment arm on one of ``rows`` at posture q."""
+        """Pulling elements with a nonzero moment arm on one of ``rows`` at posture q (``B`` given: its
+        columns)."""
         if B is None:
             B = self.structure_matrix(q, rows=rows)
         return [j for j in range(B.shape[-1]) if np.any(B[..., j] != 0)]

@@ -112,20 +112,29 @@ def _exact_signs(Bs: np.ndarray, vals: np.ndarray, sets: np.ndarray) -> tuple[np
     return signs, count
 
 
-def analyse_batch(Bs: np.ndarray, t_min: float = 0.0, t_max: float = 1.0, faults: int = 1) -> BatchResult:
-    """Exact level, single fatal tendons and capacities of every matrix in ``Bs`` (N, n, m)."""
+def analyse_batch(Bs: np.ndarray, t_min: float = 0.0, t_max: float = 1.0, faults: int = 1,
+                  groups=None) -> BatchResult:
+    """Exact level, single fatal tendons and capacities of every matrix in ``Bs`` (N, n, m).
+
+    ``groups`` (one label per column, e.g. the MuJoCo tendon of each actuator): a minor with two
+    columns of one group is exactly 0 (they are positive multiples of one tendon Jacobian, which
+    the floats show only up to rounding)."""
     Bs = np.asarray(Bs, dtype=float)
     N, n, m = Bs.shape
     mi = minor_index(n, m)
     H = len(mi.hyper)
     step = max(1, BATCH_ENTRIES // max(1, H * m))
     if N > step:
-        parts = [analyse_batch(Bs[a:a + step], t_min, t_max, faults) for a in range(0, N, step)]
+        parts = [analyse_batch(Bs[a:a + step], t_min, t_max, faults, groups) for a in range(0, N, step)]
         return BatchResult(*(np.concatenate([getattr(p, f) for p in parts])
                              for f in ("levels", "single_fatal", "capacity", "ft_capacity")),
                            sum(p.recomputed for p in parts))
     vals = np.linalg.det(np.transpose(Bs[:, :, mi.sets], (0, 2, 1, 3)))    # (N, C): every minor
     signs, rec = _exact_signs(Bs, vals, mi.sets)
+    if groups is not None and len(set(groups)) < m:
+        g = np.asarray(groups)[mi.sets]
+        dup = (np.sort(g, axis=1)[:, 1:] == np.sort(g, axis=1)[:, :-1]).any(axis=1)
+        signs[:, dup] = 0
     vals = np.where(signs == 0, 0.0, vals)
     sides = signs[:, mi.ext_safe] * mi.ext_sign                  # (N, H, m) exact
     pos = (sides > 0).sum(axis=2)
@@ -270,6 +279,8 @@ def map_workspace(tm, rows: list[int], cols: list[int], base_q: np.ndarray, samp
     deadline = t0 + limit * ((1.0 - WORST_SHARE) if analyse_worst else 1.0)
     sample_rows = rows if sample_rows is None else sample_rows
     Q, V, how = sample_postures(tm, sample_rows, base_q, samples, grid, seed)
+    units = tm.as_units(cols)
+    groups = tuple(tm.elements[u[0]].tendon for u in units)
     n, m = len(rows), len(cols)
     if n > m:
         raise InputError(f"--workspace: {n} joints but only {m} pulling elements cross them")
@@ -286,7 +297,7 @@ def map_workspace(tm, rows: list[int], cols: list[int], base_q: np.ndarray, samp
             break
         Bs = tm.structure_matrices(Q[a:a + chunk], rows=rows, cols=cols, deadline=deadline)
         if len(Bs):
-            parts.append(analyse_batch(Bs, t_min, t_max, faults))
+            parts.append(analyse_batch(Bs, t_min, t_max, faults, groups))
         done += len(Bs)
         if bar:
             bar(done)
@@ -308,14 +319,14 @@ def map_workspace(tm, rows: list[int], cols: list[int], base_q: np.ndarray, samp
     if N and analyse_worst:
         from synth.analysis.analyse import analyse
         from synth.problem.design import Design, Limits
-        B = tm.structure_matrices(Q[worst:worst + 1], rows=rows, cols=cols)[0]
+        B = tm.read_matrix(Q[worst], rows=rows, units=units).exact     # as the single-posture check reads it
         d = Design(matrix=as_exact_matrix(B), faults=min(faults, m - n),
                    limits=Limits(tension_min=t_min, tension_max=t_max),
                    joint_names=tuple(tm.joints[i].name for i in rows),
-                   tendon_names=tuple(tm.elements[j].name for j in cols), source=tm.path)
+                   tendon_names=tm.unit_names(units), source=tm.path)
         wa = analyse(d)
     return Workspace(tm.path, how, names, V[:N], tuple(tm.joints[i].name for i in rows),
-                     tuple(tm.elements[j].name for j in cols), batch, len(Q), N == len(Q),
+                     tm.unit_names(units), batch, len(Q), N == len(Q),
                      time.monotonic() - t0, worst, wpost, wa,
                      {"method": "exact", "units": tuple(tm.joints[i].unit for i in sample_rows)})
 
@@ -370,12 +381,12 @@ def _lp_workspace(tm, rows, cols, Q, V, how, sample_rows, t_min, t_max, deadline
     wpost = {nm: float(V[worst, k]) for k, nm in enumerate(names)} if N else {}
     wa = None
     if N and analyse_worst:
-        B = tm.structure_matrices(Q[worst:worst + 1], rows=rows, cols=cols)[0]
+        B = tm.read_matrix(Q[worst], rows=rows, units=tm.as_units(cols)).exact
         d = Design(matrix=as_exact_matrix(B), limits=Limits(tension_min=t_min, tension_max=t_max),
                    joint_names=tuple(tm.joints[i].name for i in rows),
-                   tendon_names=tuple(tm.elements[j].name for j in cols), source=tm.path)
+                   tendon_names=tm.unit_names(tm.as_units(cols)), source=tm.path)
         wa = analyse_lp(d)
     return Workspace(tm.path, how + ", LP method per posture", names, V[:N], tuple(tm.joints[i].name for i in rows),
-                     tuple(tm.elements[j].name for j in cols), batch, len(Q), N == len(Q),
+                     tm.unit_names(tm.as_units(cols)), batch, len(Q), N == len(Q),
                      time.monotonic() - t0, worst, wpost, wa,
                      {"method": "lp", "units": tuple(tm.joints[i].unit for i in sample_rows)})

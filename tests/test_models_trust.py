@@ -1,0 +1,266 @@
+"""What a MuJoCo model gives, trusted only as far as it goes: precision of moment arms, failure units,
+joint names, keyframes, equality-coupled joints. Every model is built here as an MJCF string."""
+from __future__ import annotations
+
+import json
+from fractions import Fraction
+from itertools import combinations, product
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.optimize import linprog
+
+mujoco = pytest.importorskip("mujoco")
+
+from synth.cli.main import main
+from synth.errors import InputError
+from synth.models import mujoco as M
+from synth.models.check import check_model
+from synth.models.precision import assess, level_bounds
+from synth.models.report import model_text
+from synth.signs.minors import compute_minors
+
+TWO_HINGES = """<mujoco><worldbody><body><joint name="a" type="hinge" axis="0 1 0"/><geom size=".1"/>
+<body pos=".3 0 0"><joint name="b" type="hinge" axis="0 1 0"/><geom size=".1"/></body></body></worldbody>
+<tendon>{tendons}</tendon><actuator>{actuators}</actuator></mujoco>"""
+
+
+def _fixed(name, a, b):
+    return f'<fixed name="{name}"><joint joint="a" coef="{a}"/><joint joint="b" coef="{b}"/></fixed>'
+
+
+def _motor(name, tendon, gear=-1):
+    return f'<motor name="{name}" tendon="{tendon}" gear="{gear}" ctrlrange="0 1"/>'
+
+
+def _model(tmp_path, tendons, actuators, name="m.xml"):
+    p = tmp_path / name
+    p.write_text(TWO_HINGES.format(tendons="".join(tendons), actuators="".join(actuators)))
+    return p
+
+
+def _exact_det2(B, i, j):
+    return B[0][i] * B[1][j] - B[0][j] * B[1][i]
+
+
+def _null_positive(B):
+    """2 × 3: the null space is spanned by (D23, −D13, D12); a positive null vector exists iff all
+    three have one strict sign (rank 2 assumed). Independent of synth's hyperplane test."""
+    v = (_exact_det2(B, 1, 2), -_exact_det2(B, 0, 2), _exact_det2(B, 0, 1))
+    return all(x > 0 for x in v) or all(x < 0 for x in v)
+
+
+# ---- 1. precision ------------------------------------------------------------------------------
+
+ISSUE = [_fixed("t1", -1, -3), _fixed("t2", "1.0000000000051", "3.0000000000154"), _fixed("t3", -1, 1)]
+ISSUE_ACT = [_motor("m1", "t1"), _motor("m2", "t2"), _motor("m3", "t3")]
+
+
+def test_a_sign_rounding_can_decide_is_undecided_at_the_models_precision(tmp_path, capsys):
+    p = _model(tmp_path, ISSUE, ISSUE_ACT)
+    r = check_model(p)
+    raw = [[Fraction(float(x)) for x in row] for row in r.model.read_matrix().raw]
+    # MuJoCo's own float64 values, read exactly: the 2 x 2 minor is -113/2^50 < 0 (not controllable)
+    assert _exact_det2(raw, 0, 1) == Fraction(-113, 2 ** 50)
+    assert not _null_positive(raw)
+    # a change of one moment arm well within the precision (2e-13 of 1) flips it: controllable
+    tol = Fraction(M.MOMENT_PRECISION) * max(abs(x) for x in (raw[0][1], raw[1][1]))
+    moved = [list(row) for row in raw]
+    moved[0][1] -= tol / 2
+    assert _exact_det2(moved, 0, 1) > 0 and _null_positive(moved)
+    # so synth must not claim either verdict
+    assert r.precision.status == "undecided" and not r.decided
+    assert r.precision.level_range == (-1, 0)
+    text = model_text(r)
+    assert "UNDECIDED at the model's precision" in text and "[checked exactly]" not in text
+    assert main(["check", str(p)]) == 1
+    out = capsys.readouterr().out
+    assert "UNDECIDED" in out
+    assert main(["check", str(p), "--json"]) == 1
+    js = json.loads(capsys.readouterr().out)
+    assert js["status"] == "undecided" and js["precision"]["undecided_minors"] == [["m1", "m2"]]
+    assert js["precision"]["level_range"] == [-1, 0]
+
+
+def test_a_robust_sign_is_decided_exactly_and_survives_any_rounding_within_the_precision(tmp_path):
+    # the same routing with a change of 1e-9: far beyond the precision, decided (not controllable)
+    p = _model(tmp_path, [_fixed("t1", -1, -3), _fixed("t2", "1.000000001", "3"), _fixed("t3", -1, 1)],
+               ISSUE_ACT)
+    r = check_model(p)
+    assert r.precision.status == "exact" and r.decided and r.precision.undecided == ()
+    raw = [[Fraction(float(x)) for x in row] for row in r.model.read_matrix().raw]
+    want = _null_positive(raw)
+    assert r.controllable == want
+    rm = r.model.read_matrix()
+    tol = [Fraction(float(t)) for t in rm.tol]
+    for signs in product((-1, 1), repeat=6):          # every corner of the precision box: same verdict
+        B = [[raw[i][j] + signs[3 * i + j] * tol[j] if raw[i][j] else raw[i][j] for j in range(3)]
+             for i in range(2)]
+        assert _null_positive(B) == want
+    assert "checked exactly at the model's precision" in model_text(r)
+
+
+@pytest.mark.parametrize("matrix", ["0.3 -0.2 -0.53; 0.3 -0.2 -0.97", "1 -1 2; 2 -2 4"])
+def test_exported_degenerate_design_reads_back_as_written_and_says_so(tmp_path, capsys, matrix):
+    xml = tmp_path / "d.xml"
+    assert main(["export", "--matrix", matrix, "--mjcf", str(xml)]) == 0
+    capsys.readouterr()
+    r = check_model(xml)
+    want = [[Fraction(x) for x in row.split()] for row in matrix.split(";")]
+    assert [list(row) for row in r.analysis.design.exact()] == want       # the design's exact values
+    assert not r.controllable and r.decided
+    assert r.precision.status == "short"
+    # MuJoCo's float64 itself is not exactly degenerate everywhere, which is why it is reported
+    raw = r.model.read_matrix().raw
+    assert r.precision.moved > 0 or np.array_equal(raw, np.array(want, dtype=float))
+    text = model_text(r)
+    assert "read as short decimals" in text
+    assert main(["check", str(xml), "--json"]) == 0
+    js = json.loads(capsys.readouterr().out)
+    assert js["status"] == "short" and js["controllable"] is False
+
+
+def _read(raw, tol, short=None, groups=None):
+    raw = np.array(raw, dtype=float)
+    short = np.zeros(raw.shape, bool) if short is None else np.asarray(short)
+    ex = M.exact_reading(raw, short)
+    return M.ReadMatrix(raw, tuple(map(tuple, ex)), raw.copy(), short, np.asarray(tol, dtype=float),
+                        tuple(range(raw.shape[1])) if groups is None else tuple(groups))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.integers(-4, 4), min_size=6, max_size=6), st.integers(0, 5), st.integers(-3, 3),
+       st.integers(0, 2 ** 16))
+def test_a_decided_minor_keeps_its_sign_at_every_corner_of_the_precision_box(ints, k, nudge, seed):
+    """Near-degenerate 2 x 3 matrices: every minor assess() calls decided keeps its exact sign for
+    every matrix at a corner of the box (the extreme points of a multilinear function's range)."""
+    B = np.array(ints, dtype=float).reshape(2, 3)
+    B[k // 3, k % 3] += nudge * 1e-13          # a perturbation near the precision
+    if np.linalg.matrix_rank(B) == 0:
+        return
+    col = np.abs(B).max(axis=0)
+    tol = 2.0 ** -42 * np.where(col > 0, col, 1.0)
+    rm = _read(B, tol)
+    mn = compute_minors([list(r) for r in rm.exact])
+    p = assess(rm, mn.signs)
+    und = set(p.undecided)
+    ex = [[Fraction(float(x)) for x in r] for r in B]
+    T = [Fraction(float(t)) for t in tol]
+    rng = np.random.default_rng(seed)
+    for S in combinations(range(3), 2):
+        if S in und:
+            continue
+        s0 = np.sign(_exact_det2(ex, *S))
+        for corner in list(product((-1, 1), repeat=4))[:: 1 + int(rng.integers(0, 2))]:
+            Bc = [[ex[i][j] + (corner[2 * i + S.index(j)] * T[j] if ex[i][j] and j in S else 0)
+                   for j in range(3)] for i in range(2)]
+            assert np.sign(_exact_det2(Bc, *S)) == s0, (B, S)
+
+
+def test_level_bounds_cover_every_sign_of_the_unknown_minors():
+    """Brute force over every sign (−, 0, +) of two unknown minors of a 2 x 4 pattern."""
+    from synth.signs.chirotope import fault_tolerance_from_signs
+    base = np.array([1, 1, -1, -1, 1, 1], dtype=np.int8)        # minors 12 13 14 23 24 34
+    for unk in combinations(range(6), 2):
+        mask = np.zeros(6, bool)
+        mask[list(unk)] = True
+        lo, hi = level_bounds(base, mask, 2, 4)
+        for a, b in product((-1, 0, 1), repeat=2):
+            s = base.copy()
+            s[unk[0]], s[unk[1]] = a, b
+            assert lo <= fault_tolerance_from_signs(s, 2, 4) <= hi
+
+
+def test_two_actuators_on_one_spatial_tendon_are_not_undecided(tmp_path):
+    """Their columns are positive multiples of one tendon Jacobian: the minor is 0 for every rounding,
+    although fl(0.7 x) and fl(x) are not exactly proportional."""
+    xml = """<mujoco><worldbody><site name="s0" pos="-.1 0 .013"/><site name="s1" pos="-.1 0 -.017"/>
+<body><joint name="a" type="hinge" axis="0 1 0"/><geom size=".05"/>
+<site name="p0" pos=".1 0 .011"/><site name="p1" pos=".1 0 -.019"/><site name="p2" pos=".1 0 .031"/></body>
+</worldbody><tendon><spatial name="up"><site site="s0"/><site site="p0"/></spatial>
+<spatial name="dn"><site site="s1"/><site site="p1"/></spatial></tendon>
+<actuator><motor name="u1" tendon="up" gear="-1" ctrlrange="0 1"/><motor name="u2" tendon="up" gear="-0.7" ctrlrange="0 1"/>
+<motor name="d1" tendon="dn" gear="-1" ctrlrange="0 1"/></actuator></mujoco>"""
+    p = tmp_path / "one.xml"
+    p.write_text(xml)
+    r = check_model(p, failure_unit="actuator")
+    assert r.precision.status == "exact" and r.controllable and r.fault_tolerance == 0
+    B = r.analysis.design.exact()
+    assert B[0][1] == B[0][0] * Fraction(0.7)           # exactly proportional as read
+
+
+# ---- 2. failure units ---------------------------------------------------------------------------
+
+FIG2 = [(1, -1), (1, 1), (1.5, 1), (-1.4, -1), (-2, -1)]     # Sheu & Lee Fig. 2: 1-fault tolerant
+
+
+def _positively_spans(B: np.ndarray) -> bool:
+    """Rank n and some ξ ≥ 1 with Bξ = 0 (an LP, not synth's hyperplane test)."""
+    n, m = B.shape
+    if m == 0 or np.linalg.matrix_rank(B) < n:
+        return False
+    res = linprog(np.zeros(m), A_eq=B, b_eq=np.zeros(n), bounds=[(1, None)] * m, method="highs")
+    return res.status == 0
+
+
+def _level(B: np.ndarray, groups) -> int:
+    """Brute force: the largest k such that losing any k groups (all their columns) leaves B positively
+    spanning; −1 if B itself does not."""
+    labels = sorted(set(groups))
+    if not _positively_spans(B):
+        return -1
+    k = 0
+    while k < len(labels):
+        for lost in combinations(labels, k + 1):
+            keep = [j for j, g in enumerate(groups) if g not in lost]
+            if not _positively_spans(B[:, keep]):
+                return k
+        k += 1
+    return k
+
+
+def test_two_motors_on_each_cable_survive_one_broken_cable_not_three(tmp_path, capsys):
+    tendons = [_fixed(f"c{k + 1}", a, b) for k, (a, b) in enumerate(FIG2)]
+    acts = [_motor(f"m{k + 1}{s}", f"c{k + 1}", g) for k in range(5) for s, g in (("a", -1), ("b", -2))]
+    p = _model(tmp_path, tendons, acts)
+    # both units, against brute force over the columns MuJoCo gives per actuator
+    rt = check_model(p)                                   # default: tendon
+    ra = check_model(p, failure_unit="actuator")
+    Ba = np.array(ra.matrix, dtype=float)
+    groups = [ra.model.elements[j].tendon for j in ra.cols]
+    assert rt.failure_unit == "tendon" and rt.fault_tolerance == _level(Ba, groups) == 1
+    assert ra.fault_tolerance == _level(Ba, list(range(10))) == 3
+    assert rt.tendon_names == ("c1", "c2", "c3", "c4", "c5") and len(ra.tendon_names) == 10
+    assert {tuple(F) for F in rt.fatal_named()} == {("c1", "c3"), ("c1", "c4"), ("c2", "c3"), ("c2", "c5"),
+                                                   ("c4", "c5")}
+    tt, ta = model_text(rt), model_text(ra)
+    assert "survives any 1 broken tendon" in tt and "failure unit     tendon" in tt
+    assert "survives any 3 lost actuators" in ta and "broken tendon" not in ta.split("failure unit")[1].split("\n", 1)[1]
+    assert "failure unit     actuator" in ta
+    # capacity: the tendon's column is the sum of its actuators' (the same zonotope)
+    assert rt.analysis.capacity_radius == pytest.approx(ra.analysis.capacity_radius, rel=1e-12)
+    # CLI and JSON
+    assert main(["check", str(p), "--fail-unit", "actuator", "--json"]) == 0
+    js = json.loads(capsys.readouterr().out)
+    assert js["failure_unit"] == "actuator" and js["fault_tolerance"] == 3
+    assert main(["check", str(p), "--json"]) == 0
+    js = json.loads(capsys.readouterr().out)
+    assert js["failure_unit"] == "tendon" and js["fault_tolerance"] == 1
+    assert js["failure_units"][0] == ["m1a", "m1b"]
+    assert main(["check", str(p), "--fail-unit", "cable"]) == 2
+    assert "--fail-unit: expected tendon or actuator" in capsys.readouterr().err
+    with pytest.raises(InputError, match="failure_unit"):
+        check_model(p, failure_unit="cable")
+
+
+def test_failure_unit_over_the_workspace(tmp_path):
+    tendons = [_fixed(f"c{k + 1}", a, b) for k, (a, b) in enumerate(FIG2)]
+    acts = [_motor(f"m{k + 1}{s}", f"c{k + 1}", g) for k in range(5) for s, g in (("a", -1), ("b", "-0.3"))]
+    p = _model(tmp_path, tendons, acts)
+    rt = check_model(p, workspace=True, samples=16, progress=False)
+    ra = check_model(p, workspace=True, samples=16, progress=False, failure_unit="actuator")
+    assert set(rt.workspace.batch.levels.tolist()) == {1}        # fixed tendons: B is constant
+    assert set(ra.workspace.batch.levels.tolist()) == {3}
+    assert rt.workspace.tendon_names == rt.tendon_names
