@@ -309,7 +309,9 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
         # and warming up overlap
         from synth.distributed.engine import open_session
         try:
-            session = open_session(workers, scheduler, warm=warm)
+            session = open_session(workers, scheduler, warm=warm,
+                                   deadline_epoch=None if time_limit is None
+                                   else time.time() + time_limit - (time.monotonic() - t0))
         except BaseException:
             if background is not None:
                 background.close()

@@ -303,8 +303,119 @@ class Session:
                 raise e
 
 
+#: Bytes the first message of a Dask scheduler (its comm handshake: compression, python and pickle
+#: versions, a few hundred bytes of msgpack) may have; anything longer is not a Dask handshake.
+MAX_HANDSHAKE_BYTES = 1 << 16
+
+
+def _connect_seconds(deadline_epoch: float | None) -> float:
+    """Seconds a connection may take: :data:`CONNECT_TIMEOUT`, less when the caller's deadline is nearer
+    (nine tenths of the time left less half a second: the error and the exit fit in the rest)."""
+    if deadline_epoch is None:
+        return CONNECT_TIMEOUT
+    return max(0.0, min(CONNECT_TIMEOUT, 0.9 * (deadline_epoch - time.time()) - 0.5))
+
+
+def probe_scheduler(address: str, seconds: float) -> None:
+    """Check within ``seconds`` that ``address`` answers like a Dask scheduler, before Dask connects.
+
+    A Dask server sends its comm handshake (an 8-byte frame length, then msgpack frames holding
+    ``pickle-protocol``) as soon as a connection opens. Dask's own client waits for it without a
+    bound, and takes another server's first bytes (an HTTP banner) for a frame length to allocate;
+    so this reads at most :data:`MAX_HANDSHAKE_BYTES`, with a deadline, and raises a one-line
+    :class:`InputError` for anything else (no answer, a closed connection, bytes that are not a
+    handshake). Only ``tcp://`` (and scheme-less) addresses are probed; the others are bounded by
+    :func:`open_session`'s overall deadline alone.
+    """
+    import socket
+    import struct
+    addr = address.strip().rstrip("/")
+    scheme, _, rest = addr.rpartition("://")
+    if scheme not in ("", "tcp"):
+        return
+    host, _, port = rest.rpartition(":")
+    host = host.strip("[]")
+    end = time.monotonic() + seconds
+    fix = (f"check the address, start a scheduler there with 'dask scheduler' and workers with "
+           f"'dask worker {address}'")
+
+    def left() -> float:
+        t = end - time.monotonic()
+        if t <= 0:
+            raise TimeoutError
+        return t
+
+    def read(sock, n: int) -> bytes:
+        buf = bytearray()
+        while len(buf) < n:
+            sock.settimeout(left())
+            chunk = sock.recv(n - len(buf))
+            if not chunk:
+                raise ConnectionError("the connection was closed")
+            buf += chunk
+        return bytes(buf)
+
+    try:
+        with socket.create_connection((host, int(port)), timeout=max(left(), 1e-3)) as sock:
+            (size,) = struct.unpack("<Q", read(sock, 8))
+            if not 8 <= size <= MAX_HANDSHAKE_BYTES:
+                raise ValueError(f"its first bytes are not a Dask message ({size:,}-byte frame)")
+            body = read(sock, size)
+            from distributed.protocol import loads
+            from distributed.protocol.utils import unpack_frames
+            frames, rest_sizes = unpack_frames(body, partial=True)
+            if sum(rest_sizes) > MAX_HANDSHAKE_BYTES:
+                raise ValueError("its first message is too large for a Dask handshake")
+            for k in rest_sizes:
+                frames.append(read(sock, k))
+            msg = loads(frames)
+            if not (isinstance(msg, dict) and "pickle-protocol" in msg):
+                raise ValueError("its first message is not a Dask handshake")
+    except TimeoutError:
+        raise InputError(f"--scheduler {address}: no Dask handshake within {seconds:.3g} s (the time limit or "
+                         f"{CONNECT_TIMEOUT:g} s); {fix}") from None
+    except OSError as e:
+        raise InputError(f"--scheduler {address}: cannot connect ({e.strerror or e}); {fix}") from None
+    except Exception as e:        # noqa: BLE001 - any undecodable answer: not a Dask scheduler
+        why = str(e) if isinstance(e, ValueError) and str(e).startswith("its ") else "its answer is not a Dask handshake"
+        raise InputError(f"--scheduler {address}: answers, but is not a Dask scheduler ({why}); {fix}") from None
+
+
+def _client_within(scheduler: str, seconds: float):
+    """``distributed.Client(scheduler)`` made in a helper thread, abandoned (a one-line
+    :class:`InputError`) if it is not ready within ``seconds`` plus a second."""
+    import threading
+
+    from distributed import Client
+    out: dict = {}
+
+    def connect():
+        try:
+            out["client"] = Client(scheduler, timeout=max(seconds, 1e-3))
+        except BaseException as e:       # noqa: BLE001 - handed to the caller
+            out["error"] = e
+
+    t = threading.Thread(target=connect, name="synth-dask-connect", daemon=True)
+    t.start()
+    t.join(seconds + 1.0)
+    if t.is_alive():
+        raise InputError(f"--scheduler {scheduler}: the Dask connection did not complete within {seconds:.3g} s "
+                         f"(the time limit or {CONNECT_TIMEOUT:g} s); check that a Dask scheduler runs there")
+    if "error" in out:
+        e = out["error"]
+        if isinstance(e, (OSError, TimeoutError)):
+            raise InputError(f"--scheduler {scheduler}: cannot connect ({type(e).__name__}: {e}); start one "
+                             f"with 'dask scheduler' and workers with 'dask worker {scheduler}'") from None
+        if isinstance(e, (KeyboardInterrupt, SystemExit)):
+            raise e
+        raise InputError(f"--scheduler {scheduler}: answers, but the Dask connection failed "
+                         f"({type(e).__name__}: {str(e)[:120]}); check that a Dask scheduler of the same "
+                         f"version runs there") from None
+    return out["client"]
+
+
 def open_session(workers: int | None, scheduler: str | None, warm: tuple | None = None,
-                 cluster=None) -> Session:
+                 cluster=None, deadline_epoch: float | None = None) -> Session:
     """Connect to a running scheduler, or start a LocalCluster of ``workers`` processes.
 
     ``warm`` = (fn, args): ``fn(*args)`` is submitted at once to every worker connected (pinned to
@@ -319,11 +430,9 @@ def open_session(workers: int | None, scheduler: str | None, warm: tuple | None 
     client = None
     try:
         if scheduler:
-            try:
-                client = Client(scheduler, timeout=CONNECT_TIMEOUT)
-            except (OSError, TimeoutError) as e:
-                raise InputError(f"--scheduler {scheduler}: cannot connect ({type(e).__name__}: {e}); start one "
-                                 f"with 'dask scheduler' and workers with 'dask worker {scheduler}'") from None
+            # a handshake deadline (the probe), then an overall one (the connection in a helper thread)
+            probe_scheduler(scheduler, _connect_seconds(deadline_epoch))
+            client = _client_within(scheduler, _connect_seconds(deadline_epoch))
             where = f"scheduler {scheduler}"
         else:
             cluster = cluster or _local_cluster(workers, logging.CRITICAL, warm)
@@ -351,7 +460,7 @@ def _run_dask(tasks, on_result, workers, scheduler, deadline_epoch, progress, cl
 
     if session is None:
         try:
-            session = open_session(workers, scheduler, cluster=cluster)
+            session = open_session(workers, scheduler, cluster=cluster, deadline_epoch=deadline_epoch)
         except KeyboardInterrupt:
             return RunSummary(0, len(tasks), "interrupt", "dask", 0)
     client, where = session.client, session.where
