@@ -20,8 +20,8 @@ LP_TOL = 1e-9
 #: Relative residual a tension distribution may have and still be reported as
 #: producing τ: for every joint i the exact |(Bξ)_i − τ_i| (rational arithmetic
 #: on the doubles) must be at most RESIDUAL_TOL · (|τ_i| + Σ_j |b_ij ξ_j|), the size
-#: of the terms summed for that joint. Relative to the data, never to the tension limits (a limit of 1e8
-#: once let (0, 0) pass for τ = (0.1, −0.2)). The solvers' answers are polished
+#: of the terms summed for that joint. Relative to the data, never to the tension limits (relative to a
+#: limit of 1e8, (0, 0) would pass for τ = (0.1, −0.2)). The solvers' answers are polished
 #: by a least-squares correction to about 1e-15 of that size; 1e-9 leaves six
 #: orders of margin, and a residual a billionth of the torques involved is far
 #: below any actuator's resolution.

@@ -47,7 +47,7 @@ RADIUS_ZERO = 1e-12
 #: Most failure sets (every set of at most ``faults`` broken tendons) whose capacity, or paper
 #: criterion in :func:`synth.analysis.analyse.analyse`, is evaluated: about 0.2 ms (capacity)
 #: and 0.6 ms (criterion) a set, so at most ~20 s; 20 tendons with 5 faults are 21,700 sets,
-#: while 1 joint × 40 tendons with 19 faults would be 3e11 (hours, before this guard).
+#: while 1 joint × 40 tendons with 19 faults would be 3e11 (hours without this guard).
 MAX_FAILURE_SETS = 25_000
 
 
