@@ -50,6 +50,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from synth.errors import InputError, SolverError
+from synth.numfmt import fmt_down, fmt_up
 from synth.problem.design import Design, Limits, as_exact_matrix
 from synth.tolerances import LP_TOL, RESIDUAL_TOL
 
@@ -455,7 +456,7 @@ def distribute(design_or_matrix, tau, broken: Sequence[int] = (), limits: Limits
         ok, r = accept(x)
         if ok:
             return result(True, x, r, f"{how}: tensions within [{lo:g}, {hi:g}] produce the torque "
-                                      f"(residual {r:.2e}, checked exactly)")
+                                      f"(residual {fmt_up(r, 3)}, checked exactly)")
 
     # Not produced by the objective solve: decide with the separating direction.
     try:
@@ -493,13 +494,13 @@ def distribute(design_or_matrix, tau, broken: Sequence[int] = (), limits: Limits
     if verified:
         return result(False, closest, rc,
                       f"impossible: no tensions in [{lo:g}, {hi:g}] produce this torque; "
-                      f"witness d·τ exceeds every producible d·(Bξ) by {gap:.3g} (checked exactly)",
+                      f"witness d·τ exceeds every producible d·(Bξ) by {fmt_down(gap, 3)} (checked exactly)",
                       wit, gap, True)
     if okc:  # on the boundary of what is producible: the objective solve struggled, the LP did not
         return result(True, closest, rc, f"torque on the edge of what the limits allow; {how} did not "
-                                         f"converge, closest-fit LP tensions used (residual {rc:.2e}, "
+                                         f"converge, closest-fit LP tensions used (residual {fmt_up(rc, 3)}, "
                                          "checked exactly)")
-    return result(False, closest, rc, f"undecided: best residual {rc:.2e} is above the tolerance "
+    return result(False, closest, rc, f"undecided: best residual {fmt_down(rc, 3)} is above the tolerance "
                                       f"({RESIDUAL_TOL:g} of the torques summed), but the torque is too "
                                       "close to the edge for an exact witness")
 
@@ -526,10 +527,10 @@ def tensions_text(r: TensionResult, design: Design | None = None) -> str:
                 tag = "  at min"
         L.append(f"    tendon {j + 1:<3} {x:12.6g}{tag}")
     row("produced", fmtv(r.produced))
-    row("residual", f"‖Bξ − τ‖∞ = {r.residual:.3e}")
+    row("residual", f"‖Bξ − τ‖∞ = {fmt_up(r.residual)}")
     if r.feasible:
-        row("peak / norm", f"{r.peak:.6g} / {r.norm:.6g}")
+        row("peak / norm", f"{fmt_up(r.peak, 6)} / {fmt_up(r.norm, 6)}")
     if r.witness is not None:
-        row("witness", f"d = {fmtv(r.witness)}: d·τ − max d·(Bξ) = {r.witness_gap:.6g} > 0 "
+        row("witness", f"d = {fmtv(r.witness)}: d·τ − max d·(Bξ) = {fmt_down(r.witness_gap, 6)} > 0 "
                        f"[checked exactly]")
     return "\n".join(L)

@@ -12,6 +12,7 @@ from synth.cli.common import (
     refuse_input_as_output,
 )
 from synth.errors import InputError
+from synth.numfmt import fmt_down
 from synth.problem.design import Limits, atomic_write_text
 from synth.report.mjcf import TENDON_MODELS, ChainGeometry, default_scale, to_mjcf
 
@@ -157,7 +158,7 @@ def run_buildable(args, r, spec, rerun, say) -> int:
             if spec.time_limit is not None and _time.monotonic() - t0 > spec.time_limit:
                 break
             if say:
-                say(f"tolerance {float(tol.epsilon or 0):.4g} <= {eps:g}: solving again with margin x{factor}, "
+                say(f"tolerance {fmt_down(tol.epsilon or 0)} <= {eps:g}: solving again with margin x{factor}, "
                     f"seed {seed}")
             r2 = rerun(dataclasses.replace(spec, margin=spec.delta * factor, seed=seed))
             if r2.ok:
@@ -185,7 +186,7 @@ def run_buildable(args, r, spec, rerun, say) -> int:
         if eps is not None and not (tol.epsilon is not None and tol.epsilon > eps):
             ok = False
             lines.append(f"  not met: --tolerance {eps:g} asked, the best certified tolerance found is "
-                         f"{float(tol.epsilon or 0):.6g}")
+                         f"{fmt_down(tol.epsilon or 0, 6)}")
     written = None
     if args.output and ok and final is not None:
         note = f"buildable sizes {cat.label}; " if cat is not None else ""
@@ -194,8 +195,8 @@ def run_buildable(args, r, spec, rerun, say) -> int:
                              f"--seed {r.seed}\n{note}verified exactly: "
                              f"{disc.fault_tolerance if disc else r.fault_tolerance}-fault tolerant, "
                              f"fault-tolerant capacity "
-                             f"{(disc.fault_tolerant_capacity if disc else r.fault_tolerant_capacity):.6g}"
-                             + (f"; radius tolerance {float(tol.epsilon):.6g}" if tol and tol.epsilon else ""))
+                             f"{fmt_down(disc.fault_tolerant_capacity if disc else r.fault_tolerant_capacity, 6)}"
+                             + (f"; radius tolerance {fmt_down(tol.epsilon, 6)}" if tol and tol.epsilon else ""))
         written = args.output
     if args.json:
         js = r.to_json()

@@ -26,6 +26,7 @@ from synth.cli.export import (
     run_buildable,
 )
 from synth.errors import InputError
+from synth.numfmt import fmt_down
 from synth.pipeline.solve import solve, solve_text
 from synth.problem.design import Limits, write_design
 from synth.problem.spec import ProblemSpec
@@ -109,7 +110,7 @@ def run(args) -> int:
                      comment=f"written by synth solve --dof {r.dof} --tendons {r.tendons} --faults {r.faults} "
                              f"--criterion {r.criterion} --seed {r.seed}\n"
                              f"verified exactly: {r.fault_tolerance}-fault tolerant, fault-tolerant capacity "
-                             f"{r.fault_tolerant_capacity:.6g}")
+                             f"{fmt_down(r.fault_tolerant_capacity, 6)}")
         written = args.output
     if args.json:
         out = r.to_json()

@@ -16,6 +16,7 @@ from synth.cli.common import (
     time_limit_of,
 )
 from synth.errors import InputError
+from synth.numfmt import fmt_down
 
 
 def register(sub) -> None:
@@ -97,13 +98,15 @@ def run(args) -> int:
     return 0 if r.complete else 1
 
 
-def _num(s: str, digits: int = 4) -> str:
+def _num(s: str, digits: int = 4, rounding=None) -> str:
+    """A table cell for people; ``rounding`` (fmt_down for a capacity) when the number backs a claim."""
     if s in ("", None):
         return "–"
     try:
-        return f"{float(s):.{digits}g}"
+        x = float(s)
     except ValueError:
         return s
+    return f"{x:.{digits}g}" if rounding is None else rounding(x, digits)
 
 
 def sweep_text(r) -> str:
@@ -115,8 +118,8 @@ def sweep_text(r) -> str:
         status = row["status"]
         note = row["reason"] if len(row["reason"]) <= 90 else row["reason"][:89] + "…"
         lines.append((row["dof"], row["tendons"], row["faults"], row["criterion"], _num(row["radius_max"]),
-                      status, checked, row["fault_tolerance"] or "–", _num(row["capacity_radius"]),
-                      _num(row["fault_tolerant_capacity"]), _num(row["seconds"], 3), note))
+                      status, checked, row["fault_tolerance"] or "–", _num(row["capacity_radius"], rounding=fmt_down),
+                      _num(row["fault_tolerant_capacity"], rounding=fmt_down), _num(row["seconds"], 3), note))
     w = [max(len(str(x[i])) for x in [head] + lines) for i in range(len(head) - 1)]
     out = ["  ".join(f"{x[i]!s:<{w[i]}}" for i in range(len(w))) + f"  {x[-1]}" for x in [head] + lines]
     state = "complete" if r.complete else f"INCOMPLETE ({r.run.stopped_by or ('time' if r.cut else 'stopped')}: rerun to continue)"

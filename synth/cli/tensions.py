@@ -7,6 +7,7 @@ import re
 from synth.analysis.tensions import distribute, tensions_text
 from synth.cli.common import add_design_args, design_from_args, finite_float, print_json
 from synth.errors import InputError
+from synth.numfmt import fmt_down, fmt_up
 from synth.problem.design import Limits
 
 _NUM = r"-?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
@@ -113,10 +114,10 @@ def each_break_text(d, tau, results) -> str:
     for r in results:
         who = ",".join(str(j + 1) for j in r.broken) or "none"
         if r.feasible:
-            L.append(f"    {who:<8} {'feasible':<11} {r.peak:9.4g} {r.residual:10.2e}")
+            L.append(f"    {who:<8} {'feasible':<11} {fmt_up(r.peak):>9} {fmt_up(r.residual, 3):>10}")
         else:
             w = "" if r.witness is None else (f"d = ({', '.join(f'{x:.3f}' for x in r.witness)}), "
-                                              f"gap {r.witness_gap:.3g}, checked exactly")
+                                              f"gap {fmt_down(r.witness_gap, 3)}, checked exactly")
             L.append(f"    {who:<8} {'IMPOSSIBLE':<11} {'':>9} {'':>10}   {w}")
     ok = sum(r.feasible for r in results[1:])
     L.append(f"  produced after {ok} of {len(results) - 1} single breaks")

@@ -14,6 +14,7 @@ from typing import Callable
 import numpy as np
 
 from synth.analysis.capacity import capacity_profile
+from synth.numfmt import fmt_down
 from synth.problem.spec import ProblemSpec, as_problem
 from synth.realise.differentials import minors_and_grads
 from synth.realise.facets import fault_tolerant_capacity_fast
@@ -308,8 +309,8 @@ def verified(setup: Setup, chosen, found: Found) -> Realisation:
     boxscale = None
     if setup.box is not None:
         boxscale = fault_tolerant_capacity_fast(Bf, setup.faults, lim.tension_min, lim.tension_max, setup.box)
-    msg = (f"realised with minor margin {margin_val:.4g} (asked {setup.spec.delta:.4g}); "
-           f"fault-tolerant capacity {cap.fault_tolerant_capacity:.4g} after {found.iterations} LP(s), "
+    msg = (f"realised with minor margin {fmt_down(margin_val)} (asked {setup.spec.delta:.4g}); "
+           f"fault-tolerant capacity {fmt_down(cap.fault_tolerant_capacity)} after {found.iterations} LP(s), "
            f"{found.tried} start(s)")
     return result(setup, Status.REALISED, found, matrix=chosen, minor_margin=margin_val,
                   capacity_radius=cap.capacity_radius, fault_tolerant_capacity=cap.fault_tolerant_capacity,

@@ -54,6 +54,7 @@ import numpy as np
 
 from synth.analysis.capacity import capacity_profile
 from synth.errors import InputError
+from synth.numfmt import fmt_down, fmt_up
 from synth.signs import exact as X
 from synth.signs.chirotope import fault_tolerance_from_signs
 from synth.signs.minors import compute_minors
@@ -473,14 +474,15 @@ def discrete_text(d: DiscreteResult, width: int = 110) -> str:
     status = "verified exactly" if d.verified else "NOT verified"
     if d.fault_tolerance >= d.faults:
         body = [f"{d.fault_tolerance}-fault tolerant [{status}]; fault-tolerant capacity "
-                f"{d.fault_tolerant_capacity:.4g} (radius {d.capacity_radius:.4g} with no failure)"]
+                f"{fmt_down(d.fault_tolerant_capacity)} (radius {fmt_down(d.capacity_radius)} with no failure)"]
     else:
         body = [f"no {d.faults}-fault-tolerant design found with these sizes (best level {d.fault_tolerance}) "
                 f"[{status}]"]
     if d.continuous_capacity is not None:
         g = d.given_up
         word = "given up" if g >= 0 else "gained (a better optimum than the continuous one)"
-        body.append(f"against the unrestricted design's {d.continuous_capacity:.4g}: {abs(g):.4g} {word}")
+        lost = fmt_up(g) if g >= 0 else fmt_down(-g)       # a loss rounded up, a gain down
+        body.append(f"against the unrestricted design's {fmt_down(d.continuous_capacity)}: {lost} {word}")
     body.append(f"search: rounding + exact-checked local search, {d.evaluations} evaluations, {d.seconds:.2f} s "
                 f"({d.stopped})")
     L += [textwrap.fill(x, width=width, initial_indent=pad, subsequent_indent=pad) for x in body]

@@ -22,6 +22,7 @@
 from __future__ import annotations
 
 from synth.analysis.analyse import Analysis
+from synth.numfmt import fmt_down
 from synth.signs.combinatorics import label
 from synth.signs.exact import fmt
 
@@ -107,10 +108,10 @@ def check_text(a: Analysis, show_minors: bool = True, max_fatal: int = 12, max_c
                     line += " " + t
             row("fatal failures" if first else "", line)
     lim = a.limits
-    row("capacity", f"radius {a.capacity_radius:.4g} with tensions in [{lim.tension_min:g}, {lim.tension_max:g}]")
+    row("capacity", f"radius {fmt_down(a.capacity_radius)} with tensions in [{lim.tension_min:g}, {lim.tension_max:g}]")
     if a.faults and a.controllable:
         wf = a.capacity.worst_failure
-        row("", f"after any {_plural(a.faults, 'failure')}: {a.fault_tolerant_capacity:.4g}"
+        row("", f"after any {_plural(a.faults, 'failure')}: {fmt_down(a.fault_tolerant_capacity)}"
                 + (f" (worst: {_named_set(wf, tn)} broken)" if wf else ""))
     if lim.radius_min > 0 or lim.radius_max is not None:
         bad = a.extra.get("radius_violations", [])

@@ -62,6 +62,7 @@ import numpy as np
 
 from synth.analysis.capacity import capacity_profile
 from synth.errors import InputError
+from synth.numfmt import fmt_down, fmt_up
 from synth.signs import exact as X
 from synth.signs.chirotope import fault_tolerance_from_signs
 from synth.signs.minors import compute_minors
@@ -322,17 +323,17 @@ def tolerance_text(t: ToleranceReport, width: int = 110, column: int = 19) -> st
     pad = " " * column
     if t.epsilon is None:
         return "  radius tolerance".ljust(column) + "— (not controllable: no level to keep)"
-    parts = [("  radius tolerance".ljust(column), f"ε = {float(t.epsilon):.6g} [certified exactly, {t.cases} cases]: every "
+    parts = [("  radius tolerance".ljust(column), f"ε = {fmt_down(t.epsilon, 6)} [certified exactly, {t.cases} cases]: every "
               f"nonzero b_ij may be off by less than ε (zeros stay zero) and the design stays {t.level}-fault "
               "tolerant")]
     if t.epsilon_upper is not None and t.perturbation is not None:
         fs = ", ".join(str(j + 1) for j in t.fatal_set)
         what = f"tendon(s) {fs} then fatal" if t.fatal_set else "not controllable even intact"
-        parts.append((pad, f"upper side: errors of at most {float(t.epsilon_upper):.6g} lower it to "
+        parts.append((pad, f"upper side: errors of at most {fmt_up(t.epsilon_upper, 6)} lower it to "
                            f"{t.perturbed_level} ({what}; checked exactly)"))
     if t.capacity_guaranteed is not None:
-        g = ", ".join(f"e = {e:.3g} → {max(c, 0.0):.4g}" for e, c in t.capacity_guaranteed)
-        parts.append((pad, f"worst fault-tolerant capacity over every error up to e (nominal {t.capacity:.4g}): "
+        g = ", ".join(f"e = {fmt_down(e, 3)} → {fmt_down(max(c, 0.0))}" for e, c in t.capacity_guaranteed)
+        parts.append((pad, f"worst fault-tolerant capacity over every error up to e (nominal {fmt_down(t.capacity)}): "
                            f"{g}"))
     return "\n".join(textwrap.fill(body, width=width, initial_indent=first, subsequent_indent=pad)
                      for first, body in parts)
