@@ -116,6 +116,45 @@ def _label(text: str, m: int) -> tuple[int, ...]:
 #: A certificate file is a few kilobytes; anything far larger is not one (and is never read whole).
 MAX_CERTIFICATE_BYTES = 64 * 1024 * 1024
 
+#: Longest number text and largest decimal exponent of a matrix entry: a design file's limits
+#: (``synth.signs.exact.MAX_NUMBER_CHARS``, ``MAX_EXPONENT``, repeated here so that this module imports
+#: nothing of the sign layer; a test checks that they agree). ``Fraction("1e100000000")`` would
+#: build a hundred-million-digit integer.
+MAX_NUMBER_CHARS, MAX_EXPONENT = 1000, 1000
+
+#: Minors a certificate's pattern may have: the command line's size guard of a sign search
+#: (``synth.cli.common.MAX_MINORS``; the atlas writes at most C(9, 4) = 126).
+MAX_CERTIFICATE_MINORS = 20_000
+
+
+def _number(x) -> Fraction:
+    """A matrix entry (a string like "3/2" or "-1.5e3", or a JSON number) read exactly, with the
+    length and exponent guard of a design file: ValueError for anything else."""
+    if isinstance(x, bool) or not isinstance(x, (str, int, float)):
+        raise ValueError("not a number")
+    t = str(x).strip()
+    if len(t) > MAX_NUMBER_CHARS:
+        raise ValueError(f"a number of {len(t):,} characters (at most {MAX_NUMBER_CHARS})")
+    mant, e, exp = t.lower().partition("e")
+    if e:
+        digits = exp.lstrip("+-")
+        if not (digits.isascii() and digits.isdigit()) or int(digits) > MAX_EXPONENT:
+            raise ValueError(f"exponent {exp[:20]} out of range (at most ±{MAX_EXPONENT})")
+    return Fraction(t)
+
+
+def _minors_at_most(m: int, n: int, cap: int) -> int | None:
+    """C(m, n) if it is at most ``cap``, else None (computed without building a huge number)."""
+    if not 0 <= n <= m:
+        return 0
+    k = min(n, m - n)
+    c = 1
+    for i in range(k):
+        c = c * (m - i) // (i + 1)
+        if c > cap:
+            return None
+    return c
+
 
 def _read(path: Path) -> dict:
     try:
@@ -156,6 +195,13 @@ def check_certificate(data: dict, path: str = "certificate") -> CertifyResult:
     n = _int(data, "dof", 1, path)
     m = _int(data, "tendons", n, path)
     f = _int(data, "faults", 0, path)
+    minors = _minors_at_most(m, n, MAX_CERTIFICATE_MINORS)
+    if minors is None:
+        raise InputError(f"{path}: dof = {n}, tendons = {m}: more than {MAX_CERTIFICATE_MINORS:,} minors; not a "
+                         f"certificate synth writes (the atlas has at most 9 tendons)")
+    if f > m - n:
+        raise InputError(f"{path}: faults = {f} is impossible with {m} tendons and {n} joints (at most m-n = "
+                         f"{m - n} tendons can be lost)")
     kind = data.get("realisation")
     problems: list[str] = []
     checked: list[str] = []
@@ -173,8 +219,8 @@ def check_certificate(data: dict, path: str = "certificate") -> CertifyResult:
         if v not in (1, -1) or type(v) is not int:
             raise InputError(f"{path}: the sign of D{k} must be 1 or -1, got {v!r}")
         chi[S] = v
-    if len(chi) != comb(m, n):
-        problems.append(f"the pattern gives {len(chi)} of the {comb(m, n)} minors; all are needed")
+    if len(chi) != minors:
+        problems.append(f"the pattern gives {len(chi)} of the {minors} minors; all are needed")
         return CertifyResult(path, False, str(kind), (), tuple(problems))
     claim = {"matrix": "realisable", "certificate": "not realisable"}.get(kind)
     if claim is None:
@@ -189,13 +235,18 @@ def check_certificate(data: dict, path: str = "certificate") -> CertifyResult:
     if level < f:
         problems.append(f"the pattern is {level}-fault tolerant, not {f} as the file claims")
     else:
-        checked.append(f"pattern: {comb(m, n)} minor signs, every hyperplane has >= {f + 1} tendons on each side "
+        checked.append(f"pattern: {minors} minor signs, every hyperplane has >= {f + 1} tendons on each side "
                        f"({f}-fault tolerant)")
     if kind == "matrix":
         M = data.get("matrix")
         try:
-            rows = [[Fraction(str(x)) for x in r] for r in M]
-        except (TypeError, ValueError, ZeroDivisionError):
+            if not isinstance(M, list) or len(M) != n or any(not isinstance(r, list) or len(r) != m for r in M):
+                raise TypeError
+            rows = [[_number(x) for x in r] for r in M]
+        except ValueError as e:
+            raise InputError(f"{path}: \"matrix\": an entry is not an exact number ({e}); entries are strings "
+                             f"like \"3/2\"") from None
+        except (TypeError, ZeroDivisionError):
             raise InputError(f"{path}: \"matrix\" must be {n} rows of {m} exact numbers (strings like \"3/2\")") \
                 from None
         if len(rows) != n or any(len(r) != m for r in rows):
@@ -214,7 +265,7 @@ def check_certificate(data: dict, path: str = "certificate") -> CertifyResult:
             problems.append(f"{len(bad)} minor(s) of the matrix differ from the pattern, first "
                             f"D{''.join(str(i + 1) for i in bad[0]) if m < 10 else ','.join(str(i + 1) for i in bad[0])}")
         else:
-            checked.append(f"matrix: all {comb(m, n)} minors have the pattern's signs (exact integer determinants)")
+            checked.append(f"matrix: all {minors} minors have the pattern's signs (exact integer determinants)")
     else:
         cert = data.get("certificate")
         if not isinstance(cert, dict):
