@@ -1,7 +1,20 @@
 """Text reports of model checks: the model's names, the posture, what was left out, the verdict."""
 from __future__ import annotations
 
+from fractions import Fraction
+
+from synth.numfmt import fmt_down, fmt_up
 from synth.signs.exact import fmt
+
+
+def _toward_zero(v: float) -> str:
+    """A largest torque (either sign) as printed: rounded towards 0, so never more than can be produced."""
+    return "+" + fmt_down(v + 0.0) if v >= 0 else fmt_up(v)
+
+
+def _percent(k: int, total: int, bad: bool) -> str:
+    """k of total postures as a percentage to 0.1: rounded up for a bad outcome, down for a good one."""
+    return (fmt_up if bad else fmt_down)(Fraction(100 * k, total), decimals=1) + "%"
 
 
 def _named_vec(names, v, k: int = 8) -> str:
@@ -67,9 +80,9 @@ def lp_text(r, joint_names, tendon_names) -> list[str]:
         w = max(len(s) for s in joint_names)
         for nm, jr in zip(joint_names, r.joint_ranges):
             def one(v, a, f):
-                s = f"{v + 0.0:+.4g}"
+                s = _toward_zero(v)
                 if a is not None:
-                    s += f" ({a + 0.0:+.4g} without {tendon_names[f]})" if f is not None else f" ({a + 0.0:+.4g})"
+                    s += f" ({_toward_zero(a)} without {tendon_names[f]})" if f is not None else f" ({_toward_zero(a)})"
                 return s
             L.append(f"    {nm:<{w}}  {one(jr.positive, jr.positive_after, jr.worst_positive)}   "
                      f"{one(jr.negative, jr.negative_after, jr.worst_negative)}")
@@ -205,19 +218,24 @@ def workspace_text(ws) -> list[str]:
         row("", "no posture analysed")
         return L
     lv = {-1: "not controllable", 0: "level 0"}
-    row("levels", "   ".join(f"{lv.get(k, f'level {k}')}: {100 * v:.1f}%" for k, v in ws.level_fractions().items()))
     b = ws.batch
+    counts = {int(k): int((b.levels == k).sum()) for k in sorted(set(b.levels.tolist()))}
+    row("levels", "   ".join(f"{lv.get(k, f'level {k}')}: {_percent(c, ws.count, bad=k <= 0)}"
+                             for k, c in counts.items()))
     lp = ws.extra.get("method") == "lp"
     if lp:
         row("capacity", "not computed per posture by the LP method (see the joint torques of the worst posture)")
     else:
-        row("capacity", f"radius min {b.capacity.min():.4g}, median {float(__import__('numpy').median(b.capacity)):.4g};"
-                        f" after any single failure min {b.ft_capacity.min():.4g}")
-    fr = sorted(ws.single_fatal_fractions().items(), key=lambda kv: -kv[1])
-    _wrap(L, "fatal alone", [f"{t} {100 * v:.1f}%" for t, v in fr if v > 0] or ["no single loss is fatal anywhere"])
+        row("capacity", f"radius min {fmt_down(b.capacity.min())}, median "
+                        f"{fmt_down(float(__import__('numpy').median(b.capacity)))};"
+                        f" after any single failure min {fmt_down(b.ft_capacity.min())}")
+    fatal = dict(zip(ws.tendon_names, (int(x) for x in b.single_fatal.sum(axis=0))))
+    fr = sorted(fatal.items(), key=lambda kv: -kv[1])
+    _wrap(L, "fatal alone", [f"{t} {_percent(c, ws.count, bad=True)}" for t, c in fr if c > 0]
+          or ["no single loss is fatal anywhere"])
     row("worst posture", ", ".join(f"{k}={v:.4g}" for k, v in ws.worst_posture.items())
         + (f"  (level {int(b.levels[ws.worst])})" if lp else
-           f"  (level {int(b.levels[ws.worst])}, fault-tolerant capacity {b.ft_capacity[ws.worst]:.4g})"))
+           f"  (level {int(b.levels[ws.worst])}, fault-tolerant capacity {fmt_down(b.ft_capacity[ws.worst])})"))
     if ws.worst_analysis is not None and lp:
         L += ["    " + s for s in lp_text(ws.worst_analysis, ws.joint_names, ws.tendon_names)]
     elif ws.worst_analysis is not None:

@@ -31,6 +31,7 @@ from typing import Callable
 from synth.analysis.analyse import analyse
 from synth.criteria.named import PAPER_DROPPED_3_7, pattern_name
 from synth.errors import InputError
+from synth.numfmt import fmt_down
 from synth.problem.design import Design, Limits
 from synth.problem.patterns import parse_pattern, pattern_arg
 from synth.problem.spec import ProblemSpec, as_problem, check_choice, check_whole
@@ -575,7 +576,7 @@ def verified_result(run: Run, plan: Plan, outcome: Outcome) -> SolveResult:
         problems.append("the design does not pass the paper's criterion")
         verified = False
     msg = (f"{n} joints, {m} tendons: survives any {a.fault_tolerance} broken tendon(s); fault-tolerant capacity "
-           f"{a.fault_tolerant_capacity:.4g} after any {faults}" if verified else "verification failed: "
+           f"{fmt_down(a.fault_tolerant_capacity)} after any {faults}" if verified else "verification failed: "
            + "; ".join(problems))
     return SolveResult(
         status=Status.SOLVED if verified else Status.NOT_REALISED, dof=n, tendons=m, faults=faults,
