@@ -101,6 +101,7 @@ class Design:
     tendon_names: tuple[str, ...] = ()
     expect: dict = field(default_factory=dict)
     source: str = ""
+    topology: Any = None        # a synth.problem.topology.Topology: joints on a tree, tendon paths
 
     def __post_init__(self):
         # the exact analysis trusts these entries to be Fractions: floats (or strings) given
@@ -273,7 +274,7 @@ _BIDI = set("\u202a\u202b\u202c\u202d\u202e\u2066\u2067\u2068\u2069\u200e\u200f"
 
 
 _TOP_KEYS = {"name", "dof", "tendons", "faults", "structure_matrix", "joint_names", "tendon_names",
-             "limits", "expect", "description", "routing", "source", "joints"}
+             "limits", "expect", "description", "routing", "source", "joints", "topology"}
 
 
 def _name_aliases(data: dict[str, Any], where: str) -> dict[str, Any]:
@@ -356,7 +357,35 @@ def design_from_dict(data: dict[str, Any], where: str = "design") -> Design:
     if not isinstance(name, str):
         raise InputError(f"{where}: name must be a string")
     check_label(name, f"{where}: name")
-    return Design(matrix=M, faults=faults, limits=limits, name=name, expect=expect, source=where, **names)
+    topo = None
+    if "topology" in data:
+        topo = design_topology(data["topology"], M, where)
+        if not names["joint_names"]:
+            names["joint_names"] = topo.joint_names
+        if not names["tendon_names"]:
+            names["tendon_names"] = topo.tendon_names
+    return Design(matrix=M, faults=faults, limits=limits, name=name, expect=expect, source=where, topology=topo,
+                  **names)
+
+
+def design_topology(table, M, where: str = "design"):
+    """The ``[topology]`` table of a design file, checked against its matrix (sizes, zeros off the paths)."""
+    from synth.problem.topology import topology_from_table
+    try:
+        t = topology_from_table(table)
+    except InputError as e:
+        raise InputError(f"{where}: {e}") from None
+    n, m = len(M), len(M[0])
+    if (t.n, t.m) != (n, m):
+        raise InputError(f"{where}: [topology] has {t.n} joints and {t.m} tendons but structure_matrix is {n}×{m}; "
+                         "make them agree")
+    mask = t.mask()
+    for i in range(n):
+        for j in range(m):
+            if M[i][j] != 0 and not mask[i, j]:
+                raise InputError(f"{where}: entry ({i + 1}, {j + 1}) is nonzero but [topology] says tendon "
+                                 f"{t.tendon_names[j]} does not cross joint {t.joint_names[i]}")
+    return t
 
 
 def load_design(path: str | Path) -> Design:
@@ -424,6 +453,14 @@ def design_to_toml(d: Design, comment: str = "") -> str:
     if d.tendon_names:
         lines.append("tendon_names = [" + ", ".join(map(_toml_str, d.tendon_names)) + "]")
     L = d.limits
+    if d.topology is not None:
+        tt = d.topology.to_table()
+        lines += ["", "[topology]"]
+        for k in ("joints", "parents", "tendon_names", "free_ends"):
+            lines.append(f"{k} = [" + ", ".join(map(_toml_str, tt[k])) + "]")
+        lines.append("tendons = [" + ", ".join("[" + ", ".join(map(_toml_str, p)) + "]" for p in tt["tendons"]) + "]")
+        lines += ["", "[topology.segments]"]
+        lines += [f"{_toml_str(k)} = [" + ", ".join(map(_toml_str, v)) + "]" for k, v in tt["segments"].items()]
     lines += ["", "[limits]", f"tension_min = {float(L.tension_min)!r}", f"tension_max = {float(L.tension_max)!r}",
               f"radius_min = {float(L.radius_min)!r}"]
     if L.radius_max is not None:
