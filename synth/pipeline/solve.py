@@ -93,6 +93,7 @@ class SolveResult:
     message: str
     paper_criterion: bool | None = None
     capacity_bound: float | None = None     # no design within the limits has more (direct mode)
+    capacity_exact: bool = True             # False: the capacities are certified lower bounds (composed)
 
     @property
     def ok(self) -> bool:
@@ -124,6 +125,7 @@ class SolveResult:
             "fault_tolerant_capacity": self.fault_tolerant_capacity,
             "capacity_worst_failure": [i + 1 for i in self.worst_failure],
             "capacity_upper_bound": self.capacity_bound,
+            "capacity_exact": self.capacity_exact,
             "capacity_gap": (None if self.capacity_bound is None or self.fault_tolerant_capacity is None
                              else self.capacity_bound - self.fault_tolerant_capacity),
             "verified": self.verified,
@@ -203,6 +205,12 @@ def solve(problem: ProblemSpec | int, m: int | None = None, *, criterion: str = 
     given_starts = starts is not None
     starts = settings.default_starts(spec.n, spec.m) if starts is None else check_whole("starts", starts, 1)
     run = Run(spec, settings, criterion, starts, t0, progress or (lambda s: None), given_starts)
+    if pattern is None and spec.routing is not None and spec.m >= spec.n + 2 * spec.faults + 1:
+        from synth.pipeline.compose import find_blocks
+
+        blocks = find_blocks(spec.routing, spec.n, spec.m, spec.faults)
+        if blocks is not None:          # a hand or gripper: blocks designed alone, the whole verified
+            return solve_composed(run, blocks)
     plan = find_candidates(run, pattern_arg(pattern, spec.n, spec.m))
     if plan.status is not None:
         return run.empty(plan, plan.status, plan.message)
@@ -495,6 +503,47 @@ def winner_round(run: Run, board: Board) -> None:
     board.update(i, t1, status=rr.status, fault_tolerant_capacity=rr.fault_tolerant_capacity,
                  minor_margin=rr.minor_margin, refined=True)
     run.say(f"class {i + 1} from {len(new)} new start(s): fault-tolerant capacity {rr.fault_tolerant_capacity:.4g}")
+
+
+def solve_composed(run: Run, blocks) -> SolveResult:
+    """A routing mask with block structure (:mod:`synth.pipeline.compose`): each distinct block
+    designed by :func:`solve` (exact criterion), the whole assembled, verified independently and
+    polished under the mask where its exact capacity fits."""
+    from synth.pipeline.compose import compose
+
+    spec = run.spec
+    say = run.say
+
+    def block(sub: ProblemSpec) -> SolveResult:
+        return solve(sub, criterion="exact", settings=run.settings, progress=lambda s: say("  " + s))
+
+    c = compose(spec, block, blocks=blocks, progress=say, realise_settings=run.settings.realise)
+    rows = tuple(ClassTried(k + 1, "block" if d.same_as is None else f"= {d.same_as + 1}", 0,
+                            Status.REALISED if d.matrix is not None else Status.NOT_REALISED,
+                            d.fault_tolerant_capacity, None, d.seconds) for k, d in enumerate(c.blocks))
+    note = (f"composed from {len(blocks)} blocks ("
+            + "; ".join(f"joints {','.join(str(i + 1) for i in d.block.joints)} × tendons "
+                        f"{d.block.tendons[0] + 1}-{d.block.tendons[-1] + 1}"
+                        + ("" if d.same_as is None else f", the design of block {d.same_as + 1}")
+                        for d in c.blocks)
+            + "), each f-fault tolerant in its own joints, so the whole is (docs/hand-tutorial.md); "
+            + ("the whole then optimised under the mask: " + ("better than the composition" if c.polished
+                                                              else "the composition kept")
+               if c.method == "exact" else "too large for the exact capacity: the composition bound is reported"))
+    if c.matrix is None:
+        return SolveResult(status=c.status, dof=spec.n, tendons=spec.m, faults=spec.faults, criterion="exact",
+                           method="composed", pattern={}, matrix=None, minor_signs={}, minor_margin=None,
+                           fault_tolerance=None, capacity_radius=None, fault_tolerant_capacity=None,
+                           worst_failure=(), verified=False, checks=(), named_patterns={}, classes=rows, search=note,
+                           limits=spec.limits, margin=spec.delta, routing=spec.routing, seed=spec.seed,
+                           seconds=time.monotonic() - run.t0, message=c.message)
+    return SolveResult(
+        status=c.status, dof=spec.n, tendons=spec.m, faults=spec.faults, criterion="exact", method="composed",
+        pattern={}, matrix=c.matrix, minor_signs={}, minor_margin=None, fault_tolerance=c.fault_tolerance,
+        capacity_radius=c.capacity_radius, fault_tolerant_capacity=c.fault_tolerant_capacity,
+        worst_failure=c.worst_failure, verified=c.verified, checks=c.checks, named_patterns={}, classes=rows,
+        search=note, limits=spec.limits, margin=spec.delta, routing=spec.routing, seed=spec.seed,
+        seconds=time.monotonic() - run.t0, message=c.message, capacity_exact=c.capacity_exact)
 
 
 # ------------------------------------------------------------------ 3. verify

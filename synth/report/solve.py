@@ -47,15 +47,18 @@ def solve_text(r: "SolveResult", written: str | None = None) -> str:
     if any(c.endswith("…") for rw in cells for c in rw):
         L.append(f"      (… : shown to {SHOWN_DIGITS} digits; -o and --json give every entry exactly)")
     lim = r.limits
-    if r.pattern:
+    if r.minor_margin is None:
+        pass                        # a composed design: its blocks' minors, not the whole's, were optimised
+    elif r.pattern:
         row("minor margin", f"{fmt_down(r.minor_margin)}  (smallest |D_S| over the pattern's minors; asked >= {r.margin:.4g})")
     else:
         row("minor margin", f"{fmt_down(r.minor_margin)}  (smallest |D_S| over all minors; reported, NOT imposed: "
                             f"direct optimisation fixes no signs, so --margin {r.margin:.4g} is not a constraint"
                             + ("; this design is below it" if r.minor_margin < r.margin else "") + ")")
-    row("capacity", f"radius {fmt_down(r.capacity_radius)} with tensions in [{lim.tension_min:g}, {lim.tension_max:g}]")
+    row("capacity", f"radius {'' if getattr(r, 'capacity_exact', True) else '>= '}{fmt_down(r.capacity_radius)} with tensions in [{lim.tension_min:g}, {lim.tension_max:g}]")
     wf = r.worst_failure
-    row("", f"after any {r.faults} failure(s): {fmt_down(r.fault_tolerant_capacity)}"
+    row("", f"after any {r.faults} failure(s): {'' if getattr(r, 'capacity_exact', True) else '>= '}"
+        f"{fmt_down(r.fault_tolerant_capacity)}"
         + (f"  (worst: tendon(s) {','.join(str(i + 1) for i in wf)} broken)" if wf else ""))
     if getattr(r, "capacity_bound", None) is not None:
         row("upper bound", f"{fmt_up(r.capacity_bound)}: no design within these limits has more "
