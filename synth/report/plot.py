@@ -46,6 +46,7 @@ from scipy.spatial import ConvexHull, QhullError  # noqa: E402
 
 from synth.analysis.capacity import capacity_profile  # noqa: E402
 from synth.errors import InputError  # noqa: E402
+from synth.numfmt import fmt_down  # noqa: E402
 from synth.problem.design import Design, Limits, as_exact_matrix  # noqa: E402
 from synth.signs.chirotope import fault_tolerance_from_signs  # noqa: E402
 
@@ -314,7 +315,7 @@ def draw_capacity_2d(ax, design, limits: Limits | None = None, faults: int | Non
     cap = capacity_profile(Bf, lo, hi, f)
     P0 = polygon_2d(Bf, lo, hi)
     ax.add_patch(Polygon(P0, closed=True, facecolor="0.88", edgecolor="0.3", lw=1.2, zorder=1,
-                         label=f"intact (radius {cap.capacity_radius:.3g})"))
+                         label=f"intact (radius {fmt_down(cap.capacity_radius, 3)})"))
     sets = _failure_sets(m, f)
     if not sets:   # too many to draw: the five worst
         sets = sorted((F for F in cap.per_failure if len(F) == f), key=lambda F: cap.per_failure[F])[:5]
@@ -324,11 +325,11 @@ def draw_capacity_2d(ax, design, limits: Limits | None = None, faults: int | Non
         c = _set_color(F, sets, col)
         name = ",".join(str(i + 1) for i in F)
         ax.add_patch(Polygon(P, closed=True, fill=False, edgecolor=c, lw=1.6, zorder=3,
-                             label=f"tendon {name} broken ({cap.per_failure[F]:.3g})"))
+                             label=f"tendon {name} broken ({fmt_down(cap.per_failure[F], 3)})"))
     r = cap.fault_tolerant_capacity
     if r > 0:
         ax.add_patch(Circle((0, 0), r, fill=True, fc="crimson", alpha=0.25, ec="crimson", ls="--", lw=1.6,
-                            zorder=4, label=f"ball kept after any {_breaks(f)}: radius {r:.3g}"))
+                            zorder=4, label=f"ball kept after any {_breaks(f)}: radius {fmt_down(r, 3)}"))
     ax.plot([0], [0], "k+", ms=8, zorder=5)
     R = 1.1 * float(np.abs(P0).max())
     _square(ax, R)
@@ -375,7 +376,7 @@ def draw_capacity_bars(ax, design, limits: Limits | None = None, faults: int | N
     ax.bar(range(len(vals)), vals, color=colors)
     top = max(vals) if max(vals) > 0 else 1.0
     for x, v in enumerate(vals):
-        ax.text(x, max(v, 0) + 0.015 * top, f"{v:.3g}", ha="center", va="bottom", fontsize=7)
+        ax.text(x, max(v, 0) + 0.015 * top, fmt_down(v, 3), ha="center", va="bottom", fontsize=7)
     ax.set_ylim(min(0.0, min(vals) * 1.1), 1.12 * top)
     ax.axhline(0, color="k", lw=0.8)
     r = cap.fault_tolerant_capacity
@@ -384,7 +385,7 @@ def draw_capacity_bars(ax, design, limits: Limits | None = None, faults: int | N
     ax.set_xlabel("broken tendon(s)")
     ax.set_ylabel("capacity radius")
     ax.set_title("capacity radius (largest torque sure in every direction), intact and after each failure;\n"
-                 f"dashed: the fault-tolerant capacity {r:.3g}", fontsize=9)
+                 f"dashed: the fault-tolerant capacity {fmt_down(r, 3)}", fontsize=9)
     ax.set_xlim(-0.5, len(vals) - 0.5)
 
 
@@ -424,7 +425,7 @@ def draw_capacity_sections(axes, design, limits: Limits | None = None, faults: i
                                      label="tendon " + ",".join(str(i + 1) for i in F) + " broken"))
         if r > 0:
             ax.add_patch(Circle((0, 0), r, fc="crimson", alpha=0.3, ec="crimson", ls="--", lw=1.2,
-                                label=f"ball after any {_breaks(f)} ({r:.3g})"))
+                                label=f"ball after any {_breaks(f)} ({fmt_down(r, 3)})"))
         ax.plot([0], [0], "k+", ms=6)
         _square(ax, R)
         ax.set_xlabel(f"τ$_{other[0] + 1}$", fontsize=8)
@@ -487,11 +488,11 @@ def draw_capacity_3d(fig, design, limits: Limits | None = None, faults: int | No
         ax.set_ylabel("τ$_2$", fontsize=7, labelpad=-8)
         ax.set_zlabel("τ$_3$", fontsize=7, labelpad=-8)
         name = "intact" if not F else "tendon " + ",".join(str(i + 1) for i in F) + " broken"
-        ax.set_title(f"{name}\nradius {rad:.3g}", fontsize=8, pad=0)
+        ax.set_title(f"{name}\nradius {fmt_down(rad, 3)}", fontsize=8, pad=0)
         ax.view_init(elev=22, azim=-58)
         axes.append(ax)
     fig.suptitle(f"torque capacity polytopes, tensions in [{lo:g}, {hi:g}]; red: the largest ball inside "
-                 f"(after any {_breaks(f)}: radius {cap.fault_tolerant_capacity:.3g})", fontsize=9)
+                 f"(after any {_breaks(f)}: radius {fmt_down(cap.fault_tolerant_capacity, 3)})", fontsize=9)
     return axes
 
 
