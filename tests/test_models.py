@@ -372,7 +372,7 @@ def test_design_files_take_joints_and_tendons_names(tmp_path, capsys):
         ld(p)
 
 
-TWO_JOINTS_ONE_PULL = """<mujoco><worldbody><body><joint name="a" type="hinge" axis="0 1 0" range="-1 1"/>
+TWO_JOINTS_ONE_PULL = """<mujoco><compiler angle="radian"/><worldbody><body><joint name="a" type="hinge" axis="0 1 0" range="-1 1"/>
 <geom size=".1"/><body pos=".3 0 0"><joint name="s" type="slide" axis="1 0 0"/><geom size=".05"/></body></body>
 </worldbody><tendon><fixed name="f"><joint joint="a" coef="1"/><joint joint="s" coef="1"/></fixed>
 <fixed name="g"><joint joint="a" coef="-1"/></fixed></tendon>

@@ -237,7 +237,7 @@ def test_two_motors_on_each_cable_survive_one_broken_cable_not_three(tmp_path, c
                                                    ("c4", "c5")}
     tt, ta = model_text(rt), model_text(ra)
     assert "survives any 1 broken tendon" in tt and "failure unit     tendon" in tt
-    assert "survives any 3 lost actuators" in ta and "broken tendon" not in ta.split("failure unit")[1].split("\n", 1)[1]
+    assert "survives any 3 lost actuators" in ta and "broken tendon" not in ta.split("  posture")[1]
     assert "failure unit     actuator" in ta
     # capacity: the tendon's column is the sum of its actuators' (the same zonotope)
     assert rt.analysis.capacity_radius == pytest.approx(ra.analysis.capacity_radius, rel=1e-12)
@@ -264,3 +264,113 @@ def test_failure_unit_over_the_workspace(tmp_path):
     assert set(rt.workspace.batch.levels.tolist()) == {1}        # fixed tendons: B is constant
     assert set(ra.workspace.batch.levels.tolist()) == {3}
     assert rt.workspace.tendon_names == rt.tendon_names
+
+
+# ---- 3. joint names, keyframes, equality constraints ----------------------------------------------
+
+NAMES = """<mujoco><compiler angle="radian"/><worldbody>
+<body><joint name="joint1" type="hinge" axis="0 1 0" range="-1 1"/><geom size=".1"/>
+<site name="u0" pos=".2 0 .02"/><site name="d0" pos=".2 0 -.03"/>
+<body pos=".3 0 0"><joint type="hinge" axis="0 1 0" range="-1 1"/><geom size=".1"/>
+<site name="u1" pos=".1 0 .02"/><site name="d1" pos=".1 0 -.03"/>
+<body pos=".3 0 0"><joint name="index,mcp" type="hinge" axis="0 1 0" range="-1 1"/><geom size=".1"/>
+<body pos=".3 0 0"><joint name='a="b"' type="hinge" axis="0 1 0" range="-1 1"/><geom size=".1"/>
+</body></body></body></body></worldbody>
+<tendon>{tendons}</tendon><actuator>{actuators}</actuator>
+<keyframe><key name="home" qpos="0.5 -0.25 0.75 0.1"/><key name="wild" qpos="0.5 3 0 0"/></keyframe></mujoco>"""
+
+
+def _names_model(tmp_path):
+    """Joints "joint1", an unnamed one (id 1: synth calls it joint1~unnamed, not joint1), "index,mcp"
+    and 'a="b"'; an antagonistic pair of tendons on each (spatial on the unnamed one)."""
+    ten, act = [], []
+    for i, jn in enumerate(["joint1", None, "index,mcp", "a=&quot;b&quot;"]):
+        for s in (1, -1):
+            nm = f"t{i}{'p' if s > 0 else 'n'}"
+            if jn is None:
+                site = "u" if s > 0 else "d"
+                ten.append(f'<spatial name="{nm}"><site site="{site}0"/><site site="{site}1"/></spatial>')
+            else:
+                ten.append(f'<fixed name="{nm}"><joint joint="{jn}" coef="{s * (i + 1)}"/></fixed>')
+            act.append(_motor(f"m{nm}", nm))
+    p = tmp_path / "names.xml"
+    p.write_text(NAMES.format(tendons="".join(ten), actuators="".join(act)))
+    return p, ["joint1", "joint1~unnamed", "index,mcp", 'a="b"']
+
+
+def test_generated_joint_names_never_equal_real_ones_and_postures_land_on_the_right_joint(tmp_path):
+    p, joints = _names_model(tmp_path)
+    tm = M.read_model(p)
+    assert tm.joint_names == tuple(joints)
+    assert len(set(tm.joint_names)) == 4
+    q = tm.posture({"joint1": 0.5, "joint1~unnamed": -0.25})
+    assert q[tm.joints[0].qpos] == 0.5 and q[tm.joints[1].qpos] == -0.25
+    assert tm.posture_dict(q) == {"joint1": 0.5, "joint1~unnamed": -0.25, "index,mcp": 0.0, 'a="b"': 0.0}
+    r = check_model(p, joints=["joint1~unnamed"])
+    # the unnamed joint's own (spatial) tendons are the columns, not joint1's
+    assert r.tendon_names == ("mt1p", "mt1n")
+    d = mujoco.MjData(tm.model)
+    mujoco.mj_forward(tm.model, d)
+    J = M.tendon_jacobian(tm.model, d)
+    assert np.allclose(r.matrix[0], -J[[2, 3], tm.model.jnt_dofadr[1]], rtol=1e-12, atol=0)
+
+
+def test_names_with_commas_quotes_and_equals_are_addressable(tmp_path, capsys):
+    p, _ = _names_model(tmp_path)
+    r = check_model(p, joints='"index,mcp", "a=""b"""', posture='"index,mcp"=0.3, "a=""b"""=-0.2')
+    assert r.joint_names == ("index,mcp", 'a="b"')
+    assert r.posture["index,mcp"] == 0.3 and r.posture['a="b"'] == -0.2
+    assert sorted(float(x) for x in r.matrix[0] if x) == [-3.0, 3.0]
+    assert main(["check", str(p), "--joints", "index,mcp"]) == 2
+    err = capsys.readouterr().err
+    assert "no hinge or slide joint named 'index'" in err and "double quotes" in err and err.count("\n") == 1
+    assert main(["check", str(p), "--joints", '"index,mcp']) == 2
+    assert "unclosed double quote" in capsys.readouterr().err
+    assert main(["check", str(p), "--posture", '"index,mcp" 0.3']) == 2
+    assert "has no =value" in capsys.readouterr().err
+    assert M.parse_names('x, "y,z"', "--joints") == ["x", "y,z"]
+    assert M.parse_posture('"y,z"=30deg') == {"y,z": pytest.approx(np.pi / 6)}
+
+
+def test_a_keyframe_outside_the_joint_ranges_is_an_error(tmp_path, capsys):
+    p, _ = _names_model(tmp_path)
+    assert check_model(p, keyframe="home").posture["index,mcp"] == 0.75
+    with pytest.raises(InputError, match=r"keyframe 'wild' puts joint1~unnamed at 3 rad, outside its range"):
+        check_model(p, keyframe="wild")
+    # the joint set by --posture is not taken from the keyframe
+    assert check_model(p, keyframe="wild", posture='"joint1~unnamed"=0.1').posture["joint1~unnamed"] == 0.1
+    assert main(["check", str(p), "--keyframe", "wild"]) == 2
+    assert "outside its range" in capsys.readouterr().err
+
+
+EQ = [_fixed(f"c{k + 1}", a, b) for k, (a, b) in enumerate(FIG2)]
+EQ_ACT = [_motor(f"m{k + 1}", f"c{k + 1}") for k in range(5)]
+
+
+@pytest.mark.parametrize("equality, msg", [
+    ('<joint joint1="b" joint2="a" polycoef="0 0.5 0 0 0"/>', "joints b and a are coupled"),
+    ('<joint joint1="a"/>', "joint a is locked"),
+])
+def test_equality_coupled_joints_are_refused_with_advice(tmp_path, capsys, equality, msg):
+    p = _model(tmp_path, EQ, EQ_ACT)
+    p.write_text(p.read_text().replace("</tendon>", f"</tendon><equality>{equality}</equality>"))
+    with pytest.raises(InputError, match=msg + ".*pick independent ones with --joints"):
+        check_model(p)
+    assert main(["check", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert msg in err and err.count("\n") == 1
+    if "joint2" in equality:
+        r = check_model(p, joints="a")           # b held at the posture, and the report says so
+        assert any("coupled to a" in n for n in r.notes)
+        assert r.to_json()["equality_constraints"][0]["handling"] == "partner held at the posture"
+        assert "coupled to a by an equality constraint" in model_text(r)
+
+
+def test_inactive_and_other_equalities_are_listed(tmp_path):
+    p = _model(tmp_path, EQ, EQ_ACT)
+    p.write_text(p.read_text().replace("</tendon>", '</tendon><equality><joint joint1="b" joint2="a" active="false"/>'
+                                                     '<tendon tendon1="c1" tendon2="c2"/></equality>'))
+    r = check_model(p)
+    eqs = r.to_json()["equality_constraints"]
+    assert [e["handling"] for e in eqs] == ["inactive", "not modelled"]
+    assert any("tendon equality on c1, c2: not modelled" in n for n in r.notes)

@@ -81,7 +81,8 @@ class ModelCheck:
                "structure_matrix": [[float(x) for x in r] for r in self.matrix],
                "left_out": [{"kind": x.what, "name": x.name, "reason": x.reason} for x in self.model.left_out],
                "notes": list(self.notes), "failure_unit": self.failure_unit,
-               "failure_units": [[self.model.elements[j].name for j in u] for u in self.units]}
+               "failure_units": [[self.model.elements[j].name for j in u] for u in self.units],
+               "equality_constraints": self.extra.get("equality_constraints", [])}
         out.update(self.analysis.to_json())
         out["status"] = self.status
         out["precision"] = (self.precision.to_json(self.tendon_names) if self.precision is not None else
@@ -157,6 +158,8 @@ def check_model(path, posture: str | dict | None = None, keyframe: str | None = 
     q = tm.posture(vals, keyframe)
     jn = parse_names(joints, "--joints") if isinstance(joints, str) else joints
     rows, cols, notes = select(tm, jn, q)
+    eq_notes, eq_json = tm.coupling_notes(rows)
+    notes = notes + eq_notes
     units = tm.failure_units(cols, failure_unit)
     rm = tm.read_matrix(q, rows=rows, units=units)
     B = rm.values
@@ -193,4 +196,4 @@ def check_model(path, posture: str | dict | None = None, keyframe: str | None = 
         ws = map_workspace(tm, rows, units, q, samples=samples, grid=grid, seed=seed, t_min=lim.tension_min,
                            t_max=lim.tension_max, faults=f, time_limit=time_limit, progress=progress)
     return ModelCheck(tm, tuple(rows), tuple(cols), tm.posture_dict(q), keyframe, meth, a, B, ws, tuple(notes),
-                      units=units, failure_unit=failure_unit, precision=prec)
+                      {"equality_constraints": eq_json}, units=units, failure_unit=failure_unit, precision=prec)

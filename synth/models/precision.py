@@ -116,9 +116,10 @@ def level_bounds(signs: np.ndarray, unknown: np.ndarray, n: int, m: int) -> tupl
     most min(p + u, q + u, ⌊(p + q + u)/2⌋) − 1 over those that surely span (p + q > 0). Both are
     bounds (the minors are not independent), so equal bounds decide the level.
 
-    >>> level_bounds(np.array([1, -1, -1], dtype=np.int8), np.zeros(3, bool), 2, 3)
+    >>> s = np.array([1, -1, 1], dtype=np.int8)       # (1, 0), (-1, 1), (-1, -1): controllable
+    >>> level_bounds(s, np.zeros(3, bool), 2, 3)
     (0, 0)
-    >>> level_bounds(np.array([1, -1, -1], dtype=np.int8), np.array([True, False, False]), 2, 3)
+    >>> level_bounds(s, np.array([True, False, False]), 2, 3)      # D12 could be 0 or negative
     (-1, 0)
     >>> level_bounds(np.zeros(3, dtype=np.int8), np.zeros(3, bool), 2, 3)      # rank 1: not controllable
     (-1, -1)

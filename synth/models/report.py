@@ -117,9 +117,10 @@ def model_text(mc) -> str:
         for j in mc.cols:
             by.setdefault(tm.elements[j].tendon, []).append(j)
         shared = sum(len(v) > 1 for v in by.values())
-        row("failure unit", "actuator: each actuator may be lost alone"
-            + (f" ({shared} tendon{'s' if shared != 1 else ''} carry several; a broken tendon there loses them all)"
-               if shared else ""))
+        row("failure unit", "actuator: each actuator may be lost alone")
+        if shared:
+            row("", f"({shared} tendon{'s' if shared != 1 else ''} carry several: a broken tendon there loses "
+                    "them all; --fail-unit tendon counts that)")
     where = f"keyframe {mc.keyframe}" if mc.keyframe else "qpos0 unless set"
     held = [k for k in mc.posture if k not in mc.joint_names]
     shown = [f"{k}={v:.4g}" for k, v in mc.posture.items() if k in mc.joint_names or v != 0]
@@ -171,8 +172,8 @@ def _precision_rows(mc, body: list[str]) -> list[str]:
         return body
     rel = f"{p.relative:.2g}"
     if p.status == "exact":
-        text = (f"{p.words}: every minor's sign holds for any moment arm within {rel} of its column's "
-                "largest (MuJoCo's float64 read exactly)")
+        text = (f"{p.words} (each minor's sign holds for every moment arm within {rel} of its column's "
+                "largest)")
         if p.moved:
             text += f"; {p.moved} moment arm{'s' if p.moved != 1 else ''} read as short decimals within it"
     elif p.status == "short":
