@@ -179,8 +179,8 @@ def test_the_same_design_with_fewer_faults_is_analysed(tmp_path, capsys):
 @pytest.mark.parametrize("argv", [
     ["solve", "--dof", "2", "--tendons", "20", "--faults", "9", "--criterion", "exact", "--quiet"],
     ["solve", "--dof", "1", "--tendons", "40", "--faults", "19", "--criterion", "exact", "--quiet"],
-    ["bound", "--dof", "1", "--faults", "15"],
-    ["bound", "--dof", "2", "--faults", "4", "--max-tendons", "30"],
+    ["bound", "--dof", "1", "--faults", "15", "--search"],
+    ["bound", "--dof", "2", "--faults", "4", "--max-tendons", "30", "--search"],
 ])
 def test_searches_whose_designs_have_too_many_failure_sets_are_refused_before_the_search(argv, capsys):
     assert main(argv) == 2

@@ -155,7 +155,7 @@ def test_two_ctrl_c_stop_at_once():
 
 @pytest.mark.parametrize("args", [
     ["solve", "--dof", "5", "--tendons", "10", "--json"],
-    ["bound", "--dof", "8", "--faults", "3", "--json"],
+    ["bound", "--dof", "8", "--faults", "3", "--search", "--json"],
 ])
 def test_ctrl_c_solve_and_bound(args):
     # 1.5 s after start-up: inside the search (both run for minutes at these sizes)

@@ -135,11 +135,12 @@ FLAGS = {
     "kind": "--kind", "scale": "--scale", "tendon_model": "--tendon-model", "damping": "--damping",
     "joint_range": "--joint-range", "link_length": "--link-length", "link_mass": "--link-mass",
     "joints": "--joints", "all_fatal": "--all-fatal", "failure_unit": "--fail-unit",
+    "topology": "--topology",
 }
 
 #: Parameters whose names are also plain words of the messages: only the leading ``name`` is
 #: shown as the flag (``joints a,b: … on these joints`` keeps its second "joints").
-LEADING_ONLY = {"text", "joints"}
+LEADING_ONLY = {"text", "joints", "topology"}
 
 
 def flag_message(err: Exception) -> str:
@@ -448,3 +449,58 @@ def guard_solve_values(spec, starts: int | None) -> None:
                              f"exceeds (√n·radius-max)^n = {top:.4g} (Hadamard's bound)")
     if starts is not None and starts > MAX_STARTS:
         raise InputError(f"--starts {starts}: at most {MAX_STARTS:,} random starts per pattern class")
+
+
+#: "--routing -+0;..." is a value, not an option: argparse takes any "-..." for an option unless it
+#: looks like a negative number, so masks (only + - 0 * ; , and spaces) are treated like one.
+NEGATIVE_OR_MASK = re.compile(r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$|^-[-+0*;,\s]+$")
+
+
+def add_topology_args(p, routing: bool = True) -> None:
+    """``--topology TEXT|MODEL.xml`` (and ``--routing MASK``) of a command."""
+    p.add_argument("--topology", default=None, metavar="TEXT|MODEL.xml",
+                   help='routing topology: chains joined by ">" and grouped by "(...)", tendons per chain in '
+                        '[...], e.g. "wrist:2 > (index:4[7], thumb:5[8])"; or a MuJoCo model whose body tree is the '
+                        "skeleton (docs/topologies.md)")
+    if routing:
+        p.add_argument("--routing", default=None,
+                       help='routing mask, rows (joints) by ";", one of + - 0 * per tendon, e.g. "+++*;0+-*;00+-"')
+        p._negative_number_matcher = NEGATIVE_OR_MASK
+
+
+def topology_of(text: str | None):
+    """The ``--topology`` value: a text form, or a MuJoCo model's skeleton (None: not given)."""
+    if text is None:
+        return None
+    from synth.models.mujoco import is_model_path
+    if is_model_path(text):
+        from synth.models.skeleton import topology_from_mujoco
+        return topology_from_mujoco(text)
+    from synth.problem.topology import parse_topology
+    return parse_topology(text)
+
+
+def sizes_from_topology(args, topology, need_tendons: bool = True) -> tuple[int, int | None]:
+    """(--dof, --tendons) given or taken from ``--topology`` / ``--routing``; one-line errors when they disagree."""
+    n, m = getattr(args, "dof", None), getattr(args, "tendons", None)
+    routing = getattr(args, "routing", None)
+    if topology is not None and routing is not None:
+        raise InputError("--topology and --routing: give one of them (the topology sets the mask)")
+    if topology is not None:
+        if n is not None and n != topology.n:
+            raise InputError(f"--dof {n}: the topology has {topology.n} joints; drop --dof or make them agree")
+        if need_tendons and not topology.m:
+            raise InputError("--topology: the topology has no tendons; give tendon counts per chain, e.g. "
+                             "\"finger:3[7]\" (docs/topologies.md)")
+        if m is not None and topology.m and m != topology.m:
+            raise InputError(f"--tendons {m}: the topology has {topology.m} tendons; drop --tendons or make them agree")
+        return topology.n, (topology.m or None)
+    if routing is not None and (n is None or m is None):
+        rows = [r for r in routing.replace("\n", ";").split(";") if r.strip()]
+        n = len(rows) if n is None else n
+        m = len(rows[0].replace(" ", "").replace(",", "")) if m is None and rows else m
+    if n is None:
+        raise InputError("--dof: required (or give --topology or --routing)")
+    if need_tendons and m is None:
+        raise InputError("--tendons: required (or give --topology or --routing)")
+    return n, m

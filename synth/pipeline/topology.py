@@ -81,14 +81,16 @@ DEFAULT_SEARCH_TIME = 60.0
 
 
 # ------------------------------------------------------------------ the construction
+#: The alternating matrix is built (and printed) up to this many entries (about 500 × 500); past it
+#: the answer and both proofs stand without a matrix.
+MAX_CONSTRUCTION_ENTRIES = 250_000
+
+
 def _binom(x: int, k: int) -> int:
-    num = 1
-    for i in range(k):
-        num *= x - i
-    den = 1
-    for i in range(2, k + 1):
-        den *= i
-    return num // den
+    """C(x, k) = x(x−1)…(x−k+1)/k! for any integer x (0 for 0 <= x < k, (−1)^k C(k−x−1, k) for x < 0)."""
+    if x >= 0:
+        return comb(x, k)
+    return (-1) ** k * comb(k - x - 1, k)
 
 
 def alternating_matrix(n: int, faults: int, basis: str = "short") -> list[list[int]]:
@@ -107,6 +109,9 @@ def alternating_matrix(n: int, faults: int, basis: str = "short") -> list[list[i
     if basis not in ("short", "monomial"):
         raise InputError(f"basis: expected short or monomial, got {basis!r}", params=("basis",))
     m = n + 2 * faults + 1
+    if n * m > MAX_CONSTRUCTION_ENTRIES:
+        raise InputError(f"n: a {n} × {m} matrix is more than the {MAX_CONSTRUCTION_ENTRIES:,} entries synth builds",
+                         params=("n",))
     off = (m - 1) // 2
     ts = [j - off for j in range(m)]
     if basis == "monomial":
@@ -219,7 +224,7 @@ def unrestricted_bound(n: int, faults: int = 1, basis: str = "short", verify: bo
     n = check_whole("n", n, 1)
     faults = check_whole("faults", faults)
     m = n + 2 * faults + 1
-    B = alternating_matrix(n, faults, basis)
+    B = alternating_matrix(n, faults, basis) if n * m <= MAX_CONSTRUCTION_ENTRIES else None
     lower = (f"at least n + 2f + 1 = {m}: n − 1 = {n - 1} independent tendons span a hyperplane and the other "
              f"m − n + 1 must keep f + 1 = {faults + 1} strictly on each side (breaking the at most {faults} on "
              f"one side would leave every tendon in a closed half-space), so m − n + 1 >= 2f + 2",)
@@ -229,8 +234,12 @@ def unrestricted_bound(n: int, faults: int = 1, basis: str = "short", verify: bo
              f"other {2 * faults + 2} columns alternate in side: exactly {faults + 1} on each side",)
     if basis == "monomial":
         upper = (upper[0].replace("(here p_k(t) = C(t + ⌊k/2⌋, k))", "(here 1, t, …, t^(n−1))"),)
-    ok, lines = verify_level(B, faults, alternating_fatal_set(n, faults)) if verify else (None, ("not checked",))
-    return TopologyBound(n, faults, m, m, lower, upper, tuple(map(tuple, B)), ok, lines,
+    if B is None:
+        ok, lines = None, (f"no matrix: {n} × {m} is more than the {MAX_CONSTRUCTION_ENTRIES:,} entries synth builds "
+                           "(the proofs above stand alone)",)
+    else:
+        ok, lines = verify_level(B, faults, alternating_fatal_set(n, faults)) if verify else (None, ("not checked",))
+    return TopologyBound(n, faults, m, m, lower, upper, None if B is None else tuple(map(tuple, B)), ok, lines,
                          elapsed=time.monotonic() - t0)
 
 
