@@ -287,6 +287,11 @@ def polytope_from_halfspaces(A: np.ndarray, b: np.ndarray, scale: float, lost=()
             return ForceSet(tuple(lost), A, b, none, 0.0, radius, True, True, scale, robust_to)
     if cheb <= tol:
         return ForceSet(tuple(lost), A, b, none, 0.0, radius, True, False, scale, robust_to, centre)
+    if d == 1:                                           # an interval (qhull needs 2 dimensions)
+        a = A[:, 0]
+        top, bot = float((b[a > 0] / a[a > 0]).min()), float((b[a < 0] / a[a < 0]).max())
+        return ForceSet(tuple(lost), A, b, np.array([[bot], [top]]), top - bot, radius, False, False, scale,
+                        robust_to, centre)
     # normalised rows: qhull's dual transform then sees distances of comparable size
     H = np.c_[A / nrm[:, None], -b / nrm]
     try:

@@ -34,8 +34,9 @@ from synth.forces.polytope import LENGTH_TOL, ForceSet, check_inputs, force_scal
 #: while a real misfit (a vertex off the set by a millionth of its size) is far above it.
 RESIDUAL_TOL = 1e-8
 
-#: A volume within VOLUME_TOL (relative) of the other method's is the same.
-VOLUME_TOL = 1e-6
+#: The directional maximum is verified when its certified lower (tensions) and upper (dual) bounds
+#: differ by at most this fraction: HiGHS's optimality tolerance is ~1e-9 relative.
+DIRECTION_TOL = 1e-7
 
 
 @dataclass(frozen=True)
@@ -87,7 +88,7 @@ def vertex_tensions(J, B, lo, hi, V: np.ndarray, alive: list[int]) -> tuple[np.n
             # solve each vertex on its own, so that only the bad ones show
             for k in range(nv):
                 r1 = linprog(np.zeros(p), A_eq=Ba, b_eq=tau[k], bounds=list(zip(lo[alive], hi[alive])),
-                             method="highs")
+                             method="highs", options={"presolve": False})   # presolve misjudges some points near 0
                 if r1.status == 0:
                     X[k] = r1.x
         else:  # pragma: no cover
@@ -167,21 +168,24 @@ def verify_force_set(J, B, lo, hi, s: ForceSet, alive_sets: list[list[int]] | No
 
 @dataclass(frozen=True)
 class DirectionalForce:
-    """The largest force s·u (s ≥ 0 not assumed) the site exerts along the unit direction u."""
+    """The largest force s·u (s ≥ 0) the site exerts along the unit direction u."""
 
     direction: tuple[float, ...]
-    value: float | None            # the LP's s (None: no force along u: the line misses the set)
+    value: float | None            # the LP's s (None: no force along u: the ray misses the set)
     lower: float | None            # certified: tensions within limits achieve it (residual checked)
     upper: float | None            # certified: a dual bound no force along u exceeds
     tensions: tuple[float, ...] | None
     dual: tuple[float, ...] | None
+    scale: float = 0.0             # the force scale of the data (:func:`synth.forces.polytope.force_scale`)
 
     @property
     def verified(self) -> bool:
+        """The certified bounds agree: within DIRECTION_TOL of the value, or LENGTH_TOL of the force scale."""
         if self.value is None:
             return True
         return self.lower is not None and self.upper is not None and \
-            self.upper - self.lower <= 1e-7 * max(abs(self.upper), abs(self.lower), 1e-300)
+            self.upper - self.lower <= max(DIRECTION_TOL * max(abs(self.upper), abs(self.lower)),
+                                           LENGTH_TOL * self.scale)
 
     def to_json(self) -> dict:
         return {"direction": list(self.direction), "max_force": self.lower, "upper_bound": self.upper,
@@ -203,7 +207,7 @@ def unit_direction(u, d: int) -> np.ndarray:
 def max_force_along(J, B, lo, hi, u, lost: tuple[int, ...] = ()) -> DirectionalForce:
     """max s such that s·u is a force the site exerts (tendons ``lost`` broken), with a certificate.
 
-    LP over (s, t): max s, s·Jᵀu = B t, lo ≤ t ≤ hi. The tensions are checked (residual relative to
+    LP over (s, t): max s, s·Jᵀu = B t, lo ≤ t ≤ hi, s ≥ 0 (None when the ray from 0 misses the set). The tensions are checked (residual relative to
     the torques) and the dual y gives the bound s ≤ h_Z(y) / (y·Jᵀu) for every feasible s.
     """
     from scipy.optimize import linprog
@@ -218,9 +222,9 @@ def max_force_along(J, B, lo, hi, u, lost: tuple[int, ...] = ()) -> DirectionalF
     p = len(alive)
     scale = force_scale(J, B, hi, lo)
     res = linprog(np.r_[-1.0, np.zeros(p)], A_eq=np.c_[g, -Ba], b_eq=np.zeros(n),
-                  bounds=[(-2 * scale, 2 * scale)] + list(zip(lo[alive], hi[alive])), method="highs")
+                  bounds=[(0.0, 2 * scale)] + list(zip(lo[alive], hi[alive])), method="highs")
     if res.status == 2:
-        return DirectionalForce(tuple(u), None, None, None, None, None)
+        return DirectionalForce(tuple(u), None, None, None, None, None, scale)
     if res.status != 0:  # pragma: no cover
         raise SolverError(f"directional force: HiGHS returned status {res.status} ({res.message})")
     s = float(res.x[0])
@@ -245,4 +249,4 @@ def max_force_along(J, B, lo, hi, u, lost: tuple[int, ...] = ()) -> DirectionalF
                                                                                      hi[alive])) / yg
                 if upper is None or ub < upper:
                     upper, dual = float(ub), tuple(float(x) for x in cand / yg)
-    return DirectionalForce(tuple(float(x) for x in u), s, lower, upper, tuple(float(x) for x in t), dual)
+    return DirectionalForce(tuple(float(x) for x in u), s, lower, upper, tuple(float(x) for x in t), dual, scale)

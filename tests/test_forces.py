@@ -1,0 +1,255 @@
+"""Fingertip force sets against independent computations.
+
+Volumes: the exact zonotope volume Σ_S |det B_S| Π (hi − lo)_S / |det J| when Jᵀ is square, and the
+LP-membership count of sampled forces otherwise; membership of the halfspace description against
+an LP (tensions that balance the force); the ball inside against directional LPs; the robust set
+against the intersection of the per-loss sets; pycapacity's force polytope (intact) vertex by vertex.
+"""
+from itertools import combinations
+from math import comb, prod
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from scipy.optimize import linprog
+
+from synth.errors import InputError
+from synth.forces import analyse_forces, force_set, max_force_along, planar_jacobian, robust_force_set
+from synth.forces.verify import verify_force_set
+
+
+def lp_member(J, B, lo, hi, f, alive=None) -> bool:
+    """f ∈ F by an LP over the tensions (independent of the halfspaces)."""
+    m = B.shape[1]
+    alive = list(range(m)) if alive is None else alive
+    if not alive:
+        return bool(np.allclose(J.T @ f, 0))
+    r = linprog(np.zeros(len(alive)), A_eq=B[:, alive], b_eq=J.T @ f,
+                bounds=list(zip(np.broadcast_to(lo, (m,))[alive], np.broadcast_to(hi, (m,))[alive])),
+                method="highs", options={"presolve": False})   # HiGHS's presolve misjudges some points near 0
+    return r.status == 0
+
+
+def zonotope_volume(B, lo, hi, alive) -> float:
+    n = B.shape[0]
+    w = (np.broadcast_to(hi, B.shape[1:]) - np.broadcast_to(lo, B.shape[1:]))
+    return sum(abs(np.linalg.det(B[:, list(S)])) * prod(w[list(S)]) for S in combinations(alive, n))
+
+
+def finger(seed=0, n=4, m=7, d=3):
+    rng = np.random.default_rng(seed)
+    B = rng.normal(size=(n, m)) * 0.01
+    J = rng.normal(size=(d, n)) * 0.05
+    return J, B, np.zeros(m), rng.uniform(20, 100, m)
+
+
+# ------------------------------------------------------------------------------------- exact volumes
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(2, 3), st.integers(0, 3), st.integers(0, 10 ** 6), st.booleans())
+def test_square_jacobian_volume_is_the_zonotope_volume(n, extra, seed, offset):
+    """Jᵀ square: F = J^{-T} Z, vol F = vol Z / |det J| (Σ over n-subsets), intact and after each loss."""
+    rng = np.random.default_rng(seed)
+    m = n + 1 + extra
+    B = rng.normal(size=(n, m))
+    J = rng.normal(size=(n, n)) + 2 * np.eye(n)
+    lo = rng.uniform(0, 0.5, m) if offset else np.zeros(m)
+    hi = lo + rng.uniform(0.5, 2, m)
+    for L in [()] + [(j,) for j in range(m)]:
+        alive = [j for j in range(m) if j not in L]
+        s = force_set(J, B, lo, hi, lost=L)
+        exact = zonotope_volume(B, lo, hi, alive) / abs(np.linalg.det(J))
+        assert s.volume == pytest.approx(exact, rel=1e-8, abs=1e-10 * (exact + 1))
+        chk = verify_force_set(J, B, lo, hi, s)
+        assert chk.ok
+
+
+def test_section_volume_against_lp_membership_of_samples():
+    """n = 4 joints, 3-D force (a section of the zonotope): volume ≈ box × fraction of sampled forces
+    an LP finds tensions for (1,500 samples: 4 standard errors)."""
+    J, B, lo, hi = finger(3)
+    s = force_set(J, B, lo, hi)
+    rng = np.random.default_rng(7)
+    lo_b, hi_b = s.vertices.min(axis=0), s.vertices.max(axis=0)
+    P = rng.uniform(lo_b, hi_b, size=(1500, 3))
+    inside = np.array([lp_member(J, B, lo, hi, f) for f in P])
+    box = float(np.prod(hi_b - lo_b))
+    p = inside.mean()
+    se = box * np.sqrt(p * (1 - p) / len(P))
+    assert abs(box * p - s.volume) <= 4 * se
+    # the halfspace description says the same for every sample away from the boundary
+    A, b = s.A, s.b
+    margin = (b[None, :] - P @ A.T) / np.linalg.norm(A, axis=1)
+    clear = np.abs(margin).min(axis=1) > 1e-6 * s.scale
+    assert np.array_equal((margin.min(axis=1) >= 0)[clear], inside[clear])
+
+
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 10 ** 6), st.sampled_from([(2, 2, 4), (3, 2, 5), (4, 3, 7), (3, 3, 6)]))
+def test_vertices_are_balanced_and_samples_agree(seed, shape):
+    """Every vertex has tensions (LP); sampled forces: halfspaces and the LP agree off the boundary."""
+    n, d, m = shape
+    rng = np.random.default_rng(seed)
+    B = rng.normal(size=(n, m))
+    J = rng.normal(size=(d, n))
+    lo, hi = np.zeros(m), rng.uniform(0.5, 2, m)
+    fa = analyse_forces(J, B, lo, hi, faults=1)
+    assert fa.verified
+    for key, s in [("intact", fa.intact), ("robust", fa.robust)] + list(fa.after.items()):
+        if s.flat:
+            continue
+        alives = ([[j for j in range(m) if j not in L] for L in [()] + [(k,) for k in range(m)]]
+                  if key == "robust" else [[j for j in range(m) if j not in s.lost]])
+        for v in s.vertices[:4]:
+            # pulled 1e-7 towards the interior point: the LP decides a strictly inside point
+            c = s.interior if s.interior is not None else np.zeros(d)
+            w = v + 1e-7 * (c - v)
+            assert all(lp_member(J, B, lo, hi, w, a) for a in alives)
+        P = rng.uniform(s.vertices.min(axis=0), s.vertices.max(axis=0), size=(15, d))
+        margin = (s.b[None, :] - P @ s.A.T) / np.linalg.norm(s.A, axis=1)
+        for f, mg in zip(P, margin.min(axis=1)):
+            if abs(mg) > 1e-6 * s.scale:
+                assert (mg > 0) == all(lp_member(J, B, lo, hi, f, a) for a in alives)
+
+
+def test_robust_set_is_the_intersection_of_the_losses():
+    """robust volume by sampling: a sample is in it iff an LP balances it after every single loss."""
+    J, B, lo, hi = finger(5, n=3, m=6, d=3)
+    fa = analyse_forces(J, B, lo, hi, faults=1)
+    r = fa.robust
+    assert not r.flat and fa.verified
+    rng = np.random.default_rng(2)
+    box_lo, box_hi = r.vertices.min(axis=0), r.vertices.max(axis=0)
+    P = rng.uniform(box_lo, box_hi, size=(300, 3))
+    ins = np.array([all(lp_member(J, B, lo, hi, f, [j for j in range(6) if j != k]) for k in range(6)) for f in P])
+    box = float(np.prod(box_hi - box_lo))
+    p = ins.mean()
+    assert abs(box * p - r.volume) <= 4 * box * np.sqrt(p * (1 - p) / len(P)) + 1e-12
+    # no larger than any single-loss set, and the fractions are volume ratios
+    assert all(r.volume <= s.volume * (1 + 1e-9) for s in fa.after.values())
+    assert fa.robust_fraction == pytest.approx(r.volume / fa.intact.volume)
+    assert fa.worst_loss == min(fa.after, key=lambda L: fa.after[L].volume)
+
+
+# ------------------------------------------------------------------------------------ ball and direction
+@settings(max_examples=8, deadline=None)
+@given(st.integers(0, 10 ** 6))
+def test_ball_radius_against_directional_lps(seed):
+    """Along every direction the site exerts at least the radius; along the nearest facet exactly it."""
+    J, B, lo, hi = finger(seed, n=3, m=6, d=3)
+    s = force_set(J, B, lo, hi)
+    rng = np.random.default_rng(seed)
+    for u in rng.normal(size=(8, 3)):
+        df = max_force_along(J, B, lo, hi, u)
+        assert df.verified
+        assert df.lower >= s.radius * (1 - 1e-9) - 1e-12
+        # the H-representation's own answer along u
+        Au = s.A @ (u / np.linalg.norm(u))
+        assert df.lower == pytest.approx(min(s.b[Au > 0] / Au[Au > 0]), rel=1e-7)
+    nrm = np.linalg.norm(s.A, axis=1)
+    i = int(np.argmin(s.b / nrm))
+    df = max_force_along(J, B, lo, hi, s.A[i])
+    assert df.lower == pytest.approx(s.radius, rel=1e-7)
+    chk = verify_force_set(J, B, lo, hi, s)
+    assert chk.radius_lower == pytest.approx(chk.radius_upper, rel=1e-7)
+
+
+def test_directional_certificate_brackets_the_value():
+    J, B, lo, hi = finger(11)
+    df = max_force_along(J, B, lo, hi, [0, 0, -1])
+    assert df.lower <= df.upper and df.verified
+    # the tensions balance the force they claim
+    t = np.array(df.tensions)
+    assert np.all(t >= lo) and np.all(t <= hi)
+    np.testing.assert_allclose(J.T @ (df.lower * np.array([0, 0, -1.0])), B @ t, atol=1e-9 * np.abs(B).sum() * hi.max())
+
+
+def test_origin_outside_gives_negative_radius_and_no_force_along_a_missed_line():
+    """t_min > 0 with one joint: F is an interval away from 0."""
+    J = np.array([[1.0]])
+    B = np.array([[1.0, 1.0]])
+    s = force_set(J, B, [1.0, 1.0], [2.0, 2.0])
+    assert s.radius == pytest.approx(-2.0)
+    assert s.volume == pytest.approx(2.0)         # [2, 4]
+    assert max_force_along(J, B, [1.0, 1.0], [2.0, 2.0], [-1.0]).value is None
+    assert max_force_along(J, B, [1.0, 1.0], [2.0, 2.0], [1.0]).lower == pytest.approx(4.0)
+
+
+# ------------------------------------------------------------------------------------ degenerate sets
+def test_loss_that_leaves_a_plane_is_flat():
+    """2 joints, 2-D force, tendons (1,0),(−1,0),(0,1): losing the third leaves a segment (no area)."""
+    J = np.eye(2)
+    B = np.array([[1.0, -1.0, 0.0, 0.5], [0.0, 0.0, 1.0, -1.0]])
+    fa = analyse_forces(J, B, 0.0, 1.0, faults=1)
+    assert fa.intact.volume > 0
+    # losing tendon 3 or 4 leaves torques only on one side along joint 2 at the origin: still area
+    for L, s in fa.after.items():
+        alive = [j for j in range(4) if j not in L]
+        assert s.volume == pytest.approx(zonotope_volume(B, 0.0, 1.0, alive) if len(alive) >= 2 else 0.0,
+                                         abs=1e-12)
+    assert fa.verified
+    three = np.array([[1.0, -1.0, 0.0], [0.0, 0.0, 1.0]])
+    s = force_set(J, three, 0.0, 1.0, lost=(2,))
+    assert s.flat and not s.empty and s.volume == 0.0 and s.radius == 0.0
+
+
+def test_rank_deficient_after_losses_keeps_the_equalities():
+    """3 joints, losing two of four generators leaves a 2-D span: the 3-D set is flat."""
+    J = np.eye(3)
+    B = np.array([[1.0, 0, 0, -1], [0, 1.0, 0, -1], [0, 0, 1.0, -1]])
+    s = force_set(J, B, 0.0, 1.0, lost=(0, 1))
+    assert s.flat and s.volume == 0.0
+    # the equalities are there: a force off the span is refused
+    assert not s.contains([0.1, 0.0, 0.0])
+    assert s.contains([0.0, 0.0, 0.0])
+
+
+# ------------------------------------------------------------------------------------ planar chains
+def test_planar_jacobian_against_finite_differences():
+    L = [0.05, 0.03, 0.02]
+    q = np.array([0.3, 0.6, 0.4])
+
+    def tip(q):
+        phi = np.cumsum(q)
+        return np.array([np.sum(L * np.cos(phi)), np.sum(L * np.sin(phi))])
+    h = 1e-7
+    fd = np.column_stack([(tip(q + h * e) - tip(q - h * e)) / (2 * h) for e in np.eye(3)])
+    np.testing.assert_allclose(planar_jacobian(L, q), fd, atol=1e-8)
+
+
+# ------------------------------------------------------------------------------------ pycapacity
+def test_same_vertices_as_pycapacity():
+    """The intact set: pycapacity's force polytope (iterative convex hull) has the same vertices."""
+    pytest.importorskip("pycapacity")
+    from pycapacity.human import force_polytope
+    for seed in range(3):
+        J, B, lo, hi = finger(seed)
+        s = force_set(J, B, lo, hi)
+        P = force_polytope(J, B, lo, hi, 1e-9)
+        V = P.vertices.T
+        from scipy.spatial import ConvexHull
+        Vp = V[ConvexHull(V).vertices]
+        D = np.linalg.norm(s.vertices[:, None, :] - Vp[None, :, :], axis=2)
+        size = np.abs(s.vertices).max()
+        assert D.min(axis=1).max() <= 1e-6 * size and D.min(axis=0).max() <= 1e-6 * size
+        assert ConvexHull(V).volume == pytest.approx(s.volume, rel=1e-6)
+
+
+# ------------------------------------------------------------------------------------ input errors
+@pytest.mark.parametrize("kw, msg", [
+    (dict(J=np.ones((2, 3))), "joint rows"),
+    (dict(lo=[0.0, 0.0]), "one per tendon"),
+    (dict(hi=[1.0, 1.0, 0.0]), "tendon 3"),
+    (dict(J=np.array([[1.0, 0.0], [2.0, 0.0]])), "rank below 2"),
+])
+def test_bad_inputs_are_named(kw, msg):
+    args = dict(J=np.eye(2), B=np.array([[1.0, -1.0, 0.0], [0.0, 1.0, -1.0]]), lo=0.0, hi=1.0)
+    args.update(kw)
+    with pytest.raises(InputError, match=msg):
+        force_set(args["J"], args["B"], args["lo"], args["hi"])
+
+
+def test_robust_faults_checked():
+    with pytest.raises(InputError, match="faults"):
+        robust_force_set(np.eye(2), np.array([[1.0, -1.0, 0.0], [0.0, 1.0, -1.0]]), 0.0, 1.0, k=4)
+    assert comb(3, 1) == 3
