@@ -142,9 +142,30 @@ class LeftOut:
 _JNT = {0: "free", 1: "ball", 2: "slide", 3: "hinge"}
 
 
-def _name(mj, model, obj, i: int, prefix: str) -> str:
-    s = mujoco_name(mj, model, obj, i)
-    return s if s else f"{prefix}{i}"
+def unique_names(mj, model, obj, prefix: str) -> list[str]:
+    """Every object's name; an unnamed one gets ``{prefix}{id}``, or, if a named object of that kind
+    has that name, ``{prefix}{id}~unnamed`` (``~`` repeated until it is unique): a generated name is
+    never a real one.
+
+    >>> mj = require_mujoco()
+    >>> m = mj.MjModel.from_xml_string('<mujoco><worldbody><body><joint name="joint1"/><geom size="1"/>'
+    ...     '<body><joint/><geom size="1"/></body></body></worldbody></mujoco>')
+    >>> unique_names(mj, m, mj.mjtObj.mjOBJ_JOINT, "joint")
+    ['joint1', 'joint1~unnamed']
+    """
+    count = {mj.mjtObj.mjOBJ_JOINT: model.njnt, mj.mjtObj.mjOBJ_ACTUATOR: model.nu,
+             mj.mjtObj.mjOBJ_TENDON: model.ntendon, mj.mjtObj.mjOBJ_KEY: model.nkey}[obj]
+    names = [mujoco_name(mj, model, obj, i) for i in range(count)]
+    taken = {s for s in names if s}
+    out = []
+    for i, s in enumerate(names):
+        if not s:
+            s = f"{prefix}{i}"
+            while s in taken:
+                s += "~" if s.endswith("~unnamed") or s.endswith("~") else "~unnamed"
+            taken.add(s)
+        out.append(s)
+    return out
 
 
 def mujoco_name(mj, model, obj, i: int) -> str:
@@ -208,6 +229,46 @@ def force_signs(mj, model, a: int) -> tuple[set[int], str]:
     return sg, why
 
 
+@dataclass(frozen=True)
+class Equality:
+    """An equality constraint of the model: ``kind`` joint | tendon | connect | weld | …, the
+    ``objects`` it ties (joint1, joint2 for a joint coupling joint1 = f(joint2); one joint: locked),
+    ``coef`` its polynomial (joint/tendon), ``active`` at load (``eq_active0``)."""
+
+    kind: str
+    objects: tuple[str, ...]
+    coef: tuple[float, ...]
+    active: bool
+
+    def __str__(self) -> str:
+        if self.kind == "joint" and len(self.objects) == 2:
+            a, b = self.objects
+            return f"{a} = f({b}) (joint equality, polycoef {' '.join(f'{c:g}' for c in self.coef)})"
+        if self.kind == "joint":
+            return f"{self.objects[0]} locked at {self.coef[0]:g} from its reference (joint equality)"
+        return f"{self.kind} equality on {', '.join(self.objects)}"
+
+
+def read_equalities(mj, model, jnames, tnames) -> tuple[Equality, ...]:
+    """The model's equality constraints (``<equality>``), by the names synth uses."""
+    out = []
+    E = mj.mjtEq
+    kinds = {int(E.mjEQ_CONNECT): "connect", int(E.mjEQ_WELD): "weld", int(E.mjEQ_JOINT): "joint",
+             int(E.mjEQ_TENDON): "tendon", int(E.mjEQ_DISTANCE): "distance"}
+    active = getattr(model, "eq_active0", None)
+    for e in range(model.neq):
+        k = kinds.get(int(model.eq_type[e]), "flex")
+        a, b = int(model.eq_obj1id[e]), int(model.eq_obj2id[e])
+        if k in ("joint", "tendon"):
+            names = jnames if k == "joint" else tnames
+            objs = (names[a],) + ((names[b],) if b >= 0 else ())
+            coef = tuple(float(x) for x in model.eq_data[e, :5])
+        else:
+            objs, coef = (f"{k} #{e}",), ()
+        out.append(Equality(k, objs, coef, True if active is None else bool(active[e])))
+    return tuple(out)
+
+
 @dataclass(frozen=True, eq=False)
 class TendonModel:
     """A loaded MuJoCo model read as a tendon-driven manipulator.
@@ -224,6 +285,7 @@ class TendonModel:
     elements: tuple[PullingElement, ...]
     left_out: tuple[LeftOut, ...]
     other_dofs: tuple[tuple[str, str, tuple[int, ...]], ...] = ()   # (joint name, kind, dof addresses)
+    equalities: tuple[Equality, ...] = ()
     _jac: dict = field(default_factory=dict, repr=False)
 
     # ---- names ---------------------------------------------------------------------------
@@ -243,8 +305,11 @@ class TendonModel:
         if name in other:
             raise InputError(f"{where}: joint {name!r} is a ball or free joint; synth's rows are hinge and "
                              "slide joints (set ball/free joints with --keyframe)")
+        hint = ""
+        if any(c in nm for nm in self.joint_names + tuple(other) for c in ',="'):
+            hint = f" (a name with a comma, '=' or a quote: {QUOTING})"
         raise InputError(f"{where}: no hinge or slide joint named {name!r} in {self.path}; it has "
-                         + _list(self.joint_names))
+                         + _list(self.joint_names) + hint)
 
     # ---- postures ------------------------------------------------------------------------
     def posture(self, values: dict[str, float] | None = None, keyframe: str | None = None) -> np.ndarray:
@@ -257,6 +322,13 @@ class TendonModel:
                 raise InputError(f"--keyframe: no keyframe named {keyframe!r} in {self.path}; "
                                  + (f"it has {_list(names)}" if any(names) else "it has no named keyframes"))
             q = np.array(m.key_qpos[names.index(keyframe)], dtype=float)
+            for j in self.joints:         # MuJoCo loads any keyframe; a posture must lie on the joints' ranges
+                lo, hi = j.range
+                v = float(q[j.qpos])
+                if j.limited and not (lo - RANGE_SLACK <= v <= hi + RANGE_SLACK) and j.name not in (values or {}):
+                    raise InputError(f"--keyframe: keyframe {keyframe!r} puts {j.name} at {v:g} {j.unit}, outside its "
+                                     f"range [{lo:.6g}, {hi:.6g}] {j.unit}; fix the keyframe, or set the joint with "
+                                     f"--posture {j.name}=VALUE")
         for name, v in (values or {}).items():
             j = self.joints[self.joint_index(name, "--posture")]
             if j.kind == "slide" and name in getattr(values, "degrees", ()):
@@ -300,6 +372,43 @@ class TendonModel:
         for k, e in enumerate(self.elements):
             S[k, e.tendon] = e.force_sign * e.gear
         return S
+
+    # ---- equality constraints --------------------------------------------------------------
+    def coupling_notes(self, rows) -> tuple[list[str], list[dict]]:
+        """Notes on the active equality constraints for the analysed ``rows``, and their JSON.
+
+        Raises InputError when a joint coupling ties two analysed rows, or locks one: B's rows would
+        be taken as independent coordinates although they are not (pick independent joints with
+        ``--joints``)."""
+        names = {self.joints[i].name for i in rows}
+        notes, js = [], []
+        for eq in self.equalities:
+            entry = {"kind": eq.kind, "objects": list(eq.objects), "coef": list(eq.coef), "active": eq.active}
+            if not eq.active:
+                entry["handling"] = "inactive"
+            elif eq.kind == "joint":
+                inside = [o for o in eq.objects if o in names]
+                if len(inside) == len(eq.objects):
+                    others = [self.joints[i].name for i in rows if self.joints[i].name not in eq.objects]
+                    keep = ",".join(_quote(x) for x in others + list(eq.objects[1:])) or "JOINTS"
+                    what = (f"joints {eq.objects[0]} and {eq.objects[1]} are coupled" if len(eq.objects) == 2
+                            else f"joint {eq.objects[0]} is locked")
+                    raise InputError(f"{self.path}: {what} by an equality constraint ({eq}); synth's rows are "
+                                     "independent joints: pick independent ones with --joints, e.g. --joints "
+                                     f"{keep}", params=("joints",))
+                if inside:
+                    other = [o for o in eq.objects if o not in names][0]
+                    notes.append(f"joint {other} is coupled to {inside[0]} by an equality constraint; it is held "
+                                 "at the posture here (the coupling's torque is not counted)")
+                    entry["handling"] = "partner held at the posture"
+                else:
+                    entry["handling"] = "outside the analysed joints"
+            else:
+                notes.append(f"{eq}: not modelled (synth analyses the joints as an open chain driven by its "
+                             "tendons)")
+                entry["handling"] = "not modelled"
+            js.append(entry)
+        return notes, js
 
     # ---- failure units ---------------------------------------------------------------------
     def failure_units(self, cols=None, unit: str = "tendon") -> tuple[tuple[int, ...], ...]:
@@ -451,6 +560,11 @@ class TendonModel:
         if B is None:
             B = self.structure_matrix(q, rows=rows)
         return [j for j in range(B.shape[-1]) if np.any(B[..., j] != 0)]
+
+
+def _quote(name: str) -> str:
+    """A name as typed in --joints/--posture (double quotes when it has a comma, '=' or a quote)."""
+    return '"' + name.replace('"', '""') + '"' if any(c in name for c in ',="') or name != name.strip() else name
 
 
 def _list(names, k: int = 12) -> str:
@@ -643,9 +757,12 @@ def read_model(path_or_model, data=None, name: str = "") -> TendonModel:
     data = data if data is not None else mj.MjData(model)
     O = mj.mjtObj
     joints, other, left = [], [], []
+    jnames = unique_names(mj, model, O.mjOBJ_JOINT, "joint")
+    anames = unique_names(mj, model, O.mjOBJ_ACTUATOR, "actuator")
+    tnames = unique_names(mj, model, O.mjOBJ_TENDON, "tendon")
     for j in range(model.njnt):
         kind = _JNT.get(int(model.jnt_type[j]), "unknown")
-        nm = _name(mj, model, O.mjOBJ_JOINT, j, "joint")
+        nm = jnames[j]
         if kind in ("hinge", "slide"):
             lim = bool(model.jnt_limited[j])
             rng = tuple(float(x) for x in model.jnt_range[j]) if lim else (
@@ -662,7 +779,7 @@ def read_model(path_or_model, data=None, name: str = "") -> TendonModel:
     trn_names = {int(T.mjTRN_JOINT): "joint", int(T.mjTRN_JOINTINPARENT): "joint",
                  int(T.mjTRN_SLIDERCRANK): "slider-crank", int(T.mjTRN_SITE): "site", int(T.mjTRN_BODY): "body"}
     for a in range(model.nu):
-        nm = _name(mj, model, O.mjOBJ_ACTUATOR, a, "actuator")
+        nm = anames[a]
         trn = int(model.actuator_trntype[a])
         if trn != int(T.mjTRN_TENDON):
             left.append(LeftOut("actuator", nm, f"acts on a {trn_names.get(trn, 'non-tendon')} "
@@ -670,7 +787,7 @@ def read_model(path_or_model, data=None, name: str = "") -> TendonModel:
             continue
         t = int(model.actuator_trnid[a, 0])
         used.add(t)
-        tn = _name(mj, model, O.mjOBJ_TENDON, t, "tendon")
+        tn = tnames[t]
         g = float(model.actuator_gear[a, 0])
         sg, why = force_signs(mj, model, a)
         if g == 0 or not sg:
@@ -694,7 +811,7 @@ def read_model(path_or_model, data=None, name: str = "") -> TendonModel:
     pulled = {e.tendon for e in elements}
     for t in range(model.ntendon):
         if t not in used:
-            left.append(LeftOut("tendon", _name(mj, model, O.mjOBJ_TENDON, t, "tendon"),
+            left.append(LeftOut("tendon", tnames[t],
                                 "passive (no actuator pulls on it)"))
     # tendons reached only by left-out actuators are named there already
     _ = pulled
@@ -710,7 +827,8 @@ def read_model(path_or_model, data=None, name: str = "") -> TendonModel:
     if dup:
         elements = [PullingElement(f"{e.name}#{e.actuator}" if e.name in dup else e.name, e.actuator, e.tendon,
                                    e.tendon_name, e.kind, e.force_sign, e.gear) for e in elements]
-    return TendonModel(where, model, data, tuple(joints), tuple(elements), tuple(left), tuple(other))
+    return TendonModel(where, model, data, tuple(joints), tuple(elements), tuple(left), tuple(other),
+                       equalities=read_equalities(mj, model, jnames, tnames))
 
 
 class Posture(dict):
@@ -719,22 +837,81 @@ class Posture(dict):
     degrees: frozenset = frozenset()
 
 
+#: How a joint name with a comma, ``=`` or a double quote is written in ``--joints``/``--posture``.
+QUOTING = ('put it in double quotes, doubling a quote inside: --joints \'"a,b",c\' or '
+           '--posture \'"a,b"=0.3\'')
+
+
+def split_items(text: str, flag: str) -> list[tuple[str | None, str]]:
+    """Split at commas outside double quotes: per item (quoted name or None, the rest of the item).
+
+    A quoted name is taken as written, ``""`` inside it being one quote; the rest is what follows
+    its closing quote (``=value`` for a posture).
+
+    >>> split_items('a, "b,c"=1,"d""e"', "--posture")
+    [(None, 'a'), ('b,c', '=1'), ('d"e', '')]
+    """
+    items: list[tuple[str | None, str]] = []
+    name: list[str] | None = None
+    cur: list[str] = []
+    k = 0
+    while k <= len(text):
+        c = text[k] if k < len(text) else ","
+        if c == '"':
+            if name is not None or "".join(cur).strip():
+                raise InputError(f"{flag}: a double quote inside a name or value ({text!r}); {QUOTING}")
+            j, nm = k + 1, []
+            while True:
+                if j >= len(text):
+                    raise InputError(f"{flag}: unclosed double quote in {text!r}; {QUOTING}")
+                if text[j] == '"' and text[j + 1:j + 2] == '"':
+                    nm.append('"')
+                    j += 2
+                elif text[j] == '"':
+                    break
+                else:
+                    nm.append(text[j])
+                    j += 1
+            name, cur, k = nm, [], j + 1
+            continue
+        if c == ",":
+            rest = "".join(cur).strip()
+            if name is not None:
+                items.append(("".join(name), rest))
+            elif rest:
+                items.append((None, rest))
+            name, cur = None, []
+        else:
+            cur.append(c)
+        k += 1
+    return items
+
+
 def parse_posture(text: str | None) -> dict[str, float]:
     """``"a=0.3, b=-1"`` → {"a": 0.3, "b": -1.0}; ``deg`` (or ``°``) after a hinge's value converts it.
+    A name with a comma or ``=`` goes in double quotes (:data:`QUOTING`).
 
     >>> parse_posture("mcp=0.5, pip = -0.25")
     {'mcp': 0.5, 'pip': -0.25}
     >>> parse_posture("mcp=90deg")["mcp"] == math.pi / 2
     True
+    >>> parse_posture('"index,mcp" = 0.5, "a=b"=1')
+    {'index,mcp': 0.5, 'a=b': 1.0}
     """
     if text is None:
         return {}
     out = Posture()
     deg = set()
-    for part in [p for p in text.split(",") if p.strip()]:
-        if "=" not in part:
-            raise InputError(f"--posture: {part.strip()!r} is not name=value; e.g. --posture \"mcp=0.5,pip=0.2\"")
-        k, v = (s.strip() for s in part.split("=", 1))
+    for quoted, part in split_items(text, "--posture"):
+        if quoted is not None:
+            if not part.startswith("="):
+                raise InputError(f"--posture: {quoted!r} has no =value; e.g. --posture '\"{quoted}\"=0.3'")
+            k, v = quoted, part[1:].strip()
+        else:
+            if "=" not in part:
+                raise InputError(f"--posture: {part.strip()!r} is not name=value; e.g. --posture \"mcp=0.5,pip=0.2\" "
+                                 f"(a name with a comma or '=': {QUOTING})")
+            k, v = (x.strip() for x in part.split("=", 1))
         unit = 1.0
         for suf in ("deg", "°"):
             if v.lower().endswith(suf):
@@ -756,9 +933,19 @@ def parse_posture(text: str | None) -> dict[str, float]:
 
 
 def parse_names(text: str | None, flag: str) -> list[str] | None:
+    """Names separated by commas; a name with a comma goes in double quotes (:data:`QUOTING`).
+
+    >>> parse_names('mcp, "index,pip"', "--joints")
+    ['mcp', 'index,pip']
+    """
     if text is None:
         return None
-    names = [s.strip() for s in text.split(",") if s.strip()]
+    names = []
+    for quoted, rest in split_items(text, flag):
+        if quoted is not None and rest:
+            raise InputError(f"{flag}: {rest!r} after the quoted name {quoted!r}; {QUOTING}")
+        names.append(rest if quoted is None else quoted)
+    names = [s for s in names if s]
     if not names:
         raise InputError(f"{flag}: empty; give joint names separated by commas, e.g. {flag} mcp,pip,dip")
     if len(set(names)) != len(names):
