@@ -84,6 +84,24 @@ def test_a_sign_rounding_can_decide_is_undecided_at_the_models_precision(tmp_pat
     assert js["precision"]["level_range"] == [-1, 0]
 
 
+def test_the_precision_is_a_parameter(tmp_path, capsys):
+    p = _model(tmp_path, ISSUE, ISSUE_ACT)
+    # 0 trusts MuJoCo's float64 to the last bit: the minor -113/2^50 decides (not controllable)
+    r = check_model(p, precision=0)
+    assert r.precision.status == "exact" and not r.controllable
+    # 1e-11: within it the tendons are exactly antiparallel (1, 3): read so, and said so
+    r = check_model(p, precision=1e-11)
+    assert r.precision.status == "short" and not r.controllable
+    assert [list(row) for row in r.analysis.design.exact()] == [[1, -1, 1], [3, -3, -1]]
+    assert main(["check", str(p), "--precision", "0"]) == 0
+    capsys.readouterr()
+    for bad in ("0.01", "-1e-13"):
+        assert main(["check", str(p), "--precision", bad]) == 2
+        assert "--precision: expected a relative precision between 0 and 0.001" in capsys.readouterr().err
+    assert main(["check", "--matrix", "1 -1", "--precision", "0"]) == 2
+    assert "--precision needs a MuJoCo model" in capsys.readouterr().err
+
+
 def test_a_robust_sign_is_decided_exactly_and_survives_any_rounding_within_the_precision(tmp_path):
     # the same routing with a change of 1e-9: far beyond the precision, decided (not controllable)
     p = _model(tmp_path, [_fixed("t1", -1, -3), _fixed("t2", "1.000000001", "3"), _fixed("t3", -1, 1)],

@@ -46,6 +46,10 @@ def register(sub) -> None:
     g.add_argument("--fail-unit", metavar="UNIT", default=None,
                    help="what breaks: tendon (default; a broken tendon removes every actuator on it) or actuator "
                         "(each actuator may be lost alone)")
+    g.add_argument("--precision", metavar="REL", type=finite_float("--precision"), default=None,
+                   help="relative precision of a model's moment arms: a minor whose sign a change of each nonzero "
+                        "moment arm by REL of its column's largest could flip is undecided (default 2^-42 ≈ 2.3e-13; "
+                        "0 trusts MuJoCo's float64 to the last bit)")
     g.add_argument("--workspace", action="store_true", help="sample the joint ranges and analyse every posture")
     g.add_argument("--samples", type=nonneg_int("--samples"), default=None,
                    help="postures of the workspace (scrambled Sobol; default 1024)")
@@ -58,7 +62,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-_MODEL_ONLY = ("posture", "keyframe", "joints", "fail_unit", "workspace", "samples", "grid", "out")
+_MODEL_ONLY = ("posture", "keyframe", "joints", "fail_unit", "precision", "workspace", "samples", "grid", "out")
 
 
 def run_model(args, lim) -> int:
@@ -86,7 +90,7 @@ def run_model(args, lim) -> int:
                      method=args.method, faults=args.faults, limits=lim, all_fatal=args.all_fatal,
                      fatal_limit=args.limit, workspace=args.workspace, samples=args.samples, grid=args.grid,
                      seed=args.seed, time_limit=args.time_limit,
-                     failure_unit="tendon" if args.fail_unit is None else args.fail_unit)
+                     failure_unit="tendon" if args.fail_unit is None else args.fail_unit, precision=args.precision)
     if args.out and mc.workspace is not None:
         atomic_write_text(args.out, mc.workspace.csv_text(), "workspace table")
     if args.json:
@@ -109,7 +113,7 @@ def run(args) -> int:
             lim = replace(lim, tension_min=lim.tension_min if args.tension_min is None else args.tension_min,
                           tension_max=lim.tension_max if args.tension_max is None else args.tension_max)
         return run_model(args, lim.validate("--tension-min/--tension-max"))
-    used = [k for k in _MODEL_ONLY if getattr(args, k) not in (None, False)]
+    used = [k for k in _MODEL_ONLY if getattr(args, k) is not None and getattr(args, k) is not False]   # 0 is a value
     if used:
         raise InputError(f"--{used[0].replace('_', '-')} needs a MuJoCo model (.xml, .mjcf or .mjb), not a design "
                          "file or --matrix")

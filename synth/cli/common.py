@@ -134,13 +134,13 @@ FLAGS = {
     "text": "--matrix",          # synth.parse_matrix(text): the --matrix string
     "kind": "--kind", "scale": "--scale", "tendon_model": "--tendon-model", "damping": "--damping",
     "joint_range": "--joint-range", "link_length": "--link-length", "link_mass": "--link-mass",
-    "joints": "--joints", "all_fatal": "--all-fatal", "failure_unit": "--fail-unit",
+    "joints": "--joints", "all_fatal": "--all-fatal", "failure_unit": "--fail-unit", "precision": "--precision",
     "topology": "--topology",
 }
 
 #: Parameters whose names are also plain words of the messages: only the leading ``name`` is
 #: shown as the flag (``joints a,b: … on these joints`` keeps its second "joints").
-LEADING_ONLY = {"text", "joints", "topology"}
+LEADING_ONLY = {"text", "joints", "topology", "precision"}
 
 
 def flag_message(err: Exception) -> str:

@@ -56,6 +56,8 @@ def run_model(args) -> int:
     tm = read_model(args.design)
     q = tm.posture(parse_posture(args.posture), args.keyframe)
     rows, cols, _ = select(tm, parse_names(args.joints, "--joints") if args.joints else None, q)
+    tm.coupling_notes(rows)                        # coupled rows are refused as by check
+    cols = tm.failure_units(cols, "tendon")        # a broken tendon removes every actuator on it, as check
     ax = [tm.joint_index(a, "--axes") for a in axes]
     lo = Limits()
     if args.tension_min is not None or args.tension_max is not None:

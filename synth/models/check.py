@@ -141,13 +141,15 @@ def check_model(path, posture: str | dict | None = None, keyframe: str | None = 
                 limits: Limits | None = None, all_fatal: bool = False, fatal_limit: int = 1000,
                 workspace: bool = False, samples: int | None = None, grid: int | None = None, seed: int = 0,
                 time_limit: float | None = None, progress: bool = True,
-                failure_unit: str = "tendon") -> ModelCheck:
+                failure_unit: str = "tendon", precision: float | None = None) -> ModelCheck:
     """Check a MuJoCo model: B at a posture with the model's names, optionally over the workspace.
 
     ``failure_unit`` says what breaks: ``tendon`` (default; a broken tendon removes every actuator
     on it, and B has one column per tendon) or ``actuator`` (each actuator may be lost alone).
     With the exact method, ``precision`` of the result says whether the verdict holds at the
     model's precision (:mod:`synth.models.precision`); ``decided`` is False when it does not.
+    ``precision`` (the parameter) is the relative precision of a moment arm (default
+    :data:`synth.models.mujoco.MOMENT_PRECISION`; 0 trusts MuJoCo's float64 to the last bit).
 
     >>> r = check_model("problems/finger_3joint.xml")
     >>> r.method, r.joint_names
@@ -161,7 +163,8 @@ def check_model(path, posture: str | dict | None = None, keyframe: str | None = 
     eq_notes, eq_json = tm.coupling_notes(rows)
     notes = notes + eq_notes
     units = tm.failure_units(cols, failure_unit)
-    rm = tm.read_matrix(q, rows=rows, units=units)
+    from synth.models.mujoco import MOMENT_PRECISION
+    rm = tm.read_matrix(q, rows=rows, units=units, relative=MOMENT_PRECISION if precision is None else precision)
     B = rm.values
     n, m = B.shape
     what = "pulling elements" if all(len(u) == 1 for u in units) else "tendons (failure units)"

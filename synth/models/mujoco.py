@@ -70,6 +70,23 @@ MOMENT_ZERO = 1e-10
 #: within it is undecided at the model's precision (:mod:`synth.models.precision`).
 MOMENT_PRECISION = 2.0 ** -42
 
+#: Largest relative precision accepted (past it a moment arm is not known to three digits).
+MAX_PRECISION = 1e-3
+
+
+def check_precision(relative) -> float:
+    """``relative`` as a model precision: a number in [0, MAX_PRECISION], else a one-line InputError."""
+    try:
+        r = float(relative)
+    except (TypeError, ValueError):
+        r = math.nan
+    if isinstance(relative, bool) or not (0 <= r <= MAX_PRECISION):
+        raise InputError(f"precision: expected a relative precision between 0 and {MAX_PRECISION:g} (default "
+                         f"{MOMENT_PRECISION:.3g}: 2^-42 of each column's largest moment arm), got {relative!r}",
+                         params=("precision",))
+    return r
+
+
 #: A moment arm within the model's precision of a decimal of at most this many significant
 #: digits is read as that decimal (a value written in the model, or exported by synth, comes back
 #: as it was written: an exactly antiparallel design stays exactly antiparallel); the others are
@@ -451,10 +468,13 @@ class TendonModel:
                 S[k, e.tendon] += e.force_sign * e.gear
         return S
 
-    def read_matrix(self, q: np.ndarray | None = None, rows=None, units=None) -> ReadMatrix:
+    def read_matrix(self, q: np.ndarray | None = None, rows=None, units=None,
+                    relative: float = MOMENT_PRECISION) -> ReadMatrix:
         """B at posture ``q`` as synth reads it (:class:`ReadMatrix`): rows × failure units
-        (default: one unit per pulling element)."""
+        (default: one unit per pulling element), each nonzero moment arm known within ``relative``
+        of its column's largest."""
         mj = require_mujoco()
+        relative = check_precision(relative)
         units = tuple((j,) for j in self._cols(None)) if units is None else tuple(tuple(u) for u in units)
         self.data.qpos[:] = self.model.qpos0 if q is None else q
         mj.mj_forward(self.model, self.data)
@@ -463,7 +483,7 @@ class TendonModel:
         full, col = _zeroed((Sg @ J).T)
         rows = self._rows(rows)
         raw = full[rows]
-        tol = (MOMENT_PRECISION * col).reshape(-1)
+        tol = (relative * col).reshape(-1)
         vals, short = snap_short(raw, tol[None, :])
         exact = [list(r) for r in zip(*exact_reading(vals, short))]     # per column
         groups = tuple(self.elements[u[0]].tendon for u in units)
@@ -478,7 +498,7 @@ class TendonModel:
                 first[g] = k
         ex = tuple(tuple(exact[k][i] for k in range(len(units))) for i in range(len(rows)))
         fl = np.array([[float(x) for x in r] for r in ex], dtype=float).reshape(len(rows), len(units))
-        return ReadMatrix(raw, ex, fl, short, tol, groups)
+        return ReadMatrix(raw, ex, fl, short, tol, groups, relative)
 
     def structure_matrix(self, q: np.ndarray | None = None, rows=None, cols=None) -> np.ndarray:
         """B at posture ``q`` (default qpos0) after ``mj_forward``: rows × pulling elements."""
