@@ -86,9 +86,34 @@ def test_checks_a_claimed_fatal_set_that_is_not_fatal_is_refused():
     fatal = [F for F in pairs if level_by_signs([[r[j] for j in range(5) if j not in F] for r in Bx]) < 0]
     assert fatal and len(fatal) < len(pairs)
     for F in pairs:
-        assert verify_fault_tolerance(FIG2, 1, fatal=[F]).ok == (F in fatal), F
+        v = verify_fault_tolerance(FIG2, 1, fatal=[F])
+        assert v.ok == (F in fatal), F
+        if F not in fatal:
+            assert v.problems == (f"claimed fatal set {[i + 1 for i in F]} leaves the manipulator controllable",)
     assert not verify_fault_tolerance(FIG2, 1, fatal=[(0,)]).ok      # the wrong size
     assert not verify_fault_tolerance(FIG2, 1, fatal=[fatal[0] + (4,)]).ok
+
+
+def test_checks_rank_deficient_with_a_positive_null_vector_is_not_controllable():
+    from synth.verify.checks import controllable_exact
+    B = [[1, -1, 2, -2], [0, 0, 0, 0]]           # ξ = (1, 1, 1, 1) > 0 with Bξ = 0, but rank 1
+    for M in (B, [[1, -1, 2, -2], [2, -2, 4, -4]]):
+        ok, cert = controllable_exact([[Fraction(x) for x in r] for r in M])
+        assert not ok and any(cert) and all(sum(c * r[j] for c, r in zip(cert, M)) <= 0 for j in range(4))
+        assert level_by_signs(M) == -1
+        assert verify_fault_tolerance(M, -1).ok and not verify_fault_tolerance(M, 0).ok
+
+
+def test_checks_one_joint_and_an_uncertified_case(monkeypatch):
+    from synth.verify import checks
+    assert verify_fault_tolerance([[1, -1, 2, -3]], 1).ok            # one joint: two each way
+    assert not verify_fault_tolerance([[1, -1, 2, -3]], 0).ok
+    assert verify_fault_tolerance([[1, 2, -3]], 0).ok and not verify_fault_tolerance([[1, 2, -3]], 1).ok
+    # no positive null vector found and no witness either: a problem, never a verdict
+    monkeypatch.setattr(checks, "positive_null_vector", lambda *a, **k: None)
+    monkeypatch.setattr(checks, "exact_witness_by_lp", lambda *a, **k: None)
+    v = verify_fault_tolerance(FIG2, 1)
+    assert not v.ok and "neither a positive null vector nor a witness" in " ".join(v.problems)
 
 
 def test_checks_signs_one_wrong_or_zero_minor_is_found():
@@ -102,6 +127,9 @@ def test_checks_signs_one_wrong_or_zero_minor_is_found():
     flat = [[1, 1, 0, -1], [0, 0, 1, -1]]             # D12 = 0, every other sign as in B
     assert not verify_signs(flat, pat).ok
     assert exact_minor_signs(flat)[(0, 1)] == 0
+    assert not verify_signs(flat, {**pat, (0, 1): -1}).ok          # a zero is neither sign
+    assert verify_signs([[1, 0], [0, 1]], {(0, 1): 1}).ok          # a minor of exactly 1
+    assert exact_minor_signs([[1, 0], [0, 1]]) == {(0, 1): 1}
 
 
 # ------------------------------------------------------------------ realise/api.py
@@ -125,10 +153,34 @@ def test_realise_a_rounded_matrix_that_fails_the_exact_sign_check_is_not_realise
     assert "exact sign check" in r.message
 
 
+def test_realise_nothing_rounded_is_not_realised(monkeypatch):
+    from synth.criteria.named import NAMED_PATTERNS
+    from synth.realise import api, realise
+    monkeypatch.setattr(api, "round_design", lambda *a: None)
+    r = realise(NAMED_PATTERNS["(10)"][2], 2, 5, starts=2)
+    assert r.status == "not_realised" and r.matrix is None and "rounded" in r.message
+
+
+def test_realise_margin_is_over_the_asked_minors_only():
+    from synth.realise import realise
+    asked = {(0, 1): 1, (1, 2): 1, (0, 2): 1}              # three of the six minors of 2 x 4
+    r = realise(asked, 2, 4, starts=2, routing="***0;***0")     # tendon 4 crosses no joint
+    assert r.status == "realised" and r.verification.ok
+    B = [list(row) for row in r.matrix]
+    D = {S: det([[B[i][j] for j in S] for i in range(2)]) for S in combinations(range(4), 2)}
+    assert all(D[S] * s > 0 for S, s in asked.items()) and D[(2, 3)] == 0
+    assert r.minor_margin == pytest.approx(float(min(abs(D[S]) for S in asked)), rel=1e-12)
+    free = realise({}, 2, 4, starts=2)                     # no signs asked: margin over every minor
+    assert free.status == "realised" and free.verification.ok
+    Bf = [list(row) for row in free.matrix]
+    Df = [abs(det([[Bf[i][j] for j in S] for i in range(2)])) for S in combinations(range(4), 2)]
+    assert free.minor_margin == pytest.approx(float(min(Df)), rel=1e-12)
+
+
 # ------------------------------------------------------------------ analysis/tensions.py
 def test_tensions_residual_ten_times_the_tolerance_is_refused():
     from synth.analysis.tensions import produces
-    from synth.tolerances import RESIDUAL_TOL
+    RESIDUAL_TOL = 1e-9          # the documented tolerance (synth.tolerances), not read from the code
     B = [[Fraction(1), Fraction(1)], [Fraction(2), Fraction(-1)]]
     x = [0.25, 0.5]
     exact = [sum(b * Fraction(v) for b, v in zip(row, x)) for row in B]        # (3/4, 0)
@@ -219,6 +271,27 @@ def test_fatal_limit_in_analyse_and_minimal_sets_of_two_sizes():
     assert sorted(got) == sorted(minimal) and done
     got, done = fatal_sets(x, 2, 5, all_minimal=True, limit=len(minimal) - 1)
     assert len(got) == len(minimal) - 1 and not done
+
+
+def test_analyse_witness_and_level_against_brute_force():
+    from synth.analysis.analyse import analyse
+    rng = np.random.default_rng(11)
+    cases = [[[1, 2, 3], [1, -1, 0]], [[1, 1, 0, -1], [0, 1, 1, 1]], [[-1, -2, 0, 1], [0, 1, 1, -3]]]
+    cases += [rng.integers(-2, 3, size=(2, 4)).tolist() for _ in range(10)]
+    cases += [[[1, -1, 2, -2], [0, 0, 0, 0]], FIG2, [[2, 1], [1, 1]]]
+    for B in cases:
+        Bx = [[Fraction(str(x)) for x in r] for r in B]        # as synth reads floats: 1.4 is 7/5
+        k = level_by_signs(Bx)
+        a = analyse(np.array(B, dtype=float), faults=0)
+        assert a.fault_tolerance == k and a.controllable == (k >= 0), B
+        if k < 0:
+            d = a.witness
+            assert d is not None and any(d) and a.positive_null_vector is None
+            assert all(sum(d[i] * Bx[i][j] for i in range(2)) <= 0 for j in range(len(B[0]))), B
+        else:
+            xi = a.positive_null_vector
+            assert all(v > 0 for v in xi) and all(sum(r[j] * xi[j] for j in range(len(xi))) == 0 for r in Bx)
+            assert a.witness is None
 
 
 # ------------------------------------------------------------------ pipeline/bound.py
@@ -385,9 +458,57 @@ def test_lp_a_survival_decided_only_by_the_float_lp_is_not_exact(monkeypatch):
     assert (a.fault_tolerance, a.lower_bound, a.lower_unproved) == (1, "exact", 0)
     monkeypatch.setattr(lp._ExactSurvivors, "certify", lambda self, G, guess: False)
     b = lp.analyse_lp(FIG2, ranges=False)
-    assert b.fault_tolerance == 1
-    assert b.lower_bound == "lp" and b.lower_unproved >= 5      # the five single failures
+    assert b.fault_tolerance == 1 and b.lower_sets == a.lower_sets
+    assert b.lower_bound == "lp" and b.lower_unproved == b.lower_sets - 1    # every survivor, not the fatal one
     assert b.to_json()["lower_bound_float_only"] == b.lower_unproved
+
+
+def test_lp_exact_survival_needs_full_rank_and_positive_entries():
+    from synth.analysis.lp import _ExactSurvivors       # the guard itself, driven with chosen LP points
+    F = Fraction
+    B = [[F(1), F(-1), F(0), F(0)], [F(0), F(0), F(1), F(-1)]]          # ±e1, ±e2
+    ex = _ExactSurvivors(B)
+    assert ex.certify((), np.array([1.0, 1.0, 1.0, 1.0]))
+    assert ex.certify((), np.array([3.0, 3.0, 1.0, 1.0]))
+    assert not ex.certify((), np.array([1.0, 1.0, 0.0, 0.0]))          # ξ_3 = ξ_4 = 0: not positive
+    assert not ex.certify((), np.array([1.0, 1.0, -1.0, -1.0]))
+    # breaking 3 and 4 leaves ±e1: ξ = (1, 1) balances, but the rank is 1 (not controllable)
+    assert not ex.certify((2, 3), np.array([1.0, 1.0, 0.0, 0.0]))
+    assert not ex.certify((0,), np.array([0.0, 1.0, 1.0, 1.0]))         # -e1 alone cannot be balanced
+
+
+def test_lp_counts_and_one_set_without_an_exact_witness(monkeypatch):
+    from synth.analysis import lp
+    Bx = [[Fraction(x) for x in r] for r in [[1, 1, "1.5", "-1.4", -2], [-1, 1, 1, -1, -1]]]
+    pairs = list(combinations(range(5), 2))
+    fatal = [F for F in pairs if level_by_signs([[r[j] for j in range(5) if j not in F] for r in Bx]) < 0]
+    a = lp.analyse_lp(FIG2, ranges=False)
+    assert a.complete and a.smallest_fatal == fatal[0]
+    assert a.lower_sets == 5 + pairs.index(fatal[0]) + 1          # the climb: 5 singles, pairs up to the first fatal
+    # the first fatal pair cannot be proved exactly: counted as float-only, the next one is reported
+    real = lp._exact_fatal
+    monkeypatch.setattr(lp, "_exact_fatal", lambda B, Bf, F, guess=None:
+                        None if tuple(sorted(F)) == fatal[0] else real(B, Bf, F, guess))
+    b = lp.analyse_lp(FIG2, ranges=False)
+    assert b.fault_tolerance == 1 and b.smallest_fatal == fatal[1]
+    assert b.lower_bound == "lp" and b.lower_unproved == 1
+
+
+def test_lp_not_controllable_needs_an_exact_witness(monkeypatch):
+    from synth.analysis import lp
+    from synth.errors import SolverError
+    B = [[1, 2, -1], [1, 1, 0]]           # every column has y·b >= 0 for y = (0, 1): not controllable
+    a = lp.analyse_lp(B, ranges=False)
+    d = a.witness
+    assert not a.controllable and a.fault_tolerance == -1 and any(d)
+    assert all(d[0] * B[0][j] + d[1] * B[1][j] <= 0 for j in range(3))
+    real = lp.exact_witness_lp
+    monkeypatch.setattr(lp, "exact_witness_lp", lambda *a, **k: [-v for v in real(*a, **k)])
+    with pytest.raises(SolverError):
+        lp.analyse_lp(B, ranges=False)
+    monkeypatch.setattr(lp, "exact_witness_lp", lambda *a, **k: None)
+    with pytest.raises(SolverError):
+        lp.analyse_lp(B, ranges=False)
 
 
 def test_lp_the_fatal_set_comes_with_its_exact_witness():
@@ -506,7 +627,9 @@ def test_tolerance_printed_eps_is_the_certified_lower_bound(eps, up):
 def test_tolerance_of_fig2_is_below_its_fatal_perturbation():
     from synth.verify.tolerance import radius_tolerance
     t = radius_tolerance(FIG2)
-    assert t.level == 1 and t.epsilon is not None and t.epsilon <= t.epsilon_upper
+    assert t.level == 1 and t.epsilon == t.epsilon_upper == Fraction(1, 49)     # tight for Fig. 2
+    one = radius_tolerance([[1, 1, -1, -1]])       # ±1 twice: moving every entry by 1 zeroes a side
+    assert (one.level, one.epsilon, one.epsilon_upper, one.perturbed_level) == (1, 1, 1, 0)
     P = [list(r) for r in t.perturbation]
     Bx = [[Fraction(x) for x in r] for r in [[1, 1, "1.5", "-1.4", -2], [-1, 1, 1, -1, -1]]]
     assert max(abs(P[i][j] - Bx[i][j]) for i in range(2) for j in range(5)) <= t.epsilon_upper

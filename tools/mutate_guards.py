@@ -1,0 +1,603 @@
+"""Mutation testing of the guards: every one-line mutant of the lines that decide a claim.
+
+For every module that backs a claim, :data:`GUARDS` lists the guard lines (a function, or
+the lines of a function that contain one of the given texts, each with the claim it decides)
+and the test files that cover them. Every mutant of those lines is generated from the
+syntax tree (:func:`mutants`):
+
+* comparison operators swapped (``< <= > >= == !=`` each to the five others; ``is``/``is not``,
+  ``in``/``not in``);
+* off by one: integer constants ±1, the stop of a ``range(...)`` ±1, slice bounds ±1;
+* ``and`` ↔ ``or``;
+* negation removed (``not x`` → ``x``, ``-x`` → ``x``);
+* a boolean returned (or the first item of a returned tuple) forced to True and to False,
+  and ``True`` ↔ ``False`` constants;
+* tolerances ×1000: float constants below 1 and the named tolerances (:data:`TOLERANCE_NAMES`).
+
+Each mutant is applied to a *copy* of the package (``synth/`` and the tests copied to a
+temporary folder, ``PYTHONPATH`` pointing there; the checkout is never touched) and the
+module's test files are run with ``pytest -x`` and a timeout. The table printed gives, per
+module, the mutants killed (a test failed), survived and timed out (counted as killed:
+the tests did not pass), and the list of survivors — each with its reason from
+:data:`SURVIVOR_NOTES` when it is equivalent (no claim can change), else marked NEW.
+
+    nice -n 10 .venv/bin/python tools/mutate_guards.py              # every module, ~20 min
+    .venv/bin/python tools/mutate_guards.py --module checks --list  # the mutants, not run
+
+Not part of the default pytest run (``tests/test_mutate_guards.py`` tests the generator).
+"""
+from __future__ import annotations
+
+import argparse
+import ast
+import copy
+import os
+import resource
+import shutil
+import signal
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from decimal import Decimal
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+GUARD_TESTS = "tests/test_guards.py"
+
+
+@dataclass(frozen=True)
+class Guard:
+    """Lines of ``function`` (a dotted name: ``Class.method``, ``outer.inner``; ``<module>`` for
+    module-level statements, ``*`` for the whole module) that decide ``claim``: all of them, or
+    those containing one of ``lines``."""
+
+    function: str
+    claim: str
+    lines: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Module:
+    path: str
+    guards: tuple[Guard, ...]
+    tests: tuple[str, ...]                 # test files; "file::-k expr" runs a selection
+    notes: dict = field(default_factory=dict)
+
+
+def G(function: str, claim: str, *lines: str) -> Guard:
+    return Guard(function, claim, tuple(lines))
+
+
+def T(group: str) -> str:
+    return f"{GUARD_TESTS}::-k {group}"
+
+
+#: The modules that back a claim, their guard lines and the tests that cover them. Fast paths whose
+#: answer is re-checked by a guard listed here (the float LP's witness, the one-dimensional null
+#: vector, the float vertex's pivots) are left out: a mutant there can only cost time.
+GUARDS: tuple[Module, ...] = (
+    Module("synth/verify/checks.py", (
+        G("verify_fault_tolerance", "'B is k-fault tolerant' (every set of k survives, one of k+1 is fatal)"),
+        G("verify_signs", "the minors have the pattern's signs (exact)", "(d > 0)", "if bad", "return Verification"),
+        G("exact_minor_signs", "exact minor signs", "(d > 0)"),
+        G("controllable_exact", "controllable / not, with an exact certificate"),
+    ), (T("checks"),)),
+    Module("synth/verify/certificates.py", (
+        G("check_positive_null_vector", "a positive null vector: ξ > 0, Bξ = 0"),
+        G("check_witness", "a witness: d ≠ 0, dᵀb_j ≤ 0"),
+        G("positive_null_vector", "the certificate returned is verified", "return xi"),
+        G("_positive_null_vector", "the LP's vertex made exact is verified", "if check_positive"),
+        G("exact_positive_null", "exact LP decides positive spanning", "got[0]", "return xi"),
+        G("exact_witness_by_lp", "exact LP witness", "got[0]", "return d"),
+    ), (T("certificates"),)),
+    Module("synth/verify/tolerance.py", (
+        G("tolerance_text", "the printed ε is the certified lower bound", "ε =", "errors of at most"),
+        G("radius_tolerance", "ε = min over cases of the exact r(λ)", "best_lo", "ToleranceReport(k", "if k < 0"),
+        G("_ratio", "r(λ): the exact certified tolerance of one case"),
+        G("_Case.step", "lo only rises to an exact r(λ), hi only falls to an exact need", "if r >", "if up[0]"),
+        G("_upper", "the explicit perturbation makes F fatal (exact)", "need = max", "if any(", "Bp[i][j] =",
+          "elif dot", "if wt"),
+    ), (T("tolerance"),)),
+    Module("synth/analysis/tensions.py", (
+        G("produces", "a tension distribution produces τ (exact residual, limits, broken tendons)"),
+        G("residual_rows", "the exact residual and the size of the terms", "acc +=", "mag +=", "abs(acc)"),
+    ), (T("tensions"),)),
+    Module("synth/tolerances.py", (
+        G("<module>", "the residual tolerance of a tension distribution", "RESIDUAL_TOL ="),
+    ), (T("tensions"),)),
+    Module("synth/analysis/capacity.py", (
+        G("_flat_radius", "the capacity when the remaining columns are flat", "t_min == 0", "return min", "if d == 0"),
+        G("capacity_profile", "per-failure-set capacity and its minimum",
+          "rows", "_flat_radius", "RADIUS_ZERO", "worst =", "asked"),
+    ), (T("capacity"),)),
+    Module("synth/analysis/lp.py", (
+        G("analyse_lp.survives", "a survival proved exactly or counted as float-only"),
+        G("analyse_lp", "the LP method's level, fatal set and how the lower side rests",
+          "lower =", "float_only", "if not ok", "if found is None", "fatal, fy", "check_witness",
+          "controllable =", "level ="),
+        G("_exact_fatal", "a fatal set with its exact witness", "vals[j]", "cands = [c", "return min"),
+        G("_ExactSurvivors.certify", "an exact positive null vector of the remaining columns",
+          "if all(", "len(pc) < len(G)", "not self.ok"),
+    ), (T("lp"),)),
+    Module("synth/analysis/analyse.py", (
+        G("analyse", "level, fatal sets and certificates of the exact method",
+          "controllable =", "fatal_from_counts", "check_positive_null_vector", "check_witness"),
+        G("_witness", "the witness of a not-controllable matrix", "bad =", "return tuple(u"),
+    ), (T("fatal or analyse"),)),
+    Module("synth/signs/chirotope.py", (
+        G("tolerance_of", "the fault-tolerance level from the hyperplane counts"),
+        G("hyperplane_counts", "side counts of every hyperplane", "pos =", "neg =", "return Hyper"),
+        G("fatal_from_counts", "the fatal sets listed and whether the list is complete",
+          "limit", "smallest", "if not all_minimal", "covered[a", "new = [k"),
+        G("fatal_sets", "no fatal set when B itself is not controllable"),
+    ), (T("fatal or checks"),)),
+    Module("synth/signs/minors.py", (
+        G("compute_minors", "exact minor signs (a float sign trusted only far from zero)",
+          "sure =", "signs[unsure]", "d = np.array", "if len(unsure)"),
+        G("_exact_integer_dets", "exact integer determinants (a float rounded only when provably exact)",
+          "fast =", "todo =", "big < 2"),
+    ), (T("minors"),)),
+    Module("synth/realise/api.py", (
+        G("verified", "a realised matrix has the pattern's signs (exact)", "ver", "if pat"),
+        G("realise", "nothing is realised without the exact check", "chosen", "verified("),
+    ), (T("realise"),)),
+    Module("synth/pipeline/bound.py", (
+        G("_realise_and_verify", "the bound's matrix is verified at the level asked", "if r.ok", "v.ok", "level ="),
+        G("minimum_tendons", "the bound is proved: failed patterns excluded, both sides",
+          "be.block", "orbit", "m <= 9", "tried", "infeasible == m", "infeasible = m", "x is False", "x is None"),
+    ), (T("bound"),)),
+    Module("synth/atlas/check.py", (
+        G("check_final_polynomial", "a final polynomial proves the pattern unrealisable"),
+        G("check_gp_violation", "three GP terms of one sign"),
+        G("gp_term_signs", "the GP terms' signs under the pattern", "out.append", "s1 == 0"),
+    ), (T("atlas"),)),
+    Module("synth/atlas/decide.py", (
+        G("decide.matrix_found", "every matrix returned is checked exactly"),
+        G("decide", "every certificate returned is checked exactly", ".ok", "if fp is not None", "if gp is not None"),
+    ), (T("atlas"),)),
+    Module("synth/models/mujoco.py", (
+        G("*", "MuJoCo's rounding is zeroed, real moment arms kept", "<= MOMENT_ZERO", "MOMENT_ZERO ="),
+    ), (T("mujoco"),)),
+    Module("synth/distributed/split.py", (
+        G("classify_prefix", "a task is complete only when its search is exhausted",
+          "complete", "x is None", "x is False", "stopped ="),
+    ), (T("split"),)),
+    Module("synth/distributed/classify.py", (
+        G("classify.merge", "a split classification is complete only when every task is", "complete =", "stopped ="),
+    ), (T("split"),)),
+)
+
+#: Named tolerances (and every ``*_TOL``): a use on a guard line is mutated to ``(NAME * 1000)``.
+TOLERANCE_NAMES = frozenset({"RESIDUAL_TOL", "SIGN_TRUST", "LP_TOL", "MOMENT_ZERO", "RADIUS_ZERO", "REL_GAP",
+                             "MARGIN_KEEP", "SPAN_TOL"})
+
+#: Attribute names swapped on guard lines (f-strings included: the printed number is a claim).
+ATTRIBUTE_SWAPS = {"epsilon": "epsilon_upper", "epsilon_upper": "epsilon", "lo": "hi", "hi": "lo"}
+
+#: Survivors that cannot change any claim, keyed by mutant key (:attr:`Mutant.key`): why.
+SURVIVOR_NOTES: dict[str, str] = {}
+
+
+# ---------------------------------------------------------------------------- generation
+@dataclass(frozen=True)
+class Mutant:
+    module: str
+    function: str
+    line: int            # 1-based, in the module as read
+    before: str          # the node's source, as unparsed
+    after: str
+    kind: str
+    start: int           # byte offsets of the node in the module's source
+    end: int
+
+    @property
+    def key(self) -> str:
+        """Stable across line shifts: module, function, and the text changed."""
+        return f"{self.module}::{self.function}: {self.before} -> {self.after}"
+
+    def apply(self, src: bytes) -> bytes:
+        return src[:self.start] + b"(" + self.after.encode() + b")" + src[self.end:]
+
+
+_CMP = (ast.Lt, ast.LtE, ast.Gt, ast.GtE, ast.Eq, ast.NotEq)
+_PAIRS = {ast.Is: ast.IsNot, ast.IsNot: ast.Is, ast.In: ast.NotIn, ast.NotIn: ast.In}
+_BOOLISH_CALLS = {"all", "any", "bool", "isinstance"}
+
+
+def _boolish(e: ast.AST) -> bool:
+    return (isinstance(e, (ast.Compare, ast.BoolOp)) or (isinstance(e, ast.UnaryOp) and isinstance(e.op, ast.Not))
+            or (isinstance(e, ast.Call) and isinstance(e.func, ast.Name) and e.func.id in _BOOLISH_CALLS))
+
+
+def _plus(e: ast.AST, d: int) -> ast.AST:
+    return ast.BinOp(left=copy.deepcopy(e), op=ast.Add() if d > 0 else ast.Sub(), right=ast.Constant(1))
+
+
+def _node_mutations(node: ast.AST):
+    """(kind, replacement node) for one node."""
+    if isinstance(node, ast.Compare):
+        for i, op in enumerate(node.ops):
+            alts = [c for c in _CMP if not isinstance(op, c)] if isinstance(op, _CMP) else \
+                [_PAIRS[type(op)]] if type(op) in _PAIRS else []
+            for alt in alts:
+                new = copy.deepcopy(node)
+                new.ops[i] = alt()
+                yield "compare", new
+    elif isinstance(node, ast.BoolOp):
+        new = copy.deepcopy(node)
+        new.op = ast.Or() if isinstance(node.op, ast.And) else ast.And()
+        yield "and/or", new
+    elif isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.Not, ast.USub)) \
+            and not isinstance(node.operand, ast.Constant):
+        yield "negation", copy.deepcopy(node.operand)
+    elif isinstance(node, ast.Constant):
+        v = node.value
+        if isinstance(v, bool):
+            yield "bool", ast.Constant(not v)
+        elif isinstance(v, int):
+            yield "off-by-one", ast.Constant(v + 1)
+            yield "off-by-one", ast.Constant(v - 1)
+        elif isinstance(v, float) and 0 < abs(v) < 1:
+            yield "tolerance", ast.Constant(float(Decimal(repr(v)) * 1000))     # 1e-09 -> 1e-06
+    elif isinstance(node, ast.Name) and (node.id in TOLERANCE_NAMES or node.id.endswith("_TOL")) \
+            and isinstance(node.ctx, ast.Load):
+        yield "tolerance", ast.BinOp(left=ast.Name(node.id, ast.Load()), op=ast.Mult(), right=ast.Constant(1000))
+    elif isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "range" \
+            and node.args and not isinstance(node.args[-1], ast.Constant):
+        for d in (1, -1):
+            new = copy.deepcopy(node)
+            new.args[-1] = _plus(node.args[-1], d)
+            yield "off-by-one", new
+    elif isinstance(node, ast.Attribute) and node.attr in ATTRIBUTE_SWAPS:
+        new = copy.deepcopy(node)
+        new.attr = ATTRIBUTE_SWAPS[node.attr]
+        yield "attribute", new
+    elif isinstance(node, ast.Subscript) and isinstance(node.slice, ast.Slice):
+        for part in ("lower", "upper"):
+            b = getattr(node.slice, part)
+            if b is not None and not isinstance(b, ast.Constant):
+                for d in (1, -1):
+                    new = copy.deepcopy(node)
+                    setattr(new.slice, part, _plus(b, d))
+                    yield "off-by-one", new
+
+
+def _statement_mutations(node: ast.AST):
+    """(kind, target node, replacement): a guard's condition forced (the check ignored, or always
+    taken); a returned boolean (or the first item of a returned tuple) forced; a conditional
+    return reduced to one of its branches."""
+    if isinstance(node, (ast.If, ast.While)) and not isinstance(node.test, ast.Constant):
+        for b in (True, False):
+            yield "condition", node.test, ast.Constant(b)
+    if not isinstance(node, ast.Return) or node.value is None:
+        return
+    v = node.value
+    if isinstance(v, ast.IfExp):
+        yield "return", v, copy.deepcopy(v.body)
+        yield "return", v, copy.deepcopy(v.orelse)
+    if isinstance(v, ast.Tuple) and v.elts and _boolish(v.elts[0]):
+        for b in (True, False):
+            yield "return", v.elts[0], ast.Constant(b)
+    elif _boolish(v):
+        for b in (True, False):
+            yield "return", v, ast.Constant(b)
+
+
+def _functions(tree: ast.Module):
+    """(dotted name, node) of every function and method, nested ones included."""
+    out = []
+
+    def walk(node, prefix):
+        for ch in ast.iter_child_nodes(node):
+            if isinstance(ch, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                name = f"{prefix}{ch.name}"
+                if not isinstance(ch, ast.ClassDef):
+                    out.append((name, ch))
+                walk(ch, name + ".")
+            else:
+                walk(ch, prefix)
+    walk(tree, "")
+    return out
+
+
+def _inside_fstring(tree: ast.AST) -> set[int]:
+    ids = set()
+    for n in ast.walk(tree):
+        if isinstance(n, ast.JoinedStr):
+            ids.update(id(x) for x in ast.walk(n))
+    return ids
+
+
+def guard_lines(src: str, guard: Guard, tree: ast.Module | None = None) -> set[int]:
+    """The 1-based line numbers a guard covers (empty if its function is not found)."""
+    tree = tree or ast.parse(src)
+    text = src.splitlines()
+    if guard.function == "*":
+        span = set(range(1, len(text) + 1))
+    elif guard.function == "<module>":
+        span = set()
+        for st in tree.body:
+            if not isinstance(st, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                span.update(range(st.lineno, st.end_lineno + 1))
+    else:
+        fns = dict(_functions(tree))
+        if guard.function not in fns:
+            return set()
+        f = fns[guard.function]
+        body = f.body
+        if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) \
+                and isinstance(body[0].value.value, str):
+            body = body[1:]                      # not the docstring
+        if not body:
+            return set()
+        span = set(range(body[0].lineno, f.end_lineno + 1))
+        # nested functions are guards of their own
+        for name, g in _functions(tree):
+            if g is not f and name.startswith(guard.function + ".") and guard.function != "<module>":
+                span -= set(range(g.lineno, g.end_lineno + 1))
+    if guard.lines:
+        span = {i for i in span if any(s in text[i - 1] for s in guard.lines)}
+    return span
+
+
+def mutants(src: str, module: str, guards) -> list[Mutant]:
+    """Every mutant of the guard lines of ``src`` (deduplicated by the source it makes)."""
+    tree = ast.parse(src)
+    raw = src.encode()
+    starts = [0]
+    for line in raw.splitlines(keepends=True):
+        starts.append(starts[-1] + len(line))
+    fstr = _inside_fstring(tree)
+
+    def off(line: int, col: int) -> int:
+        return starts[line - 1] + col
+
+    out, seen = [], set()
+    for g in guards:
+        lines = guard_lines(src, g, tree)
+        if not lines:
+            raise SystemExit(f"mutate_guards: {module}: no guard lines for {g.function} {g.lines} "
+                             "(renamed? update GUARDS)")
+        for node in ast.walk(tree):
+            if getattr(node, "lineno", None) not in lines:
+                continue
+            if isinstance(node, ast.Constant) and isinstance(node.value, str):
+                continue
+            if id(node) in fstr and not isinstance(node, ast.Attribute):
+                continue
+            muts = [(k, node, new) for k, new in _node_mutations(node)] + list(_statement_mutations(node))
+            for kind, target, new in muts:
+                a, b = off(target.lineno, target.col_offset), off(target.end_lineno, target.end_col_offset)
+                before = ast.unparse(target)
+                after = ast.unparse(new)
+                if before == after:
+                    continue
+                try:                 # the byte range must hold exactly the node (f-string positions)
+                    seg = ast.parse(raw[a:b].decode().strip(), mode="eval").body
+                except (SyntaxError, UnicodeDecodeError):
+                    continue
+                if ast.dump(seg) != ast.dump(target, include_attributes=False):
+                    continue
+                m = Mutant(module, g.function, target.lineno, before, after, kind, a, b)
+                try:
+                    mutated = m.apply(raw)
+                    ast.parse(mutated)
+                except SyntaxError:
+                    continue
+                if mutated in seen:
+                    continue
+                seen.add(mutated)
+                out.append(m)
+    return sorted(out, key=lambda m: (m.line, m.start, m.kind, m.after))
+
+
+# ---------------------------------------------------------------------------- running
+def _copy_tree(dest: Path) -> None:
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", ".ipynb_checkpoints")
+    for name in ("synth", "tests", "problems"):
+        shutil.copytree(ROOT / name, dest / name, ignore=ignore)
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy2(ROOT / name, dest / name)
+
+
+def _pytest_args(spec: str) -> list[str]:
+    if "::-k " in spec:
+        f, k = spec.split("::-k ", 1)
+        return [f, "-k", k]
+    return [spec]
+
+
+_PRELOAD = ("numpy", "scipy.optimize", "scipy.linalg", "pytest", "hypothesis", "hypothesis.strategies",
+            "pysat.solvers", "pysat.card", "mujoco")
+
+
+def preload() -> None:
+    """Import the third-party packages once in this process: every test run is a fork of it, so
+    it only imports ``synth`` (from the copy) and runs the tests. Nothing of ``synth`` is imported."""
+    import importlib
+    for name in _PRELOAD:
+        try:
+            importlib.import_module(name)
+        except ImportError:
+            pass
+    assert not any(k == "synth" or k.startswith("synth.") for k in sys.modules), "synth imported before the fork"
+
+
+def _child(work: Path, tests) -> int:
+    os.chdir(work)
+    sys.path[:0] = [str(work)]
+    os.environ.update(PYTHONPATH=str(work), PYTHONDONTWRITEBYTECODE="1")
+    sys.dont_write_bytecode = True
+    import pytest
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, 1)
+    os.dup2(devnull, 2)
+    for spec in tests:
+        code = pytest.main(["-x", "-q", "-p", "no:cacheprovider", *_pytest_args(spec)])
+        if code != 0:
+            return int(code)
+    return 0
+
+
+def _run(work: Path, tests, timeout: float) -> tuple[str, float]:
+    """'passed', 'failed' or 'timeout' for the tests in ``work`` (a forked child), and the seconds taken."""
+    t0 = time.monotonic()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    pid = os.fork()
+    if pid == 0:                                # the child: its own process group, killed as one
+        code = 3
+        try:
+            os.setsid()
+            code = _child(work, tests)
+        except BaseException:
+            code = 3
+        finally:
+            os._exit(code)
+    def kill():
+        try:
+            os.killpg(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        os.waitpid(pid, 0)
+
+    try:
+        while True:
+            got, status = os.waitpid(pid, os.WNOHANG)
+            if got:
+                break
+            if time.monotonic() - t0 > timeout:
+                kill()
+                return "timeout", time.monotonic() - t0
+            time.sleep(0.02)
+    except BaseException:                       # Ctrl-C / SIGTERM: the child goes too
+        kill()
+        raise
+    code = os.waitstatus_to_exitcode(status)
+    if code == 5:                                # no tests collected: a broken selection, not a kill
+        raise SystemExit(f"mutate_guards: {tests} selects no tests")
+    return ("passed" if code == 0 else "failed"), time.monotonic() - t0
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def _cpu() -> float:
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--module", action="append", help="only modules whose path contains this (repeatable)")
+    ap.add_argument("--list", action="store_true", help="print the mutants, do not run them")
+    ap.add_argument("--time-limit", type=float, default=1800.0,
+                    help="seconds in all (default 1800); the modules not reached are reported as not run")
+    ap.add_argument("--max-mutants", type=int, default=2000, help="refuse a run of more mutants than this")
+    args = ap.parse_args(argv)
+    if args.time_limit <= 0:
+        ap.error(f"--time-limit: expected a positive number of seconds, got {args.time_limit:g}")
+    mods = [m for m in GUARDS if not args.module or any(s in m.path for s in args.module)]
+    if not mods:
+        ap.error(f"--module: no module matches {args.module}; modules: {', '.join(m.path for m in GUARDS)}")
+    plan = [(m, mutants((ROOT / m.path).read_text(), m.path, m.guards)) for m in mods]
+    total = sum(len(ms) for _, ms in plan)
+    if args.list:
+        for m, ms in plan:
+            for x in ms:
+                print(f"{m.path}:{x.line}  [{x.kind}]  {x.function}: {x.before}  ->  {x.after}")
+        print(f"{total} mutants")
+        return 0
+    if total > args.max_mutants:
+        ap.error(f"{total} mutants, more than --max-mutants {args.max_mutants}; select with --module")
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    signal.signal(signal.SIGTERM, _interrupt)
+    preload()
+    t0, cpu0 = time.monotonic(), _cpu()
+    deadline = t0 + args.time_limit
+    rows, survivors = [], []
+    done = 0
+    with tempfile.TemporaryDirectory(prefix="mutate_guards_") as tmp:
+        work = Path(tmp)
+        _copy_tree(work)
+        stopped = False
+        try:
+            for m, ms in plan:
+                target = work / m.path
+                original = target.read_bytes()
+                counts = {"killed": 0, "survived": 0, "timeout": 0, "not run": 0}
+                if stopped or time.monotonic() > deadline:
+                    counts["not run"] = len(ms)
+                    rows.append((m.path, len(ms), counts))
+                    continue
+                status, base = _run(work, m.tests, 600.0)
+                if status != "passed":
+                    raise SystemExit(f"mutate_guards: the tests of {m.path} fail without a mutant: {m.tests}")
+                timeout = 3 * base + 15
+                for i, x in enumerate(ms):
+                    if time.monotonic() > deadline:
+                        counts["not run"] += len(ms) - i
+                        break
+                    target.write_bytes(x.apply(original))
+                    try:
+                        status, _ = _run(work, m.tests, timeout)
+                    finally:
+                        target.write_bytes(original)
+                    done += 1
+                    res = {"failed": "killed", "passed": "survived", "timeout": "timeout"}[status]
+                    counts[res] += 1
+                    if res == "survived":
+                        survivors.append(x)
+                    print(f"[{done}/{total}] {m.path}:{x.line} {x.before} -> {x.after}: {res}", file=sys.stderr,
+                          flush=True)
+                rows.append((m.path, len(ms), counts))
+        except KeyboardInterrupt:                 # report what was found
+            stopped = True
+            print("mutate_guards: interrupted; the rest is not run", file=sys.stderr)
+            seen = {r[0] for r in rows}
+            if "counts" in locals() and m.path not in seen:     # the module under way: what it ran
+                counts["not run"] = len(ms) - counts["killed"] - counts["survived"] - counts["timeout"]
+                rows.append((m.path, len(ms), counts))
+                seen.add(m.path)
+            for m, ms in plan:
+                if m.path not in seen:
+                    rows.append((m.path, len(ms), {"killed": 0, "survived": 0, "timeout": 0, "not run": len(ms)}))
+    wall, cpu = time.monotonic() - t0, _cpu() - cpu0
+    print(table(rows))
+    print(f"\n{done} mutants run in {wall:.0f} s ({cpu:.0f} CPU-seconds)")
+    if survivors:
+        print("\nsurvivors:")
+        for x in survivors:
+            note = SURVIVOR_NOTES.get(x.key)
+            print(f"  {x.module}:{x.line} {x.function}: {x.before} -> {x.after}")
+            print(f"      {'equivalent: ' + note if note else 'NEW: no test kills it and no note says why'}")
+    new = [x for x in survivors if x.key not in SURVIVOR_NOTES]
+    return 1 if new else 0
+
+
+def table(rows) -> str:
+    head = f"{'module':34} {'mutants':>7} {'killed':>7} {'timeout':>7} {'survived':>8} {'not run':>7} {'score':>6}"
+    out = [head, "-" * len(head)]
+    tot = {"killed": 0, "survived": 0, "timeout": 0, "not run": 0}
+    n_all = 0
+    for path, n, c in rows:
+        for k in tot:
+            tot[k] += c[k]
+        n_all += n
+        out.append(_row(path, n, c))
+    out.append("-" * len(head))
+    out.append(_row("all", n_all, tot))
+    return "\n".join(out)
+
+
+def _row(path, n, c) -> str:
+    run = c["killed"] + c["timeout"] + c["survived"]
+    score = f"{100 * (c['killed'] + c['timeout']) / run:.1f}%" if run else "—"
+    return (f"{path:34} {n:7d} {c['killed']:7d} {c['timeout']:7d} {c['survived']:8d} {c['not run']:7d} "
+            f"{score:>6}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
