@@ -45,6 +45,7 @@ _LAZY = {
     "compute_minors": "synth.signs.minors",
     "Status": "synth.status",
     "solve": "synth.pipeline.solve", "SolveResult": "synth.pipeline.solve",
+    "design_hand": "synth.pipeline.hand", "hand_routing": "synth.pipeline.hand",
     "minimum_tendons": "synth.pipeline.bound", "BoundResult": "synth.pipeline.bound",
     "enumerate_patterns": "synth.search.enumerate", "PatternSearch": "synth.search.enumerate",
     "distribute": "synth.analysis.tensions",
@@ -79,6 +80,6 @@ def __dir__():
 __all__ = ["Analysis", "BoundResult", "BoundSettings", "Design", "InputError", "Limits", "PatternSearch",
            "PolishSettings", "ProblemSpec", "RealiseSettings", "Realisation", "RoundingSettings",
            "ScreeningSettings", "SearchSettings", "SolveResult", "SolveSettings", "SolverError", "StartSettings",
-           "Status", "SynthError", "TrustRegion", "analyse", "capacity_profile", "compute_minors", "distribute",
-           "enumerate_patterns", "fatal_sets", "fault_tolerance_from_signs", "load_design", "minimum_tendons",
+           "Status", "SynthError", "TrustRegion", "analyse", "capacity_profile", "compute_minors", "design_hand",
+           "distribute", "enumerate_patterns", "fatal_sets", "fault_tolerance_from_signs", "hand_routing", "load_design", "minimum_tendons",
            "parse_matrix", "realise", "solve", "verify_fault_tolerance", "verify_signs", "write_design"]
