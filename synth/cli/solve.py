@@ -90,7 +90,16 @@ def run(args) -> int:
                                      radius_min=args.radius_min, radius_max=args.radius_max),
                        margin=args.margin, routing=args.routing, seed=args.seed,
                        time_limit=command_time_limit(args.time_limit))
-    guard_solve(spec.n, spec.m, spec.faults)
+    blocks = None
+    if spec.routing is not None and args.pattern is None and spec.m >= spec.n + 2 * spec.faults + 1:
+        from synth.pipeline.compose import find_blocks
+
+        blocks = find_blocks(spec.routing, spec.n, spec.m, spec.faults)
+    if blocks is None:
+        guard_solve(spec.n, spec.m, spec.faults)
+    else:                   # composed: each block is solved and checked exactly, the whole by the LP method
+        for b in blocks:
+            guard_solve(b.n, b.m, spec.faults)
     guard_solve_values(spec, args.starts)
     check_output_arg(args.output, "-o", "design file")
     if args.pattern is not None:
