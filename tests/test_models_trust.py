@@ -392,3 +392,28 @@ def test_inactive_and_other_equalities_are_listed(tmp_path):
     eqs = r.to_json()["equality_constraints"]
     assert [e["handling"] for e in eqs] == ["inactive", "not modelled"]
     assert any("tendon equality on c1, c2: not modelled" in n for n in r.notes)
+
+
+@pytest.mark.parametrize("which", ["issue", "export", "finger"])
+def test_workspace_precision_per_posture_agrees_with_the_single_posture_check(tmp_path, capsys, which):
+    if which == "issue":
+        p, want = _model(tmp_path, ISSUE, ISSUE_ACT), "undecided"
+    elif which == "export":
+        p, want = tmp_path / "d.xml", "short"
+        assert main(["export", "--matrix", "1 -1 2; 2 -2 4", "--mjcf", str(p)]) == 0
+        capsys.readouterr()
+    else:
+        from pathlib import Path
+        p, want = Path(__file__).parent.parent / "problems" / "finger_3joint.xml", "exact"
+    r = check_model(p, workspace=True, samples=8, progress=False)
+    ws = r.workspace
+    codes = ("exact", "short", "undecided")
+    tm, rows = r.model, list(r.rows)
+    from synth.models.workspace import sample_postures
+    Q, _, _ = sample_postures(tm, rows, tm.posture(), samples=8, seed=0)
+    for k in range(ws.count):
+        one = check_model(tm, posture={tm.joints[i].name: float(Q[k, tm.joints[i].qpos]) for i in rows})
+        assert codes[int(ws.precision[k])] == one.precision.status == want
+    assert ws.to_json()["precision"][want] == 8
+    assert ws.csv_text().splitlines()[0].endswith(",precision")
+    assert all(line.endswith("," + want) for line in ws.csv_text().splitlines()[1:])

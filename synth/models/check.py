@@ -197,6 +197,7 @@ def check_model(path, posture: str | dict | None = None, keyframe: str | None = 
     if workspace:
         from synth.models.workspace import map_workspace
         ws = map_workspace(tm, rows, units, q, samples=samples, grid=grid, seed=seed, t_min=lim.tension_min,
-                           t_max=lim.tension_max, faults=f, time_limit=time_limit, progress=progress)
+                           t_max=lim.tension_max, faults=f, time_limit=time_limit, progress=progress,
+                           precision=precision)
     return ModelCheck(tm, tuple(rows), tuple(cols), tm.posture_dict(q), keyframe, meth, a, B, ws, tuple(notes),
                       {"equality_constraints": eq_json}, units=units, failure_unit=failure_unit, precision=prec)

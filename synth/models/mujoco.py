@@ -509,12 +509,14 @@ class TendonModel:
         return self._assemble(J[None], rows, cols)[0]
 
     def structure_matrices(self, Q: np.ndarray, rows=None, cols=None, deadline: float | None = None,
-                           progress=None) -> np.ndarray:
+                           progress=None, relative: float | None = None):
         """B at every posture (rows of ``Q`` are full qpos vectors): (N, n, m).
 
         Runs only the position stage (kinematics, com, tendons), which is all
         ``ten_J`` depends on; stops early at ``deadline`` (time.monotonic) and
-        returns the postures done.
+        returns the postures done. With ``relative`` (a model precision) it returns
+        ``(B, raw, short, tol)``: the values read, MuJoCo's float64, the entries read as short
+        decimals, and each column's precision (N, m), as :meth:`read_matrix` per posture.
         """
         import time
         Q = np.atleast_2d(Q)
@@ -546,7 +548,12 @@ class TendonModel:
         out = out[:done]
         Sg = self.unit_matrix(self.as_units(cols))
         B = np.einsum("et,ntj->nje", Sg, out)
-        return _clean(B)[:, sel]
+        if relative is None:
+            return _clean(B)[:, sel]
+        Bz, col = _zeroed(B)
+        tol = check_precision(relative) * col
+        vals, short = snap_short(Bz, tol)
+        return vals[:, sel] + 0.0, Bz[:, sel], short[:, sel], tol[:, 0, :]
 
     def _rows(self, rows):
         return list(range(len(self.joints))) if rows is None else list(rows)

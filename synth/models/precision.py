@@ -188,3 +188,70 @@ def assess(read, signs_read: np.ndarray) -> Precision:
     move = float((np.abs(np.asarray(read.values) - raw)[moved] / tolb[moved]).max(initial=0.0))
     return Precision(status, float(read.relative), rng, level_read, tuple(undecided), tuple(short_read),
                      int(short.sum()), int(moved.sum()), move, len(near))
+
+
+#: Status codes of :func:`assess_batch`, per posture.
+EXACT, SHORT, UNDECIDED = 0, 1, 2
+
+
+def assess_batch(raw: np.ndarray, values: np.ndarray, short: np.ndarray, tol: np.ndarray, groups) -> np.ndarray:
+    """The precision status of every posture of a workspace (N, n, m): :data:`EXACT`, :data:`SHORT`
+    or :data:`UNDECIDED`, by the rules of :func:`assess` (the same bound, the same exemptions).
+
+    Minors far from their bound are decided in one batched pass; only the few near ones are
+    examined one by one (their zero pattern's perfect matching is cached per pattern).
+    """
+    from synth.models.mujoco import exact_reading
+    from synth.signs.minors import compute_minors
+    raw = np.asarray(raw, dtype=float)
+    N, n, m = raw.shape
+    out = np.zeros(N, dtype=np.int8)
+    if N == 0:
+        return out
+    mi = minor_index(n, m)
+    sets = mi.sets
+    g = np.asarray(groups)[sets]
+    gs = np.sort(g, axis=1)
+    dup = (gs[:, 1:] == gs[:, :-1]).any(axis=1) if n > 1 else np.zeros(len(sets), dtype=bool)
+    sub = np.transpose(raw[:, :, sets], (0, 2, 1, 3))                  # (N, C, n, n)
+    vals = np.linalg.det(sub)
+    norms = np.linalg.norm(raw, axis=1)                               # (N, m)
+    enorm = np.asarray(tol, dtype=float) * np.sqrt((raw != 0).sum(axis=1))
+    had = np.prod(norms[:, sets], axis=2)
+    bound = (np.prod((norms + enorm)[:, sets], axis=2) - had) * BOUND_SLACK
+    near = ~(np.abs(vals) > bound + 2 * SIGN_TRUST * had) & ~dup[None, :]
+    matching: dict[tuple[bytes, int], bool] = {}
+    for p in np.flatnonzero(near.any(axis=1)).tolist():
+        pat = raw[p] != 0
+        key = pat.tobytes()
+        cand = []
+        for c in np.flatnonzero(near[p]).tolist():
+            if (key, c) not in matching:
+                matching[(key, c)] = _has_matching(pat[:, sets[c]])
+            if matching[(key, c)]:
+                cand.append(c)
+        if not cand:
+            continue
+        Bi, scales = integer_rows([[Fraction(float(x)) for x in r] for r in raw[p].tolist()])
+        scale = 1
+        for s_ in scales:
+            scale *= s_
+        unk_u = np.zeros(len(sets), dtype=bool)
+        unk_s = np.zeros(len(sets), dtype=bool)
+        for c in cand:
+            S = sets[c].tolist()
+            d = det_int([[Bi[i][j] for j in S] for i in range(n)])
+            if abs(Fraction(d, scale)) > Fraction(float(bound[p, c])):
+                continue
+            if bool(np.asarray(short[p])[:, S][pat[:, S]].all()):
+                unk_s[c] = True
+            else:
+                unk_u[c] = True
+        if not (unk_u.any() or unk_s.any()):
+            continue
+        signs = compute_minors(exact_reading(values[p], short[p])).signs.copy()
+        signs[dup] = 0
+        lo_u, hi_u = level_bounds(signs, unk_u, n, m)
+        lo_a, hi_a = level_bounds(signs, unk_u | unk_s, n, m)
+        out[p] = EXACT if lo_a == hi_a else SHORT if lo_u == hi_u else UNDECIDED
+    return out

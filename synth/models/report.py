@@ -223,6 +223,12 @@ def workspace_text(ws) -> list[str]:
     counts = {int(k): int((b.levels == k).sum()) for k in sorted(set(b.levels.tolist()))}
     row("levels", "   ".join(f"{lv.get(k, f'level {k}')}: {_percent(c, ws.count, bad=k <= 0)}"
                              for k, c in counts.items()))
+    pc = ws.precision_counts()
+    if pc and (pc["undecided"] or pc["short"]):
+        row("precision", f"{pc['undecided']} of {ws.count} postures undecided at the model's precision,")
+        row("", f"{pc['short']} decided only by moment arms read as short decimals (levels above as read)")
+    elif pc:
+        row("precision", "every posture's level decided at the model's precision")
     lp = ws.extra.get("method") == "lp"
     if lp:
         row("capacity", "not computed per posture by the LP method (see the joint torques of the worst posture)")

@@ -215,6 +215,14 @@ class Workspace:
     worst_posture: dict[str, float]
     worst_analysis: Any = None           # exact Analysis at the worst posture
     extra: dict = field(default_factory=dict)
+    precision: Any = None                # (N,) int8 per posture: 0 exact, 1 short, 2 undecided (exact method)
+
+    def precision_counts(self) -> dict[str, int]:
+        """Postures whose level is decided at the model's precision, only by short decimals, or not."""
+        if self.precision is None:
+            return {}
+        pr = np.asarray(self.precision)
+        return {"exact": int((pr == 0).sum()), "short": int((pr == 1).sum()), "undecided": int((pr == 2).sum())}
 
     @property
     def count(self) -> int:
@@ -242,19 +250,22 @@ class Workspace:
             "worst_level": int(b.levels[self.worst]) if self.count else None,
             "worst_fault_tolerant_capacity": float(b.ft_capacity[self.worst]) if self.count else None,
             "minors_decided_exactly": int(b.recomputed),
+            "precision": self.precision_counts() or None,
             "method": self.extra.get("method", "exact"),
             "seconds": round(self.seconds, 3),
         }
 
     def csv_text(self) -> str:
         head = list(self.sampled_joints) + ["level", "capacity_radius", "fault_tolerant_capacity"] + \
-            [f"fatal_alone:{t}" for t in self.tendon_names]
+            [f"fatal_alone:{t}" for t in self.tendon_names] + (["precision"] if self.precision is not None else [])
         lines = [",".join(_csv(h) for h in head)]
         b = self.batch
         for k in range(self.count):
             row = [repr(float(x)) for x in self.values[k]] + [str(int(b.levels[k])), f"{b.capacity[k]:.10g}",
                                                              f"{b.ft_capacity[k]:.10g}"]
             row += ["1" if x else "0" for x in b.single_fatal[k]]
+            if self.precision is not None:
+                row.append(("exact", "short", "undecided")[int(self.precision[k])])
             lines.append(",".join(row))
         return "\n".join(lines) + "\n"
 
@@ -270,8 +281,14 @@ WORST_SHARE = 0.3
 def map_workspace(tm, rows: list[int], cols: list[int], base_q: np.ndarray, samples: int | None = None,
                   grid: int | None = None, seed: int = 0, t_min: float = 0.0, t_max: float = 1.0,
                   faults: int = 1, time_limit: float | None = None, sample_rows: list[int] | None = None,
-                  analyse_worst: bool = True, progress: bool = True) -> Workspace:
-    """Sample the workspace over ``sample_rows`` (default: the analysed rows) and analyse every posture."""
+                  analyse_worst: bool = True, progress: bool = True, precision: float | None = None) -> Workspace:
+    """Sample the workspace over ``sample_rows`` (default: the analysed rows) and analyse every posture.
+
+    With the exact method every posture also gets its status at the model's ``precision`` (default
+    :data:`synth.models.mujoco.MOMENT_PRECISION`; :func:`synth.models.precision.assess_batch`)."""
+    from synth.models.mujoco import MOMENT_PRECISION
+    from synth.models.precision import assess_batch
+    rel = MOMENT_PRECISION if precision is None else precision
     t0 = time.monotonic()
     limit = DEFAULT_TIME if time_limit is None else time_limit
     # the worst posture's full analysis comes after the sampling (about 1.5 s on the 23-joint hand
@@ -291,13 +308,15 @@ def map_workspace(tm, rows: list[int], cols: list[int], base_q: np.ndarray, samp
         return _lp_workspace(tm, rows, cols, Q, V, how, sample_rows, t_min, t_max, deadline, bar, t0,
                              analyse_worst)
     chunk = max(64, min(4096, BATCH_ENTRIES // max(1, comb(m, n - 1) * m)))
-    parts, done = [], 0
+    parts, done, prec = [], 0, []
     for a in range(0, len(Q), chunk):
         if time.monotonic() > deadline:
             break
-        Bs = tm.structure_matrices(Q[a:a + chunk], rows=rows, cols=cols, deadline=deadline)
+        Bs, raw, short, tol = tm.structure_matrices(Q[a:a + chunk], rows=rows, cols=cols, deadline=deadline,
+                                                    relative=rel)
         if len(Bs):
             parts.append(analyse_batch(Bs, t_min, t_max, faults, groups))
+            prec.append(assess_batch(raw, Bs, short, tol, groups))
         done += len(Bs)
         if bar:
             bar(done)
@@ -319,7 +338,7 @@ def map_workspace(tm, rows: list[int], cols: list[int], base_q: np.ndarray, samp
     if N and analyse_worst:
         from synth.analysis.analyse import analyse
         from synth.problem.design import Design, Limits
-        B = tm.read_matrix(Q[worst], rows=rows, units=units).exact     # as the single-posture check reads it
+        B = tm.read_matrix(Q[worst], rows=rows, units=units, relative=rel).exact   # as the single-posture check
         d = Design(matrix=as_exact_matrix(B), faults=min(faults, m - n),
                    limits=Limits(tension_min=t_min, tension_max=t_max),
                    joint_names=tuple(tm.joints[i].name for i in rows),
@@ -328,7 +347,8 @@ def map_workspace(tm, rows: list[int], cols: list[int], base_q: np.ndarray, samp
     return Workspace(tm.path, how, names, V[:N], tuple(tm.joints[i].name for i in rows),
                      tm.unit_names(units), batch, len(Q), N == len(Q),
                      time.monotonic() - t0, worst, wpost, wa,
-                     {"method": "exact", "units": tuple(tm.joints[i].unit for i in sample_rows)})
+                     {"method": "exact", "units": tuple(tm.joints[i].unit for i in sample_rows)},
+                     np.concatenate(prec) if prec else np.zeros(0, dtype=np.int8))
 
 
 def lp_posture(B: np.ndarray, t_min: float, t_max: float) -> tuple[int, np.ndarray]:
