@@ -6,6 +6,8 @@ from dataclasses import replace
 from synth.analysis.analyse import analyse
 from synth.cli.common import (
     add_design_args,
+    add_topology_args,
+    topology_of,
     design_from_args,
     finite_float,
     nonneg_int,
@@ -58,6 +60,7 @@ def register(sub) -> None:
     g.add_argument("--out", metavar="FILE.csv", help="workspace: write one row per posture")
     g.add_argument("--time-limit", type=finite_float("--time-limit"), default=None,
                    help="seconds; a workspace returns what was sampled, marked incomplete (default 600)")
+    add_topology_args(p, routing=False)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
@@ -102,12 +105,22 @@ def run_model(args, lim) -> int:
     return 0 if mc.decided else 1          # undecided at the model's precision: no verified answer
 
 
+def with_topology(d, topology):
+    """The design with ``--topology``: sizes and zeros checked against it, its joint and tendon names."""
+    from synth.problem.design import design_topology
+    t = design_topology(topology.to_table(), d.matrix, "--topology")
+    return replace(d, topology=t, joint_names=t.joint_names, tendon_names=t.tendon_names)
+
+
 def run(args) -> int:
     from synth.models.mujoco import is_model_path
 
     if args.time_limit is not None and args.time_limit <= 0:     # the LP method's budget too, not only a workspace's
         raise InputError(f"--time-limit: expected a positive number of seconds, got {args.time_limit:g}")
     if is_model_path(args.design):
+        if args.topology is not None:
+            raise InputError("--topology: a MuJoCo model has its own body tree; give --topology with a design file "
+                             "or --matrix")
         lim = Limits()
         if args.tension_min is not None or args.tension_max is not None:
             lim = replace(lim, tension_min=lim.tension_min if args.tension_min is None else args.tension_min,
@@ -118,6 +131,8 @@ def run(args) -> int:
         raise InputError(f"--{used[0].replace('_', '-')} needs a MuJoCo model (.xml, .mjcf or .mjb), not a design "
                          "file or --matrix")
     d = design_from_args(args)
+    if args.topology is not None:
+        d = with_topology(d, topology_of(args.topology))
     if args.faults is not None and args.faults > d.tendons - d.dof:
         raise InputError(f"--faults {args.faults}: with {d.tendons} tendons and {d.dof} joints at most "
                          f"m - n = {d.tendons - d.dof} tendons can be lost")
@@ -150,14 +165,39 @@ def run(args) -> int:
         return 0
     a = analyse(d, faults=args.faults, limits=lim, all_fatal=args.all_fatal, fatal_limit=args.limit)
     from synth.verify.tolerance import tolerance_for_check   # the design's radius_tolerance
-    tol_json, tol_text = tolerance_for_check(d.matrix, lim)
+    if lim.per_tendon:
+        why = "per-tendon tension limits: the radius tolerance takes one range for every tendon"
+        tol_json, tol_text = {"computed": False, "reason": why}, f"  radius tolerance  not computed: {why}"
+    else:
+        tol_json, tol_text = tolerance_for_check(d.matrix, lim)
     if args.json:
         out = a.to_json()
         if d.joint_names or d.tendon_names:
             out = {"joint_names": list(d.joint_names), "tendon_names": list(d.tendon_names), **out}
         out["radius_tolerance"] = tol_json
+        if d.topology is not None:
+            out["topology"] = {**d.topology.to_table(), "projection": topology_projection(d)}
         print_json(out)
     else:
         print(check_text(a))
         print(tol_text)
+        if d.topology is not None:
+            print(topology_text(d, a.faults if getattr(a, "faults", None) is not None else d.faults))
     return 0
+
+
+def topology_projection(d, faults: int | None = None) -> list[dict]:
+    from synth.pipeline.topology import projection_rows
+    f = d.faults if faults is None else faults
+    return [{"set": s, "crossing": c, "needed": k} for s, c, k in projection_rows(d.topology, f)]
+
+
+def topology_text(d, faults: int) -> str:
+    """The topology and, per chain and subtree, the tendons crossing it against the projection bound."""
+    from synth.pipeline.topology import projection_rows
+    t = d.topology
+    lines = ["  topology         " + t.describe().replace("\n", "\n                 ")]
+    for s, c, k in projection_rows(t, faults):
+        lines.append(f"    {s:<20} {c} tendon(s) cross it; {faults} fault(s) need at least {k}"
+                     + ("" if c >= k else "  <- too few: not fault tolerant (projection)"))
+    return "\n".join(lines)

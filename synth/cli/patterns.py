@@ -5,6 +5,9 @@ import sys
 
 from synth.cli.common import (
     DEFAULT_TIME_LIMIT,
+    add_topology_args,
+    sizes_from_topology,
+    topology_of,
     command_time_limit,
     guard_patterns,
     nonneg_int,
@@ -30,8 +33,9 @@ def register(sub) -> None:
     p = sub.add_parser("patterns", help="enumerate fault-tolerant minor-sign patterns (paper or exact criterion)",
                        description="Enumerate every minor-sign pattern a criterion accepts, count them and "
                                    "classify them up to tendon renumbering and global sign.")
-    p.add_argument("--dof", type=whole_number("--dof"), required=True, help="joints n")
-    p.add_argument("--tendons", type=whole_number("--tendons"), required=True, help="tendons m")
+    p.add_argument("--dof", type=whole_number("--dof"), default=None, help="joints n (or from --topology/--routing)")
+    p.add_argument("--tendons", type=whole_number("--tendons"), default=None,
+                   help="tendons m (or from --topology/--routing)")
     p.add_argument("--faults", type=whole_number("--faults"), default=1, help="tendon failures to tolerate (default 1)")
     p.add_argument("--criterion", choices=["paper", "exact"], default="paper",
                    help="paper: the generated rational-basis criterion (sufficient); exact: chirotope + "
@@ -78,6 +82,7 @@ def register(sub) -> None:
                         "(dof, tendons-1, faults-1) classes) or by contracting it (liftings of the "
                         "(dof-1, tendons-1, faults) classes: a second, different split of the same count; "
                         "also counts --faults 0)")
+    add_topology_args(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run, soft_interrupt=True)    # Ctrl-C: the partial result, exit 130
 
@@ -171,9 +176,15 @@ def _count_only(args, spec, progress) -> int:
 
 
 def run(args) -> int:
-    spec = ProblemSpec(args.dof, args.tendons, faults=args.faults, time_limit=command_time_limit(args.time_limit))
+    topology = topology_of(args.topology)
+    dof, tendons = sizes_from_topology(args, topology)
+    spec = ProblemSpec(dof, tendons, faults=args.faults, time_limit=command_time_limit(args.time_limit),
+                       routing=args.routing, topology=topology)
     n, m, f = spec.n, spec.m, spec.faults
     progress = args.progress or (sys.stderr.isatty() and not args.json)
+    from synth.search.encoding import masked
+    if masked(spec):
+        return run_masked(args, spec, topology, progress)
     if args.count_by is not None and not args.count_only:
         raise InputError("--count-by: chooses the split of --count-only; add --count-only or drop --count-by")
     if args.count_only:     # sized by its parents (m − 1 tendons): guarded in count_by_extension
@@ -292,4 +303,89 @@ def run(args) -> int:
         for i, p in enumerate(shown):
             real = f" ({atlas.entries[i].realisation})" if atlas is not None and i < len(atlas.entries) else ""
             print(f"  [{r.orbit_sizes[i]}]{real} {_pattern_text(p, m)}")
+    return 0
+
+
+def run_masked(args, spec, topology, progress) -> int:
+    """A routing mask with zeros: the generic patterns of the mask (structural zeros fixed at 0),
+    enumerated plainly, classes under the renumberings that keep the mask, realised under it on
+    ``--realise`` (no atlas certificates, no prefix split, no count by extension)."""
+    from math import comb
+    n, m, f = spec.n, spec.m, spec.faults
+    clash = [flag for flag, on in (("--count-only", args.count_only), ("--workers", args.workers is not None),
+                                   ("--scheduler", bool(args.scheduler)), ("--resume", bool(args.resume)),
+                                   ("--split-bits", args.split_bits is not None),
+                                   ("--certificates", args.certificates is not None),
+                                   ("--compare-paper", args.compare_paper), ("--drop", bool(args.drop))) if on]
+    if clash:
+        raise InputError(f"{clash[0]}: not available with a routing mask's structural zeros (the masked "
+                         "enumeration is plain, in this process); drop it")
+    if args.criterion != "exact":
+        raise InputError("--criterion: the paper's criterion assumes every minor nonzero; a routing mask with 0 "
+                         "entries fixes some minors at 0: add --criterion exact")
+    guard_patterns(n, m, f, "exact")
+    if args.print_criterion:
+        from synth.signs.structural import structural_zeros
+        z = structural_zeros(spec.mask)
+        text = (f"structural zeros: {int(z.sum())} of {len(z)} minors (no perfect matching on the mask)\n"
+                + format_exact_criterion(n, m, f))
+        sys.stderr.write(text + "\n") if args.json else print(text + "\n")
+    r = enumerate_patterns(spec, criterion="exact", backend=args.backend, limit=args.limit, progress=progress,
+                           method="plain" if args.method == "auto" else args.method)
+    realised = []
+    if args.realise:
+        from synth.realise import realise
+        from synth.verify.checks import verify_fault_tolerance
+        for k, p in enumerate(r.representatives):
+            rr = realise(p, spec, objective="margin", starts=4)
+            ok = rr.ok and verify_fault_tolerance([list(row) for row in rr.matrix], f).ok
+            realised.append((k, ok, rr.matrix if ok else None))
+    names = topology.joint_names if topology is not None else ()
+    if args.json:
+        j = r.to_json()
+        from synth.signs.combinatorics import minor_index
+        mi = minor_index(n, m)
+        live = set(r.variables)
+        j["structural_zeros"] = [label(S, m) for S in map(tuple, mi.sets.tolist()) if S not in live]
+        if topology is not None:
+            j["topology"] = topology.to_table()
+        if args.realise:
+            j["realised"] = [{"class": k + 1, "realised": ok,
+                              "matrix": None if M is None else [[str(v) for v in row] for row in M]}
+                             for k, ok, M in realised]
+        print_json(j)
+        return 0
+    verdict = "complete" if r.complete else f"INCOMPLETE (stopped by {r.stopped_by})"
+    print(f"{r.count} patterns, {r.classes} class{'' if r.classes == 1 else 'es'} up to symmetry — {verdict}")
+    rows = [("criterion", "exact on the mask's generic patterns (structural zeros fixed at 0, Grassmann–Plücker "
+                          "relations with zero terms, hyperplane counts)"),
+            ("size", f"{n} joints, {m} tendons, {f} fault(s)"),
+            ("routing", spec.routing),
+            ("variables", f"{len(r.variables)} of the {comb(m, n)} minors; the other {comb(m, n) - len(r.variables)} "
+                          "are structural zeros"),
+            ("symmetry", r.symmetry),
+            ("solver", f"{r.backend}, plain, {r.solver_calls} calls, {r.elapsed:.2f} s")]
+    if topology is not None:
+        rows.insert(2, ("topology", topology.describe().replace("\n", ";")))
+    if args.realise:
+        good = sum(ok for _, ok, _ in realised)
+        rows.append(("realised", f"{good} of {len(realised)} classes by a matrix with the mask, checked exactly"
+                                 + ("" if good == len(realised) else " (the others not found: says nothing about "
+                                                                      "existence)")))
+    w = max(len(k) for k, _ in rows)
+    for k, v in rows:
+        print(f"  {k:<{w}}  {v}")
+    if r.representatives and args.show:
+        shown = r.representatives[:args.show]
+        print(f"representatives ({len(shown)} of {r.classes}; class size in brackets; other minors 0):")
+        for k, p in enumerate(shown):
+            print(f"  [{r.orbit_sizes[k]}] " + _pattern_text(p, m))
+    if realised and args.show:
+        from synth.signs.exact import fmt
+        for k, ok, M in realised[:args.show]:
+            if M is not None:
+                print(f"class {k + 1}: realised by")
+                nw = max((len(s) for s in names), default=0)
+                for i, row in enumerate(M):
+                    print("  " + (f"{names[i]:<{nw}}  " if names else "") + "[" + "  ".join(fmt(v) for v in row) + "]")
     return 0

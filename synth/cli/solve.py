@@ -6,6 +6,9 @@ import re
 import sys
 
 from synth.cli.common import (
+    add_topology_args,
+    sizes_from_topology,
+    topology_of,
     DEFAULT_TIME_LIMIT,
     check_output_arg,
     check_pattern_arg,
@@ -41,8 +44,9 @@ def register(sub) -> None:
         description="Design an n-joint, m-tendon manipulator that stays controllable after any f tendon breaks: "
                     "generated sign criterion, pattern search, numeric realisation with margins by sequential "
                     "LP (cvxpy + Clarabel), and an independent exact check of the result.")
-    p.add_argument("--dof", type=whole_number("--dof"), required=True, help="joints n")
-    p.add_argument("--tendons", type=whole_number("--tendons"), required=True, help="tendons m")
+    p.add_argument("--dof", type=whole_number("--dof"), default=None, help="joints n (or from --topology/--routing)")
+    p.add_argument("--tendons", type=whole_number("--tendons"), default=None,
+                   help="tendons m (or from --topology/--routing)")
     p.add_argument("--faults", type=whole_number("--faults"), default=1, help="broken tendons to survive (default 1)")
     p.add_argument("--criterion", choices=["paper", "exact"], default="paper",
                    help="paper (default): Sheu & Lee's generated criterion; exact: every fault-tolerant class, "
@@ -63,6 +67,7 @@ def register(sub) -> None:
                    help="largest tendon tension for the capacity (default 1)")
     p.add_argument("--routing", default=None,
                    help='routing mask, rows (joints) by ";", one of + - 0 * per tendon, e.g. "+++*;0+-*;00+-"')
+    add_topology_args(p, routing=False)
     p.add_argument("--seed", type=nonneg_int("--seed"), default=0, help="seed of the random starts (default 0)")
     p.add_argument("--starts", type=nonneg_int("--starts"), default=None,
                    help="random starts per pattern class (default: by size)")
@@ -85,7 +90,9 @@ def run(args) -> int:
     if args.output is not None and not args.output.strip():
         raise InputError("-o: empty file name; give a path such as design.toml")
     say = None if args.quiet else (lambda s: (sys.stderr.write(f"synth solve: {s}\n"), sys.stderr.flush()))
-    spec = ProblemSpec(args.dof, args.tendons, faults=args.faults,
+    topology = topology_of(args.topology)
+    args.dof, args.tendons = sizes_from_topology(args, topology)
+    spec = ProblemSpec(args.dof, args.tendons, faults=args.faults, topology=topology,
                        limits=Limits(tension_min=args.tension_min, tension_max=args.tension_max,
                                      radius_min=args.radius_min, radius_max=args.radius_max),
                        margin=args.margin, routing=args.routing, seed=args.seed,
@@ -115,7 +122,9 @@ def run(args) -> int:
                                                              starts=args.starts, progress=say), say)
     written = None
     if args.output and r.ok:
-        write_design(r.design(), args.output,
+        design = r.design() if topology is None else dataclasses.replace(
+            r.design(), topology=topology, joint_names=topology.joint_names, tendon_names=topology.tendon_names)
+        write_design(design, args.output,
                      comment=f"written by synth solve --dof {r.dof} --tendons {r.tendons} --faults {r.faults} "
                              f"--criterion {r.criterion} --seed {r.seed}\n"
                              f"verified exactly: {r.fault_tolerance}-fault tolerant, fault-tolerant capacity "
@@ -124,9 +133,15 @@ def run(args) -> int:
     if args.json:
         out = r.to_json()
         out["written"] = written
+        if topology is not None:
+            out["topology"] = topology.to_table()
         print_json(out)
     else:
         print(solve_text(r, written))
+        if topology is not None:
+            print("  topology   " + topology.describe().replace("\n", "\n             "))
+            if r.matrix is not None:
+                print("  rows       " + ", ".join(topology.joint_names))
     if args.output and not r.ok:
         sys.stderr.write(f"synth solve: no verified design, so {args.output} was not written\n")
     return 0 if r.ok else 1

@@ -37,6 +37,7 @@ from synth.problem.patterns import parse_pattern, pattern_arg
 from synth.problem.spec import ProblemSpec, as_problem, check_choice, check_whole
 from synth.realise import Realisation, feasible_starts, realise
 from synth.report.solve import SHOWN_DIGITS, short_entry, solve_text
+from synth.search.encoding import masked
 from synth.search.enumerate import CRITERIA, enumerate_patterns
 from synth.settings import SolveSettings
 from synth.signs import exact as X
@@ -214,8 +215,8 @@ def solve(problem: ProblemSpec | int, m: int | None = None, *, criterion: str = 
     plan = find_candidates(run, pattern_arg(pattern, spec.n, spec.m))
     if plan.status is not None:
         return run.empty(plan, plan.status, plan.message)
-    if plan.method == "given" or (criterion == "exact" and plan.method == "patterns"):
-        from synth.atlas.hook import apply_to_plan      # realisability atlas: skip refuted classes
+    if not masked(spec) and (plan.method == "given" or (criterion == "exact" and plan.method == "patterns")):
+        from synth.atlas.hook import apply_to_plan      # (uniform classes; a mask's structural zeros are not)      # realisability atlas: skip refuted classes
         plan = apply_to_plan(plan, spec, run.deadline)
         if plan.status is not None:
             return run.empty(plan, plan.status, plan.message)
@@ -301,6 +302,8 @@ def find_candidates(run: Run, given: dict | None) -> Plan:
         return Plan("direct", note=f"{comb(m, n)} minors: too many to enumerate the classes, so the matrix was "
                                    f"optimised directly by the global search (structured and random starts; no "
                                    f"fixed pattern, signs re-read at every step)")
+    if criterion == "paper" and masked(spec):
+        criterion = "exact"       # the paper's criterion assumes every minor nonzero; the mask has structural zeros
     drop = PAPER_DROPPED_3_7 if criterion == "paper" and (n, m, faults) == (3, 7, 1) else ()
     run.say(f"searching sign patterns ({criterion} criterion)")
     left = run.remaining()

@@ -578,3 +578,22 @@ def shorten_free_ends(B, topology: Topology, faults: int) -> tuple[Topology, lis
                 B[i][j] = old
                 break
     return topology.with_tendons(paths, topology.tendon_names, topology.free_ends), B, tuple(lines)
+
+
+def projection_rows(topology: Topology, faults: int) -> list[tuple[str, int, int]]:
+    """Per chain and per subtree below a branching: (name, tendons crossing it, the fewest it needs).
+
+    >>> projection_rows(parse_topology("base:1 > (l:2[5@base-], r:2[4@base-])"), 1)
+    [('base', 9, 4), ('l', 5, 5), ('r', 4, 5), ('base and below', 9, 8)]
+    """
+    t = topology
+    rows = []
+    for s, js in t.segments:
+        rows.append((s, len(t.crossing(js)), len(js) + 2 * faults + 1))
+    for s, js in t.segments:
+        last = js[-1]
+        if len(t.children[last]) > 1 or (t.parent[js[0]] < 0 and len(t.subtree(js[0])) > len(js)):
+            sub = t.subtree(js[0])
+            if len(sub) > len(js):
+                rows.append((f"{s} and below", len(t.crossing(sub)), len(sub) + 2 * faults + 1))
+    return rows

@@ -219,7 +219,8 @@ class ProblemSpec:
         t = parse_topology(self.topology) if isinstance(self.topology, str) else self.topology
         if not isinstance(t, Topology):
             raise _bad("topology", f"expected a topology text or a synth Topology, got {type(t).__name__}")
-        if self.routing is not None:
+        if self.routing is not None and (not t.m or parse_routing(self.routing, t.n, t.m).tolist()
+                                         != parse_routing(t.routing(), t.n, t.m).tolist()):
             raise _bad("routing", "give a routing mask or a topology, not both (the topology sets the mask)",
                        "topology")
         if _whole(self.n) and self.n != t.n:
