@@ -34,6 +34,31 @@ def level_by_signs(B) -> int:
     return fault_tolerance_from_signs(np.array([s[S] for S in sorted(s)], dtype=np.int8), n, len(B[0]))
 
 
+def spans_plane(cols) -> bool:
+    """Do the 2-vectors ``cols`` positively span R²? Exact brute force: they do not iff some d ≠ 0
+    has dᵀb ≤ 0 for all of them, and such a d can be taken normal to one of them."""
+    cols = [(Fraction(a), Fraction(b)) for a, b in cols]
+    if not any(a or b for a, b in cols):
+        return False
+    for a, b in cols:
+        if a or b:
+            for d in ((-b, a), (b, -a)):
+                if all(d[0] * x + d[1] * y <= 0 for x, y in cols):
+                    return False
+    return True
+
+
+def level_brute(B) -> int:
+    """Fault-tolerance level of a 2 × m matrix from :func:`spans_plane` over every failure set."""
+    m = len(B[0])
+    cols = list(zip(*B))
+    k = -1
+    while k + 1 <= m and all(spans_plane([c for j, c in enumerate(cols) if j not in F])
+                             for F in combinations(range(m), k + 1)):
+        k += 1
+    return k
+
+
 def det(M) -> Fraction:
     """Exact determinant by cofactor expansion (small n): independent of synth's Bareiss."""
     if len(M) == 1:
@@ -245,6 +270,30 @@ def test_capacity_flat_matches_a_one_dimensional_brute_force():
 AXES = np.array([1, 0, -1, 1, 0, 1], dtype=np.int8)          # ±e1, ±e2: four fatal single tendons
 
 
+def test_fatal_level_and_sets_from_signs_against_brute_force():
+    rng = np.random.default_rng(2)
+    cases = [rng.integers(-3, 4, size=(2, m)).tolist() for m in (3, 4, 5, 6) for _ in range(8)]
+    cases += [FIG2, CRITICAL_LAST, [[1, -1, 2, -2], [0, 0, 0, 0]], [[1, 0, -1, 0], [0, 1, 0, -1]]]
+    for B in cases:
+        Bx = [[Fraction(str(x)) for x in r] for r in B]
+        m = len(B[0])
+        s = exact_minor_signs(Bx)
+        x = np.array([s[S] for S in sorted(s)], dtype=np.int8)
+        k = level_brute(Bx)
+        assert fault_tolerance_from_signs(x, 2, m) == k, B
+        got, done = fatal_sets(x, 2, m, all_minimal=True)
+        cols = list(zip(*Bx))
+        dead = [F for r in range(1, m + 1) for F in combinations(range(m), r)
+                if not spans_plane([c for j, c in enumerate(cols) if j not in F])]
+        minimal = [F for F in dead if not any(set(G) < set(F) for G in dead)]
+        if k < 0:
+            assert got == [] and done
+        else:
+            assert sorted(got) == sorted(minimal) and done, B
+            smallest, _ = fatal_sets(x, 2, m)
+            assert sorted(smallest) == sorted(F for F in minimal if len(F) == k + 1)
+
+
 @pytest.mark.parametrize("all_minimal", [False, True])
 def test_fatal_limit_cuts_exactly_at_the_limit(all_minimal):
     full, complete = fatal_sets(AXES, 2, 4, all_minimal=all_minimal, limit=1000)
@@ -281,7 +330,7 @@ def test_analyse_witness_and_level_against_brute_force():
     cases += [[[1, -1, 2, -2], [0, 0, 0, 0]], FIG2, [[2, 1], [1, 1]]]
     for B in cases:
         Bx = [[Fraction(str(x)) for x in r] for r in B]        # as synth reads floats: 1.4 is 7/5
-        k = level_by_signs(Bx)
+        k = level_brute(Bx)
         a = analyse(np.array(B, dtype=float), faults=0)
         assert a.fault_tolerance == k and a.controllable == (k >= 0), B
         if k < 0:
@@ -292,6 +341,20 @@ def test_analyse_witness_and_level_against_brute_force():
             xi = a.positive_null_vector
             assert all(v > 0 for v in xi) and all(sum(r[j] * xi[j] for j in range(len(xi))) == 0 for r in Bx)
             assert a.witness is None
+
+
+def test_analyse_refuses_a_certificate_that_does_not_check(monkeypatch):
+    import importlib
+    A = importlib.import_module("synth.analysis.analyse")
+    monkeypatch.setattr(A, "positive_null_vector", lambda B, Bf=None: [Fraction(1)] * len(B[0]))
+    with pytest.raises(RuntimeError, match="no positive null vector verified"):
+        A.analyse(np.array(FIG2), faults=0)
+    monkeypatch.setattr(A, "_witness", lambda *a: (Fraction(0), Fraction(1)))     # yᵀb_1 = 2 > 0
+    with pytest.raises(RuntimeError, match="no witness verified"):
+        A.analyse(np.array([[1.0, 2.0, -1.0], [1.0, 2.0, 0.0]]), faults=0)
+    monkeypatch.setattr(A, "_witness", lambda *a: None)
+    with pytest.raises(RuntimeError, match="no witness verified"):
+        A.analyse(np.array([[1.0, 2.0, -1.0], [1.0, 2.0, 0.0]]), faults=0)
 
 
 # ------------------------------------------------------------------ pipeline/bound.py
@@ -359,7 +422,12 @@ def test_certificates_a_null_vector_with_a_zero_entry_is_not_positive():
     assert not check_positive_null_vector(B, [F(1), F(1), F(0), F(0)])      # B ξ = 0, but ξ_3 = 0
     assert not check_positive_null_vector(B, [F(1), F(1), F(-1), F(-1)])
     assert not check_positive_null_vector(B, [F(1), F(1), F(1), F(2)])      # B ξ ≠ 0
+    assert not check_positive_null_vector(B, [F(1), F(1), F(2), F(1)])      # B ξ = (1, 1) ≠ 0
     assert not check_positive_null_vector(B, [F(1), F(1), F(1)])            # wrong length
+    assert not check_positive_null_vector(B, [F(1), F(1)])                  # B's first two columns balance
+    assert not check_positive_null_vector(B, [F(1)] * 4 + [F(5)])           # one entry too many
+    assert check_positive_null_vector([[F(2), F(-1), F(-1)]], [F(1), F(1), F(1)])       # one joint
+    assert not check_positive_null_vector([[F(2), F(-1), F(-1)]], [F(1), F(1)])
 
 
 def test_certificates_a_zero_witness_proves_nothing():
@@ -370,6 +438,9 @@ def test_certificates_a_zero_witness_proves_nothing():
     assert not check_witness(B, [F(0), F(0)])
     assert not check_witness(B, [F(1), F(0)])
     assert not check_witness(B, [F(0), F(1), F(0)])
+    assert not check_witness(B, [F(-1), F(0), F(5)])      # a witness and one entry too many
+    assert not check_witness(B, [F(-1)])                  # one entry short
+    assert check_witness([[F(1), F(2)]], [F(-1)]) and not check_witness([[F(1), F(-2)]], [F(-1)])
     assert check_witness(B, [F(-1), F(1)])              # dᵀb = (-1, 0): a witness with a zero product
     # the brute force: d is a witness iff d ≠ 0 and every dᵀb_j <= 0
     rng = np.random.default_rng(5)
@@ -378,6 +449,22 @@ def test_certificates_a_zero_witness_proves_nothing():
         d = [F(int(v)) for v in rng.integers(-1, 2, size=2)]
         want = any(d) and all(sum(d[i] * M[i][j] for i in range(2)) <= 0 for j in range(3))
         assert check_witness(M, d) == want
+
+
+def test_certificates_a_wrong_exact_lp_answer_is_not_returned(monkeypatch):
+    """The exact LPs' answers are re-checked: a wrong optimum (injected) gives no certificate."""
+    from synth.signs import exact as X
+    from synth.verify import certificates as C
+    B = [[Fraction(x) for x in r] for r in [[1, 1, "1.5", "-1.4", -2], [-1, 1, 1, -1, -1]]]
+    sub = [[r[j] for j in (1, 3, 4)] for r in B]
+    monkeypatch.setattr(X, "maximize", lambda c, A, b: (Fraction(1), [Fraction(1)] * len(c)))
+    xi = C.exact_positive_null(B)
+    assert xi is None or C.check_positive_null_vector(B, xi)
+    assert C.exact_witness_by_lp(B) is None                          # B spans: no d can be a witness
+    monkeypatch.setattr(C, "_positive_null_vector", lambda *a, **k: None)
+    monkeypatch.setattr(C, "_one_dimensional_null", lambda *a, **k: None)
+    monkeypatch.setattr(C, "exact_positive_null", lambda *a, **k: [Fraction(1)] * 3)
+    assert C.positive_null_vector(sub) is None                        # (1, 1, 1) is not a null vector
 
 
 def test_certificates_found_ones_are_checked_by_hand():

@@ -190,11 +190,12 @@ class Mutant:
     kind: str
     start: int           # byte offsets of the node in the module's source
     end: int
+    text: str = ""       # the source line (stripped) the node starts on
 
     @property
     def key(self) -> str:
-        """Stable across line shifts: module, function, and the text changed."""
-        return f"{self.module}::{self.function}: {self.before} -> {self.after}"
+        """Stable across line shifts: module, function, the line's text and the change."""
+        return f"{self.module}::{self.function}: `{self.text}`: {self.before} -> {self.after}"
 
     def apply(self, src: bytes) -> bytes:
         return src[:self.start] + b"(" + self.after.encode() + b")" + src[self.end:]
@@ -379,7 +380,8 @@ def mutants(src: str, module: str, guards) -> list[Mutant]:
                     continue
                 if ast.dump(seg) != ast.dump(target, include_attributes=False):
                     continue
-                m = Mutant(module, g.function, target.lineno, before, after, kind, a, b)
+                m = Mutant(module, g.function, target.lineno, before, after, kind, a, b,
+                           src.splitlines()[target.lineno - 1].strip())
                 try:
                     mutated = m.apply(raw)
                     ast.parse(mutated)
@@ -573,6 +575,8 @@ def main(argv=None) -> int:
             note = SURVIVOR_NOTES.get(x.key)
             print(f"  {x.module}:{x.line} {x.function}: {x.before} -> {x.after}")
             print(f"      {'equivalent: ' + note if note else 'NEW: no test kills it and no note says why'}")
+            if not note:
+                print(f"      key: {x.key!r}")
     new = [x for x in survivors if x.key not in SURVIVOR_NOTES]
     return 1 if new else 0
 
