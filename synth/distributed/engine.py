@@ -398,12 +398,21 @@ def _client_within(scheduler: str, seconds: float):
     t = threading.Thread(target=connect, name="synth-dask-connect", daemon=True)
     t.start()
     t.join(seconds + 1.0)
+    if t.is_alive() or "error" in out:
+        # the half-open connection is dropped with the error: Dask's "closing dangling stream"
+        # warning about it would be a second line on stderr
+        import logging
+        logging.getLogger("distributed.comm").setLevel(logging.CRITICAL)
     if t.is_alive():
         raise InputError(f"--scheduler {scheduler}: the Dask connection did not complete within {seconds:.3g} s "
                          f"(the time limit or {CONNECT_TIMEOUT:g} s); check that a Dask scheduler runs there")
     if "error" in out:
         e = out["error"]
-        if isinstance(e, (OSError, TimeoutError)):
+        if isinstance(e, TimeoutError):
+            raise InputError(f"--scheduler {scheduler}: answers, but no Dask scheduler replied within "
+                             f"{seconds:.3g} s (the time limit or {CONNECT_TIMEOUT:g} s); check that a Dask "
+                             f"scheduler runs there") from None
+        if isinstance(e, OSError):
             raise InputError(f"--scheduler {scheduler}: cannot connect ({type(e).__name__}: {e}); start one "
                              f"with 'dask scheduler' and workers with 'dask worker {scheduler}'") from None
         if isinstance(e, (KeyboardInterrupt, SystemExit)):
