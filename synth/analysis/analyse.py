@@ -301,11 +301,27 @@ def analyse(design_or_matrix, faults: int | None = None, limits: Limits | None =
         if wit is None or not check_witness(B, list(wit)):  # pragma: no cover
             raise RuntimeError("internal: exact test says not controllable but no witness verified")
     pc = _paper_criterion(mn, n, m, faults, keys)
-    cap = capacity_profile(Bf, limits.tension_min, limits.tension_max, faults, mn.values, signs,
-                           side_signs=hc.sides)
+    if limits.per_tendon:
+        cap = per_tendon_capacity(Bf, limits, faults, signs, hc.sides)
+    else:
+        cap = capacity_profile(Bf, limits.tension_min, limits.tension_max, faults, mn.values, signs,
+                               side_signs=hc.sides)
     return Analysis(n, m, faults, rank, controllable, ft, tuple(fatal), fatal_complete,
                     None if xi is None else tuple(xi), wit, mn, _named(signs, mn.index, n, m), pc, cap,
                     limits, design, {"radius_violations": radius_violations(B, limits)})
+
+
+def per_tendon_capacity(Bf, limits: Limits, faults: int, signs=None, side_signs=None):
+    """The capacity profile with one tension range per tendon, [r·hi_j, hi_j]: that of B·diag(hi) with
+    tensions in [r, 1] (a positive column scaling keeps every sign). Other per-tendon ranges are refused."""
+    m = Bf.shape[1]
+    pr = limits.proportional(m)
+    if pr is None:
+        raise InputError("limits: the torque capacity with per-tendon limits needs tension_min = 0, or each "
+                         "tendon's tension_min the same fraction of its tension_max; the force sets "
+                         "(synth check --site) take any limits", params=("tension_min", "tension_max"))
+    hi, r = pr
+    return capacity_profile(Bf * hi, r, 1.0, faults, None, signs, side_signs=side_signs)
 
 
 def radius_violations(B: X.Matrix, limits: Limits) -> list[tuple[int, int, Fraction]]:

@@ -13,6 +13,7 @@ from synth.cli.common import (
     nonneg_int,
     print_json,
 )
+from synth.cli.check_forces import add_force_args, tension_value
 from synth.errors import InputError
 from synth.problem.design import Limits
 from synth.report.text import check_text
@@ -29,10 +30,12 @@ def register(sub) -> None:
     add_design_args(p)
     p.add_argument("--faults", type=nonneg_int("--faults"), default=None,
                    help="failures for the paper criterion and fault-tolerant capacity (default: the file's, else 1)")
-    p.add_argument("--tension-min", type=finite_float("--tension-min"), default=None,
-                   help="smallest tendon tension for the capacity (default: the file's, else 0)")
-    p.add_argument("--tension-max", type=finite_float("--tension-max"), default=None,
-                   help="largest tendon tension for the capacity (default: the file's, else 1)")
+    p.add_argument("--tension-min", type=tension_value("--tension-min"), default=None,
+                   help="smallest tendon tension for the capacity: one number, or one per tendon separated by "
+                        "commas (default: the file's, else 0; a model's strengths with --site)")
+    p.add_argument("--tension-max", type=tension_value("--tension-max"), default=None,
+                   help="largest tendon tension for the capacity: one number, or one per tendon, e.g. 40,40,30 "
+                        "(default: the file's, else 1; a model's strengths with --site)")
     p.add_argument("--all-fatal", action="store_true",
                    help="list every inclusion-minimal fatal failure set, not only the smallest")
     p.add_argument("--limit", type=nonneg_int("--limit"), default=1000,
@@ -60,6 +63,7 @@ def register(sub) -> None:
     g.add_argument("--out", metavar="FILE.csv", help="workspace: write one row per posture")
     g.add_argument("--time-limit", type=finite_float("--time-limit"), default=None,
                    help="seconds; a workspace returns what was sampled, marked incomplete (default 600)")
+    add_force_args(g)
     add_topology_args(p, routing=False)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
@@ -117,6 +121,14 @@ def run(args) -> int:
 
     if args.time_limit is not None and args.time_limit <= 0:     # the LP method's budget too, not only a workspace's
         raise InputError(f"--time-limit: expected a positive number of seconds, got {args.time_limit:g}")
+    if is_model_path(args.design) and args.site is not None:
+        from synth.cli.check_forces import run_site
+        if args.matrix:
+            raise InputError("give either a model file or --matrix, not both")
+        return run_site(args)
+    if args.site is not None:
+        raise InputError("--site needs a MuJoCo model (.xml, .mjcf or .mjb); a design file gives its fingertip "
+                         "in a [forces] table")
     if is_model_path(args.design):
         if args.topology is not None:
             raise InputError("--topology: a MuJoCo model has its own body tree; give --topology with a design file "
@@ -142,6 +154,14 @@ def run(args) -> int:
     if args.tension_max is not None:
         lim = replace(lim, tension_max=args.tension_max)
     lim = lim.validate("--tension-min/--tension-max" if lim is not d.limits else "limits")
+    lim.tension_arrays(d.tendons, "--tension-min/--tension-max" if lim is not d.limits else "limits")
+    fp = None
+    if args.design and not args.matrix:
+        from synth.forces.design import load_force_problem
+        fp = load_force_problem(args.design)
+    if fp is None and args.direction is not None:
+        raise InputError("--direction needs a fingertip: --site with a MuJoCo model, or a [forces] table in the "
+                         "design file")
     from synth.models.check import choose_method
 
     if choose_method(args.method, d.dof, d.tendons) == "lp":
@@ -170,11 +190,17 @@ def run(args) -> int:
         tol_json, tol_text = {"computed": False, "reason": why}, f"  radius tolerance  not computed: {why}"
     else:
         tol_json, tol_text = tolerance_for_check(d.matrix, lim)
+    forces = None
+    if fp is not None:
+        from synth.cli.check_forces import run_design_forces
+        forces = run_design_forces(args, d, lim, fp)
     if args.json:
         out = a.to_json()
         if d.joint_names or d.tendon_names:
             out = {"joint_names": list(d.joint_names), "tendon_names": list(d.tendon_names), **out}
         out["radius_tolerance"] = tol_json
+        if forces is not None:
+            out["forces"] = forces[0]
         if d.topology is not None:
             out["topology"] = {**d.topology.to_table(), "projection": topology_projection(d)}
         print_json(out)
@@ -183,7 +209,9 @@ def run(args) -> int:
         print(tol_text)
         if d.topology is not None:
             print(topology_text(d, a.faults if getattr(a, "faults", None) is not None else d.faults))
-    return 0
+        if forces is not None:
+            print("\n".join(forces[1]))
+    return 0 if forces is None or forces[0]["verified"] else 1
 
 
 def topology_projection(d, faults: int | None = None) -> list[dict]:

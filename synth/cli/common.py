@@ -135,7 +135,7 @@ FLAGS = {
     "kind": "--kind", "scale": "--scale", "tendon_model": "--tendon-model", "damping": "--damping",
     "joint_range": "--joint-range", "link_length": "--link-length", "link_mass": "--link-mass",
     "joints": "--joints", "all_fatal": "--all-fatal", "failure_unit": "--fail-unit", "precision": "--precision",
-    "topology": "--topology",
+    "topology": "--topology", "direction": "--direction", "site": "--site",
 }
 
 #: Parameters whose names are also plain words of the messages: only the leading ``name`` is

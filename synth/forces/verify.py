@@ -163,6 +163,8 @@ def verify_force_set(J, B, lo, hi, s: ForceSet, alive_sets: list[list[int]] | No
         excess = max(excess, float(-res.fun) - e)
     valid = excess <= tol
     lower = float((-hull.equations[:, d]).min())          # unit normals: offsets are the distances
+    if abs(lower) <= tol:                                  # the origin on the boundary, within rounding
+        lower = 0.0
     return SetCheck(feas, valid, worst, excess, lower, upper, lps)
 
 

@@ -76,7 +76,7 @@ def lp_text(r, joint_names, tendon_names) -> list[str]:
     if r.joint_ranges:
         lim = r.limits
         row("joint torques", f"largest ± torque at each joint, others held at 0, tensions in "
-                             f"[{lim.tension_min:g}, {lim.tension_max:g}] (after the worst single failure)")
+                             f"{lim.describe()} (after the worst single failure)")
         w = max(len(s) for s in joint_names)
         for nm, jr in zip(joint_names, r.joint_ranges):
             def one(v, a, f):

@@ -17,9 +17,13 @@ A design file (``problems/*.toml``) looks like::
 
     [limits]                         # all optional
     tension_min = 0.0
-    tension_max = 1.0
+    tension_max = 1.0                # or one value per tendon: [86, 62, 22, 23, 9, 57, 31]
     radius_min = 0.0                 # smallest |b_ij| allowed for a nonzero entry
     radius_max = 2.0                 # largest |b_ij|
+
+    [forces]                         # optional: the fingertip (read by synth.forces.design)
+    link_lengths = [0.045, 0.025, 0.02]   # a planar chain, joint 1 at the origin
+    posture = [0.3, 0.6, 0.4]             # joint angles (rad); or jacobian = [[...], [...]] (2 or 3 rows)
 
     [expect]                         # optional known answers, used by the tests
     controllable = true
@@ -38,7 +42,7 @@ import sys
 import tempfile
 import tomllib
 import unicodedata
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
@@ -51,12 +55,67 @@ from synth.signs.exact import fmt, to_fraction
 
 @dataclass(frozen=True)
 class Limits:
-    """Tension and pulley-radius limits (defaults: tensions in [0, 1])."""
+    """Tension and pulley-radius limits (defaults: tensions in [0, 1]).
 
-    tension_min: float = 0.0
-    tension_max: float = 1.0
+    ``tension_min`` and ``tension_max`` are each one number for every tendon, or a tuple with one
+    value per tendon (a muscle's or motor's own strength); :meth:`tension_arrays` gives both as
+    arrays for ``m`` tendons.
+
+    >>> Limits(tension_max=(40.0, 30.0)).tension_arrays(2)[1].tolist()
+    [40.0, 30.0]
+    >>> Limits(tension_max=(40.0, 30.0)).describe()
+    'per tendon: min 0, max 40, 30'
+    """
+
+    tension_min: float | tuple[float, ...] = 0.0
+    tension_max: float | tuple[float, ...] = 1.0
     radius_min: float = 0.0
     radius_max: float | None = None
+
+    @property
+    def per_tendon(self) -> bool:
+        """Whether either tension limit is given per tendon."""
+        return isinstance(self.tension_min, (tuple, list)) or isinstance(self.tension_max, (tuple, list))
+
+    def tension_arrays(self, m: int, where: str = "limits"):
+        """(lo, hi) as float arrays of length ``m``; an InputError when a per-tendon list has another length."""
+        out = []
+        for k in ("tension_min", "tension_max"):
+            v = getattr(self, k)
+            if isinstance(v, (tuple, list)):
+                if len(v) != m:
+                    raise InputError(f"{where}: {k} has {len(v)} values for {m} tendons; give one number, or one "
+                                     "per tendon", params=(k,))
+                out.append(np.array(v, dtype=float))
+            else:
+                out.append(np.full(m, float(v)))
+        return out[0], out[1]
+
+    def describe(self) -> str:
+        """The tension limits as a short text: ``[0, 1]`` or ``per tendon: min 0, max 40, 30``."""
+        if not self.per_tendon:
+            return f"[{self.tension_min:g}, {self.tension_max:g}]"
+        show = lambda v: ", ".join(f"{x:g}" for x in v) if isinstance(v, (tuple, list)) else f"{v:g}"
+        return f"per tendon: min {show(self.tension_min)}, max {show(self.tension_max)}"
+
+    def scalar(self, what: str) -> "Limits":
+        """These limits, if they are one number for every tendon; else an InputError naming ``what``."""
+        if self.per_tendon:
+            raise InputError(f"{what} takes one tension_min and one tension_max for every tendon; per-tendon "
+                             "limits are used by 'synth check' (capacity, force sets); give single numbers",
+                             params=("tension_min", "tension_max"))
+        return self
+
+    def proportional(self, m: int):
+        """(hi, r) with lo = r·hi for every tendon, when per-tendon limits allow it (lo = 0 always does); else None.
+
+        The torque capacity with such limits is that of B·diag(hi) with tensions in [r, 1].
+        """
+        lo, hi = self.tension_arrays(m)
+        r = lo / hi
+        if np.all(np.abs(r - r[0]) <= 1e-12 * max(1.0, float(r.max()))):
+            return hi, float(r[0])
+        return None
 
     def validate(self, where: str = "limits", as_params: bool = False) -> "Limits":
         """Check the limits; ``where`` starts every message (a file's ``[limits]`` table, ...).
@@ -68,6 +127,8 @@ class Limits:
         def bad(text: str, *names: str) -> InputError:
             return InputError(f"{where}: {text}" if where else text, params=names if as_params else ())
 
+        if self.per_tendon:
+            return self._validate_per_tendon(bad)
         for k in ("tension_min", "tension_max", "radius_min"):
             v = getattr(self, k)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
@@ -87,6 +148,42 @@ class Limits:
             raise bad(f"radius_min ({self.radius_min}) must not exceed radius_max ({self.radius_max})",
                       "radius_min", "radius_max")
         return self
+
+    def _validate_per_tendon(self, bad) -> "Limits":
+        vals = {}
+        for k in ("tension_min", "tension_max"):
+            v = getattr(self, k)
+            seq = v if isinstance(v, (tuple, list)) else (v,)
+            if not seq:
+                raise bad(f"{k} is an empty list; give one number, or one per tendon", k)
+            for i, x in enumerate(seq):
+                if not isinstance(x, (int, float)) or isinstance(x, bool) or not math.isfinite(x):
+                    raise bad(f"{k}[{i + 1}] must be a finite number, got {x!r}", k)
+            vals[k] = seq
+        lo, hi = vals["tension_min"], vals["tension_max"]
+        if len(lo) > 1 and len(hi) > 1 and len(lo) != len(hi):
+            raise bad(f"tension_min has {len(lo)} values and tension_max {len(hi)}; give one per tendon in both",
+                      "tension_min", "tension_max")
+        k = max(len(lo), len(hi))
+        lo, hi = (lo * k if len(lo) == 1 else lo), (hi * k if len(hi) == 1 else hi)
+        for i, (a, b) in enumerate(zip(lo, hi)):
+            if a < 0:
+                raise bad(f"tension_min of tendon {i + 1} must be >= 0 (tendons only pull), got {a}", "tension_min")
+            if b <= a:
+                raise bad(f"tension_max of tendon {i + 1} ({b}) must exceed its tension_min ({a})",
+                          "tension_max", "tension_min")
+        for k in ("radius_min",):
+            v = getattr(self, k)
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) or v < 0:
+                raise bad(f"{k} must be a finite number >= 0, got {v!r}", k)
+        if self.radius_max is not None and (isinstance(self.radius_max, bool)
+                                            or not isinstance(self.radius_max, (int, float))
+                                            or not math.isfinite(self.radius_max) or self.radius_max <= 0
+                                            or self.radius_min > self.radius_max):
+            raise bad(f"radius_max must be a positive finite number at least radius_min, got {self.radius_max!r}",
+                      "radius_max")
+        as_t = lambda v: tuple(float(x) for x in v) if isinstance(v, (tuple, list)) else float(v)
+        return replace(self, tension_min=as_t(self.tension_min), tension_max=as_t(self.tension_max))
 
 
 @dataclass(frozen=True)
@@ -273,7 +370,7 @@ def check_label(s: str, where: str) -> str:
 _BIDI = set("\u202a\u202b\u202c\u202d\u202e\u2066\u2067\u2068\u2069\u200e\u200f")
 
 
-_TOP_KEYS = {"name", "dof", "tendons", "faults", "structure_matrix", "joint_names", "tendon_names",
+_TOP_KEYS = {"forces", "name", "dof", "tendons", "faults", "structure_matrix", "joint_names", "tendon_names",
              "limits", "expect", "description", "routing", "source", "joints", "topology"}
 
 
@@ -301,6 +398,22 @@ def _num(d: dict, key: str, where: str, default=None):
     if not math.isfinite(v):
         raise InputError(f"{where}: {key} must be finite, got {v}")
     return float(v)
+
+
+def _num_or_list(d: dict, key: str, where: str, default, m: int):
+    """A number, or a list of one number per tendon (a tuple of floats)."""
+    v = d.get(key)
+    if not isinstance(v, list):
+        return _num(d, key, where, default)
+    if len(v) != m:
+        raise InputError(f"{where}: {key} has {len(v)} values but there are {m} tendons; give one number, or one "
+                         "per tendon")
+    out = []
+    for i, x in enumerate(v):
+        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+            raise InputError(f"{where}: {key}[{i + 1}] must be a finite number, got {x!r}")
+        out.append(float(x))
+    return tuple(out)
 
 
 def design_from_dict(data: dict[str, Any], where: str = "design") -> Design:
@@ -335,8 +448,8 @@ def design_from_dict(data: dict[str, Any], where: str = "design") -> Design:
         raise InputError(f"{where}: [limits] unknown field(s) {', '.join(sorted(bad))}; allowed: "
                          f"{', '.join(sorted(_LIMIT_KEYS))}")
     limits = Limits(
-        tension_min=_num(lim, "tension_min", f"{where}: [limits]", 0.0),
-        tension_max=_num(lim, "tension_max", f"{where}: [limits]", 1.0),
+        tension_min=_num_or_list(lim, "tension_min", f"{where}: [limits]", 0.0, m),
+        tension_max=_num_or_list(lim, "tension_max", f"{where}: [limits]", 1.0, m),
         radius_min=_num(lim, "radius_min", f"{where}: [limits]", 0.0),
         radius_max=_num(lim, "radius_max", f"{where}: [limits]", None),
     ).validate(f"{where}: [limits]")
@@ -461,7 +574,8 @@ def design_to_toml(d: Design, comment: str = "") -> str:
         lines.append("tendons = [" + ", ".join("[" + ", ".join(map(_toml_str, p)) + "]" for p in tt["tendons"]) + "]")
         lines += ["", "[topology.segments]"]
         lines += [f"{_toml_str(k)} = [" + ", ".join(map(_toml_str, v)) + "]" for k, v in tt["segments"].items()]
-    lines += ["", "[limits]", f"tension_min = {float(L.tension_min)!r}", f"tension_max = {float(L.tension_max)!r}",
+    tl = lambda v: "[" + ", ".join(repr(float(x)) for x in v) + "]" if isinstance(v, (tuple, list)) else repr(float(v))
+    lines += ["", "[limits]", f"tension_min = {tl(L.tension_min)}", f"tension_max = {tl(L.tension_max)}",
               f"radius_min = {float(L.radius_min)!r}"]
     if L.radius_max is not None:
         lines.append(f"radius_max = {float(L.radius_max)!r}")

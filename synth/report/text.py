@@ -108,7 +108,7 @@ def check_text(a: Analysis, show_minors: bool = True, max_fatal: int = 12, max_c
                     line += " " + t
             row("fatal failures" if first else "", line)
     lim = a.limits
-    row("capacity", f"radius {fmt_down(a.capacity_radius)} with tensions in [{lim.tension_min:g}, {lim.tension_max:g}]")
+    row("capacity", f"radius {fmt_down(a.capacity_radius)} with tensions in {lim.describe()}")
     if a.faults and a.controllable:
         wf = a.capacity.worst_failure
         row("", f"after any {_plural(a.faults, 'failure')}: {fmt_down(a.fault_tolerant_capacity)}"
