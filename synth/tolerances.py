@@ -94,3 +94,12 @@ SLSQP_FTOL = 1e-16
 #: A polish round that gains less than POLISH_GAIN_TOL · max(1, |f|) ends the polish (double
 #: precision: nothing is left to gain).
 POLISH_GAIN_TOL = 1e-15
+
+# ---------------------------------------------------------------- export
+#: ``synth export`` reads the written MuJoCo model back and accepts it only when every moment arm is
+#: within EXPORT_RTOL of its entry of B, relative to that entry (minor signs and level are compared
+#: exactly besides). MuJoCo's pulley geometry carries ~1e-16 of the link length, i.e. ~1e-15 of an
+#: entry of B's largest size (measured: 1.2e-15 on a 3 × 7 design at every posture of the range);
+#: 1e-8 accepts entries down to ~1e-7 of their column's largest and refuses an entry the
+#: simulator turns into something else (an entry 1e-7 reads back as 0).
+EXPORT_RTOL = 1e-8

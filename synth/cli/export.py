@@ -12,9 +12,11 @@ from synth.cli.common import (
     refuse_input_as_output,
 )
 from synth.errors import InputError
-from synth.numfmt import fmt_down
-from synth.problem.design import Limits, atomic_write_text
-from synth.report.mjcf import TENDON_MODELS, ChainGeometry, default_scale, to_mjcf
+from synth.numfmt import fmt_down, fmt_up
+from synth.problem.design import Limits
+from synth.report.mjcf import TENDON_MODELS, ChainGeometry, default_scale
+from synth.report.mjcf_export import export_mjcf
+from synth.tolerances import EXPORT_RTOL
 
 
 def register(sub) -> None:
@@ -61,28 +63,18 @@ def run(args) -> int:
     scale = (default_scale(d, geo) if args.scale is None else args.scale) if pulley else None
     refuse_input_as_output(args.mjcf, args.design, "--mjcf")
     check_output_arg(args.mjcf, "--mjcf", "MJCF file")
-    text = to_mjcf(d, limits=lim, geometry=geo, tendon_model=args.tendon_model, scale=scale)
-    loaded = None
-    try:  # mujoco is optional (a test extra): check the file loads when it is there
-        import mujoco
-    except ImportError:
-        mujoco = None
-    models = []
-
-    def loads(tmp):  # runs on the complete temp file: a model MuJoCo rejects never replaces the old file
-        try:
-            models.append(mujoco.MjModel.from_xml_path(str(tmp)))
-        except ValueError as e:
-            raise InputError(f"{args.mjcf}: MuJoCo rejects the exported model ({e}); nothing was written") from None
-
-    path = atomic_write_text(args.mjcf, text, "MJCF file", check=loads if mujoco is not None else None)
-    if models:
-        model = models[0]
-        loaded = f"MuJoCo {mujoco.__version__} loads it: nq={model.nq}, ntendon={model.ntendon}, nu={model.nu}"
+    ex = export_mjcf(d, args.mjcf, limits=lim, geometry=geo, tendon_model=args.tendon_model, scale=scale)
+    path, rb = ex.path, ex.read_back
+    loaded = None if rb is None else f"MuJoCo {ex.mujoco_version} loads it: nq={ex.nq}, ntendon={ex.ntendon}, nu={ex.nu}"
+    checked = None if rb is None else (
+        f"read back: every moment arm within {EXPORT_RTOL:g} of B (largest relative error "
+        f"{fmt_up(rb.largest_error, 2)}) at {rb.postures} posture(s); minor signs and level "
+        f"({'not controllable' if rb.level < 0 else f'{rb.level}-fault tolerant'}) as designed, exactly")
     info = {"mjcf": str(path), "joints": d.dof, "tendons": d.tendons, "tension_min": lim.tension_min,
             "tension_max": lim.tension_max, "link_length": geo.link_length, "link_mass": geo.link_mass,
             "tendon_model": args.tendon_model, "scale": scale,
-            "joint_range_deg": geo.joint_range if pulley else None, "mujoco_check": loaded}
+            "joint_range_deg": geo.joint_range if pulley else None, "mujoco_check": loaded,
+            "read_back": None if rb is None else rb.to_json()}
     if args.json:
         print_json(info)
     else:
@@ -95,6 +87,9 @@ def run(args) -> int:
                   f"{d.tendons} tendon motors (gear -1, tension in [{lim.tension_min:g}, {lim.tension_max:g}])")
         if loaded:
             print(f"  {loaded}")
+            print(f"  {checked}")
+        else:
+            print("  not read back: MuJoCo is not installed (pip install mujoco), so the moment arms were not checked")
     return 0
 
 
