@@ -8,6 +8,8 @@ The public API, stage by stage (each name is also importable from its stage's su
 - signs: :func:`compute_minors`, :func:`fault_tolerance_from_signs`, :func:`fatal_sets`;
 - search: :func:`enumerate_patterns`; realise: :func:`realise`;
 - verify: :func:`verify_fault_tolerance`, :func:`verify_signs`;
+- report: :func:`export_mjcf` (a MuJoCo model, read back before it is written), :func:`fmt_down` and
+  :func:`fmt_up` (numbers that back a claim, rounded towards safety);
 - pipelines: :func:`solve`, :func:`minimum_tendons`;
 - results and tuning: :class:`Status` (with its groups in :mod:`synth.status`), the settings
   classes of :mod:`synth.settings`, the errors :class:`SynthError`, :class:`InputError`,
@@ -50,6 +52,7 @@ _LAZY = {
     "enumerate_patterns": "synth.search.enumerate", "PatternSearch": "synth.search.enumerate",
     "distribute": "synth.analysis.tensions",
     "verify_fault_tolerance": "synth.verify.checks", "verify_signs": "synth.verify.checks",
+    "export_mjcf": "synth.report.mjcf_export", "fmt_down": "synth.numfmt", "fmt_up": "synth.numfmt",
 }
 
 
@@ -81,5 +84,5 @@ __all__ = ["Analysis", "BoundResult", "BoundSettings", "Design", "InputError", "
            "PolishSettings", "ProblemSpec", "RealiseSettings", "Realisation", "RoundingSettings",
            "ScreeningSettings", "SearchSettings", "SolveResult", "SolveSettings", "SolverError", "StartSettings",
            "Status", "SynthError", "TrustRegion", "analyse", "capacity_profile", "compute_minors", "design_hand",
-           "distribute", "enumerate_patterns", "fatal_sets", "fault_tolerance_from_signs", "hand_routing", "load_design", "minimum_tendons",
+           "distribute", "enumerate_patterns", "export_mjcf", "fmt_down", "fmt_up", "fatal_sets", "fault_tolerance_from_signs", "hand_routing", "load_design", "minimum_tendons",
            "parse_matrix", "realise", "solve", "verify_fault_tolerance", "verify_signs", "write_design"]
