@@ -51,6 +51,8 @@ the joints. :func:`break_tendons` does that on a loaded model.
 :func:`moment_arms` reads MuJoCo's moment arms back (dense, n × m, from the
 sparse ``ten_J``/``actuator_moment``), :func:`exported_names` lists the names
 the export uses (joints, tendons, actuators) for readers of the file.
+:func:`synth.report.mjcf_export.export_mjcf` writes the file only after MuJoCo
+has loaded it and given back B, its minor signs and its fault tolerance.
 
 Examples
 --------
@@ -313,7 +315,11 @@ def _side_site(rad: float, side: float) -> tuple[float, float]:
 
 
 def write_mjcf(design, path: str | Path, **kw) -> Path:
-    """Write :func:`to_mjcf` atomically to ``path``."""
+    """Write :func:`to_mjcf` atomically to ``path``, without loading it in MuJoCo.
+
+    :func:`synth.report.mjcf_export.export_mjcf` (what ``synth export`` runs) reads the model back
+    and refuses a design MuJoCo cannot represent before it replaces the file.
+    """
     return atomic_write_text(path, to_mjcf(design, **kw), "MJCF file")
 
 
