@@ -71,7 +71,7 @@ def test_tiny_entry_is_kept_by_the_fixed_model_and_read_back_exactly(tmp_path, c
     out = tmp_path / "fixed.xml"
     code, stdout, err = run(["export", "--matrix", TINY, "--mjcf", str(out), "--tendon-model", "fixed"], capsys)
     assert code == 0, err
-    assert "read back: every moment arm within" in stdout and "1-fault tolerant" in stdout
+    assert "read back: moment arms within" in stdout and "(1-fault tolerant) exactly as designed" in stdout
     B = np.array([[1, 1, -1, -1e-7]])
     assert np.array_equal(mujoco_moments(out), B) and level(mujoco_moments(out)) == level(B) == 1
 

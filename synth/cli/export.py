@@ -67,9 +67,9 @@ def run(args) -> int:
     path, rb = ex.path, ex.read_back
     loaded = None if rb is None else f"MuJoCo {ex.mujoco_version} loads it: nq={ex.nq}, ntendon={ex.ntendon}, nu={ex.nu}"
     checked = None if rb is None else (
-        f"read back: every moment arm within {EXPORT_RTOL:g} of B (largest relative error "
-        f"{fmt_up(rb.largest_error, 2)}) at {rb.postures} posture(s); minor signs and level "
-        f"({'not controllable' if rb.level < 0 else f'{rb.level}-fault tolerant'}) as designed, exactly")
+        f"read back: moment arms within {EXPORT_RTOL:g} of B (relative; largest {fmt_up(rb.largest_error, 2)}) at "
+        f"{rb.postures} posture{'s' if rb.postures != 1 else ''}, minor signs and level "
+        f"({'not controllable' if rb.level < 0 else f'{rb.level}-fault tolerant'}) exactly as designed")
     info = {"mjcf": str(path), "joints": d.dof, "tendons": d.tendons, "tension_min": lim.tension_min,
             "tension_max": lim.tension_max, "link_length": geo.link_length, "link_mass": geo.link_mass,
             "tendon_model": args.tendon_model, "scale": scale,
