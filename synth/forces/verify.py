@@ -94,7 +94,10 @@ def vertex_tensions(J, B, lo, hi, V: np.ndarray, alive: list[int]) -> tuple[np.n
         else:  # pragma: no cover
             raise SolverError(f"force set check: HiGHS returned status {res.status} ({res.message})")
         X = np.clip(X, lo[alive], hi[alive])
+        ts = torque_scale(B, lo, hi)
         for k in range(nv):                                # polish the free tensions by least squares
+            if np.abs(tau[k] - Ba @ X[k]).max() <= 1e-3 * RESIDUAL_TOL * ts:
+                continue
             free = (X[k] > lo[alive] + 1e-12 * hi[alive]) & (X[k] < hi[alive] - 1e-12 * hi[alive])
             if free.any():
                 r = tau[k] - Ba @ X[k]
@@ -106,6 +109,44 @@ def vertex_tensions(J, B, lo, hi, V: np.ndarray, alive: list[int]) -> tuple[np.n
         T[:, alive] = X
     resid = np.abs(tau - T @ B.T).max(axis=1) if nv else np.zeros(0)
     return T, resid / torque_scale(B, lo, hi)
+
+
+def balanced_after_losses(J, B, lo, hi, V: np.ndarray, alive_sets) -> float:
+    """The largest relative residual of tensions balancing every point of V after every loss in ``alive_sets``.
+
+    One block-diagonal LP for all (loss, point) pairs (the workspace's per-posture check); the
+    tensions are clipped to the limits and the residual recomputed here, as in :func:`vertex_tensions`.
+    """
+    from scipy.optimize import linprog
+    from scipy.sparse import block_diag, csr_matrix
+
+    if len(V) == 0:
+        return 0.0
+    tau = V @ J
+    blocks, rhs, bnd, spans = [], [], [], []
+    for alive in alive_sets:
+        Ba = B[:, alive]
+        for k in range(len(V)):
+            blocks.append(csr_matrix(Ba))
+            rhs.append(tau[k])
+            bnd += list(zip(lo[alive], hi[alive]))
+            spans.append((alive, k))
+    res = linprog(np.zeros(len(bnd)), A_eq=block_diag(blocks, format="csr"), b_eq=np.concatenate(rhs),
+                  bounds=bnd, method="highs")
+    if res.status != 0:
+        # one (loss, point) at a time, so that a misjudged block does not fail the others
+        worst = 0.0
+        for alive in alive_sets:
+            _, r = vertex_tensions(J, B, lo, hi, V, list(alive))
+            worst = max(worst, float(r.max(initial=0.0)))
+        return worst
+    x, pos, worst = res.x, 0, 0.0
+    ts = torque_scale(B, lo, hi)
+    for alive, k in spans:
+        t = np.clip(x[pos:pos + len(alive)], lo[alive], hi[alive])
+        pos += len(alive)
+        worst = max(worst, float(np.abs(tau[k] - B[:, alive] @ t).max()) / ts)
+    return worst
 
 
 def torque_scale(B, lo, hi) -> float:
