@@ -303,7 +303,17 @@ FINGER = (ROOT / "problems" / "finger_3joint.xml").read_text()
 
 @st.composite
 def mujoco_xml(draw):
-    kind = draw(st.sampled_from(["cut", "bytes", "tag", "attr", "bomb", "huge", "empty", "binary", "nested"]))
+    kind = draw(st.sampled_from(["cut", "bytes", "tag", "attr", "bomb", "huge", "empty", "binary", "nested",
+                                 "declared"]))
+    if kind == "declared":                             # a small file declaring sizes MuJoCo would allocate
+        big = draw(st.sampled_from(["15000", "100000", "4097", "999999999999"]))
+        decl = draw(st.sampled_from([
+            f'<asset><hfield name="h" nrow="{big}" ncol="{big}" size="1 1 1 1"/></asset>',
+            f'<asset><texture name="t" type="2d" builtin="checker" width="{big}" height="{big}"/></asset>',
+            f'<size memory="{big}G"/>',
+            f'<worldbody><replicate count="{big}" offset="1 0 0"><body><geom size="0.1"/></body></replicate>'
+            '</worldbody>']))
+        return FINGER.replace("<worldbody>", decl + "<worldbody>", 1).encode()
     if kind == "cut":                                  # truncated anywhere
         return FINGER[:draw(st.integers(0, len(FINGER)))].encode()
     if kind == "bytes":                                # a few bytes replaced
@@ -419,3 +429,183 @@ def test_fuzz_sweep(tmp_path_factory, dof, tendons, faults, rmax, criterion):
             B = load_design(row["design"]).exact()
             assert verify_fault_tolerance(B, int(row["fault_tolerance"])).ok
             assert int(row["fault_tolerance"]) >= int(row["faults"])
+
+
+# ------------------------------------------------------------------ files synth wrote itself, edited
+
+_WRITTEN: dict = {}
+
+
+def _written(kind: str) -> dict[str, str]:
+    """A classification checkpoint, a count checkpoint (and its parents) or a sweep table (and its
+    design) of a small problem, written once per session: file name → text."""
+    if kind not in _WRITTEN:
+        import tempfile
+        d = Path(tempfile.mkdtemp(prefix=f"synth-fuzz-{kind}-"))
+        if kind == "classification":
+            from synth.distributed.classify import classify
+            classify(3, 7, 1, resume=str(d / "ck.jsonl"), slice_seconds=0.0)
+        elif kind == "count":
+            from synth.distributed.extension_count import count_by_extension
+            count_by_extension(3, 7, 1, resume=str(d / "ck.jsonl"))
+        else:
+            from synth.cli.main import main
+            import contextlib
+            import io
+            with contextlib.redirect_stdout(io.StringIO()):
+                assert main(["sweep", "--dof", "2", "--tendons", "5", "--out", str(d / "t.csv"),
+                             "--designs", str(d / "designs")]) == 0
+        _WRITTEN[kind] = {str(p.relative_to(d)): p.read_text() for p in sorted(d.rglob("*")) if p.is_file()}
+    return _WRITTEN[kind]
+
+
+HOSTILE = st.sampled_from(["1e300", "abc", True, False, 1.5, -1, 0, 10 ** 40, None, [], {}, "", 1e300,
+                           "+++", [1.5], ["1e300"], 5040000])
+
+
+@st.composite
+def edited_lines(draw, lines: list[str]):
+    """``lines`` of a file synth wrote, with one hostile edit."""
+    lines = list(lines)
+    how = draw(st.sampled_from(["field", "cut", "bytes", "drop", "dup", "swap"]))
+    i = draw(st.integers(0, len(lines) - 1))
+    if how == "field" and lines[i].startswith("{"):
+        rec = json.loads(lines[i])
+        key = draw(st.sampled_from(sorted(rec)))
+        rec[key] = draw(HOSTILE)
+        lines[i] = json.dumps(rec)
+    elif how == "cut":
+        text = "\n".join(lines) + "\n"
+        return text[:draw(st.integers(0, len(text)))]
+    elif how == "bytes" and lines[i]:
+        b = list(lines[i])
+        for _ in range(draw(st.integers(1, 3))):
+            b[draw(st.integers(0, len(b) - 1))] = draw(st.sampled_from(list("0123456789+-,:.\"e")))
+        lines[i] = "".join(b)
+    elif how == "drop" and len(lines) > 1:
+        del lines[i]
+    elif how == "dup":
+        lines.insert(i, lines[i])
+    elif how == "swap" and len(lines) > 2:
+        j = draw(st.integers(1, len(lines) - 1))
+        lines[i], lines[j] = lines[j], lines[i]
+    return "\n".join(lines) + "\n"
+
+
+@FUZZ
+@given(st.data(), st.sampled_from(["classification", "count"]))
+def test_fuzz_resume_files(tmp_path_factory, data, kind):
+    """An edited checkpoint is refused in one line, or (a torn last line dropped, a task record
+    removed) resumed to exactly the fresh totals: never a wrong total, never exit 3."""
+    files = _written(kind)
+    d = tmp_path_factory.mktemp("resume")
+    for name, text in files.items():
+        (d / name).write_text(text)
+    (d / "ck.jsonl").write_text(data.draw(edited_lines(files["ck.jsonl"].splitlines())))
+    args = ["patterns", "--dof", "3", "--tendons", "7", "--criterion", "exact", "--resume", str(d / "ck.jsonl"),
+            "--json", "--time-limit", "60"] + (["--count-only"] if kind == "count" else [])
+    r = synth(*args, category=f"resume {kind}")
+    assert_clean(r)
+    if r.returncode == 0:
+        out = json.loads(r.stdout)
+        assert (out["count"], out["classes"], out["complete"]) == (241920, 30, True), out
+
+
+SWEEP_HOSTILE = st.sampled_from(["abc", "1e400", "nan", "-1", "1.5", "", "solved", "true", "false", "2", "0",
+                                 "9" * 50, "/dev/zero", "designs/none.toml"])
+
+
+@FUZZ
+@given(st.data())
+def test_fuzz_sweep_table_read_back(tmp_path_factory, data):
+    """An edited sweep table: a one-line error, or rows whose 'checked yes' is true of the design."""
+    import csv
+    files = _written("sweep")
+    d = tmp_path_factory.mktemp("sweepback")
+    for name, text in files.items():
+        (d / name).parent.mkdir(parents=True, exist_ok=True)
+        (d / name).write_text(text)
+    rows = list(csv.DictReader(io_text(files["t.csv"])))
+    for r in rows:
+        if r["design"]:
+            r["design"] = str(d / "designs" / Path(r["design"]).name)
+    r0 = rows[0]
+    cell = data.draw(st.sampled_from(["status", "verified", "rechecked", "fault_tolerance", "capacity_radius",
+                                      "fault_tolerant_capacity", "minor_margin", "seconds", "design"]))
+    r0[cell] = data.draw(SWEEP_HOSTILE)
+    with (d / "t.csv").open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]), lineterminator="\n")
+        w.writeheader()
+        w.writerows(rows)
+    r = synth("sweep", "--dof", "2", "--tendons", "5", "--out", str(d / "t.csv"), "--json", "--time-limit", "60",
+              category="sweep read back")
+    assert_clean(r, ok_codes=(0, 1, 2))
+    if r.returncode in (0, 1):
+        from synth.problem.design import load_design
+        for row in json.loads(r.stdout)["rows"]:
+            if row["status"] == "solved" and row["rechecked"] == "true":
+                B = load_design(row["design"]).exact()
+                assert verify_fault_tolerance(B, int(row["fault_tolerance"])).ok, row
+
+
+def io_text(text: str):
+    import io
+    return io.StringIO(text)
+
+
+# ------------------------------------------------------------------ MuJoCo models at the edge of their precision
+
+COEF = st.one_of(st.integers(-3, 3).map(str),
+                 st.tuples(st.integers(-3, 3), st.integers(-9, 9), st.sampled_from([1e-13, 1e-12, 1e-10]))
+                 .map(lambda t: repr(t[0] + t[1] * t[2])),
+                 st.sampled_from(["0.3", "-0.2", "1.0000000000051", "3.0000000000154", "1/3", "1e-300", "nan"]))
+
+
+@st.composite
+def edge_model(draw):
+    """Two hinges, 3–5 fixed tendons with coefficients near degenerate, 1–2 motors per tendon."""
+    k = draw(st.integers(3, 5))
+    ten, act, gears = [], [], []
+    for t in range(k):
+        a, b = draw(COEF), draw(COEF)
+        ten.append(f'<fixed name="t{t}"><joint joint="a" coef="{a}"/><joint joint="b" coef="{b}"/></fixed>')
+        for e in range(draw(st.integers(1, 2))):
+            g = draw(st.sampled_from(["-1", "-2", "-0.7", "-1e-9"]))
+            act.append(f'<motor name="m{t}_{e}" tendon="t{t}" gear="{g}" ctrlrange="0 1"/>')
+            gears.append((t, g))
+    xml = ('<mujoco><worldbody><body><joint name="a" type="hinge" axis="0 1 0"/><geom size=".1"/>'
+           '<body pos=".3 0 0"><joint name="b" type="hinge" axis="0 1 0"/><geom size=".1"/></body></body>'
+           f'</worldbody><tendon>{"".join(ten)}</tendon><actuator>{"".join(act)}</actuator></mujoco>')
+    return xml
+
+
+@FUZZ
+@given(edge_model(), st.sampled_from([[], ["--fail-unit", "actuator"], ["--precision", "0"],
+                                      ["--precision", "1e-11"], ["--joints", '"a",b']]))
+def test_fuzz_check_models_at_their_precision(tmp_path_factory, xml, extra):
+    """exit 0 with status exact: the level holds for MuJoCo's values and at a corner of the precision box
+    (independent exact verifier); status short: for the values read; exit 1 only for an undecided model."""
+    d = tmp_path_factory.mktemp("edge")
+    p = d / "edge.xml"
+    p.write_text(xml)
+    r = synth("check", str(p), "--json", *extra, category="check MuJoCo precision")
+    assert_clean(r, ok_codes=(0, 1, 2))
+    if r.returncode == 2:
+        return
+    out = json.loads(r.stdout)
+    assert (r.returncode == 1) == (out["status"] == "undecided")
+    lo, hi = out["precision"]["level_range"]
+    assert lo <= out["precision"]["level_as_read"] <= hi
+    B = [[to_fraction(x) for x in row] for row in out["structure_matrix"]]
+    level = out["fault_tolerance"]
+    if out["status"] == "short":
+        assert verify_fault_tolerance(B, level).ok
+    if out["status"] == "exact":
+        assert lo == hi == level and verify_fault_tolerance(B, level).ok
+        rel = Fraction(out["precision"]["relative_precision"])
+        cols = list(zip(*B))
+        tol = [rel * max(abs(x) for x in c) * Fraction(99, 100) for c in cols]
+        for sgn in (1, -1):                      # two corners of the box: every nonzero entry moved
+            C = [[x + sgn * (-1) ** (i + j) * tol[j] if x else x for j, x in enumerate(row)]
+                 for i, row in enumerate(B)]
+            assert verify_fault_tolerance(C, level).ok
