@@ -222,6 +222,13 @@ def test_tensions_residual_ten_times_the_tolerance_is_refused():
             assert ok == want, (rel, i)
             assert res == pytest.approx(float(r), rel=1e-9)
     assert not produces(B, [float(e) for e in exact], x, (1,), 0.0, 1.0)[0]   # a broken tendon pulls
+    neg = [0.25, -0.5]                       # a broken tendon with a negative "tension"
+    tau_neg = [float(sum(b * Fraction(v) for b, v in zip(row, neg))) for row in B]
+    assert not produces(B, tau_neg, neg, (1,), -1.0, 1.0)[0]
+    zero = [0.25, 0.0]                       # a broken tendon at exactly 0: fine
+    tau_zero = [float(sum(b * Fraction(v) for b, v in zip(row, zero))) for row in B]
+    assert produces(B, tau_zero, zero, (1,), 0.1, 1.0)[0]
+    assert produces(B, [0.0, 0.0], [0.0, 0.0], (), 0.0, 1.0) == (True, 0.0)   # nothing asked, nothing pulled
     assert not produces(B, [float(e) for e in exact], x, (), 0.3, 1.0)[0]     # below tension_min
     assert produces(B, [float(e) for e in exact], x, (), 0.25, 0.5)[0]        # on both limits
 
@@ -249,6 +256,42 @@ def test_capacity_a_broken_tendon_is_gone_in_the_flat_case():
     assert rep.fault_tolerant_capacity == pytest.approx(min(rep.per_failure.values()))
     zero = capacity_profile(B, 0.0, 1.0, 1)
     assert zero.per_failure[(2,)] == 0.0         # with t_min = 0 the origin is in every Z
+
+
+def radius_plane(cols, t_min, t_max) -> float:
+    """Capacity radius of columns spanning the plane: the least support value over the unit
+    normals of the zonotope's edges (each normal to a column), by brute force."""
+    best = np.inf
+    for a, b in cols:
+        if a or b:
+            for u in (np.array([-b, a]), np.array([b, -a])):
+                u = u / np.hypot(a, b)
+                best = min(best, sum(max(t_max * (u @ c), t_min * (u @ c)) for c in np.array(cols, dtype=float)))
+    return float(best)
+
+
+def test_capacity_every_failure_set_against_brute_force():
+    from synth.analysis.capacity import capacity_profile
+    rng = np.random.default_rng(8)
+    mats = [rng.integers(-3, 4, size=(2, 4)).astype(float) for _ in range(8)] + [np.array(FIG2, dtype=float)]
+    for B in mats:
+        m = B.shape[1]
+        for t_min in (0.0, 0.1):
+            rep = capacity_profile(B, t_min, 1.0, 1)
+            assert set(rep.per_failure) == {(), *((j,) for j in range(m))}
+            for F, r in rep.per_failure.items():
+                cols = [tuple(B[:, j]) for j in range(m) if j not in F]
+                if np.linalg.matrix_rank(np.array(cols).T) == 2:
+                    assert r == pytest.approx(radius_plane(cols, t_min, 1.0), abs=1e-9), (B, F, t_min)
+                elif t_min == 0:
+                    assert r == 0.0
+            assert rep.fault_tolerant_capacity == min(rep.per_failure.values())
+            assert rep.capacity_radius == rep.per_failure[()]
+    # only the sets asked (the intact radius still reported), and remaining columns all zero
+    Z = np.array([[1.0, -1.0, 0.0], [1.0, 1.0, 0.0]])
+    rep = capacity_profile(Z, 0.1, 1.0, 2, failure_sets=[(0, 1)])
+    assert set(rep.per_failure) == {(0, 1)} and rep.per_failure[(0, 1)] == 0.0      # Z = {0}: the origin
+    assert rep.capacity_radius == pytest.approx(radius_plane([(1, 1), (-1, 1), (0, 0)], 0.1, 1.0))
 
 
 def test_capacity_flat_matches_a_one_dimensional_brute_force():
@@ -309,17 +352,18 @@ def test_fatal_limit_in_analyse_and_minimal_sets_of_two_sizes():
     for limit in (3, 4, 5):
         a = analyse(np.array([[1.0, 0, -1, 0], [0, 1.0, 0, -1]]), faults=0, fatal_limit=limit)
         assert len(a.fatal_failures) == min(limit, 4) and a.fatal_complete == (limit >= 4)
-    # Fig. 2: the minimal fatal sets by brute force (every failure set, exact level of the rest)
-    B = [[Fraction(x) for x in r] for r in [[1, 1, "1.5", "-1.4", -2], [-1, 1, 1, -1, -1]]]
-    fatal = [F for k in range(1, 5) for F in combinations(range(5), k)
-             if level_by_signs([[r[j] for j in range(5) if j not in F] for r in B]) < 0]
-    minimal = [F for F in fatal if not any(set(G) < set(F) for G in fatal)]
+    # minimal fatal sets of two sizes, found by brute force (every failure set, exact spanning test)
+    B = [[-1, 0, 3, 1, 1, -3], [-3, 1, 1, -1, 0, 0]]
+    cols = list(zip(*B))
+    fatal = [F for k in range(1, 7) for F in combinations(range(6), k)
+             if not spans_plane([c for j, c in enumerate(cols) if j not in F])]
+    minimal = sorted((F for F in fatal if not any(set(G) < set(F) for G in fatal)), key=lambda F: (len(F), F))
+    assert minimal == [(0, 3), (0, 5), (1, 2), (1, 5), (2, 3, 4)]
     s = exact_minor_signs(B)
     x = np.array([s[S] for S in sorted(s)], dtype=np.int8)
-    got, done = fatal_sets(x, 2, 5, all_minimal=True, limit=len(minimal))
-    assert sorted(got) == sorted(minimal) and done
-    got, done = fatal_sets(x, 2, 5, all_minimal=True, limit=len(minimal) - 1)
-    assert len(got) == len(minimal) - 1 and not done
+    for limit in range(len(minimal) + 2):
+        got, done = fatal_sets(x, 2, 6, all_minimal=True, limit=limit)
+        assert got == minimal[:limit] and done == (limit >= len(minimal)), limit
 
 
 def test_analyse_witness_and_level_against_brute_force():
@@ -730,6 +774,40 @@ def test_tolerance_of_fig2_is_below_its_fatal_perturbation():
         assert level_by_signs(Q) >= 1
 
 
+def _corners(Bx, e):
+    """The 4 corners B − e·σ∘S of the error box (zeros stay zero): the worst matrices of the box."""
+    from itertools import product
+    for sig in product((1, -1), repeat=2):
+        yield [[b - e * sig[i] if b != 0 else b for b in row] for i, row in enumerate(Bx)]
+
+
+@pytest.mark.parametrize("B", [FIG2, [[1, 1, -1, -1, 2], [1, -1, 1, -1, 0]], [[2, -1, 0, 1, -2], [1, 1, -1, -2, 1]],
+                               [[2, 1, -3, -2, 0], [0, -3, -2, 1, 3]], [[-3, 3, -1, -3, 3], [0, 1, -2, 3, -1]]])
+def test_tolerance_eps_against_the_corners_of_the_error_box(B):
+    """For y in the orthant σ the corner B − e·σ∘S is the worst matrix of the box, so the level is
+    kept for every error below e iff it is kept at the four corners (exact brute force)."""
+    from synth.verify.tolerance import radius_tolerance
+    Bx = [[Fraction(str(x)) for x in r] for r in B]
+    k = level_brute(Bx)
+    t = radius_tolerance(B)
+    assert t.level == k >= 0
+    below = t.epsilon * (1 - Fraction(1, 10**9))
+    assert all(level_brute(C) >= k for C in _corners(Bx, below))
+    assert any(level_brute(C) < k for C in _corners(Bx, t.epsilon_upper))
+    assert t.epsilon_upper - t.epsilon <= Fraction(2, 10**6) * t.epsilon_upper      # tight, as documented
+    P = [list(r) for r in t.perturbation]
+    assert level_brute(P) == t.perturbed_level < k
+    assert all(abs(P[i][j] - Bx[i][j]) <= t.epsilon_upper and (Bx[i][j] != 0 or P[i][j] == 0)
+               for i in range(2) for j in range(len(B[0])))
+
+
+def test_tolerance_not_controllable_has_no_eps():
+    from synth.verify.tolerance import radius_tolerance, tolerance_text
+    t = radius_tolerance([[1, 2, -1], [1, 1, 0]])
+    assert t.level == -1 and t.epsilon is None and t.epsilon_upper is None
+    assert "not controllable" in tolerance_text(t)
+
+
 # ------------------------------------------------------------------ signs/minors.py
 def test_minors_float_errors_up_to_the_trusted_bound_never_decide_a_sign(monkeypatch):
     """float_minors replaced by the exact minors plus an error of 0.9 × the bound the sign test
@@ -751,6 +829,7 @@ def test_minors_float_errors_up_to_the_trusted_bound_never_decide_a_sign(monkeyp
         [[10 ** 6, 10 ** 6 + 1, 1], [10 ** 6 - 1, 10 ** 6, 1]],  # D12 = 1 among entries of 1e6
         [[1, 2, 3, 4], [2, 4, 6, 8], [1, 0, 1, 0]],           # rank 2
         [[7, 0, -7, 1], [0, 5, 5, 2], [1, 1, 0, 9]],
+        [[100000, 100001, 3], [99999, 100000, -2]],         # D12 = 1 with a Hadamard bound of 2e10
     ]
     for B in cases:
         Bx = [[Fraction(v) for v in r] for r in B]
