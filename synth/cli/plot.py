@@ -35,6 +35,8 @@ def register(sub) -> None:
     g.add_argument("--posture", help='the other joints, e.g. "dip=0.3" (default qpos0)')
     g.add_argument("--keyframe", help="start from this keyframe")
     g.add_argument("--joints", help="rows analysed (default all hinge/slide joints)")
+    g.add_argument("--site", help="draw this site's force sets (intact and robust to --faults losses); with "
+                                  "--workspace the robust fraction and worst loss over --axes")
     p.set_defaults(func=run)
 
 
@@ -44,8 +46,10 @@ def run_model(args) -> int:
     from synth.models.workspace import map_workspace
     from synth.report.workspace import plot_workspace
 
+    if getattr(args, "site", None) is not None:
+        return run_site(args)
     if not args.workspace:
-        raise InputError("plotting a MuJoCo model needs --workspace --axes j1,j2")
+        raise InputError("plotting a MuJoCo model needs --workspace --axes j1,j2, or --site NAME")
     axes = parse_names(args.axes, "--axes") if args.axes else None
     if not axes or len(axes) != 2:
         raise InputError("--axes: name exactly two joints, e.g. --axes mcp,pip")
@@ -76,6 +80,86 @@ def run_model(args) -> int:
     return 0
 
 
+def _dpi(args) -> int:
+    if args.dpi is not None and not 20 <= args.dpi <= 1200:
+        raise InputError(f"--dpi: expected a value between 20 and 1200, got {args.dpi}")
+    return args.dpi or 130
+
+
+def run_site(args) -> int:
+    """``synth plot MODEL.xml --site NAME``: the force sets at the posture, or over --axes with --workspace."""
+    from synth.report.force_plot import plot_force_workspace, plot_forces
+    from synth.report.plot import check_figure_format
+
+    dpi = _dpi(args)
+    check_figure_format(args.output.rsplit(".", 1)[-1].lower() if "." in args.output else "png")
+    check_output_arg(args.output, "-o", "figure")
+    faults = 1 if args.faults is None else args.faults
+    if args.workspace:
+        from synth.forces.workspace import force_workspace
+        from synth.models.mujoco import parse_names, read_model
+        axes = parse_names(args.axes, "--axes") if args.axes else None
+        if not axes or len(axes) != 2:
+            raise InputError("--axes: name exactly two joints, e.g. --axes mcp,pip")
+        if not 2 <= args.grid <= 400:
+            raise InputError(f"--grid: expected 2 to 400 points per axis, got {args.grid}")
+        tm = read_model(args.design)
+        ax = [tm.joint_index(a, "--axes") for a in axes]
+        ws = force_workspace(tm, args.site, joints=args.joints, keyframe=args.keyframe, posture=args.posture,
+                             grid=args.grid, faults=faults, tension_min=args.tension_min,
+                             tension_max=args.tension_max, sample_rows=ax)
+        r = plot_force_workspace(ws, args.output, dpi=dpi)
+        extra = {"postures": ws.count}
+        text = f"robust fraction and worst loss over {', '.join(axes)}, {ws.count} postures"
+    else:
+        from synth.forces.model import model_forces
+        mf = model_forces(args.design, args.site, posture=args.posture, keyframe=args.keyframe, joints=args.joints,
+                          faults=faults, tension_min=args.tension_min, tension_max=args.tension_max, verify=False)
+        r = plot_forces(mf.analysis, args.output, mf.axes, "N", f"{mf.model.path}: site {mf.site}", dpi=dpi)
+        extra = {"robust_fraction": mf.analysis.robust_fraction}
+        text = f"{', '.join(r.panels)} (intact and robust to {faults} loss{'es' if faults != 1 else ''})"
+    if args.json:
+        print_json({"path": r.path, "kind": "forces", "width": r.width, "height": r.height,
+                    "panels": list(r.panels), **extra})
+    else:
+        print(f"wrote {r.path} ({r.width}×{r.height} px): {text}")
+    return 0
+
+
+def run_design_forces(args) -> int:
+    """``synth plot design.toml --kind forces``: the [forces] table's force sets."""
+    from synth.forces import analyse_forces
+    from synth.forces.design import load_force_problem
+    from synth.report.force_plot import plot_forces
+    from synth.report.plot import check_figure_format
+
+    dpi = _dpi(args)
+    check_figure_format(args.output.rsplit(".", 1)[-1].lower() if "." in args.output else "png")
+    check_output_arg(args.output, "-o", "figure")
+    if not args.design or args.matrix:
+        raise InputError("--kind forces needs a design file with a [forces] table (link lengths or a site Jacobian)")
+    fp = load_force_problem(args.design)
+    if fp is None:
+        raise InputError(f"{args.design}: no [forces] table; give link_lengths (a planar chain) or jacobian")
+    d = fp.design
+    L = d.limits
+    if args.tension_min is not None or args.tension_max is not None:
+        L = Limits(tension_min=L.tension_min if args.tension_min is None else args.tension_min,
+                   tension_max=L.tension_max if args.tension_max is None else args.tension_max).validate(
+                       "--tension-min/--tension-max")
+    lo, hi = L.tension_arrays(d.tendons)
+    faults = d.faults if args.faults is None else args.faults
+    fa = analyse_forces(fp.jacobian, d.as_array(), lo, hi, faults=faults, tendon_names=d.tendon_names, verify=False)
+    axes = ("x", "y") if fp.jacobian.shape[0] == 2 else ("x", "y", "z")
+    r = plot_forces(fa, args.output, axes, "N", d.name or str(args.design), dpi=dpi)
+    if args.json:
+        print_json({"path": r.path, "kind": "forces", "width": r.width, "height": r.height,
+                    "panels": list(r.panels), "robust_fraction": fa.robust_fraction})
+    else:
+        print(f"wrote {r.path} ({r.width}×{r.height} px): {', '.join(r.panels)}")
+    return 0
+
+
 def run(args) -> int:
     from synth.models.mujoco import is_model_path
     from synth.report.plot import DPI, KINDS, plot
@@ -95,6 +179,11 @@ def run(args) -> int:
         return 0
     if args.workspace:
         raise InputError("--workspace needs a MuJoCo model (.xml, .mjcf or .mjb)")
+    if getattr(args, "site", None) is not None:
+        raise InputError("--site needs a MuJoCo model (.xml, .mjcf or .mjb); for a design file with a [forces] "
+                         "table use --kind forces")
+    if args.kind == "forces":
+        return run_design_forces(args)
     d = design_from_args(args)
     if args.kind not in KINDS:
         raise InputError(f"--kind: expected one of {', '.join(KINDS)}, got {args.kind!r}")
