@@ -782,7 +782,8 @@ def _corners(Bx, e):
 
 
 @pytest.mark.parametrize("B", [FIG2, [[1, 1, -1, -1, 2], [1, -1, 1, -1, 0]], [[2, -1, 0, 1, -2], [1, 1, -1, -2, 1]],
-                               [[2, 1, -3, -2, 0], [0, -3, -2, 1, 3]], [[-3, 3, -1, -3, 3], [0, 1, -2, 3, -1]]])
+                               [[2, 1, -3, -2, 0], [0, -3, -2, 1, 3]], [[-3, 3, -1, -3, 3], [0, 1, -2, 3, -1]],
+                               [[3, 0, -1, -2, -3], [3, -1, 1, -1, 2]], [[1, -1, -2, -3, 2, -1], [0, 2, 1, 2, -2, 0]]])
 def test_tolerance_eps_against_the_corners_of_the_error_box(B):
     """For y in the orthant σ the corner B − e·σ∘S is the worst matrix of the box, so the level is
     kept for every error below e iff it is kept at the four corners (exact brute force)."""
@@ -790,7 +791,7 @@ def test_tolerance_eps_against_the_corners_of_the_error_box(B):
     Bx = [[Fraction(str(x)) for x in r] for r in B]
     k = level_brute(Bx)
     t = radius_tolerance(B)
-    assert t.level == k >= 0
+    assert t.level == k >= 0 and 0 < t.epsilon <= t.epsilon_upper
     below = t.epsilon * (1 - Fraction(1, 10**9))
     assert all(level_brute(C) >= k for C in _corners(Bx, below))
     assert any(level_brute(C) < k for C in _corners(Bx, t.epsilon_upper))
