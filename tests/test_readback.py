@@ -465,3 +465,25 @@ def test_certificates_rewrite_their_own_files_keeping_modes(tmp_path, capsys):
     assert main([*CERT, str(d)]) == 0
     assert stat.S_IMODE(c.stat().st_mode) == 0o604
     assert main(["certify", str(d)]) == 0
+
+
+def test_a_slow_recheck_honours_the_time_limit_and_counts_nothing_unchecked(tmp_path, monkeypatch, checkpoint):
+    """Re-checking is part of the run: with slowness injected into the stabiliser computation, the
+    tasks not re-checked before the limit are left out (incomplete), and a later run counts them."""
+    import time as _time
+
+    ck = tmp_path / "ck.jsonl"
+    ck.write_text(checkpoint)
+    G = symmetry_group(3, 7)
+    slow_from = type(G).analyse
+
+    def slow(self, *a, **k):
+        _time.sleep(0.2)
+        return slow_from(self, *a, **k)
+    monkeypatch.setattr(type(G), "analyse", slow)
+    s = classify(3, 7, 1, resume=str(ck), time_limit=2.0)
+    assert not s.result.complete and s.unread > 0 and s.result.count < COUNT
+    assert s.resume_check()["tasks_not_reached"] == s.unread
+    monkeypatch.setattr(type(G), "analyse", slow_from)
+    again = classify(3, 7, 1, resume=str(ck))
+    assert (again.result.count, again.result.classes, again.result.complete) == (COUNT, CLASSES, True)

@@ -63,6 +63,7 @@ class SplitClassification:
     startup: float = 0.0
     finished: int = 0
     rechecked: int = 0
+    unread: int = 0              # checkpoint tasks the time limit left un-re-checked (not counted)
 
     def resume_check(self) -> dict | None:
         """What a resumed run re-checked of the checkpoint and what it took from it (None: not resumed)."""
@@ -72,6 +73,7 @@ class SplitClassification:
                 "rechecked": "each class read back: canonical, fault tolerant, distinct, in its task's "
                              "prefix; orbit sizes re-derived as |G|/|Stab|",
                 "tasks_from_checkpoint": self.resumed,
+                "tasks_not_reached": self.unread,
                 "not_rechecked": "that each task the checkpoint marks complete found all its classes "
                                  "(its records' integrity digests are checked; the search is not rerun)"}
 
@@ -107,6 +109,8 @@ def split_row(s: SplitClassification) -> tuple[str, str]:
         text += (f"; resumed: {s.rechecked} classes re-checked (canonical, fault tolerant, distinct, orbit "
                  f"sizes re-derived), not re-checked: that the {s.resumed} tasks marked complete in the "
                  f"checkpoint found all their classes")
+    if s.unread:
+        text += f"; {s.unread} checkpoint task(s) not re-checked before the time limit (not counted)"
     return "split", text
 
 
@@ -179,8 +183,11 @@ def verify_classes(n: int, m: int, faults: int, X: np.ndarray) -> None:
         raise SolverError("internal: a representative is not normalised (D_{1…n} < 0)")
 
 
-def recheck_resumed(n: int, m: int, faults: int, ck, path) -> dict[str, tuple]:
+def recheck_resumed(n: int, m: int, faults: int, ck, path, deadline: float | None = None) -> dict[str, tuple]:
     """Re-check the classes a checkpoint holds before they are counted; prefix → re-derived orbit sizes.
+
+    ``deadline`` (``time.monotonic()``): tasks not reached by then are left out of the result (the
+    caller counts them as not done: about 1–2 ms a class at 8–9 tendons).
 
     Every class read back is parsed, checked distinct, a uniform chirotope, ``faults``-fault
     tolerant, canonical (its own smallest image) and owned by its task's prefix, and its orbit
@@ -193,6 +200,8 @@ def recheck_resumed(n: int, m: int, faults: int, ck, path) -> dict[str, tuple]:
     out: dict[str, tuple] = {}
     allx = []
     for pre, rec in ck.records.items():
+        if deadline is not None and time.monotonic() > deadline:
+            break
         lines = ck.lines.get(pre, [])
         texts = rec["representatives"]
         try:
@@ -336,6 +345,7 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
     found: dict[str, tuple] = {}         # prefix → (reps text, sizes, complete, calls)
     resumed = 0
     rechecked = 0
+    unread: set = set()                  # checkpoint tasks the time limit left un-re-checked
     if ck is not None:
         try:
             ck.open(p.bits, G.order)
@@ -343,18 +353,24 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
             if unknown:
                 raise InputError(f"--resume {resume}: records for prefixes this split does not have "
                                  f"(e.g. {unknown[0]}); the file belongs to another version")
-            sizes_of = recheck_resumed(n, m, faults, ck, resume)
+            # re-checked within the time limit (less the reserve for the merge below); a task not
+            # reached is neither counted nor rerun (the file marks it complete): the result is incomplete
+            budget = None if time_limit is None else t0 + time_limit - min(0.5 * time_limit, 0.1 * time_limit + 1.0)
+            sizes_of = recheck_resumed(n, m, faults, ck, resume, budget)
         except BaseException:
             ck.close()
             if session is not None:
                 session.close()
             raise
         for pre, rec in ck.records.items():
+            if pre not in sizes_of:
+                unread.add(pre)
+                continue
             found[pre] = (tuple(rec["representatives"]), sizes_of[pre], rec["complete"],
                           rec.get("solver_calls", 0))
             rechecked += len(rec["representatives"])
         resumed = sum(1 for v in found.values() if v[2])
-    todo = [pre for pre in p.prefixes if not (pre in found and found[pre][2])]
+    todo = [pre for pre in p.prefixes if not (pre in found and found[pre][2]) and pre not in unread]
     # the limit counts from the call (planning and cluster start-up included); a tenth of it and a
     # second (at most half of it) are kept for merging, re-checking and listing the classes after
     # the tasks stop (listing 10,000 labelled patterns alone takes about a second)
@@ -442,7 +458,7 @@ def classify(n: int, m: int, faults: int = 1, *, workers: int | None = None, sch
         empty = sum(1 for v in found.values() if v[2] and not v[0])
         return SplitClassification(result, p.bits, len(p.prefixes), resumed, run, empty,
                                    None if resume is None else str(resume), startup,
-                                   sum(1 for v in found.values() if v[2]), rechecked)
+                                   sum(1 for v in found.values() if v[2]), rechecked, len(unread))
 
     try:
         return merge()

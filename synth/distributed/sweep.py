@@ -337,7 +337,7 @@ def recheck_read_row(case: dict, row: dict) -> str:
     ``"true"`` when its design file re-verifies (:func:`recheck_row`: the fault tolerance exactly,
     the radius limits, the capacities it states), ``"false"`` when the design file is unreadable,
     another size or fails, ``"unchecked"`` when the row names no design file or it is gone (the table
-    alone holds no matrix)."""
+    alone holds no matrix; the sweep also marks unchecked the rows its time limit left no time for)."""
     from synth.problem.design import load_design
     where = row["design"]
     if not where or not Path(where).exists():
@@ -426,7 +426,9 @@ def run_sweep(spec: SweepSpec, out: str, *, designs: str | None = None, workers:
                                  f"or remove the line")
             k = case_key(r)
             if k in by_key and r["status"] == "solved":
-                r = dict(r, rechecked=recheck_read_row(by_key[k], r))
+                # within the sweep's time limit; rows not reached are marked unchecked, not trusted
+                late = time_limit is not None and time.time() > t_start + time_limit
+                r = dict(r, rechecked="unchecked" if late else recheck_read_row(by_key[k], r))
             have[k] = r
         todo = [c for c in cases if case_key(c) not in have]
         skipped = len(cases) - len(todo)
