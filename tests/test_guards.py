@@ -449,6 +449,67 @@ def test_bound_a_pattern_that_failed_to_realise_is_blocked_itself(monkeypatch, n
     assert any((b == x).all() for b in made[m].blocked)
 
 
+class _Fake:
+    """What bound needs of a Realisation: ``ok`` and ``matrix``."""
+
+    def __init__(self, matrix):
+        self.ok, self.matrix = matrix is not None, matrix
+
+
+def test_bound_a_matrix_below_the_level_or_no_matrix_is_not_accepted(monkeypatch):
+    from synth.pipeline import bound
+    calls = []
+
+    def weak(pat, n, m, **k):             # every pattern "realised" by a matrix that is only 0-fault tolerant
+        calls.append(m)
+        return _Fake(tuple(tuple(Fraction(v) for v in r) for r in CRITICAL_LAST))
+
+    monkeypatch.setattr(bound, "realise", weak)
+    r = bound.minimum_tendons(2, faults=1, max_tendons=5, max_patterns=2)
+    assert r.min_tendons is None and r.matrix is None and not r.complete
+    # (2, 5, 1) has one class up to symmetry: blocked after its realisations failed, then UNSAT
+    assert r.steps[-1].status == "not_realised" and r.steps[-1].patterns_tried == 1 and calls
+    monkeypatch.setattr(bound, "realise", lambda *a, **k: _Fake(None))
+    r = bound.minimum_tendons(2, faults=1, max_tendons=5, max_patterns=2)
+    assert r.min_tendons is None and r.steps[-1].status == "not_realised"
+
+
+def test_bound_patterns_tried_stop_at_the_limit_and_a_timeout_is_reported(monkeypatch):
+    from synth.pipeline import bound
+    from synth.signs.combinatorics import minor_index
+    sig = exact_minor_signs(FIG2)
+    x = np.array([sig[tuple(S)] for S in minor_index(2, 5).sets.tolist()], dtype=np.int8)
+
+    class Always(_OnePattern):            # ignores blocks: SAT for ever
+        def solve(self, deadline):
+            return self.x.copy()
+
+    class Enc:
+        def __init__(self, n_, m_, f_):
+            self.m, self.variables = m_, [tuple(S) for S in minor_index(n_, m_).sets.tolist()]
+
+    monkeypatch.setattr(bound, "encode_exact", Enc)
+    monkeypatch.setattr(bound, "_realise_and_verify", lambda *a, **k: None)
+    made = []
+
+    def backend(enc, name):
+        be = Always(x) if enc.m == 5 else _OnePattern(np.zeros(0, np.int8))
+        if enc.m != 5:
+            be.solve = lambda deadline: False
+        made.append(be)
+        return be
+
+    monkeypatch.setattr(bound, "make_backend", backend)
+    for limit in (1, 2, 4):
+        r = bound.minimum_tendons(2, faults=1, max_tendons=5, max_patterns=limit)
+        assert r.steps[-1].status == "not_realised" and r.steps[-1].patterns_tried == limit
+    timing_out = _OnePattern(x)
+    timing_out.solve = lambda deadline: None
+    monkeypatch.setattr(bound, "make_backend", lambda enc, name: timing_out)
+    r = bound.minimum_tendons(2, faults=1, max_tendons=5)
+    assert r.steps[-1].status == "timeout" and r.min_tendons is None and not r.complete
+
+
 def test_bound_small_case_is_proved_on_both_sides():
     from synth.pipeline.bound import minimum_tendons
     r = minimum_tendons(2, faults=1)
@@ -569,6 +630,70 @@ def test_atlas_checker_refuses_zero_and_negative_weights():
     assert not check_final_polynomial(pat, 2, FinalPolynomial(((row, 1), (wrong, 1)))).ok
 
 
+#: A uniform 4 × 8 chirotope (1-fault tolerant) that no real matrix has (lexicographic minor signs).
+REFUTED_4_8 = "+++--++--++-+++++--++-+-+--+-------++--++-++++--+++----++-++++++++++++"
+
+
+def _refuted():
+    from synth.signs.combinatorics import minor_index
+    x = np.array([1 if c == "+" else -1 for c in REFUTED_4_8], dtype=np.int8)
+    return x, {tuple(S): int(v) for S, v in zip(minor_index(4, 8).sets.tolist(), x.tolist())}
+
+
+def _row_sum(fp):
+    """Σ w·(x_Sbig + x_Tbig − x_Ssmall − x_Tsmall) by hand (each term's pair of minors, sorted)."""
+    tot = {}
+    for row, w in fp.rows:
+        a, b, c, d = row.abcd
+        pairs = (((a, b), (c, d)), ((a, c), (b, d)), ((a, d), (b, c)))
+        for k, sign in ((row.big, 1), (row.small, -1)):
+            for q in pairs[k]:
+                S = tuple(sorted(row.A + q))
+                tot[S] = tot.get(S, 0) + sign * w
+    return {S: v for S, v in tot.items() if v}
+
+
+def test_atlas_a_valid_final_polynomial_and_every_tampering(monkeypatch):
+    import importlib
+
+    from synth.atlas.bfp import BFPRow, FinalPolynomial, find_final_polynomial
+    from synth.atlas.check import check_final_polynomial, gp_term_signs
+    D = importlib.import_module("synth.atlas.decide")
+    x, pat = _refuted()
+    fp = find_final_polynomial(x, 4, 8)
+    assert fp is not None and _row_sum(fp) == {} and all(w > 0 for _, w in fp.rows)
+    for row, _ in fp.rows:            # each row: the big term has the sign opposite to the other two
+        t = gp_term_signs(pat, row.A, row.abcd)
+        assert all(t[j] == -t[row.big] for j in range(3) if j != row.big)
+    assert check_final_polynomial(pat, 4, fp).ok
+    (r0, w0), rest = fp.rows[0], fp.rows[1:]
+
+    def with_row(r, w=w0):
+        return FinalPolynomial(((r, w),) + rest)
+    a, b, c, d = r0.abcd
+    bad = [with_row(r0, 0), with_row(r0, -w0), with_row(r0, float(w0)), with_row(r0, w0 + 1),
+           FinalPolynomial(rest), FinalPolynomial(()),
+           with_row(BFPRow(r0.A, r0.abcd, r0.small, r0.big)),                 # big and small swapped
+           with_row(BFPRow(r0.A, (b, a, c, d), r0.big, r0.small)),            # abcd not sorted
+           with_row(BFPRow(r0.A, (a, a, c, d), r0.big, r0.small)),            # a tendon twice
+           with_row(BFPRow(r0.A[:1], r0.abcd, r0.big, r0.small)),             # |A| != n - 2
+           with_row(BFPRow(r0.A, r0.abcd[:3], r0.big, r0.small)),             # three indices
+           with_row(BFPRow((r0.A[0], a), r0.abcd, r0.big, r0.small)),         # A meets abcd
+           with_row(BFPRow(r0.A, r0.abcd, r0.big, 3)),                        # no such term
+           FinalPolynomial(((BFPRow(r0.A, r0.abcd, r0.big, r0.big), 1),))]   # a row that is 0 > 0 by itself
+    for i, f in enumerate(bad):
+        assert not check_final_polynomial(pat, 4, f).ok, i
+    for A, abcd in (((0, 1), (0, 2, 4, 5)), ((0, 1), (2, 3, 4, 1))):                  # a tendon twice in a term
+        with pytest.raises(ValueError, match="repeats a tendon"):
+            gp_term_signs(pat, A, abcd)
+    # decide returns the certificate only after the exact check
+    assert D.decide(x, 4, 8).status == "certificate"
+    from synth.verify.checks import Verification
+    monkeypatch.setattr(D, "check_final_polynomial", lambda *a: Verification(False, (), ("tampered",)))
+    with pytest.raises(Exception, match="final polynomial failed the exact check"):
+        D.decide(x, 4, 8)
+
+
 def test_atlas_gp_violation_needs_three_terms_of_one_sign():
     from synth.atlas.check import check_gp_violation, gp_term_signs
     pat = _atlas_pattern()
@@ -580,6 +705,10 @@ def test_atlas_gp_violation_needs_three_terms_of_one_sign():
     S = ((0, 1), (0, 2), (0, 3))[big]
     flip[S] = -flip[S]
     assert check_gp_violation(flip, (), (0, 1, 2, 3)).ok
+    import importlib
+    D = importlib.import_module("synth.atlas.decide")
+    d = D.decide(flip, 2, 4)
+    assert d.status == "certificate" and d.gp_violation == ((), (0, 1, 2, 3))
 
 
 # ------------------------------------------------------------------ analysis/lp.py
@@ -717,6 +846,17 @@ def test_split_a_task_stopped_by_its_deadline_is_not_complete():
         assert r.complete and r.stopped_by is None
         total += sum(r.orbit_sizes)
     assert total == 120            # every exact (3, 6, 1) pattern: one class of 120
+
+
+def test_split_a_slice_that_ends_is_a_slice_not_a_time_out():
+    from synth.distributed.split import classify_prefix, plan
+    pre = plan(3, 6, 1).prefixes[0]
+    for deadline in (None, time.time() + 600):
+        r = classify_prefix(3, 6, 1, pre, deadline_epoch=deadline, slice_seconds=0.0)
+        # a slice stops after its first new class (every slice makes progress), or at the end
+        assert (r.stopped_by, r.complete) in (("slice", False), (None, True)), (deadline, r)
+        if not r.complete:
+            assert len(r.representatives) == 1
 
 
 @pytest.mark.parametrize("which", [0, -1])
