@@ -253,3 +253,144 @@ def test_robust_faults_checked():
     with pytest.raises(InputError, match="faults"):
         robust_force_set(np.eye(2), np.array([[1.0, -1.0, 0.0], [0.0, 1.0, -1.0]]), 0.0, 1.0, k=4)
     assert comb(3, 1) == 3
+
+
+# ------------------------------------------------------------------------------------ MuJoCo strengths
+ROOT = __import__("pathlib").Path(__file__).parent.parent
+FINGER = str(ROOT / "problems" / "index_finger.xml")
+PLANAR = str(ROOT / "problems" / "planar_finger.toml")
+
+LIMITS_XML = """<mujoco>
+  <worldbody><body><joint name="j" type="hinge" axis="0 1 0" range="-1 1"/>
+    <geom type="capsule" fromto="0 0 0 0.05 0 0" size="0.01"/><site name="s" pos="0.05 0 0"/></body></worldbody>
+  <tendon><fixed name="a"><joint joint="j" coef="0.01"/></fixed><fixed name="b"><joint joint="j" coef="-0.01"/></fixed>
+    <fixed name="c"><joint joint="j" coef="0.02"/></fixed><fixed name="e"><joint joint="j" coef="-0.02"/></fixed></tendon>
+  <actuator><muscle name="ma" tendon="a" force="50"/><muscle name="mb" tendon="b" scale="300"/>
+    <motor name="mo" tendon="c" gear="-2" ctrlrange="0 3" forcerange="-5 2.5"/>
+    <motor name="mf" tendon="e" gear="1" ctrlrange="-4 0"/></actuator>
+</mujoco>"""
+
+
+@pytest.fixture()
+def limits_model(tmp_path):
+    p = tmp_path / "lim.xml"
+    p.write_text(LIMITS_XML)
+    return str(p)
+
+
+def test_model_strengths_against_mujoco(limits_model):
+    """Muscle peak force (given, and automatic scale/acc0 = MuJoCo's own mju_muscleGain at the optimal
+    length); a motor's |gain × control| cut by its force range."""
+    import mujoco
+
+    from synth.models.limits import element_limits
+    from synth.models.mujoco import read_model
+    tm = read_model(limits_model)
+    lims = {x.name: x for x in element_limits(tm)}
+    assert lims["ma"].upper == 50.0
+    m = tm.model
+    a = [e.name for e in tm.elements].index("mb")
+    act = tm.elements[a].actuator
+    lr, prm = m.actuator_lengthrange[act], m.actuator_gainprm[act]
+    L0 = (lr[1] - lr[0]) / (prm[1] - prm[0])
+    gain = mujoco.mju_muscleGain(lr[0] + (1 - prm[0]) * L0, 0.0, lr, m.actuator_acc0[act], prm[:9])
+    assert lims["mb"].upper == pytest.approx(-gain, rel=1e-12)
+    assert "automatic" in lims["mb"].source
+    assert lims["mo"].upper == 2.5 and "force range" in lims["mo"].source     # ctrl 3, force range cuts to 2.5
+    assert lims["mf"].upper == 4.0                                           # force sign −1: |−4|
+    # capacity in the model's units: the torque a pull of the peak force makes (B's column × limit)
+    from synth.forces.model import model_forces
+    mf = model_forces(limits_model, "s", faults=0, verify=False)
+    np.testing.assert_allclose(mf.analysis.tension_max, [50.0, -gain, 2.5, 4.0])
+
+
+def test_check_site_json_and_text(capsys):
+    from synth.cli.main import main
+    code = main(["check", FINGER, "--site", "tip", "--keyframe", "pinch", "--direction", "0,0,-1", "--json"])
+    out = __import__("json").loads(capsys.readouterr().out)
+    assert code == 0
+    f = out["forces"]
+    for k in ("intact", "after_loss", "robust", "robust_fraction", "worst_loss", "worst_loss_names", "direction",
+              "direction_robust_max_force", "verified", "tension_max", "limits_source"):
+        assert k in f
+    assert f["verified"] and out["force_axes"] == ["x", "y", "z"] and len(f["after_loss"]) == 7
+    assert f["tension_max"] == [86.0, 62.0, 22.0, 23.0, 9.0, 57.0, 31.0]
+    assert f["robust_fraction"] == pytest.approx(f["robust"]["volume"] / f["intact"]["volume"])
+    # the worst loss is the smallest remaining volume
+    vols = {tuple(x["lost"]): x["volume"] for x in f["after_loss"]}
+    assert tuple(f["worst_loss"]) == min(vols, key=vols.get)
+    # the directional maximum: an LP on the same data, independently
+    J, B = np.array(f["jacobian"]), np.array(f["structure_matrix"])
+    hi = np.array(f["tension_max"])
+    u = np.array([0, 0, -1.0])
+    r = linprog(np.r_[-1.0, np.zeros(7)], A_eq=np.c_[J.T @ u, -B], b_eq=np.zeros(4),
+                bounds=[(0, None)] + [(0, h) for h in hi], method="highs")
+    assert f["direction"]["max_force"] == pytest.approx(-r.fun, rel=1e-7)
+    code = main(["check", FINGER, "--site", "tip", "--tension-max", "10"])
+    text = capsys.readouterr().out
+    assert code == 0 and "given: [0, 10]" in text and "robust to 1" in text and "verified" in text
+
+
+@pytest.mark.parametrize("argv, msg", [
+    (["--site", "nope"], "no site named 'nope'"),
+    (["--site", "tip", "--tension-max", "1,2"], "2 values for 7 tendons"),
+    (["--site", "tip", "--direction", "1,0"], "--direction: expected 3 components"),
+    (["--site", "tip", "--direction", "0,0,0"], "nonzero"),
+])
+def test_check_site_bad_input(argv, msg, capsys):
+    from synth.cli.main import main
+    code = main(["check", FINGER, *argv])
+    err = capsys.readouterr().err
+    assert code == 2 and msg in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_design_file_forces_and_per_tendon_limits(capsys, tmp_path):
+    """A [forces] table: the same sets as the library on planar_jacobian; per-tendon limits: the capacity is
+    that of B·diag(hi) with tensions in [0, 1]; the file round-trips its lists."""
+    from synth.analysis.capacity import capacity_profile
+    from synth.cli.main import main
+    from synth.problem.design import load_design, write_design
+    code = main(["check", PLANAR, "--json"])
+    out = __import__("json").loads(capsys.readouterr().out)
+    assert code == 0 and out["forces"]["verified"]
+    d = load_design(PLANAR)
+    lo, hi = d.limits.tension_arrays(d.tendons)
+    J = planar_jacobian([0.045, 0.025, 0.02], [0.4, 0.7, 0.5])
+    fa = analyse_forces(J, d.as_array(), lo, hi, faults=1, verify=False)
+    assert out["forces"]["robust_fraction"] == pytest.approx(fa.robust_fraction, rel=1e-9)
+    cap = capacity_profile(d.as_array() * hi, 0.0, 1.0, 1)
+    assert out["capacity_radius"] == pytest.approx(cap.capacity_radius, rel=1e-12)
+    write_design(d, tmp_path / "c.toml")
+    assert load_design(tmp_path / "c.toml").limits == d.limits
+    code = main(["check", PLANAR, "--tension-max", "1,2"])
+    assert code == 2 and "2 values for 6 tendons" in capsys.readouterr().err
+
+
+def test_force_workspace_rows_match_single_postures(tmp_path):
+    """Each CSV row equals the analysis of that posture alone; the worst posture is the smallest fraction."""
+    from synth.forces.model import model_forces
+    from synth.forces.workspace import force_workspace
+    ws = force_workspace(FINGER, "tip", grid=2, sample_rows=None, progress=False)
+    assert ws.count == 16 and ws.verified
+    fr = ws.fractions()
+    assert ws.worst == int(np.nanargmin(fr))
+    # pip = dip = 0 with mcp_fe at a limit: the finger is straight, J has rank 2 (a singular posture, no figures)
+    straight = (ws.values[:, 2] == 0) & (ws.values[:, 3] == 0)
+    assert np.array_equal(np.isnan(fr), straight) and ws.singular == int(straight.sum())
+    for k in (1, 5, 6):
+        post = dict(zip(ws.sampled_joints, ws.values[k]))
+        mf = model_forces(FINGER, "tip", posture=post, verify=False)
+        assert ws.rows[k].robust_fraction == pytest.approx(mf.analysis.robust_fraction, rel=1e-9, abs=1e-15)
+        assert ws.rows[k].worst_loss == mf.analysis.worst_loss
+    text = ws.csv_text().splitlines()
+    assert text[0].startswith("mcp_aa,mcp_fe,pip,dip,intact_volume") and len(text) == 17
+
+
+def test_plots_are_written(tmp_path, capsys):
+    from synth.cli.main import main
+    assert main(["plot", FINGER, "--site", "tip", "-o", str(tmp_path / "f.png")]) == 0
+    assert main(["plot", PLANAR, "--kind", "forces", "-o", str(tmp_path / "p.png")]) == 0
+    assert main(["plot", FINGER, "--site", "tip", "--workspace", "--axes", "pip,dip", "--grid", "3",
+                 "-o", str(tmp_path / "w.png")]) == 0
+    for f in ("f.png", "p.png", "w.png"):
+        assert (tmp_path / f).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

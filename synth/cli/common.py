@@ -140,7 +140,7 @@ FLAGS = {
 
 #: Parameters whose names are also plain words of the messages: only the leading ``name`` is
 #: shown as the flag (``joints a,b: … on these joints`` keeps its second "joints").
-LEADING_ONLY = {"text", "joints", "topology", "precision"}
+LEADING_ONLY = {"text", "joints", "topology", "precision", "site", "direction"}
 
 
 def flag_message(err: Exception) -> str:

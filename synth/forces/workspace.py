@@ -19,7 +19,14 @@ import numpy as np
 
 from synth.errors import InputError
 from synth.forces.analyse import ForceAnalysis, analyse_forces, round_down
-from synth.forces.polytope import check_inputs, force_halfspaces, force_scale, losses, polytope_from_halfspaces
+from synth.forces.polytope import (
+    RANK_TOL,
+    check_inputs,
+    force_halfspaces,
+    force_scale,
+    losses,
+    polytope_from_halfspaces,
+)
 from synth.forces.verify import RESIDUAL_TOL, balanced_after_losses
 from synth.progress import Progress
 
@@ -40,9 +47,12 @@ class PostureForces:
     worst_loss: tuple[int, ...] | None
     worst_loss_fraction: float
     checked: bool                   # the robust set's vertices are balanced after every loss (LP)
+    singular: bool = False          # the site cannot move along some force direction here (no figures)
 
     @property
     def robust_fraction(self) -> float:
+        if self.singular:
+            return float("nan")
         return self.robust_volume / self.intact_volume if self.intact_volume > 0 else 0.0
 
 
@@ -98,23 +108,31 @@ class ForceWorkspace:
         return all(r.checked for r in self.rows) and (self.worst_analysis is None or self.worst_analysis.verified)
 
     def fractions(self) -> np.ndarray:
+        """Robust fraction per posture (NaN at a singular posture)."""
         return np.array([r.robust_fraction for r in self.rows])
+
+    @property
+    def singular(self) -> int:
+        return sum(r.singular for r in self.rows)
 
     def worst_loss_counts(self) -> dict[str, int]:
         out: dict[str, int] = {}
         for r in self.rows:
+            if r.singular:
+                continue
             k = "+".join(self.tendon_names[j] for j in r.worst_loss) if r.worst_loss else "none"
             out[k] = out.get(k, 0) + 1
         return dict(sorted(out.items(), key=lambda kv: -kv[1]))
 
     def to_json(self) -> dict[str, Any]:
         fr = self.fractions()
-        return {"model": self.model, "site": self.site, "postures": self.count, "requested": self.requested,
+        fr = fr[np.isfinite(fr)]
+        return {"singular_postures": self.singular, "model": self.model, "site": self.site, "postures": self.count, "requested": self.requested,
                 "complete": self.complete, "sampler": self.sampler, "sampled_joints": list(self.sampled_joints),
                 "faults": self.faults,
-                "robust_fraction_min": float(fr.min()) if self.count else None,
-                "robust_fraction_median": float(np.median(fr)) if self.count else None,
-                "robust_fraction_max": float(fr.max()) if self.count else None,
+                "robust_fraction_min": float(fr.min()) if len(fr) else None,
+                "robust_fraction_median": float(np.median(fr)) if len(fr) else None,
+                "robust_fraction_max": float(fr.max()) if len(fr) else None,
                 "robust_empty_or_flat": int((fr == 0).sum()),
                 "worst_loss_counts": self.worst_loss_counts(),
                 "worst_posture": self.worst_posture,
@@ -124,21 +142,26 @@ class ForceWorkspace:
 
     def csv_text(self) -> str:
         head = list(self.sampled_joints) + ["intact_volume", "robust_volume", "robust_fraction", "robust_radius",
-                                            "worst_loss", "worst_loss_fraction", "checked"]
+                                            "worst_loss", "worst_loss_fraction", "checked", "singular"]
         lines = [",".join(_q(h) for h in head)]
         for v, r in zip(self.values, self.rows):
             wl = "+".join(self.tendon_names[j] for j in r.worst_loss) if r.worst_loss else ""
             lines.append(",".join([repr(float(x)) for x in v] + [
                 f"{r.intact_volume:.10g}", f"{r.robust_volume:.10g}", f"{r.robust_fraction:.10g}",
-                f"{r.robust_radius:.10g}", _q(wl), f"{r.worst_loss_fraction:.10g}", "1" if r.checked else "0"]))
+                f"{r.robust_radius:.10g}", _q(wl), f"{r.worst_loss_fraction:.10g}", "1" if r.checked else "0",
+                "1" if r.singular else "0"]))
         return "\n".join(lines) + "\n"
 
     def text(self) -> str:
         fr = self.fractions()
+        fr = fr[np.isfinite(fr)]
         lines = [f"{self.model}: site {self.site}, force sets over {self.count} postures"
                  + ("" if self.complete else f" of {self.requested} (stopped by the time limit)"),
                  f"  {'sampler':<16} {self.sampler} over {', '.join(self.sampled_joints)}"]
-        if self.count:
+        if self.singular:
+            lines.append(f"  {'singular':<16} {self.singular} postures where the site cannot move along some "
+                         "direction (the force there is held by the structure, unbounded): left out")
+        if len(fr):
             pct = lambda x: f"{round_down(100 * x):.4g} %"
             lines.append(f"  {'robust fraction':<16} min {pct(fr.min())}, median {pct(float(np.median(fr)))}, "
                          f"max {pct(fr.max())} of the intact volume (robust to {self.faults} loss"
@@ -146,7 +169,7 @@ class ForceWorkspace:
             wl = ", ".join(f"{k} at {v}" for k, v in list(self.worst_loss_counts().items())[:8])
             lines.append(f"  {'worst loss':<16} {wl} postures")
             wp = "  ".join(f"{k}={v:.4g}" for k, v in self.worst_posture.items())
-            lines.append(f"  {'worst posture':<16} {wp}: robust fraction {pct(fr[self.worst])}")
+            lines.append(f"  {'worst posture':<16} {wp}: robust fraction {pct(self.rows[self.worst].robust_fraction)}")
             nck = sum(r.checked for r in self.rows)
             lines.append(f"  {'verified' if self.verified else 'NOT verified':<16} robust-set vertices balanced "
                          f"after every loss at {nck} of {self.count} postures (one LP each); the worst posture "
@@ -191,27 +214,32 @@ def force_workspace(path, site: str, joints=None, keyframe=None, posture=None, s
                          params=("grid",))
     deadline = t0 + 0.8 * limit
     Bs = tm.structure_matrices(Q, rows=rows, cols=cols, deadline=deadline)
-    keep = None
+    Js = np.stack([site_jacobian(tm, site, q, rows) for q in Q[:len(Bs)]])
+    # the force components the site moves along somewhere (a planar chain never leaves its plane)
+    keep = list(force_axes(np.abs(Js).max(axis=0) + 0.0 * Js[0]))
     out: list[PostureForces] = []
     bar = Progress(len(Bs), "force workspace") if progress else None
+    nan = float("nan")
     for k in range(len(Bs)):
         if time.monotonic() > deadline:
             break
-        J3 = site_jacobian(tm, site, Q[k], rows)
-        if keep is None:
-            keep = force_axes(J3)
-        out.append(posture_forces(J3[list(keep)], Bs[k], lo, hi, faults, check))
+        J = Js[k][keep]
+        sv = np.linalg.svd(J, compute_uv=False)
+        if sv[-1] <= RANK_TOL * max(float(sv[0]), 1e-300):
+            out.append(PostureForces(nan, nan, nan, None, nan, True, True))
+        else:
+            out.append(posture_forces(J, Bs[k], lo, hi, faults, check))
         if bar is not None:
             bar(k + 1)
     if bar is not None:
         bar.done()
     names = tuple(tm.elements[j].name for j in cols)
     fr = np.array([r.robust_fraction for r in out])
-    worst = int(np.argmin(fr)) if len(out) else None
+    fin = np.isfinite(fr)
+    worst = int(np.flatnonzero(fin)[np.argmin(fr[fin])]) if fin.any() else None
     wp = {} if worst is None else {tm.joints[i].name: float(V[worst, c]) for c, i in enumerate(srows)}
     wa = None
     if worst is not None:
-        J3 = site_jacobian(tm, site, Q[worst], rows)
-        wa = analyse_forces(J3[list(keep)], Bs[worst], lo, hi, faults=faults, tendon_names=names)
+        wa = analyse_forces(Js[worst][keep], Bs[worst], lo, hi, faults=faults, tendon_names=names)
     return ForceWorkspace(tm.path, site, how, tuple(tm.joints[i].name for i in srows), V[:len(out)], names,
                           tuple(out), len(Q), len(out) == len(Q), time.monotonic() - t0, faults, worst, wp, wa)
