@@ -157,7 +157,7 @@ GUARDS: tuple[Module, ...] = (
         G("decide", "every certificate returned is checked exactly", ".ok", "if fp is not None", "if gp is not None"),
     ), (T("atlas"),)),
     Module("synth/models/mujoco.py", (
-        G("*", "MuJoCo's rounding is zeroed, real moment arms kept", "<= MOMENT_ZERO", "MOMENT_ZERO ="),
+        G("*", "MuJoCo's rounding is zeroed, real moment arms kept", "B[np.abs(B) <= MOMENT_ZERO", "MOMENT_ZERO ="),
     ), (T("mujoco"),)),
     Module("synth/distributed/split.py", (
         G("classify_prefix", "a task is complete only when its search is exhausted",
