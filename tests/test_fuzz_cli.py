@@ -609,3 +609,70 @@ def test_fuzz_check_models_at_their_precision(tmp_path_factory, xml, extra):
             C = [[x + sgn * (-1) ** (i + j) * tol[j] if x else x for j, x in enumerate(row)]
                  for i, row in enumerate(B)]
             assert verify_fault_tolerance(C, level).ok
+
+
+# ------------------------------------------------------------------ export: the model read back before it is written
+
+WIDE_ENTRY = st.one_of(st.just("0"), st.integers(-3, 3).map(str),
+                       st.tuples(st.sampled_from(["", "-"]), st.integers(1, 9), st.integers(-14, 14)).map(
+                           lambda t: f"{t[0]}{t[1]}e{t[2]}"))
+
+
+def _independent_moments(xml_path):
+    """B as MuJoCo gives it (actuator_moment at qpos0), decoded here without synth's reader."""
+    import mujoco
+    import numpy as np
+
+    m = mujoco.MjModel.from_xml_path(str(xml_path))
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    M = np.zeros((m.nu, m.nv))
+    vals = np.asarray(d.actuator_moment).ravel()
+    for a in range(m.nu):
+        k, adr = int(d.moment_rownnz[a]), int(d.moment_rowadr[a])
+        M[a, d.moment_colind[adr:adr + k]] = vals[adr:adr + k]
+    return M.T
+
+
+@FUZZ
+@given(st.integers(1, 3).flatmap(lambda n: st.tuples(st.just(n), st.integers(n + 1, n + 3))).flatmap(
+    lambda nm: st.lists(st.lists(WIDE_ENTRY, min_size=nm[1], max_size=nm[1]), min_size=nm[0], max_size=nm[0])),
+    st.sampled_from(["pulley", "fixed"]))
+def test_fuzz_export_reads_back_or_refuses(tmp_path_factory, rows, model):
+    """exit 0: MuJoCo's own moment arms are B (1e-8 relative, zeros exact) with B's exact level; exit 2:
+    one line, the old file untouched, and (for a read-back refusal) the raw export indeed differs."""
+    pytest.importorskip("mujoco")
+    from synth.report.mjcf import to_mjcf
+    from synth.signs.chirotope import fault_tolerance_from_signs
+    from synth.signs.minors import compute_minors
+
+    def level(M):
+        Mq = [[Fraction(x) for x in r] for r in M]
+        return fault_tolerance_from_signs(compute_minors(Mq).signs, len(Mq), len(Mq[0]))
+
+    d = tmp_path_factory.mktemp("export")
+    out = d / "out.xml"
+    out.write_text("old\n")
+    text = "; ".join(" ".join(r) for r in rows)
+    r = synth("export", f"--matrix={text}", "--mjcf", str(out), "--tendon-model", model, category="export read back")
+    assert_clean(r)
+    B = [[float(to_fraction(x)) for x in row] for row in rows]
+    if r.returncode == 2:
+        assert out.read_text() == "old\n"
+        if "reads back" in r.stderr or "minor sign" in r.stderr:
+            raw = d / "raw.xml"
+            raw.write_text(to_mjcf([[to_fraction(x) for x in row] for row in rows], tendon_model=model))
+            got = _independent_moments(raw)
+            close = all((b == 0 and g == 0) or (b != 0 and abs(g - b) <= 1e-8 * abs(b))
+                        for gr, br in zip(got, B) for g, b in zip(gr, br))
+            rounded = [[float(f"{x:.12g}") for x in gr] for gr in got]
+            from synth.models.mujoco import MOMENT_ZERO     # synth's reader: below it, rounding noise, read as 0
+            below = any(0 < abs(b) <= MOMENT_ZERO * max(abs(c[j]) for c in B)
+                        for br in B for j, b in enumerate(br))
+            assert not close or below or level(rounded) != level(B), (text, model, r.stderr)
+        return
+    got = _independent_moments(out)
+    for gr, br in zip(got, B):
+        for g, b in zip(gr, br):
+            assert (g == 0) if b == 0 else abs(g - b) <= 1e-8 * abs(b), (text, model, g, b)
+    assert level([[float(f"{x:.12g}") for x in gr] for gr in got]) == level(B)
