@@ -159,6 +159,18 @@ GUARDS: tuple[Module, ...] = (
     Module("synth/models/mujoco.py", (
         G("*", "MuJoCo's rounding is zeroed, real moment arms kept", "B[np.abs(B) <= MOMENT_ZERO", "MOMENT_ZERO ="),
     ), (T("mujoco"),)),
+    Module("synth/numfmt.py", (
+        G("_directed", "a printed bound is rounded towards safety (down for a guarantee, up for a bad bound)"),
+        G("_fmt", "the rounding is applied to the exact value", "isinstance(q, float)", "decimals is not None"),
+        G("_text", "the printed digits are the rounded value's", "exp +=", "x = exp", "-4 <= x", "exp >= 0",
+          "-exp >= len"),
+    ), ("tests/test_safe_rounding.py::-k fmt",)),
+    Module("synth/report/mjcf_export.py", (
+        G("read_back", "an export is accepted only when MuJoCo gives back B, its minor signs and its level",
+          "raw[zero] != 0", "worst = max", "worst > EXPORT_RTOL", "differ =", "lvl != level", "== \"undecided\"",
+          "rel[~zero] ="),
+        G("export_mjcf.check", "nothing replaces the output unless the read back passes", "if not rb.ok"),
+    ), ("tests/test_export_readback.py",)),
     Module("synth/distributed/split.py", (
         G("classify_prefix", "a task is complete only when its search is exhausted",
           "complete", "x is None", "x is False", "stopped ="),
