@@ -40,6 +40,7 @@ nav:
   - Manual:
       - "synth check": manual/check.md
       - MuJoCo models and workspaces: models.md
+      - Fingertip forces after failures: forces.md
       - "synth patterns": manual/patterns.md
       - Realisability atlas: atlas.md
       - "synth bound": manual/bound.md

@@ -51,6 +51,9 @@ _LAZY = {
     "minimum_tendons": "synth.pipeline.bound", "BoundResult": "synth.pipeline.bound",
     "enumerate_patterns": "synth.search.enumerate", "PatternSearch": "synth.search.enumerate",
     "distribute": "synth.analysis.tensions",
+    **{k: "synth.forces" for k in ("ForceAnalysis", "ForceSet", "analyse_forces", "force_set", "max_force_along",
+                                   "robust_force_set", "planar_jacobian")},
+    "model_forces": "synth.forces.model", "force_workspace": "synth.forces.workspace",
     "verify_fault_tolerance": "synth.verify.checks", "verify_signs": "synth.verify.checks",
     "export_mjcf": "synth.report.mjcf_export", "fmt_down": "synth.numfmt", "fmt_up": "synth.numfmt",
 }
@@ -80,7 +83,9 @@ def __dir__():
     return sorted(set(globals()) | set(_LAZY))
 
 
-__all__ = ["Analysis", "BoundResult", "BoundSettings", "Design", "InputError", "Limits", "PatternSearch",
+__all__ = ["ForceAnalysis", "ForceSet", "analyse_forces", "force_set", "force_workspace", "max_force_along",
+           "model_forces", "planar_jacobian", "robust_force_set",
+           "Analysis", "BoundResult", "BoundSettings", "Design", "InputError", "Limits", "PatternSearch",
            "PolishSettings", "ProblemSpec", "RealiseSettings", "Realisation", "RoundingSettings",
            "ScreeningSettings", "SearchSettings", "SolveResult", "SolveSettings", "SolverError", "StartSettings",
            "Status", "SynthError", "TrustRegion", "analyse", "capacity_profile", "compute_minors", "design_hand",

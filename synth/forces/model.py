@@ -6,7 +6,7 @@ joint torques Jᵀf = B t. Components of the force along which the site cannot m
 planar chain: the axis normal to its plane) are left out and named; a site whose motion spans a
 plane that is not a coordinate plane is refused with that advice.
 
->>> mf = model_forces("problems/index_finger.xml", "tip", faults=1, verify=False)
+>>> mf = model_forces("problems/index_finger.xml", "tip", keyframe="pinch", faults=1, verify=False)
 >>> mf.axes, len(mf.analysis.after)
 (('x', 'y', 'z'), 7)
 """
