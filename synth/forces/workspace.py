@@ -13,12 +13,13 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
 
 from synth.errors import InputError
-from synth.forces.analyse import ForceAnalysis, analyse_forces, round_down
+from synth.forces.analyse import ForceAnalysis, analyse_forces
 from synth.forces.polytope import (
     RANK_TOL,
     check_inputs,
@@ -28,6 +29,7 @@ from synth.forces.polytope import (
     polytope_from_halfspaces,
 )
 from synth.forces.verify import RESIDUAL_TOL, balanced_after_losses
+from synth.numfmt import fmt_down
 from synth.progress import Progress
 
 #: Default time budget of a force workspace (s); --time-limit overrides it.
@@ -147,8 +149,8 @@ class ForceWorkspace:
         for v, r in zip(self.values, self.rows):
             wl = "+".join(self.tendon_names[j] for j in r.worst_loss) if r.worst_loss else ""
             lines.append(",".join([repr(float(x)) for x in v] + [
-                f"{r.intact_volume:.10g}", f"{r.robust_volume:.10g}", f"{r.robust_fraction:.10g}",
-                f"{r.robust_radius:.10g}", _q(wl), f"{r.worst_loss_fraction:.10g}", "1" if r.checked else "0",
+                repr(float(r.intact_volume)), repr(float(r.robust_volume)), repr(float(r.robust_fraction)),
+                repr(float(r.robust_radius)), _q(wl), repr(float(r.worst_loss_fraction)), "1" if r.checked else "0",
                 "1" if r.singular else "0"]))
         return "\n".join(lines) + "\n"
 
@@ -162,7 +164,7 @@ class ForceWorkspace:
             lines.append(f"  {'singular':<16} {self.singular} postures where the site cannot move along some "
                          "direction (the force there is held by the structure, unbounded): left out")
         if len(fr):
-            pct = lambda x: f"{round_down(100 * x):.4g} %"
+            pct = lambda x: fmt_down(100 * Fraction(float(x))) + " %"     # noqa: E731
             lines.append(f"  {'robust fraction':<16} min {pct(fr.min())}, median {pct(float(np.median(fr)))}, "
                          f"max {pct(fr.max())} of the intact volume (robust to {self.faults} loss"
                          f"{'es' if self.faults != 1 else ''}); {int((fr == 0).sum())} postures with none")

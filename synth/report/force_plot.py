@@ -8,11 +8,13 @@ from __future__ import annotations
 
 import io
 from dataclasses import dataclass
+from fractions import Fraction
 
 import numpy as np
 
 from synth.forces.analyse import ForceAnalysis
 from synth.forces.polytope import ForceSet, polytope_from_halfspaces
+from synth.numfmt import fmt_down
 
 INTACT, ROBUST, LOSS = "#4a90d9", "#d62728", "#7f7f7f"
 
@@ -59,8 +61,8 @@ def force_figure(fa: ForceAnalysis, axes=("x", "y", "z"), unit: str = "N", title
     from matplotlib.figure import Figure
 
     d = fa.dim
-    frac = 100 * fa.robust_fraction
-    lab_r = f"robust to {fa.faults} loss{'es' if fa.faults != 1 else ''} ({frac:.3g} % of the volume)"
+    frac = fmt_down(100 * Fraction(float(fa.robust_fraction)), 3)
+    lab_r = f"robust to {fa.faults} loss{'es' if fa.faults != 1 else ''} ({frac} % of the volume)"
     if d == 2:
         fig = Figure(figsize=(6.4, 5.6), layout="constrained")
         ax = fig.add_subplot(1, 1, 1)
@@ -79,7 +81,7 @@ def force_figure(fa: ForceAnalysis, axes=("x", "y", "z"), unit: str = "N", title
         r = max(fa.robust.radius, 0.0)
         if r > 0:
             t = np.linspace(0, 2 * np.pi, 200)
-            ax.plot(r * np.cos(t), r * np.sin(t), color="k", lw=1, label=f"sure in every direction: {r:.3g} {unit}")
+            ax.plot(r * np.cos(t), r * np.sin(t), color="k", lw=1, label=f"sure in every direction: {fmt_down(r, 3)} {unit}")
         ax.plot([0], [0], "k+")
         ax.set_aspect("equal")
         ax.set_xlabel(f"f_{axes[0]} ({unit})")

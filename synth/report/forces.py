@@ -5,15 +5,18 @@ along a direction) is rounded down to 4 significant digits.
 """
 from __future__ import annotations
 
-from synth.forces.analyse import ForceAnalysis, round_down
+from fractions import Fraction
+
+from synth.forces.analyse import ForceAnalysis
+from synth.numfmt import fmt_down
 
 
 def _g(x: float) -> str:
-    return f"{round_down(x):.4g}"
+    return fmt_down(x)
 
 
 def _pct(x: float) -> str:
-    return f"{round_down(100 * x):.4g} %"
+    return fmt_down(100 * Fraction(x)) + " %"      # 100·x exactly: a float product may round up
 
 
 def force_lines(fa: ForceAnalysis, axes=("x", "y", "z"), unit: str = "N", limit_sources=()) -> list[str]:
