@@ -261,8 +261,8 @@ class Workspace:
         lines = [",".join(_csv(h) for h in head)]
         b = self.batch
         for k in range(self.count):
-            row = [repr(float(x)) for x in self.values[k]] + [str(int(b.levels[k])), f"{b.capacity[k]:.10g}",
-                                                             f"{b.ft_capacity[k]:.10g}"]
+            row = [repr(float(x)) for x in self.values[k]] + [str(int(b.levels[k])), repr(float(b.capacity[k])),
+                                                             repr(float(b.ft_capacity[k]))]
             row += ["1" if x else "0" for x in b.single_fatal[k]]
             if self.precision is not None:
                 row.append(("exact", "short", "undecided")[int(self.precision[k])])
