@@ -45,6 +45,7 @@ import numpy as np
 
 from synth.problem.design import Limits
 from synth.problem.spec import ProblemSpec, parse_routing
+from synth.numfmt import fmt_down, fmt_up
 from synth.status import Status
 
 #: Seconds for a composed design when the caller gives no time limit: the blocks, the whole's
@@ -460,11 +461,11 @@ def _verify(spec, designs, B, composed, polished, fits, t0, time_left) -> Compos
         ftc, worst, exact = lows[k], (), False
         upper = capacity_upper_estimate(Bf, [d.block for d in designs], f, limits)
         r0 = min(d.capacity_radius for d in designs)
-        checked.append(f"fault-tolerant capacity >= {ftc:.6g} by the composition bound (the smallest block's exact "
-                       f"figure, block {k + 1}); at most {upper:.6g} (a block facet direction)")
+        checked.append(f"fault-tolerant capacity >= {fmt_down(ftc, 6)} by the composition bound (the smallest block's exact "
+                       f"figure, block {k + 1}); at most {fmt_up(upper, 6)} (a block facet direction)")
     verified = not problems
     msg = (f"{n} joints, {m} tendons in {len(designs)} blocks: survives any {level} broken tendon(s); fault-tolerant "
-           f"capacity {'' if exact else '>= '}{ftc:.4g} after any {f}" if verified
+           f"capacity {'' if exact else '>= '}{fmt_down(ftc)} after any {f}" if verified
            else "verification failed: " + "; ".join(problems))
     return Composition(Status.SOLVED if verified else Status.NOT_REALISED, tuple(designs), B, level, r0, ftc, exact,
                        upper, composed, tuple(worst), verified, tuple(checked + [f"PROBLEM: {x}" for x in problems]),
