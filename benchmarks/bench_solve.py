@@ -45,6 +45,7 @@ import numpy as np
 from scipy.optimize import differential_evolution
 
 from synth.analysis.capacity import capacity_profile
+from synth.numfmt import fmt_down, fmt_up
 from synth.criteria.named import NAMED_PATTERNS
 from synth.pipeline.solve import solve
 from synth.signs.combinatorics import minor_index
@@ -317,11 +318,12 @@ def global_rows(budget, parallel, sizes=GLOBAL_SIZES) -> None:
         c, d = res["cma"], res["de"]
         bound = capacity_upper_bound(n, m, f)
         bestb = max(c["best"], d["best"])
-        gap = "" if cap is None else f"{bound - cap:6.3f}"
-        sc = "-" if cap is None else f"{cap:7.4f}"
-        print(f"{n},{m},{f:<4} | {sc:>7} {st:6.1f}s {str(r.verified):>8} | {c['best']:7.4f} {c['seconds']:5.0f}s "
-              f"{c['runs']:5d} {c['evals']:9,} | {d['best']:7.4f} {d['seconds']:5.0f}s {d['evals']:9,} | "
-              f"{bound:6.3f} {gap:>6} | {(cap if cap is not None else -np.inf) - bestb:+10.1e} "
+        # capacities reached rounded down, the upper bound and the gap up (a printed figure never flatters)
+        gap = "" if cap is None else fmt_up(bound - cap, decimals=3)
+        sc = "-" if cap is None else fmt_down(cap, decimals=4)
+        print(f"{n},{m},{f:<4} | {sc:>7} {st:6.1f}s {str(r.verified):>8} | {fmt_down(c['best'], decimals=4):>7} "
+              f"{c['seconds']:5.0f}s {c['runs']:5d} {c['evals']:9,} | {fmt_down(d['best'], decimals=4):>7} "
+              f"{d['seconds']:5.0f}s {d['evals']:9,} | {fmt_up(bound, decimals=3):>6} {gap:>6} | {(cap if cap is not None else -np.inf) - bestb:+10.1e} "
               f"{'1/' + format(c['seconds'] / st, '.1f'):>14} | {peak_mb():7.0f}", flush=True)
 
 
@@ -373,12 +375,12 @@ def main(argv=None) -> int:
                 continue
             fp = (f"{te['first_pattern']:,}" if te["first_pattern"] else f"> {N:,}") if te["has_pattern"] else "n/a"
             ff = f"{te['first_ft']:,}" if te["first_ft"] else f"> {N:,}"
-            bc = f"{te['best']:.4f}" if te["best"] is not None else "-"
+            bc = fmt_down(te["best"], decimals=4) if te["best"] is not None else "-"
             ratio = s["seconds"] / de["seconds"]
             tt = de_time_to(de, s["best"])
             tts = "never" if tt is None else f"{tt:.1f}s"
-            print(f"{n},{m},{f:<4} {crit:<15} {s['best']:7.4f} {s['seconds']:6.2f}s | {fp:>16} {ff:>7} {bc:>8} "
-                  f"{te['seconds']:5.1f}s | {de['best']:7.4f} {de['seconds']:6.1f}s {de['evals']:9,} {tts:>12} | "
+            print(f"{n},{m},{f:<4} {crit:<15} {fmt_down(s['best'], decimals=4):>7} {s['seconds']:6.2f}s | {fp:>16} "
+                  f"{ff:>7} {bc:>8} {te['seconds']:5.1f}s | {fmt_down(de['best'], decimals=4):>7} {de['seconds']:6.1f}s {de['evals']:9,} {tts:>12} | "
                   f"{'1/' + format(1 / ratio, ',.0f'):>8}"
                   + f"  synth-DE {s['best'] - de['best']:+.1e}"
                   + ("  (equal within float evaluation error)" if abs(s['best'] - de['best']) <= 1e-14 * abs(de['best'])
@@ -399,8 +401,8 @@ def main(argv=None) -> int:
         s = synth_solve(n, m, f, "paper")
         te = trial_and_error(n, m, f, NT, seed=1)
         found = "none" if te["first_ft"] is None else f"#{te['first_ft']:,}"
-        bc = "-" if te["best"] is None else f"{te['best']:.4f}"
-        print(f"{n},{m},{f:<4} {s['method']:<8} {s['ft']:>11} {s['best']:11.4f} {s['seconds']:7.1f}s | "
+        bc = "-" if te["best"] is None else fmt_down(te["best"], decimals=4)
+        print(f"{n},{m},{f:<4} {s['method']:<8} {s['ft']:>11} {fmt_down(s['best'], decimals=4):>11} {s['seconds']:7.1f}s | "
               f"{NT:>11,} {found:>10} {bc:>8} {te['seconds']:5.1f}s", flush=True)
     if args.only != "small":
         global_rows(args.budget, args.parallel, sizes)
