@@ -158,7 +158,16 @@ GUARDS: tuple[Module, ...] = (
     ), (T("atlas"),)),
     Module("synth/models/mujoco.py", (
         G("*", "MuJoCo's rounding is zeroed, real moment arms kept", "B[np.abs(B) <= MOMENT_ZERO", "MOMENT_ZERO ="),
-    ), (T("mujoco"),)),
+        G("snap_short", "a moment arm is read as a short decimal only within the model's precision",
+          "ok =", "<= 22"),
+        G("TendonModel.read_matrix", "a second actuator's column is the first's exact multiple", "ratio"),
+    ), (T("mujoco"), "tests/test_models_trust.py::-k precision or exported or actuators_on_one")),
+    Module("synth/models/precision.py", (
+        G("assess", "a minor is decided only beyond the precision bound, or when 0 for every rounding"),
+        G("level_bounds", "the level range covers every sign of the minors left open"),
+        G("assess_batch", "a posture's status follows the single-posture rules"),
+    ), ("tests/test_models_trust.py::-k precision or undecided or robust or exported or corner or bounds "
+        "or actuators_on_one",)),
     Module("synth/numfmt.py", (
         G("_directed", "a printed bound is rounded towards safety (down for a guarantee, up for a bad bound)"),
         G("_fmt", "the rounding is applied to the exact value", "isinstance(q, float)", "decimals is not None"),
@@ -454,13 +463,12 @@ def _child(work: Path, tests) -> int:
     return 0
 
 
-def _run(work: Path, tests, timeout: float) -> tuple[str, float]:
-    """'passed', 'failed' or 'timeout' for the tests in ``work`` (a forked child), and the seconds taken."""
-    t0 = time.monotonic()
+def _start(work: Path, tests) -> int:
+    """Fork a child that runs ``tests`` in ``work`` (its own process group); its pid."""
     sys.stdout.flush()
     sys.stderr.flush()
     pid = os.fork()
-    if pid == 0:                                # the child: its own process group, killed as one
+    if pid == 0:
         code = 3
         try:
             os.setsid()
@@ -469,29 +477,104 @@ def _run(work: Path, tests, timeout: float) -> tuple[str, float]:
             code = 3
         finally:
             os._exit(code)
-    def kill():
-        try:
-            os.killpg(pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        os.waitpid(pid, 0)
+    return pid
 
+
+def _kill(pid: int) -> None:
+    try:
+        os.killpg(pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    try:
+        os.waitpid(pid, 0)
+    except ChildProcessError:
+        pass
+
+
+def _outcome(status: int, tests) -> str:
+    code = os.waitstatus_to_exitcode(status)
+    if code == 5:                                # no tests collected: a broken selection, not a kill
+        raise SystemExit(f"mutate_guards: {tests} selects no tests")
+    return "passed" if code == 0 else "failed"
+
+
+def _run(work: Path, tests, timeout: float) -> tuple[str, float]:
+    """'passed', 'failed' or 'timeout' for the tests in ``work`` (a forked child), and the seconds taken."""
+    t0 = time.monotonic()
+    pid = _start(work, tests)
     try:
         while True:
             got, status = os.waitpid(pid, os.WNOHANG)
             if got:
-                break
+                return _outcome(status, tests), time.monotonic() - t0
             if time.monotonic() - t0 > timeout:
-                kill()
+                _kill(pid)
                 return "timeout", time.monotonic() - t0
             time.sleep(0.02)
     except BaseException:                       # Ctrl-C / SIGTERM: the child goes too
-        kill()
+        _kill(pid)
         raise
-    code = os.waitstatus_to_exitcode(status)
-    if code == 5:                                # no tests collected: a broken selection, not a kill
-        raise SystemExit(f"mutate_guards: {tests} selects no tests")
-    return ("passed" if code == 0 else "failed"), time.monotonic() - t0
+
+
+def run_mutants(plan, works: list[Path], deadline: float, progress=None) -> tuple[list, list]:
+    """Every mutant of ``plan`` [(Module, [Mutant])], ``len(works)`` at a time (one copy of the
+    package each). Returns the table rows and the survivors; what the deadline or an interrupt
+    leaves is counted as not run."""
+    counts = {m.path: {"killed": 0, "survived": 0, "timeout": 0, "not run": 0} for m, _ in plan}
+    queue, timeouts = [], {}
+    for m, ms in plan:                          # the unmutated tests must pass first
+        if not ms:
+            continue
+        status, base = _run(works[0], m.tests, 600.0)
+        if status != "passed":
+            raise SystemExit(f"mutate_guards: the tests of {m.path} fail without a mutant: {m.tests}")
+        timeouts[m.path] = 3 * base + 15
+        queue += [(m, x) for x in ms]
+    total, done, survivors = len(queue), 0, []
+    running: dict[int, tuple] = {}               # pid -> (work, module, mutant, original, t0)
+    free = list(works)
+    try:
+        while queue or running:
+            while queue and free and time.monotonic() < deadline:
+                m, x = queue.pop(0)
+                w = free.pop()
+                target = w / m.path
+                original = target.read_bytes()
+                target.write_bytes(x.apply(original))
+                running[_start(w, m.tests)] = (w, m, x, original, time.monotonic())
+            if not running:
+                break
+            time.sleep(0.02)
+            for pid, (w, m, x, original, t0) in list(running.items()):
+                got, status = os.waitpid(pid, os.WNOHANG)
+                if got:
+                    res = {"failed": "killed", "passed": "survived"}[_outcome(status, m.tests)]
+                elif time.monotonic() - t0 > timeouts[m.path]:
+                    _kill(pid)
+                    res = "timeout"
+                else:
+                    continue
+                del running[pid]
+                (w / m.path).write_bytes(original)
+                free.append(w)
+                done += 1
+                counts[m.path][res] += 1
+                if res == "survived":
+                    survivors.append(x)
+                if progress:
+                    progress(f"[{done}/{total}] {m.path}:{x.line} {x.before} -> {x.after}: {res}")
+    except KeyboardInterrupt:
+        print("mutate_guards: interrupted; the rest is not run", file=sys.stderr)
+    finally:
+        for pid, (w, m, x, original, t0) in running.items():
+            _kill(pid)
+            (w / m.path).write_bytes(original)
+    for m, x in queue:
+        counts[m.path]["not run"] += 1
+    for pid, (w, m, x, original, t0) in running.items():
+        counts[m.path]["not run"] += 1
+    rows = [(m.path, len(ms), counts[m.path]) for m, ms in plan]
+    return rows, survivors
 
 
 def _interrupt(signum, frame):
@@ -510,7 +593,10 @@ def main(argv=None) -> int:
     ap.add_argument("--time-limit", type=float, default=1800.0,
                     help="seconds in all (default 1800); the modules not reached are reported as not run")
     ap.add_argument("--max-mutants", type=int, default=2000, help="refuse a run of more mutants than this")
+    ap.add_argument("--jobs", type=int, default=2, help="mutants run at a time (default 2; one package copy each)")
     args = ap.parse_args(argv)
+    if not 1 <= args.jobs <= 16:
+        ap.error(f"--jobs: expected 1 to 16, got {args.jobs}")
     if args.time_limit <= 0:
         ap.error(f"--time-limit: expected a positive number of seconds, got {args.time_limit:g}")
     mods = [m for m in GUARDS if not args.module or any(s in m.path for s in args.module)]
@@ -531,53 +617,14 @@ def main(argv=None) -> int:
     preload()
     t0, cpu0 = time.monotonic(), _cpu()
     deadline = t0 + args.time_limit
-    rows, survivors = [], []
-    done = 0
     with tempfile.TemporaryDirectory(prefix="mutate_guards_") as tmp:
-        work = Path(tmp)
-        _copy_tree(work)
-        stopped = False
-        try:
-            for m, ms in plan:
-                target = work / m.path
-                original = target.read_bytes()
-                counts = {"killed": 0, "survived": 0, "timeout": 0, "not run": 0}
-                if stopped or time.monotonic() > deadline:
-                    counts["not run"] = len(ms)
-                    rows.append((m.path, len(ms), counts))
-                    continue
-                status, base = _run(work, m.tests, 600.0)
-                if status != "passed":
-                    raise SystemExit(f"mutate_guards: the tests of {m.path} fail without a mutant: {m.tests}")
-                timeout = 3 * base + 15
-                for i, x in enumerate(ms):
-                    if time.monotonic() > deadline:
-                        counts["not run"] += len(ms) - i
-                        break
-                    target.write_bytes(x.apply(original))
-                    try:
-                        status, _ = _run(work, m.tests, timeout)
-                    finally:
-                        target.write_bytes(original)
-                    done += 1
-                    res = {"failed": "killed", "passed": "survived", "timeout": "timeout"}[status]
-                    counts[res] += 1
-                    if res == "survived":
-                        survivors.append(x)
-                    print(f"[{done}/{total}] {m.path}:{x.line} {x.before} -> {x.after}: {res}", file=sys.stderr,
-                          flush=True)
-                rows.append((m.path, len(ms), counts))
-        except KeyboardInterrupt:                 # report what was found
-            stopped = True
-            print("mutate_guards: interrupted; the rest is not run", file=sys.stderr)
-            seen = {r[0] for r in rows}
-            if "counts" in locals() and m.path not in seen:     # the module under way: what it ran
-                counts["not run"] = len(ms) - counts["killed"] - counts["survived"] - counts["timeout"]
-                rows.append((m.path, len(ms), counts))
-                seen.add(m.path)
-            for m, ms in plan:
-                if m.path not in seen:
-                    rows.append((m.path, len(ms), {"killed": 0, "survived": 0, "timeout": 0, "not run": len(ms)}))
+        works = []
+        for i in range(args.jobs):
+            works.append(Path(tmp) / f"w{i}")
+            _copy_tree(works[-1])
+        rows, survivors = run_mutants(plan, works, deadline,
+                                      progress=lambda line: print(line, file=sys.stderr, flush=True))
+    done = sum(c["killed"] + c["survived"] + c["timeout"] for _, _, c in rows)
     wall, cpu = time.monotonic() - t0, _cpu() - cpu0
     print(table(rows))
     print(f"\n{done} mutants run in {wall:.0f} s ({cpu:.0f} CPU-seconds)")
