@@ -44,6 +44,7 @@ nav:
       - "synth patterns": manual/patterns.md
       - Realisability atlas: atlas.md
       - "synth bound": manual/bound.md
+      - Routing topologies: topologies.md
       - "synth solve": manual/solve.md
       - How solve finds the best design: solve-quality.md
       - "synth tensions": manual/tensions.md

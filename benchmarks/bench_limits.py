@@ -29,19 +29,19 @@ CASES = [
     ("patterns 4x10 paper", 5, ["patterns", "--dof", "4", "--tendons", "10", "--json"]),
     ("patterns 3x9 --compare-paper", 3, ["patterns", "--dof", "3", "--tendons", "9", "--criterion", "exact",
                                          "--compare-paper", "--json"]),
-    ("bound --dof 8 --faults 3", 5, ["bound", "--dof", "8", "--faults", "3", "--json"]),
+    ("bound --dof 8 --faults 3 --search", 5, ["bound", "--dof", "8", "--faults", "3", "--search", "--json"]),
     ("solve 6x13", 10, ["solve", "--dof", "6", "--tendons", "13", "--json", "--quiet"]),
     ("solve 7x16 f=2", 20, ["solve", "--dof", "7", "--tendons", "16", "--faults", "2", "--json", "--quiet"]),
     ("solve 8x20", 10, ["solve", "--dof", "8", "--tendons", "20", "--json", "--quiet"]),
     ("solve 8x20 (30 s)", 30, ["solve", "--dof", "8", "--tendons", "20", "--json", "--quiet"]),
     ("solve 8x24", 20, ["solve", "--dof", "8", "--tendons", "24", "--json", "--quiet"]),
-    ("bound --dof 9 --faults 3", 3, ["bound", "--dof", "9", "--faults", "3", "--json"]),
+    ("bound --dof 9 --faults 3 --search", 3, ["bound", "--dof", "9", "--faults", "3", "--search", "--json"]),
     ("sweep 3x7:9 (whole sweep)", 5, ["sweep", "--dof", "3", "--tendons", "7:9", "--out", "{tmp}/sweep.csv",
                                          "--json"]),
     ("check --workspace hand", 5, ["check", "problems/hand_23joint.xml", "--workspace", "--samples", "100000",
                                    "--json"]),
 ]
-QUICK = {"patterns 3x9 exact", "bound --dof 8 --faults 3", "solve 6x13", "solve 8x20", "check --workspace hand"}
+QUICK = {"patterns 3x9 exact", "bound --dof 8 --faults 3 --search", "solve 6x13", "solve 8x20", "check --workspace hand"}
 
 
 def run_case(args: list[str], limit: float, tmp: str) -> tuple[float, float, int, str]:

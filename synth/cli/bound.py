@@ -7,6 +7,7 @@ from fractions import Fraction
 from synth.cli.common import (
     DEFAULT_TIME_LIMIT,
     add_topology_args,
+    check_output_arg,
     sizes_from_topology,
     topology_of,
     command_time_limit,
@@ -41,6 +42,8 @@ def register(sub) -> None:
                         "m = n + 2f + 1 answers at once, with both proofs and a matrix checked exactly")
     p.add_argument("--no-search", action="store_true",
                    help="--topology: the projection bound and the block design only, no search between them")
+    p.add_argument("-o", "--output", default=None,
+                   help="write the upper bound's design (exact matrix, its [topology] table) as a design file")
     add_topology_args(p)
     p.add_argument("--backend", choices=["auto", "z3", "sat"], default="auto", help="solver (auto = sat)")
     p.add_argument("--time-limit", type=time_limit_arg(), default=None,
@@ -62,12 +65,20 @@ def run(args) -> int:
                          "unless --search is given")
     if not args.search:
         spec = ProblemSpec(args.dof, faults=args.faults, max_tendons=args.max_tendons)
+        check_output_arg(args.output, "-o", "design file")
         r = unrestricted_bound(spec.n, spec.faults)
+        written = write_bound_design(r, args.output)
         if args.json:
-            print_json(r.to_json())
+            out = r.to_json()
+            out["written"] = written
+            print_json(out)
         else:
             print(bound_text(r))
+            if written:
+                print(f"  written   {written}  (read it back with: synth check {written})")
         return 0 if r.verified is not False else 1
+    if args.output is not None:
+        raise InputError("-o: writes the closed form's or a topology's design; drop --search or -o")
     mt = guard_bound(args.dof, args.faults, args.max_tendons)
     spec = ProblemSpec(args.dof, faults=args.faults, max_tendons=mt, time_limit=command_time_limit(args.time_limit))
     r = minimum_tendons(spec, backend=args.backend, progress=progress)
@@ -117,12 +128,34 @@ def run_topology(args, topology, progress) -> int:
             print(routing_text(r, None))
         return {"feasible": 0, "infeasible": 0}.get(r.status, 1)
     sizes_from_topology(args, topology, need_tendons=False)
+    check_output_arg(args.output, "-o", "design file")
     r = topology_bound(topology, args.faults, search=not args.no_search, time_limit=tl, progress=say)
+    written = write_bound_design(r, args.output)
     if args.json:
-        print_json(r.to_json())
+        out = r.to_json()
+        out["written"] = written
+        print_json(out)
     else:
         print(bound_text(r))
+        if written:
+            print(f"  written   {written}  (read it back with: synth check {written})")
     return 0 if r.verified is not False and r.upper is not None else 1
+
+
+def write_bound_design(r, path) -> str | None:
+    """Write the upper bound's design, when it was checked exactly, with its topology; the path or None."""
+    if path is None:
+        return None
+    if r.matrix is None or r.verified is not True:
+        sys.stderr.write(f"synth bound: no design checked exactly, so {path} was not written\n")
+        return None
+    from synth.problem.design import Design, write_design
+    t = r.design_topology
+    d = Design(matrix=r.matrix, faults=r.faults, topology=t,
+               joint_names=() if t is None else t.joint_names, tendon_names=() if t is None else t.tendon_names,
+               name=f"synth bound: {r.dof} joints, {len(r.matrix[0])} tendons, {r.faults}-fault tolerant")
+    write_design(d, path, comment="written by synth bound; checked exactly: " + "; ".join(r.verification))
+    return str(path)
 
 
 def matrix_text(B, row_names=()) -> str:
