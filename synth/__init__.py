@@ -11,6 +11,9 @@ The public API, stage by stage (each name is also importable from its stage's su
 - report: :func:`export_mjcf` (a MuJoCo model, read back before it is written), :func:`fmt_down` and
   :func:`fmt_up` (numbers that back a claim, rounded towards safety);
 - pipelines: :func:`solve`, :func:`minimum_tendons`;
+- topologies: :class:`Topology`, :func:`parse_topology`, :func:`topology_from_table`,
+  :func:`topology_from_mujoco`, :func:`structural_zeros`, :func:`topology_bound`, :func:`routing_bound`,
+  :func:`unrestricted_bound`, :func:`alternating_matrix`;
 - results and tuning: :class:`Status` (with its groups in :mod:`synth.status`), the settings
   classes of :mod:`synth.settings`, the errors :class:`SynthError`, :class:`InputError`,
   :class:`SolverError`.
@@ -49,6 +52,10 @@ _LAZY = {
     "solve": "synth.pipeline.solve", "SolveResult": "synth.pipeline.solve",
     "design_hand": "synth.pipeline.hand", "hand_routing": "synth.pipeline.hand",
     "minimum_tendons": "synth.pipeline.bound", "BoundResult": "synth.pipeline.bound",
+    **{k: "synth.pipeline.topology" for k in ("TopologyBound", "RoutingBound", "topology_bound", "routing_bound",
+                                              "unrestricted_bound", "alternating_matrix")},
+    **{k: "synth.problem.topology" for k in ("Topology", "parse_topology", "topology_from_table")},
+    "topology_from_mujoco": "synth.models.skeleton", "structural_zeros": "synth.signs.structural",
     "enumerate_patterns": "synth.search.enumerate", "PatternSearch": "synth.search.enumerate",
     "distribute": "synth.analysis.tensions",
     **{k: "synth.forces" for k in ("ForceAnalysis", "ForceSet", "analyse_forces", "force_set", "max_force_along",
@@ -90,4 +97,6 @@ __all__ = ["ForceAnalysis", "ForceSet", "analyse_forces", "force_set", "force_wo
            "ScreeningSettings", "SearchSettings", "SolveResult", "SolveSettings", "SolverError", "StartSettings",
            "Status", "SynthError", "TrustRegion", "analyse", "capacity_profile", "compute_minors", "design_hand",
            "distribute", "enumerate_patterns", "export_mjcf", "fmt_down", "fmt_up", "fatal_sets", "fault_tolerance_from_signs", "hand_routing", "load_design", "minimum_tendons",
-           "parse_matrix", "realise", "solve", "verify_fault_tolerance", "verify_signs", "write_design"]
+           "parse_matrix", "realise", "solve", "verify_fault_tolerance", "verify_signs", "write_design",
+           "Topology", "TopologyBound", "RoutingBound", "alternating_matrix", "parse_topology", "routing_bound",
+           "structural_zeros", "topology_bound", "topology_from_mujoco", "topology_from_table", "unrestricted_bound"]
