@@ -59,15 +59,15 @@ def to_exact(x) -> Fraction | float:
     return Fraction(f) if math.isfinite(f) else f
 
 
-def _directed(q: Fraction, digits: int | None, decimals: int | None, rounding: str) -> Decimal:
-    ctx = decimal.Context(prec=max(digits or 1, 1) if decimals is None else 10**6, rounding=rounding,
-                          Emax=decimal.MAX_EMAX, Emin=decimal.MIN_EMIN)
+def _directed(q: Fraction, digits: int, decimals: int | None, down: bool) -> Decimal:
+    """q rounded down (``down``) or up, exactly: to ``decimals`` places, else to ``digits`` significant digits."""
     if decimals is not None:
-        # the exact value is num/den; quantising num/den directly would round twice, so scale first
         scaled = q * 10**decimals
-        k = math.floor(scaled) if rounding == ROUND_FLOOR else math.ceil(scaled)
-        return Decimal(k).scaleb(-decimals, context=ctx)
-    return ctx.divide(Decimal(q.numerator), Decimal(q.denominator))
+        k = math.floor(scaled) if down else math.ceil(scaled)
+        return Decimal(f"{k}E-{decimals}")          # from the string: exact, no context rounds it
+    ctx = decimal.Context(prec=digits, rounding=ROUND_FLOOR if down else ROUND_CEILING,
+                          Emax=decimal.MAX_EMAX, Emin=decimal.MIN_EMIN)
+    return ctx.divide(Decimal(q.numerator), Decimal(q.denominator))     # correctly rounded, that way
 
 
 def _text(d: Decimal, digits: int) -> str:
@@ -90,13 +90,15 @@ def _text(d: Decimal, digits: int) -> str:
     return ("-" if sign else "") + body
 
 
-def _fmt(x, digits: int, decimals: int | None, rounding: str) -> str:
+def _fmt(x, digits: int, decimals: int | None, down: bool) -> str:
     if not isinstance(digits, int) or digits < 1:
         raise ValueError(f"digits: expected a positive integer, got {digits!r}")
+    if decimals is not None and (not isinstance(decimals, int) or decimals < 0):
+        raise ValueError(f"decimals: expected an integer >= 0, got {decimals!r}")
     q = to_exact(x)
     if isinstance(q, float):                     # inf, -inf, nan: nothing to round
         return str(q)
-    d = _directed(q, digits, decimals, rounding)
+    d = _directed(q, digits, decimals, down)
     if decimals is not None:
         return f"{d:.{decimals}f}" if not d.is_zero() else f"{0:.{decimals}f}"
     return _text(d, digits)
@@ -107,7 +109,7 @@ def fmt_down(x, digits: int = 4, *, decimals: int | None = None) -> str:
 
     For a guarantee: a tolerance, a capacity, a margin, a fraction of postures kept.
     """
-    return _fmt(x, digits, decimals, ROUND_FLOOR)
+    return _fmt(x, digits, decimals, True)
 
 
 def fmt_up(x, digits: int = 4, *, decimals: int | None = None) -> str:
@@ -115,4 +117,4 @@ def fmt_up(x, digits: int = 4, *, decimals: int | None = None) -> str:
 
     For an upper bound on something bad: a cost, a residual, an upper bound, an error that suffices to do harm.
     """
-    return _fmt(x, digits, decimals, ROUND_CEILING)
+    return _fmt(x, digits, decimals, False)

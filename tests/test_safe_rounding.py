@@ -148,6 +148,22 @@ def test_fmt_decimals_and_specials():
     assert fmt_down(np.float64(2 / 3), 3) == "0.666" and fmt_up(np.int64(7)) == "7"
     with pytest.raises(ValueError):
         fmt_down(1.0, 0)
+    with pytest.raises(ValueError):
+        fmt_up(1.0, decimals=-1)
+
+
+@pytest.mark.parametrize("x, digits, down, up", [
+    (Fraction(12345, 10**8), 3, "0.000123", "0.000124"),     # 10^-4 <= x < 10^-3: still fixed, as :g
+    (Fraction(12345, 10**9), 3, "1.23e-05", "1.24e-05"),     # below 10^-4: exponent form
+    (Fraction(123456), 6, "123456", "123456"),               # 10^(digits-1) <= x < 10^digits: fixed
+    (Fraction(1234567), 6, "1.23456e+06", "1.23457e+06"),    # from 10^digits: exponent form
+    (Fraction(-1, 7), 1, "-0.2", "-0.1"),
+    (Fraction(99999, 10), 4, "9999", "1e+04"),               # rounding up crosses a power of ten
+    (Fraction(5, 10**300), 2, "5e-300", "5e-300"),
+])
+def test_fmt_text_at_the_boundaries_of_the_g_style(x, digits, down, up):
+    assert (fmt_down(x, digits), fmt_up(x, digits)) == (down, up)
+    assert format(float(x), f".{digits}g") in (down, up)
 
 
 # ------------------------------------------------------------ synth check (tolerance ε, capacity)
