@@ -394,3 +394,28 @@ def test_plots_are_written(tmp_path, capsys):
                  "-o", str(tmp_path / "w.png")]) == 0
     for f in ("f.png", "p.png", "w.png"):
         assert (tmp_path / f).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+# ------------------------------------------------------------------------------------ design for the fingertip
+def test_fingertip_design_keeps_fault_tolerance_and_its_objective_is_true():
+    """From a 1-fault-tolerant start: the result is exactly re-checked, never worse than the start, and its
+    objective is the force the tip exerts in every direction after any loss (directional LPs, independently)."""
+    from synth.pipeline.fingertip import design_fingertip, fingertip_toml
+    from synth.problem.design import Limits, load_design
+    from synth.problem.spec import ProblemSpec
+    d = load_design(PLANAR)
+    spec = ProblemSpec(3, 6, faults=1, limits=Limits(0.0, 50.0, 0.0, 0.01))
+    L, Q = [0.045, 0.025, 0.02], [[0.4, 0.7, 0.5], [0.2, 0.3, 0.2]]
+    r = design_fingertip(spec, L, Q, start=d.as_array(), polish_time=3)
+    assert r.ok and r.fault_tolerance >= 1
+    assert r.objective >= r.start_objective * (1 - 1e-6)
+    B = r.design.as_array()
+    rng = np.random.default_rng(0)
+    for q in Q:
+        J = planar_jacobian(L, q)
+        worst_dir = np.inf
+        for u in rng.normal(size=(12, 2)):
+            worst_dir = min(worst_dir, min(max_force_along(J, B, 0.0, 50.0, u, (k,)).lower for k in range(6)))
+        assert worst_dir >= r.objective * (1 - 1e-7)
+    text = fingertip_toml(r)
+    assert "[forces]" in text and "link_lengths" in text

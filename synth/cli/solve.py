@@ -28,6 +28,7 @@ from synth.cli.export import (
     check_buildable_args,
     run_buildable,
 )
+from synth.cli.solve_forces import add_fingertip_args
 from synth.errors import InputError
 from synth.numfmt import fmt_down
 from synth.pipeline.solve import solve, solve_text
@@ -81,6 +82,7 @@ def register(sub) -> None:
     # negative number, so masks (only + - 0 * ; , and spaces) are treated like one
     p._negative_number_matcher = _NEGATIVE_OR_MASK
     add_buildable_args(p)             # --radii/--grid/--tolerance
+    add_fingertip_args(p)             # --link-lengths/--postures: the fingertip objective
     p.set_defaults(func=run)
 
 
@@ -113,6 +115,11 @@ def run(args) -> int:
         check_pattern_arg(args.pattern, spec.n, spec.m, spec.faults)
     if buildable_requested(args):
         check_buildable_args(args, spec)
+    if args.link_lengths is not None:
+        from synth.cli.solve_forces import run_fingertip
+        return run_fingertip(args, spec, say)
+    if args.postures is not None or args.polish_time is not None:
+        raise InputError("--postures/--polish-time describe the fingertip objective: add --link-lengths")
     # the search gets the limit less a reserve for the exact verification after it
     search = spec if spec.time_limit is None else dataclasses.replace(
         spec, time_limit=spec.time_limit - verification_reserve(spec.n, spec.m, spec.faults, spec.time_limit))
