@@ -40,6 +40,13 @@ def run_site(args) -> int:
     from synth.forces.model import model_forces
     from synth.report.forces import force_lines
 
+    for flag, bad in (("--all-fatal", args.all_fatal), ("--method", args.method != "auto"),
+                      ("--precision", getattr(args, "precision", None) is not None),
+                      ("--fail-unit", getattr(args, "fail_unit", None) is not None),
+                      ("--topology", getattr(args, "topology", None) is not None)):
+        if bad:
+            raise InputError(f"{flag} belongs to the structure-matrix analysis; the force sets of --site do not "
+                             "use it (drop it, or drop --site)")
     if args.workspace:
         return run_site_workspace(args)
     for k in ("samples", "grid", "out"):

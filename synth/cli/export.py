@@ -43,18 +43,25 @@ def register(sub) -> None:
                    help="joint range in degrees either side of straight, pulley model (default 90, at most 110)")
     p.add_argument("--tension-min", type=finite_float("--tension-min"), default=None)
     p.add_argument("--tension-max", type=finite_float("--tension-max"), default=None)
+    p.add_argument("--tree", action="store_true",
+                   help="a branching model: each joint hangs from the last earlier joint whose tendons include "
+                        "all of its own (fingers on a shared base, read from B's zeros); a design file with a "
+                        "[topology] uses its tree without this flag")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
     d = design_from_args(args)
+    topo = getattr(d, "topology", None)
+    parent = tuple(topo.parent) if topo is not None else ("auto" if args.tree else None)
     if not args.mjcf.strip():
         raise InputError("--mjcf: empty file name; give the output path, e.g. --mjcf chain.xml")
     L = d.limits
     lim = Limits(tension_min=L.tension_min if args.tension_min is None else args.tension_min,
                  tension_max=L.tension_max if args.tension_max is None else args.tension_max,
-                 radius_min=L.radius_min, radius_max=L.radius_max).validate("--tension-min/--tension-max")
+                 radius_min=L.radius_min, radius_max=L.radius_max).validate("--tension-min/--tension-max").scalar(
+                     "synth export")
     geo = ChainGeometry(link_length=args.link_length, link_mass=args.link_mass, damping=args.damping,
                         joint_range=args.joint_range).validate()
     pulley = args.tendon_model == "pulley"
@@ -63,17 +70,20 @@ def run(args) -> int:
     scale = (default_scale(d, geo) if args.scale is None else args.scale) if pulley else None
     refuse_input_as_output(args.mjcf, args.design, "--mjcf")
     check_output_arg(args.mjcf, "--mjcf", "MJCF file")
-    ex = export_mjcf(d, args.mjcf, limits=lim, geometry=geo, tendon_model=args.tendon_model, scale=scale)
+    ex = export_mjcf(d, args.mjcf, limits=lim, geometry=geo, tendon_model=args.tendon_model, scale=scale,
+                     parent=parent)
     path, rb = ex.path, ex.read_back
     loaded = None if rb is None else f"MuJoCo {ex.mujoco_version} loads it: nq={ex.nq}, ntendon={ex.ntendon}, nu={ex.nu}"
     checked = None if rb is None else (
         f"read back: moment arms within {EXPORT_RTOL:g} of B (relative; largest {fmt_up(rb.largest_error, 2)}) at "
-        f"{rb.postures} posture{'s' if rb.postures != 1 else ''}, minor signs and level "
-        f"({'not controllable' if rb.level < 0 else f'{rb.level}-fault tolerant'}) exactly as designed")
+        f"{rb.postures} posture{'s' if rb.postures != 1 else ''}, "
+        + ("minor signs and level" if rb.precision is not None else "level (LP/MILP method, exact certificates)")
+        + f" ({'not controllable' if rb.level < 0 else f'{rb.level}-fault tolerant'}) exactly as designed")
     info = {"mjcf": str(path), "joints": d.dof, "tendons": d.tendons, "tension_min": lim.tension_min,
             "tension_max": lim.tension_max, "link_length": geo.link_length, "link_mass": geo.link_mass,
             "tendon_model": args.tendon_model, "scale": scale,
             "joint_range_deg": geo.joint_range if pulley else None, "mujoco_check": loaded,
+            "tree": None if ex.parent is None else [p + 1 for p in ex.parent],
             "read_back": None if rb is None else rb.to_json()}
     if args.json:
         print_json(info)
@@ -85,6 +95,11 @@ def run(args) -> int:
         else:
             print(f"wrote {path}: {d.dof} hinge joints, {d.tendons} fixed tendons (coef = -b_ij), "
                   f"{d.tendons} tendon motors (gear -1, tension in [{lim.tension_min:g}, {lim.tension_max:g}])")
+        if ex.parent is not None:
+            roots = sum(1 for p in ex.parent if p < 0)
+            branch = sum(1 for i in range(-1, d.dof) if sum(1 for p in ex.parent if p == i) > 1)
+            print(f"  tree: parent joint of each joint {' '.join(str(p + 1) for p in ex.parent)} (0: the base); "
+                  f"{roots} root(s), {branch} branching joint(s)")
         if loaded:
             print(f"  {loaded}")
             print(f"  {checked}")

@@ -192,7 +192,8 @@ def run(args) -> int:
     L = d.limits
     lim = Limits(tension_min=L.tension_min if args.tension_min is None else args.tension_min,
                  tension_max=L.tension_max if args.tension_max is None else args.tension_max,
-                 radius_min=L.radius_min, radius_max=L.radius_max).validate("--tension-min/--tension-max")
+                 radius_min=L.radius_min, radius_max=L.radius_max).validate("--tension-min/--tension-max").scalar(
+                     "synth plot (except --kind forces)")
     if args.faults is not None and args.faults > d.tendons - d.dof:
         raise InputError(f"--faults {args.faults}: with {d.tendons} tendons and {d.dof} joints at most m - n = "
                          f"{d.tendons - d.dof} tendons can be lost")

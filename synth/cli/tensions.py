@@ -83,7 +83,8 @@ def run(args) -> int:
     L = d.limits
     limits = Limits(tension_min=L.tension_min if args.tension_min is None else args.tension_min,
                     tension_max=L.tension_max if args.tension_max is None else args.tension_max,
-                    radius_min=L.radius_min, radius_max=L.radius_max).validate("--tension-min/--tension-max")
+                    radius_min=L.radius_min, radius_max=L.radius_max).validate("--tension-min/--tension-max").scalar(
+                     "synth tensions")
     mode = "peak" if args.peak else "norm"
     if args.each_break:
         if broken:
