@@ -393,3 +393,35 @@ def test_cli_topology_errors_are_one_line(argv, flag, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and flag in err and "Traceback" not in err
+
+
+def test_cli_solve_and_check_carry_the_topology(tmp_path, capsys):
+    from synth.cli.main import main
+    out = tmp_path / "f.toml"
+    assert main(["solve", "--topology", "finger:(mcp, pip)[5]", "--time-limit", "60", "--quiet", "-o", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "topology" in text and "rows       mcp, pip" in text
+    from synth.problem.design import load_design
+    d = load_design(out)
+    assert d.topology is not None and d.joint_names == ("mcp", "pip") and d.tendon_names[0] == "finger.t1"
+    assert verify_fault_tolerance(d.exact(), 1).ok
+    assert main(["check", str(out), "--json"]) == 0
+    j = json.loads(capsys.readouterr().out)
+    assert j["topology"]["projection"] == [{"set": "finger", "crossing": 5, "needed": 5}]
+    # a matrix with a nonzero entry off a tendon's path is refused, naming the entry
+    bad = tmp_path / "bad.toml"
+    bad.write_text(out.read_text().replace('tendons = [["mcp", "pip"], ', 'tendons = [["mcp", "mcp"], '))
+    assert main(["check", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert "entry (2, 1) is nonzero" in err and "finger.t1" in err and "\n" not in err.strip()
+
+
+def test_cli_bound_writes_its_design(tmp_path, capsys):
+    from synth.cli.main import main
+    out = tmp_path / "g.toml"
+    assert main(["bound", "--topology", "base:1 > (l:1, r:1)", "-o", str(out), "--json"]) == 0
+    j = json.loads(capsys.readouterr().out)
+    assert j["written"] == str(out) and j["lower_bound"] == j["upper_bound"] == 8
+    from synth.problem.design import load_design
+    d = load_design(out)
+    assert d.topology.routing() == j["routing"] and verify_fault_tolerance(d.exact(), 1).ok
