@@ -314,3 +314,24 @@ def test_sweep_table_rounds_capacities_down():
                         run=SimpleNamespace(stopped_by=None, where="in-process"))
     text = sweep_text(r)
     assert " 1.554 " in text and " 0.6073 " in text
+
+
+# ------------------------------------------------------------ synth check MODEL.xml --workspace
+
+def test_workspace_shares_round_the_bad_up_and_the_good_down(capsys):
+    model = str(ROOT / "problems" / "finger_3joint.xml")
+    text = run(["check", model, "--workspace", "--samples", "9"], capsys)
+    w = json.loads(run(["check", model, "--workspace", "--samples", "9", "--json"], capsys))["workspace"]
+    N = w["postures"]
+    line = next(s for s in text.splitlines() if s.startswith("  levels"))
+    shown = dict(re.findall(r"(not controllable|level \d+): ([0-9.]+)%", line))
+    assert shown
+    for k, frac in w["level_fractions"].items():
+        exact = Fraction(100 * round(frac * N), N)
+        p = Fraction(shown["not controllable" if k == "-1" else f"level {k}"])
+        assert (p >= exact if int(k) <= 0 else p <= exact) and abs(p - exact) < Fraction(1, 10)
+    fatal = next(s for s in text.splitlines() if s.startswith("  fatal alone"))
+    for t, pct in re.findall(r"(\S+) ([0-9.]+)%", fatal):
+        assert Fraction(pct) >= Fraction(100 * round(w["single_fatal_fractions"][t] * N), N)
+    cap_min = grab(r"radius min " + NUM, text)
+    assert cap_min <= Fraction(w["capacity_min"])
