@@ -754,6 +754,34 @@ def test_lp_counts_and_one_set_without_an_exact_witness(monkeypatch):
     assert b.lower_bound == "lp" and b.lower_unproved == 1
 
 
+TWO_SIZES = [[-1, 0, 3, 1, 1, -3], [-3, 1, 1, -1, 0, 0]]     # minimal fatal sets (0,3) (0,5) (1,2) (1,5) (2,3,4)
+
+
+@pytest.mark.parametrize("route", ["milp-too-big", "no-milp"])
+def test_lp_the_lower_side_finds_the_smaller_fatal_set(monkeypatch, route):
+    """climb = 0: the MILP's answer (mocked) is the minimal but not smallest set (3, 4, 5); the lower
+    side must find a fatal pair. Without a MILP answer the LPs climb from size 1."""
+    from synth.analysis import lp
+    B = np.array(TWO_SIZES, dtype=float)
+    y = np.array([1.0, -0.02])                  # yᵀb_j > 0 exactly for tendons 3, 4, 5
+    assert [j for j in range(6) if y @ B[:, j] > 0] == [2, 3, 4]
+    prop = None if route == "no-milp" else ([2, 3, 4], y)
+    monkeypatch.setattr(lp, "_greedy_fatal", lambda *a, **k: prop)
+    monkeypatch.setattr(lp, "_milp_fatal", lambda *a, **k: prop)
+    monkeypatch.setattr(lp, "_hyperplane_sets", lambda *a, **k: [])
+    a = lp.analyse_lp(TWO_SIZES, ranges=False, climb=0)
+    assert a.fault_tolerance == level_brute(TWO_SIZES) == 1
+    assert a.smallest_fatal in [(0, 3), (0, 5), (1, 2), (1, 5)] and a.lower_bound == "exact"
+    cols = list(zip(*TWO_SIZES))
+    assert not spans_plane([c for j, c in enumerate(cols) if j not in a.smallest_fatal])
+
+
+def test_lp_level_zero_is_trivial_below():
+    from synth.analysis.lp import analyse_lp
+    a = analyse_lp(CRITICAL_LAST, ranges=False)
+    assert (a.fault_tolerance, a.smallest_fatal, a.lower_bound) == (0, (4,), "trivial")
+
+
 def test_lp_not_controllable_needs_an_exact_witness(monkeypatch):
     from synth.analysis import lp
     from synth.errors import SolverError
