@@ -396,8 +396,36 @@ def _enumerate_plain(be, tally: _Tally, deadline, prog, spec: ProblemSpec, crite
 
 def _enumerate_masked(be, tally: _Tally, deadline, prog, spec: ProblemSpec, variables) -> str:
     """Generic patterns of a routing mask: block each labelled pattern; classes under the mask's symmetries."""
-    from synth.signs.structural import classes_by_generators, mask_symmetries
+    from synth.signs.structural import (
+        MAX_ORBIT_GROUP,
+        act_tables,
+        classes_by_generators,
+        mask_group_order_bound,
+        mask_symmetries,
+        orbit_by_generators,
+    )
     n, m = spec.n, spec.m
+    gens = mask_symmetries(spec.mask)
+    mi = minor_index(n, m)
+    pos = np.array([mi.position(v) for v in variables], dtype=np.int64)
+    if mask_group_order_bound(spec.mask) <= MAX_ORBIT_GROUP:
+        src, sgn = act_tables(n, m, gens) if gens else (np.zeros((0, mi.size), np.int64), np.zeros((0, mi.size),
+                                                                                                    np.int8))
+        while (x := tally.next_model(be, deadline)) is not None:
+            full = np.zeros(mi.size, dtype=np.int8)
+            full[pos] = x
+            orbit = orbit_by_generators(full, src, sgn)[:, pos]
+            for y in orbit:
+                be.block(y)
+            rep = min(orbit, key=lambda y: (y < 0).tolist())
+            tally.reps.append(rep)
+            tally.sizes.append(len(orbit))
+            tally.count += len(orbit)
+            if len(tally.listed) < tally.cap:
+                tally.listed.extend(orbit[:tally.cap - len(tally.listed)])
+            prog(tally.count, len(tally.reps))
+        return ("tendon renumberings that keep the mask (with a renumbering of the joints), and global sign; "
+                "each class's whole orbit blocked at once")
     found = []
     while (x := tally.next_model(be, deadline)) is not None:
         be.block(x)
@@ -408,11 +436,9 @@ def _enumerate_masked(be, tally: _Tally, deadline, prog, spec: ProblemSpec, vari
         prog(tally.count, 0)
     if not found:
         return "tendon renumberings that keep the mask, and global sign"
-    mi = minor_index(n, m)
-    pos = np.array([mi.position(v) for v in variables], dtype=np.int64)
     full = np.zeros((len(found), mi.size), dtype=np.int8)
     full[:, pos] = np.array(found, dtype=np.int8)
-    reps, sizes = classes_by_generators(full, n, m, mask_symmetries(spec.mask), complete=tally.complete)
+    reps, sizes = classes_by_generators(full, n, m, gens, complete=tally.complete)
     tally.reps = [found[i] for i in reps]
     tally.sizes = sizes
     return ("tendon renumberings that keep the mask (with a renumbering of the joints), and global sign"

@@ -251,3 +251,43 @@ def classes_by_generators(patterns: np.ndarray, n: int, m: int, perms,
         reps.append(best)
         sizes.append(len(members))
     return reps, sizes
+
+
+#: The masked enumeration lists each class's whole orbit (one solver call per class) when the
+#: symmetry group has at most this many elements; above it, one call per labelled pattern.
+MAX_ORBIT_GROUP = 50_000
+
+
+def mask_group_order_bound(allowed: np.ndarray) -> int:
+    """An upper bound on the order of the mask's symmetry group with the global sign: 2 · (joint
+    renumberings that map the columns to themselves) · Π (equal columns)!."""
+    from math import factorial
+    allowed = allowed_of(allowed)
+    n, m = allowed.shape
+    cols = [allowed[:, j].tobytes() for j in range(m)]
+    order = 2
+    for c in set(cols):
+        order *= factorial(cols.count(c))
+    rows = 1
+    if n <= MAX_ROW_PERMUTATION_JOINTS:
+        rows = sum(1 for sg in permutations(range(n))
+                   if sorted(allowed[list(sg), :][:, j].tobytes() for j in range(m)) == sorted(cols))
+    return order * rows
+
+
+def orbit_by_generators(x: np.ndarray, src: np.ndarray, sgn: np.ndarray) -> np.ndarray:
+    """The orbit of the sign vector ``x`` under the generators (``act_tables``) and the global sign."""
+    x = np.asarray(x, dtype=np.int8)
+    seen = {x.tobytes(): x, (-x).astype(np.int8).tobytes(): (-x).astype(np.int8)}
+    frontier = list(seen.values())
+    while frontier:
+        F = np.array(frontier, dtype=np.int8)
+        frontier = []
+        for k in range(len(src)):
+            Y = (sgn[k][None, :] * F[:, src[k]]).astype(np.int8)
+            for y in Y:
+                b = y.tobytes()
+                if b not in seen:
+                    seen[b] = y
+                    frontier.append(y)
+    return np.array(list(seen.values()), dtype=np.int8)
