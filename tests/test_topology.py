@@ -425,3 +425,18 @@ def test_cli_bound_writes_its_design(tmp_path, capsys):
     from synth.problem.design import load_design
     d = load_design(out)
     assert d.topology.routing() == j["routing"] and verify_fault_tolerance(d.exact(), 1).ok
+
+
+@pytest.mark.parametrize("mask", ["*******;****000;000****", "******;******;00****", "*****;0****"])
+def test_orbit_blocking_and_plain_blocking_give_the_same_classes(mask, monkeypatch):
+    import synth.signs.structural as structural
+    A = allowed(mask)
+    spec = ProblemSpec(A.shape[0], A.shape[1], faults=1, routing=mask)
+    by_orbit = enumerate_patterns(spec, criterion="exact")
+    monkeypatch.setattr(structural, "MAX_ORBIT_GROUP", 0)       # one solver call per labelled pattern
+    plain = enumerate_patterns(spec, criterion="exact")
+    assert "orbit blocked" in by_orbit.symmetry and "orbit blocked" not in plain.symmetry
+    assert by_orbit.complete and plain.complete and by_orbit.count == plain.count
+    assert sorted(by_orbit.orbit_sizes) == sorted(plain.orbit_sizes) and plain.solver_calls == plain.count + 1
+    canon = lambda ps: sorted(tuple(sorted(p.items())) for p in ps)     # noqa: E731
+    assert canon(by_orbit.representatives) == canon(plain.representatives)   # the same least member per class
