@@ -1,10 +1,9 @@
 """``synth check ... --site NAME`` (a MuJoCo site) and design files with a [forces] table: fingertip force sets."""
 from __future__ import annotations
 
-import argparse
 import math
 
-from synth.cli.common import print_json
+from synth.cli.common import ArgumentError, print_json
 from synth.errors import InputError
 
 
@@ -15,10 +14,10 @@ def tension_value(flag: str):
         try:
             vals = [float(p) for p in parts]
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a number or numbers separated by commas (one per tendon), "
+            raise ArgumentError(f"expected a number or numbers separated by commas (one per tendon), "
                                              f"got {s!r}") from None
         if not all(math.isfinite(v) for v in vals):
-            raise argparse.ArgumentTypeError(f"expected finite numbers, got {s!r}")
+            raise ArgumentError(f"expected finite numbers, got {s!r}")
         return vals[0] if len(vals) == 1 else tuple(vals)
     return conv
 
