@@ -299,14 +299,24 @@ def test_capacity_flat_matches_a_one_dimensional_brute_force():
     rng = np.random.default_rng(3)
     for _ in range(20):
         a = rng.uniform(-2, 2, size=3)
-        B = np.array([a.tolist() + [0.0], [0.0, 0.0, 0.0, 1.0]])
+        B = np.array([[0.0] + a.tolist(), [1.0, 0.0, 0.0, 0.0]])      # breaking tendon 1 leaves a segment
         t_min = 0.2
         rep = capacity_profile(B, t_min, 1.0, 1)
         lo = sum(min(t_min * v, v) for v in a)
         hi = sum(max(t_min * v, v) for v in a)
         want = min(hi, -lo) if lo <= 0 <= hi else -min(abs(lo), abs(hi))
         want = min(0.0, want)                     # flat: at most 0
-        assert rep.per_failure[(3,)] == pytest.approx(want, abs=1e-12)
+        assert rep.per_failure[(0,)] == pytest.approx(want, abs=1e-12)
+
+
+def test_capacity_zero_only_within_rounding():
+    from synth.analysis.capacity import capacity_profile
+    # the origin exactly on a facet (Fig. 2, t_min = 0.1, tendon 1 broken): 0, not float noise
+    assert capacity_profile(np.array(FIG2, dtype=float), 0.1, 1.0, 1).per_failure[(0,)] == 0.0
+    # one joint, tensions in [0.5, 1]: torques [0.5 - c, 1 - c/2], c = 2 - 2e-10 — a real radius of 1e-10
+    c = 2 - 2e-10
+    r = capacity_profile(np.array([[1.0, -c]]), 0.5, 1.0, 0).capacity_radius
+    assert r == pytest.approx(min(1 - c / 2, c - 0.5), rel=1e-5) and r > 0
 
 
 # ------------------------------------------------------------------ signs/chirotope.py: fatal-set limit
@@ -335,6 +345,21 @@ def test_fatal_level_and_sets_from_signs_against_brute_force():
             assert sorted(got) == sorted(minimal) and done, B
             smallest, _ = fatal_sets(x, 2, m)
             assert sorted(smallest) == sorted(F for F in minimal if len(F) == k + 1)
+
+
+def test_fatal_level_of_three_joints_against_the_lp_verifier():
+    """3 × m: the level from the signs (hyperplane counts) confirmed by synth.verify (one LP per failure
+    set, exact certificates, no hyperplane counts) at that level and refuted one above."""
+    rng = np.random.default_rng(12)
+    cases = [rng.integers(-3, 4, size=(3, m)).tolist() for m in (5, 6, 6, 7, 7, 7)]
+    # hyperplanes with a single column off them (dependent columns): they count too
+    cases += [[[1, 0, -2, -1], [1, -2, -2, -1], [0, 1, 0, 1]],
+              [[-1, 1, -2, 0, 0, -2], [0, 0, 0, 0, 0, -1], [-1, 2, 2, -2, 2, -1]]]
+    for B in cases:
+        m = len(B[0])
+        s = exact_minor_signs(B)
+        k = fault_tolerance_from_signs(np.array([s[S] for S in sorted(s)], dtype=np.int8), 3, m)
+        assert verify_fault_tolerance(B, k).ok and not verify_fault_tolerance(B, k + 1).ok, (B, k)
 
 
 @pytest.mark.parametrize("all_minimal", [False, True])
@@ -562,9 +587,10 @@ def test_certificates_a_wrong_exact_lp_answer_is_not_returned(monkeypatch):
     from synth.verify import certificates as C
     B = [[Fraction(x) for x in r] for r in [[1, 1, "1.5", "-1.4", -2], [-1, 1, 1, -1, -1]]]
     sub = [[r[j] for j in (1, 3, 4)] for r in B]
+    # an "optimum" whose null vector −N₁ has −1 at N₁'s free coordinate: not positive
+    monkeypatch.setattr(X, "maximize", lambda c, A, b: (Fraction(1), [Fraction(-1)] + [Fraction(0)] * (len(c) - 1)))
+    assert C.exact_positive_null(B) is None
     monkeypatch.setattr(X, "maximize", lambda c, A, b: (Fraction(1), [Fraction(1)] * len(c)))
-    xi = C.exact_positive_null(B)
-    assert xi is None or C.check_positive_null_vector(B, xi)
     assert C.exact_witness_by_lp(B) is None                          # B spans: no d can be a witness
     monkeypatch.setattr(C, "_positive_null_vector", lambda *a, **k: None)
     monkeypatch.setattr(C, "_one_dimensional_null", lambda *a, **k: None)
@@ -955,7 +981,7 @@ def _corners(Bx, e):
 def test_tolerance_eps_against_the_corners_of_the_error_box(B):
     """For y in the orthant σ the corner B − e·σ∘S is the worst matrix of the box, so the level is
     kept for every error below e iff it is kept at the four corners (exact brute force)."""
-    from synth.verify.tolerance import radius_tolerance
+    from synth.verify.tolerance import radius_tolerance, tolerance_text
     Bx = [[Fraction(str(x)) for x in r] for r in B]
     k = level_brute(Bx)
     t = radius_tolerance(B)
@@ -966,6 +992,10 @@ def test_tolerance_eps_against_the_corners_of_the_error_box(B):
     assert t.epsilon_upper - t.epsilon <= Fraction(2, 10**6) * t.epsilon_upper      # tight, as documented
     P = [list(r) for r in t.perturbation]
     assert level_brute(P) == t.perturbed_level < k
+    F = t.fatal_set                       # k tendons whose loss kills B' (exact)
+    assert F is not None and len(F) == k
+    assert not spans_plane([c for j, c in enumerate(zip(*P)) if j not in F])
+    assert (f"tendon(s) {', '.join(str(j + 1) for j in F)} then fatal" in tolerance_text(t)) == (k > 0)
     assert all(abs(P[i][j] - Bx[i][j]) <= t.epsilon_upper and (Bx[i][j] != 0 or P[i][j] == 0)
                for i in range(2) for j in range(len(B[0])))
 
