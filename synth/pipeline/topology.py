@@ -373,7 +373,6 @@ def topology_bound(topology: Topology | str, faults: int = 1, search: bool = Tru
     >>> r.lower, r.upper, r.binding
     (10, 11, (('left1', 'left2'), ('right1', 'right2')))
     """
-    from synth.problem.topology import parse_topology
     t0 = time.monotonic()
     t = parse_topology(topology) if isinstance(topology, str) else topology
     if not isinstance(t, Topology):

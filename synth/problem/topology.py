@@ -62,8 +62,6 @@ from synth.errors import InputError
 MAX_TOPOLOGY_JOINTS = 1000
 MAX_TOPOLOGY_TENDONS = 5000
 
-_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_.]*")
-
 
 def _bad(text: str, param: str = "topology") -> InputError:
     return InputError(f"{param}: {text}", params=(param,))
