@@ -440,3 +440,22 @@ def test_orbit_blocking_and_plain_blocking_give_the_same_classes(mask, monkeypat
     assert sorted(by_orbit.orbit_sizes) == sorted(plain.orbit_sizes) and plain.solver_calls == plain.count + 1
     canon = lambda ps: sorted(tuple(sorted(p.items())) for p in ps)     # noqa: E731
     assert canon(by_orbit.representatives) == canon(plain.representatives)   # the same least member per class
+
+
+@given(trees(), st.integers(0, 2))
+@settings(max_examples=25, deadline=None)
+def test_projection_bound_on_random_trees_against_the_milp(tree, f):
+    sizes, attach, _ = tree
+    k = len(sizes)
+    children = {c: [d for d in range(k) if attach[d] == c] for c in range(-1, k)}
+
+    def text(c):
+        kids = children[c]
+        s = f"c{c}:{sizes[c]}"
+        if not kids:
+            return s
+        return s + " > " + (text(kids[0]) if len(kids) == 1 else "(" + ", ".join(text(d) for d in kids) + ")")
+    t = parse_topology(", ".join(text(c) for c in children[-1]))
+    if t.n > 8:
+        return                               # 2^n joint sets in the MILP
+    assert topology_bound(t, f, search=False).lower == _projection_ilp(t, f)

@@ -68,8 +68,10 @@ from synth.verify.checks import verify_fault_tolerance
 #: (about 1 s at 8 × 15).
 HYPERPLANE_TEST_MAX_MINORS = 10_000
 #: Otherwise the exact LP certificates of :func:`synth.verify.verify_fault_tolerance` (one per
-#: failure set of size f, about 40 ms each at 8 × 15), up to this many sets.
+#: failure set of size f, about 40 ms each at 8 × 15, 0.2 s at 23 × 38), up to this many sets
 CERTIFICATE_MAX_SETS = 200
+#: … and this many (sets × entries of the matrix): the 23 × 38 hand design is 33,212 (7 s).
+CERTIFICATE_MAX_WORK = 400_000
 #: The projection test on every subset of the joints (2^n sets) up to this many joints.
 MAX_SUBSET_JOINTS = 16
 #: The exhaustive search decides a size only up to this many minors (C(m, n)).
@@ -138,7 +140,7 @@ def verify_level(B, faults: int, fatal: tuple[int, ...] | None = None) -> tuple[
         level = fault_tolerance_from_signs(np.asarray(mn.signs, dtype=np.int8), n, m)
         return level >= faults, (f"exact hyperplane test: all {comb(m, n):,} minors' signs computed exactly, "
                                  f"fault tolerance {level}",)
-    if comb(m, faults) <= CERTIFICATE_MAX_SETS:
+    if comb(m, faults) <= CERTIFICATE_MAX_SETS and comb(m, faults) * n * m <= CERTIFICATE_MAX_WORK:
         v = verify_fault_tolerance(B, faults, fatal=[fatal] if fatal else None)
         return v.ok, tuple(v.checked) + tuple(v.problems)
     return None, (f"not checked by computation: {comb(m, n):,} minors and {comb(m, faults):,} failure sets are "
