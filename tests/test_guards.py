@@ -362,6 +362,22 @@ def test_fatal_level_of_three_joints_against_the_lp_verifier():
         assert verify_fault_tolerance(B, k).ok and not verify_fault_tolerance(B, k + 1).ok, (B, k)
 
 
+def test_fatal_sets_past_62_tendons_agree_with_the_vectorised_path():
+    """m >= 63 takes the Python-integer path: a 2 × 62 matrix plus two zero columns (on every
+    hyperplane, in no one-side set) has the same fatal sets as the 2 × 62 one (vectorised path)."""
+    rng = np.random.default_rng(6)
+    B = rng.integers(-4, 5, size=(2, 62))
+    B[:, :4] = [[1, -1, 0, 0], [0, 0, 1, -1]]
+    wide = np.hstack([B, np.zeros((2, 2), dtype=int)])
+    def signs(M):
+        s = exact_minor_signs(M.tolist())
+        return np.array([s[S] for S in sorted(s)], dtype=np.int8)
+    for all_minimal in (False, True):
+        a, da = fatal_sets(signs(B), 2, 62, all_minimal=all_minimal, limit=10 ** 6)
+        b, db = fatal_sets(signs(wide), 2, 64, all_minimal=all_minimal, limit=10 ** 6)
+        assert sorted(a) == sorted(b) and da and db and a
+
+
 @pytest.mark.parametrize("all_minimal", [False, True])
 def test_fatal_limit_cuts_exactly_at_the_limit(all_minimal):
     full, complete = fatal_sets(AXES, 2, 4, all_minimal=all_minimal, limit=1000)
@@ -1009,30 +1025,54 @@ def test_tolerance_not_controllable_has_no_eps():
 
 # ------------------------------------------------------------------ signs/minors.py
 def test_minors_float_errors_up_to_the_trusted_bound_never_decide_a_sign(monkeypatch):
-    """float_minors replaced by the exact minors plus an error of 0.9 × the bound the sign test
-    assumes (sign_threshold(n) × the Hadamard bound), with either sign: every sign stays exact."""
+    """float_minors replaced by the exact minors moved 0.9 × the bound the sign test assumes
+    (sign_threshold(n) × the Hadamard bound) towards the other sign: every sign stays exact, and
+    every zero minor is exactly 0."""
     from synth.signs import minors as Mn
-    real_float = Mn.float_minors
+    thr = {2: 1e-9, 3: 1e-9}                    # sign_threshold(n) for n <= 10 (documented), not read
 
-    def noisy(Bf, idx, chunk=100_000):
-        v = real_float(Bf, idx, chunk)
-        exact = np.array([float(det([[Fraction(float(Bf[i, j])) for j in S] for i in range(Bf.shape[0])]))
-                          for S in idx.tolist()])
-        had = Mn.hadamard_bounds(Bf, idx)
-        sign = np.where(np.arange(len(v)) % 2 == 0, 1.0, -1.0)
-        return exact + 0.9 * Mn.sign_threshold(Bf.shape[0]) * had * sign
+    def exact_dets(Bf, idx):
+        n = Bf.shape[0]
+        return [det([[Fraction(float(Bf[i, j])) for j in S] for i in range(n)]) for S in idx.tolist()]
 
-    monkeypatch.setattr(Mn, "float_minors", noisy)
+    def adversarial(Bf, idx, chunk=100_000):
+        had = np.prod(np.linalg.norm(Bf, axis=0)[idx], axis=1)
+        out = []
+        for d, h in zip(exact_dets(Bf, idx), had.tolist()):
+            push = -1.0 if d > 0 else 1.0                 # towards (and past) the other sign; zeros go up
+            out.append(float(d) + push * 0.9 * thr[Bf.shape[0]] * h)
+        return np.array(out)
+
+    monkeypatch.setattr(Mn, "float_minors", adversarial)
     cases = [
         [[3, 3, 1, -2], [2, 2, -1, 5]],                       # D12 = 0
         [[10 ** 6, 10 ** 6 + 1, 1], [10 ** 6 - 1, 10 ** 6, 1]],  # D12 = 1 among entries of 1e6
+        [[100000, 100001, 3], [99999, 100000, -2]],         # D12 = 1 with a Hadamard bound of 2e10
+        [[100001, 100000, 3], [100000, 99999, -2]],         # D12 = -1
         [[1, 2, 3, 4], [2, 4, 6, 8], [1, 0, 1, 0]],           # rank 2
         [[7, 0, -7, 1], [0, 5, 5, 2], [1, 1, 0, 9]],
-        [[100000, 100001, 3], [99999, 100000, -2]],         # D12 = 1 with a Hadamard bound of 2e10
+        [[-1, 2, 0], [3, -7, 1]],                             # D12 = 1, D13 = -1, D23 = 2
     ]
     for B in cases:
         Bx = [[Fraction(v) for v in r] for r in B]
         got = Mn.compute_minors(Bx)
         n, m = len(B), len(B[0])
-        want = [int(np.sign(det([[Bx[i][j] for j in S] for i in range(n)]))) for S in combinations(range(m), n)]
-        assert got.signs.tolist() == want, B
+        exact = [det([[Bx[i][j] for j in S] for i in range(n)]) for S in combinations(range(m), n)]
+        assert got.signs.tolist() == [(d > 0) - (d < 0) for d in exact], B
+        for v, d in zip(got.values.tolist(), exact):
+            if d == 0:
+                assert v == 0.0, (B, v)             # a zero minor is 0, never float noise
+
+
+def test_minors_underflowed_bounds_are_not_trusted(monkeypatch):
+    """Entries near 1e-170: the Hadamard bound underflows to 0, so no float value can be trusted,
+    whatever it is (here: garbage of the wrong sign)."""
+    from synth.signs import minors as Mn
+    real = Mn.float_minors
+    monkeypatch.setattr(Mn, "float_minors", lambda Bf, idx, chunk=100_000: np.full(len(idx), -1e-300)
+                        if np.abs(Bf).max() < 1e-100 else real(Bf, idx, chunk))
+    t = Fraction(1, 10 ** 170)
+    Bx = [[t, 2 * t, -t], [t, -t, t]]            # minors 3t², 0, −t²... computed below
+    got = Mn.compute_minors(Bx)
+    exact = [det([[Bx[i][j] for j in S] for i in range(2)]) for S in combinations(range(3), 2)]
+    assert got.signs.tolist() == [(d > 0) - (d < 0) for d in exact]
