@@ -71,6 +71,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
+import numpy as np
+
 from synth.errors import InputError
 from synth.problem.design import Design, Limits, as_exact_matrix, atomic_write_text
 
@@ -165,12 +167,17 @@ def exported_names(n: int, m: int) -> dict[str, list[str]]:
 
 
 def to_mjcf(design_or_matrix, limits: Limits | None = None, geometry: ChainGeometry | None = None,
-            name: str | None = None, tendon_model: str = "pulley", scale: float | None = None) -> str:
-    """MJCF text of the tendon-driven planar chain for a design (see module notes for geometry and signs).
+            name: str | None = None, tendon_model: str = "pulley", scale: float | None = None,
+            parent=None) -> str:
+    """MJCF text of the tendon-driven planar chain (or tree) for a design (see module notes for
+    geometry and signs).
 
     Joint ``joint{i}``, tendon ``tendon{j}``, actuator ``tendon{j}`` (1-based). ``scale`` (pulley
     model): metres per unit of B, default :func:`default_scale`; recorded in the file as the custom
-    numeric ``synth_scale``.
+    numeric ``synth_scale``. ``parent`` (0-based, −1 for a root, each smaller than its joint; default
+    the chain 0 ← 1 ← … ← n−1): the kinematic tree — each joint's link hangs from the end of its
+    parent's link, sibling chains fanned out in the plane (:data:`FAN_DEG` apart), and a tendon
+    must cross joints of one root-to-leaf path (:func:`tree_parent` reads a tree from B's zeros).
     """
     if tendon_model not in TENDON_MODELS:
         raise InputError(f"tendon_model: expected one of {', '.join(TENDON_MODELS)}, got {tendon_model!r}",
@@ -184,6 +191,7 @@ def to_mjcf(design_or_matrix, limits: Limits | None = None, geometry: ChainGeome
     if tendon_model == "pulley":
         S = _check_scale(default_scale(design, geo) if scale is None else scale, B, geo)
     title = name if name is not None else (design.name or f"synth design, {n} joints, {m} tendons")
+    parent = _check_parent(parent, n)
     L, r = geo.link_length, geo.link_radius
     if tendon_model == "fixed":
         note = ["  <!-- written by synth export (tendon model: fixed). Planar chain in the x-z plane, hinges",
@@ -218,21 +226,29 @@ def to_mjcf(design_or_matrix, limits: Limits | None = None, geometry: ChainGeome
     per_body: dict[int, list[str]] = {i: [] for i in range(n + 1)}   # 0 = world, i = link i
     tendons: list[list[str]] = []
     if tendon_model == "pulley":
-        per_body, tendons = _pulley_routing(B, S, geo)
+        per_body, tendons = _pulley_routing(B, S, geo, parent)
     out += ["    " + s for s in per_body[0]]
-    ind = "    "
+    children: list[list[int]] = [[] for _ in range(n + 1)]     # by body: 0 = world, i + 1 = joint i's link
     for i in range(n):
+        children[parent[i] + 1].append(i)
+
+    def body(i: int, ind: str, turn: float) -> None:
         jn = f"joint{i + 1}"
         jnote = f"  <!-- {_safe(design.joint_names[i], jn)} -->" if design.joint_names else ""
-        pos = "0 0 0" if i == 0 else f"{_num(L)} 0 0"
-        out.append(f'{ind}<body name="link{i + 1}" pos="{pos}">')
+        pos = "0 0 0" if parent[i] < 0 else f"{_num(L)} 0 0"
+        rot = f' euler="0 {_num(turn)} 0"' if turn else ""
+        out.append(f'{ind}<body name="link{i + 1}" pos="{pos}"{rot}>')
         out.append(f'{ind}  <joint name="{jn}"/>{jnote}')
         out.append(f'{ind}  <geom name="link{i + 1}" fromto="0 0 0 {_num(L)} 0 0" mass="{_num(geo.link_mass)}"/>')
-        out += [f"{ind}  {s}" for s in per_body[i + 1]]
-        ind += "  "
-    for i in reversed(range(n)):
-        ind = ind[:-2]
+        out.extend(f"{ind}  {s}" for s in per_body[i + 1])
+        kids = children[i + 1]
+        for c, k in zip(_fan(len(kids)), kids):
+            body(k, ind + "  ", c)
         out.append(f"{ind}</body>")
+
+    roots = children[0]
+    for c, k in zip(_fan(len(roots)), roots):
+        body(k, "    ", c)
     out.append("  </worldbody>")
     out.append("  <tendon>")
     for j in range(m):
@@ -260,9 +276,59 @@ def to_mjcf(design_or_matrix, limits: Limits | None = None, geometry: ChainGeome
     return "\n".join(out) + "\n"
 
 
-def _pulley_routing(B, S: float, geo: ChainGeometry) -> tuple[dict[int, list[str]], list[list[str]]]:
-    """Sites and pulleys per body (0 = world) and the path of each spatial tendon."""
+#: Angle (degrees) between sibling chains of a tree in the plane. A sibling turned by θ starts at a
+#: posture θ away from straight, so θ + joint_range must stay below the 120° of wrap contact: the
+#: fan is at most FAN_MAX_DEG either side.
+FAN_DEG = 10.0
+FAN_MAX_DEG = 9.0
+
+
+def _fan(k: int) -> list[float]:
+    """In-plane turns (radians, about y) of k sibling chains: 0 for one, spread within ±FAN_MAX_DEG."""
+    if k <= 1:
+        return [0.0] * k
+    step = min(FAN_DEG, 2 * FAN_MAX_DEG / (k - 1))
+    return [math.radians(step * (c - (k - 1) / 2)) for c in range(k)]
+
+
+def _check_parent(parent, n: int) -> tuple[int, ...]:
+    """The tree as a tuple (default: the chain), or an InputError naming what is wrong."""
+    if parent is None:
+        return tuple(range(-1, n - 1))
+    p = tuple(int(x) for x in parent)
+    if len(p) != n or any(not (-1 <= x < i) for i, x in enumerate(p)):
+        raise InputError(f"parent: one parent joint per joint ({n}), each -1 (a root) or an earlier joint "
+                         f"(0-based), got {list(parent)!r}", params=("parent",))
+    return p
+
+
+def tree_parent(design_or_matrix) -> tuple[int, ...]:
+    """A kinematic tree read from B's zeros: joint i hangs from the last earlier joint j every tendon
+    crossing i also crosses (−1 if none). A full chain gives the chain; fingers on shared base
+    joints give each finger's first joint the last base joint as parent.
+
+    >>> tree_parent([[1, 1, 1, 1], [1, -1, 0, 0], [0, 0, 1, -1]])
+    (-1, 0, 0)
+    """
+    B = _design(design_or_matrix).as_array()
+    n = B.shape[0]
+    cross = [set(np.flatnonzero(B[i] != 0).tolist()) for i in range(n)]
+    return tuple(max((j for j in range(i) if cross[i] <= cross[j]), default=-1) for i in range(n))
+
+
+def _path(parent, i: int) -> list[int]:
+    out = [i]
+    while parent[out[-1]] >= 0:
+        out.append(parent[out[-1]])
+    return out[::-1]
+
+
+def _pulley_routing(B, S: float, geo: ChainGeometry, parent=None) -> tuple[dict[int, list[str]], list[list[str]]]:
+    """Sites and pulleys per body (0 = world, i + 1 = joint i's link) and the path of each spatial
+    tendon: from its anchor on the base through every joint from a root down to the deepest
+    joint it crosses (an axis site where it does not cross)."""
     n, m = B.shape
+    parent = _check_parent(parent, n)
     L, r = geo.link_length, geo.link_radius
     gap = 2.5 * r                                   # distance between tendon planes (visual only)
     cos_b = math.cos(math.radians(WRAP_HALF_ANGLE_DEG))
@@ -277,8 +343,15 @@ def _pulley_routing(B, S: float, geo: ChainGeometry) -> tuple[dict[int, list[str
         if not crossed:                              # crosses nothing: a tendon fixed to the base
             per_body[0].append(f'<site name="{t}_end" pos="{_num(-0.8 * L)} {y} 0"/>')
             path.append(f'<site site="{t}_end"/>')
-        for i in range(crossed[-1] + 1 if crossed else 0):
-            at = L if i > 0 else 0.0                 # joint i's position along its parent's x-axis
+        route = _path(parent, crossed[-1]) if crossed else []
+        off = [i for i in crossed if i not in route]
+        if off:
+            raise InputError(f"parent: tendon {j + 1} crosses joints {off[0] + 1} and {crossed[-1] + 1}, which are on "
+                             f"different branches of the tree; a tendon crosses the joints of one path towards a "
+                             f"leaf", params=("parent",))
+        for i in route:
+            at = L if parent[i] >= 0 else 0.0        # joint i's position along its parent's x-axis
+            pb = parent[i] + 1                       # the body joint i sits on
             b = float(B[i, j])
             if b == 0:                               # through the axis: zero moment arm at joint i
                 per_body[i + 1].append(f'<site name="{t}_axis{i + 1}" pos="0 {y} 0"/>')
@@ -288,9 +361,9 @@ def _pulley_routing(B, S: float, geo: ChainGeometry) -> tuple[dict[int, list[str
             rho = rad / cos_b
             side = 1.0 if b > 0 else -1.0
             pn = f"pulley{i + 1}_{j + 1}"
-            per_body[i].append(f'<site name="{t}_in{i + 1}" pos="{_num(at - rho)} {y} 0"/>')
+            per_body[pb].append(f'<site name="{t}_in{i + 1}" pos="{_num(at - rho)} {y} 0"/>')
             sx, sz = _side_site(rad, side)
-            per_body[i].append(f'<site name="{t}_side{i + 1}" pos="{_num(at + sx)} {y} {_num(sz)}"/>')
+            per_body[pb].append(f'<site name="{t}_side{i + 1}" pos="{_num(at + sx)} {y} {_num(sz)}"/>')
             per_body[i + 1].append(f'<geom name="{pn}" type="cylinder" size="{_num(rad)} {_num(gap / 3)}" '
                                    f'pos="0 {y} 0" zaxis="0 1 0" density="0" group="1" '
                                    'rgba="0.3 0.8 0.3 0.5"/>')

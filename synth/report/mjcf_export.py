@@ -37,6 +37,7 @@ from synth.report.mjcf import (
     default_scale,
     exported_names,
     to_mjcf,
+    tree_parent,
 )
 from synth.signs.chirotope import fault_tolerance_from_signs
 from synth.signs.combinatorics import minor_index
@@ -79,6 +80,7 @@ class MjcfExport:
     ntendon: int | None
     nu: int | None
     read_back: ReadBack | None
+    parent: tuple[int, ...] | None = None      # the tree exported (None: the chain)
 
 
 def _design(design_or_matrix) -> Design:
@@ -90,10 +92,24 @@ def _entry(i: int, j: int, b: Fraction, got: float) -> str:
     return f"b[{i + 1},{j + 1}] = {float(b):.6g} reads back as {got:.6g}"
 
 
+#: Past this many n × n minors the read back decides the fault-tolerance level of the design and of
+#: the values read by the LP/MILP method (exact certificates) instead of all minor signs: a
+#: 23-joint, 46-tendon hand has C(46, 23) ≈ 8e12 of them.
+MAX_READ_BACK_MINORS = 200_000
+
+
+def _lp_level(M) -> int:
+    from synth.analysis.lp import analyse_lp
+
+    return analyse_lp([list(r) for r in M], ranges=False).fault_tolerance
+
+
 def read_back(design_or_matrix, model, tendon_model: str = "pulley", joint_range: float | None = None) -> ReadBack:
     """Compare a loaded exported model (``mujoco.MjModel``) with the design it was written from.
 
-    ``joint_range`` (degrees, pulley model): the model is also read at ±RANGE_END of it.
+    ``joint_range`` (degrees, pulley model): the model is also read at ±RANGE_END of it. Past
+    :data:`MAX_READ_BACK_MINORS` minors the levels are decided by the LP/MILP method and the minor
+    signs are not compared (``signs_differ`` 0, ``precision`` None); every moment arm still is.
     """
     from synth.models.mujoco import read_model
     from synth.models.precision import assess
@@ -102,8 +118,9 @@ def read_back(design_or_matrix, model, tendon_model: str = "pulley", joint_range
     n, m = d.dof, d.tendons
     Bq = [list(r) for r in d.matrix]
     B = np.array([[float(x) for x in r] for r in Bq])
-    signs = compute_minors(Bq).signs
-    level = fault_tolerance_from_signs(signs, n, m)
+    by_lp = math.comb(m, n) > MAX_READ_BACK_MINORS
+    signs = None if by_lp else compute_minors(Bq).signs
+    level = _lp_level(Bq) if by_lp else fault_tolerance_from_signs(signs, n, m)
     tm = read_model(model, name="the exported model")
     names = exported_names(n, m)
 
@@ -119,7 +136,7 @@ def read_back(design_or_matrix, model, tendon_model: str = "pulley", joint_range
         a = math.radians(joint_range) * RANGE_END
         postures += [q0 + a, q0 - a]
     worst = 0.0
-    mi = minor_index(n, m)
+    mi = None if by_lp else minor_index(n, m)
     precision = None
     for k, q in enumerate(postures):
         rm = tm.read_matrix(q)
@@ -132,11 +149,14 @@ def read_back(design_or_matrix, model, tendon_model: str = "pulley", joint_range
         rel = np.zeros_like(B)
         rel[~zero] = np.abs(raw[~zero] - B[~zero]) / np.abs(B[~zero])
         worst = max(worst, float(rel.max(initial=0.0)))
-        read_signs = compute_minors([list(r) for r in rm.exact]).signs
-        lvl = fault_tolerance_from_signs(read_signs, n, m)
-        differ = int(np.sum(read_signs != signs))
-        if k == 0:
-            precision = assess(rm, read_signs).status
+        if by_lp:
+            lvl, differ = _lp_level(rm.exact), 0
+        else:
+            read_signs = compute_minors([list(r) for r in rm.exact]).signs
+            lvl = fault_tolerance_from_signs(read_signs, n, m)
+            differ = int(np.sum(read_signs != signs))
+            if k == 0:
+                precision = assess(rm, read_signs).status
         if worst > EXPORT_RTOL or differ or lvl != level:
             i, j = map(int, np.unravel_index(int(np.argmax(rel)), rel.shape))
             what = [_entry(i, j, Bq[i][j], raw[i, j])] if rel[i, j] > EXPORT_RTOL else []
@@ -173,8 +193,11 @@ def _advice(tendon_model: str, scale: float | None, geo: ChainGeometry) -> str:
 
 def export_mjcf(design_or_matrix, path: str | Path, limits: Limits | None = None,
                 geometry: ChainGeometry | None = None, tendon_model: str = "pulley", scale: float | None = None,
-                name: str | None = None) -> MjcfExport:
+                name: str | None = None, parent=None) -> MjcfExport:
     """Write the MuJoCo model of a design to ``path`` after reading it back (see the module notes).
+
+    ``parent``: the kinematic tree (see :func:`synth.report.mjcf.to_mjcf`; ``"auto"``: read from B's
+    zeros by :func:`synth.report.mjcf.tree_parent`, each finger a chain on the shared base).
 
     Raises
     ------
@@ -191,8 +214,10 @@ def export_mjcf(design_or_matrix, path: str | Path, limits: Limits | None = None
                          "tendon to the base) or leave the column out", params=("tendon_model",))
     if tendon_model == "pulley" and scale is None:
         scale = default_scale(d, geo)
+    if isinstance(parent, str) and parent == "auto":
+        parent = tree_parent(d)
     text = to_mjcf(d, limits=limits, geometry=geo, name=name, tendon_model=tendon_model,
-                   scale=scale if tendon_model == "pulley" else None)
+                   scale=scale if tendon_model == "pulley" else None, parent=parent)
     try:
         import mujoco
     except ImportError:
@@ -212,8 +237,9 @@ def export_mjcf(design_or_matrix, path: str | Path, limits: Limits | None = None
         loaded.append((model, rb))
 
     out = atomic_write_text(path, text, "MJCF file", check=check if mujoco is not None else None)
+    tree = None if parent is None else tuple(int(p) for p in parent)
     if not loaded:
-        return MjcfExport(out, tendon_model, scale, None, None, None, None, None)
+        return MjcfExport(out, tendon_model, scale, None, None, None, None, None, tree)
     model, rb = loaded[0]
     return MjcfExport(out, tendon_model, scale, mujoco.__version__, int(model.nq), int(model.ntendon),
-                      int(model.nu), rb)
+                      int(model.nu), rb, tree)
