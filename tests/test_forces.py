@@ -419,3 +419,19 @@ def test_fingertip_design_keeps_fault_tolerance_and_its_objective_is_true():
         assert worst_dir >= r.objective * (1 - 1e-7)
     text = fingertip_toml(r)
     assert "[forces]" in text and "link_lengths" in text
+
+
+def test_checks_catch_a_missing_or_a_wrong_vertex():
+    """The independent checks fail for a hull that lacks a vertex (a facet cuts F) or has one outside F."""
+    import dataclasses
+    J, B, lo, hi = finger(9)
+    s = force_set(J, B, lo, hi)
+    assert verify_force_set(J, B, lo, hi, s).ok
+    far = int(np.argmax(np.linalg.norm(s.vertices, axis=1)))
+    fewer = dataclasses.replace(s, vertices=np.delete(s.vertices, far, axis=0))
+    c = verify_force_set(J, B, lo, hi, fewer)
+    assert c.vertices_feasible and not c.facets_valid
+    V = s.vertices.copy()
+    V[far] *= 1.01
+    c = verify_force_set(J, B, lo, hi, dataclasses.replace(s, vertices=V))
+    assert not c.vertices_feasible

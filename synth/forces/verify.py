@@ -7,8 +7,9 @@ trust that computation:
   tensions t_v for all vertices at once, clipped to their limits, and the residual
   ‖Jᵀv − B t_v‖ is recomputed here and must be at most RESIDUAL_TOL × the torques involved. So
   conv(V) ⊆ F.
-* **outer** — every facet w·f ≤ e of conv(V) (qhull's, from the vertices alone) is valid for the
-  halfspace description: max w·f over {A f ≤ b} ≤ e + tol (an LP per facet). Each halfspace
+* **outer** — every facet w·f ≤ e of conv(V) (qhull's, from the vertices alone) is valid for F:
+  by a halfspace of F parallel to it (a one-multiplier dual certificate, checked with the bound
+  ‖f‖ ≤ scale), else by an LP, max w·f over {A f ≤ b} ≤ e + tol. Each halfspace
   c·Jᵀf ≤ h(c) is valid for F by the definition of the support h, so F ⊆ {A f ≤ b} ⊆ conv(V).
 
 Together F = conv(V) within the tolerance: the volume, the vertices and the ball inside
@@ -194,14 +195,26 @@ def verify_force_set(J, B, lo, hi, s: ForceSet, alive_sets: list[list[int]] | No
     eq = np.unique(np.round(hull.equations, 12), axis=0)
     excess = 0.0
     d = s.A.shape[1]
-    for w_e in eq:
-        w, e = w_e[:d], -w_e[d]
+    # A facet w·f ≤ e of the hull holds over F when some halfspace of F is parallel to it: for f ∈ F,
+    # w·f = a_i·f + (w − a_i)·f ≤ b_i + ‖w − a_i‖·scale (a_i the unit row, ‖f‖ ≤ scale over F). That is a
+    # dual certificate with one nonzero multiplier, checked here; any other facet gets an LP over the halfspaces.
+    N = s.A / np.maximum(nrm, 1e-300)[:, None]
+    bn = s.b / np.maximum(nrm, 1e-300)
+    W, E = eq[:, :d], -eq[:, d]
+    best = np.argmax(W @ N.T, axis=1)
+    bound = bn[best] + np.linalg.norm(W - N[best], axis=1) * s.scale
+    for k in np.flatnonzero(bound > E + tol):
+        w, e = W[k], E[k]
         res = linprog(-w, A_ub=s.A, b_ub=s.b, bounds=[(None, None)] * d, method="highs")
         lps += 1
         if res.status != 0:
             excess = math.inf
             break
         excess = max(excess, float(-res.fun) - e)
+    if math.isfinite(excess):
+        certified = bound <= E + tol
+        if certified.any():
+            excess = max(excess, float((bound - E)[certified].max()))
     valid = excess <= tol
     lower = float((-hull.equations[:, d]).min())          # unit normals: offsets are the distances
     if abs(lower) <= tol:                                  # the origin on the boundary, within rounding

@@ -85,7 +85,7 @@ def force_lines(fa: ForceAnalysis, axes=("x", "y", "z"), unit: str = "N", limit_
     if fa.checks:
         row("verified" if fa.verified else "NOT verified",
             "every set: its vertices balanced by tensions within limits (LP, residual ≤ 1e-8 of the torques), "
-            f"every facet of their hull valid over its halfspaces ({nl} LPs)"
+            f"every facet of their hull valid for the set (a parallel halfspace's certificate, else an LP; {nl} LPs)"
             + ("; the directional maxima by tensions and a dual bound" if fa.direction is not None else ""))
     else:
         row("verified", "not checked (verify=False)")
