@@ -297,3 +297,9 @@ def test_a_model_with_a_regular_include_and_sizes_within_the_limits_loads(tmp_pa
     import json
     ja, jb = json.loads(a), json.loads(b)
     assert ja["structure_matrix"] == jb["structure_matrix"] and ja["fault_tolerance"] == jb["fault_tolerance"]
+
+
+def test_the_probe_accepts_a_dask_handshake():
+    """The other side of the probe's guards: a real Dask comm's first message passes it."""
+    from synth.distributed.engine import probe_scheduler
+    probe_scheduler(DaskCommThatNeverReplies().address, 10.0)
