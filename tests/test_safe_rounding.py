@@ -144,6 +144,7 @@ def test_fmt_decimals_and_specials():
     assert fmt_down(Fraction(200, 3), decimals=1) == "66.6" and fmt_up(Fraction(200, 3), decimals=1) == "66.7"
     assert fmt_up(Fraction(-1, 30), decimals=1) == "0.0" and fmt_down(Fraction(-1, 30), decimals=1) == "-0.1"
     assert fmt_down(100, decimals=1) == "100.0"
+    assert (fmt_down(Fraction(27, 10), decimals=0), fmt_up(Fraction(27, 10), decimals=0)) == ("2", "3")
     assert (fmt_down(float("inf")), fmt_up(float("-inf")), fmt_down(float("nan"))) == ("inf", "-inf", "nan")
     assert fmt_down(np.float64(2 / 3), 3) == "0.666" and fmt_up(np.int64(7)) == "7"
     with pytest.raises(ValueError):
