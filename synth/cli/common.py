@@ -136,6 +136,7 @@ FLAGS = {
     "joint_range": "--joint-range", "link_length": "--link-length", "link_mass": "--link-mass",
     "joints": "--joints", "all_fatal": "--all-fatal", "failure_unit": "--fail-unit", "precision": "--precision",
     "topology": "--topology", "direction": "--direction", "site": "--site",
+    "link_lengths": "--link-lengths", "postures": "--postures",
 }
 
 #: Parameters whose names are also plain words of the messages: only the leading ``name`` is

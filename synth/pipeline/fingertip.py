@@ -180,6 +180,8 @@ def design_fingertip(spec, link_lengths, postures, solve_kwargs=None, polish_tim
 
     start_obj = -cost(x0)
     budget = POLISH_TIME if polish_time is None else polish_time
+    if spec.time_limit is not None:          # the whole run honours the time limit: solve's share came first
+        budget = min(budget, max(0.0, spec.time_limit - (time.monotonic() - t0)))
     best = (start_obj, x0)
     if budget > 0 and len(x0):
         from scipy.optimize import minimize
