@@ -722,7 +722,8 @@ def test_atlas_a_valid_final_polynomial_and_every_tampering(monkeypatch):
            with_row(BFPRow(r0.A, r0.abcd[:3], r0.big, r0.small)),             # three indices
            with_row(BFPRow((r0.A[0], a), r0.abcd, r0.big, r0.small)),         # A meets abcd
            with_row(BFPRow(r0.A, r0.abcd, r0.big, 3)),                        # no such term
-           FinalPolynomial(((BFPRow(r0.A, r0.abcd, r0.big, r0.big), 1),))]   # a row that is 0 > 0 by itself
+           FinalPolynomial(((BFPRow(r0.A, r0.abcd, r0.big, r0.big), 1),)),   # a row that is 0 > 0 by itself
+           FinalPolynomial(tuple((r, -w) for r, w in fp.rows))]               # every weight negated: cancels too
     for i, f in enumerate(bad):
         assert not check_final_polynomial(pat, 4, f).ok, i
     for A, abcd in (((0, 1), (0, 2, 4, 5)), ((0, 1), (2, 3, 4, 1))):                  # a tendon twice in a term

@@ -83,3 +83,17 @@ def test_every_guard_of_the_table_finds_its_lines(mg):
         for g in mod.guards:
             assert mg.guard_lines(src, g), (mod.path, g.function, g.lines)
         assert all(t.split("::")[0].startswith("tests/") and (ROOT / t.split("::")[0]).exists() for t in mod.tests)
+
+
+def test_equivalence_notes_match_by_line_text_and_mutation(mg):
+    src = "def f(n):\n    return n >= 0\n"
+    muts = {(m.before, m.after): m for m in mg.mutants(src, "synth/verify/checks.py", [mg.Guard("f", "c")])}
+    x = muts[("n >= 0", "n > 0")]
+    assert mg.note_for(x) is None
+    assert all(len(rule) == 4 and (rule[2] == "*" or isinstance(rule[2], tuple)) for rule in mg.EQUIVALENT)
+    rule = ("synth/verify/checks.py", "return n >= 0", ("n >= 0 -> n > 0",), "why")
+    mg.EQUIVALENT += (rule,)
+    try:
+        assert mg.note_for(x) == "why" and mg.note_for(muts[("n >= 0", "n < 0")]) is None
+    finally:
+        mg.EQUIVALENT = mg.EQUIVALENT[:-1]

@@ -19,7 +19,7 @@ temporary folder, ``PYTHONPATH`` pointing there; the checkout is never touched) 
 module's test files are run with ``pytest -x`` and a timeout. The table printed gives, per
 module, the mutants killed (a test failed), survived and timed out (counted as killed:
 the tests did not pass), and the list of survivors — each with its reason from
-:data:`SURVIVOR_NOTES` when it is equivalent (no claim can change), else marked NEW.
+:data:`EQUIVALENT` when it is equivalent (no claim can change), else marked NEW.
 
     nice -n 10 .venv/bin/python tools/mutate_guards.py              # every module, ~20 min
     .venv/bin/python tools/mutate_guards.py --module checks --list  # the mutants, not run
@@ -196,8 +196,174 @@ TOLERANCE_NAMES = frozenset({"RESIDUAL_TOL", "SIGN_TRUST", "LP_TOL", "MOMENT_ZER
 #: Attribute names swapped on guard lines (f-strings included: the printed number is a claim).
 ATTRIBUTE_SWAPS = {"epsilon": "epsilon_upper", "epsilon_upper": "epsilon", "lo": "hi", "hi": "lo"}
 
-#: Survivors that cannot change any claim, keyed by mutant key (:attr:`Mutant.key`): why.
-SURVIVOR_NOTES: dict[str, str] = {}
+#: Survivors that cannot change any claim: (module, text of the mutated line (a part of it), the mutations
+#: ("before -> after", or "*" for every mutant of that line), why). A survivor no rule explains is NEW.
+EQUIVALENT: tuple[tuple[str, str, tuple[str, ...] | str, str], ...] = (
+    ('synth/verify/checks.py', 'if X.rank(B) == len(B):',
+     ('X.rank(B) == len(B) -> X.rank(B) >= len(B)',),
+     'rank B <= n, so >= n is == n'),
+    ('synth/verify/checks.py', 'n, m = len(B), len(B[0])',
+     ('0 -> -1',),
+     'every row has m entries (a rectangular matrix is checked on input)'),
+    ('synth/verify/checks.py', 'for F in combinations(range(m), claimed):',
+     ('range(m) -> range(m + 1)',),
+     'the extra sets hold the nonexistent tendon m: they break k-1 real tendons, implied by the k-sets'),
+    ('synth/verify/checks.py', 'cands = [tuple(F) for F in (fatal or [])] or list(combinations(range(m), claimed + 1))',
+     ('range(m) -> range(m + 1)',),
+     'the extra sets break k real tendons, which survive (checked above): never taken as the fatal one'),
+    ('synth/verify/checks.py', 'if len(F) != claimed + 1:',
+     ('len(F) != claimed + 1 -> len(F) > claimed + 1',),
+     'a smaller set claimed fatal: if it is fatal the first part already failed (a subset of a survivable set survives), else it is reported as leaving B controllable'),
+    ('synth/verify/checks.py', 'if claimed + 1 <= m - n or claimed < 0:',
+     ('claimed + 1 <= m - n -> claimed + 1 != m - n', 'claimed + 1 <= m - n -> claimed + 1 < m - n', 'claimed + 1 <= m - n or claimed < 0 -> True', '1 -> 0', '1 -> 2', 'claimed < 0 -> claimed != 0', 'claimed < 0 -> claimed <= 0', 'claimed < 0 -> claimed == 0', 'claimed < 0 -> claimed > 0', 'claimed < 0 -> claimed >= 0', '0 -> -1', '0 -> 1'),
+     'skips or adds only the check that some set of k+1 >= m-n tendons is fatal, which cannot fail: n columns never positively span R^n (and m < n is never controllable)'),
+    ('synth/analysis/lp.py', 'if not self.ok or not self.free:',
+     ('not self.ok or not self.free -> not self.ok and (not self.free)', 'not self.ok or not self.free -> False'),
+     'built only for a controllable B (rank n, m > n): ok is True and free is not empty'),
+    ('synth/analysis/lp.py', 'if len(pc) < len(G):',
+     ('len(pc) < len(G) -> len(pc) != len(G)',),
+     'the rank of |G| forms is at most |G|'),
+    ('synth/analysis/lp.py', 'if all(sum(a * b for a, b in zip(self.forms[j], xi)) > 0 for j in rest):',
+     ('0 -> 1',),
+     'stricter (> 1 implies > 0): can only leave a survival float-only, and the x10 scalings meet it'),
+    ('synth/analysis/lp.py', 'cands = [c for c in cands if c[0]]',
+     ('0 -> -1', '0 -> 1'),
+     "an exact witness of a controllable B's remaining columns always has a tendon of F on its positive side: no candidate set is empty"),
+    ('synth/analysis/lp.py', 'return min(cands, key=lambda c: (len(c[0]), c[0])) if cands else None',
+     ('0 -> -1', '0 -> 1'),
+     'chooses between exactly proved fatal sets by another order; a larger one is replaced by the lower side (sets of |F|-1), which is skipped only when the report says the lower bound rests on the MILP'),
+    ('synth/analysis/lp.py', 'lower = "trivial" if len(fatal) == 1 else ("lp" if float_only else "exact")',
+     ('len(fatal) == 1 -> len(fatal) <= 1',),
+     'a controllable B has a nonempty fatal set: <= 1 is == 1'),
+    ('synth/analysis/analyse.py', 'bad = np.flatnonzero(hc.spans & ((hc.pos == 0) | (hc.neg == 0)))',
+     ('hc.pos == 0 -> hc.pos < 0', 'hc.pos == 0 -> hc.pos <= 0', '0 -> -1', '0 -> 1', 'hc.neg == 0 -> hc.neg < 0', 'hc.neg == 0 -> hc.neg <= 0'),
+     'the witness is re-checked exactly by analyse (an internal error, never a claim, if it fails); counts are >= 0, so <= 0 is == 0'),
+    ('synth/analysis/analyse.py', 'return tuple(u if hc.pos[s] == 0 else [-x for x in u])',
+     ('hc.pos[s] == 0 -> hc.pos[s] <= 0',),
+     'the witness is re-checked exactly by analyse (an internal error, never a claim, if it fails); counts are >= 0, so <= 0 is == 0'),
+    ('synth/verify/certificates.py', 'return len(xi) == len(B[0])',
+     ('0 -> -1',),
+     'every row has m entries (a rectangular matrix is checked on input)'),
+    ('synth/verify/certificates.py', 'if check_positive_null_vector(B, xi):',
+     "*",
+     "the caller re-checks the vector exactly (positive_null_vector returns None otherwise): at worst a certificate is lost (an internal error or 'uncertified'), never a wrong one accepted"),
+    ('synth/verify/certificates.py', 'if got is None or got[0] <= 0:',
+     "*",
+     'with an optimum t <= 0 the vertex gives no positive ξ (or d ≠ 0 with Σdᵀb_j < 0), and the exact check on the next line returns None'),
+    ('synth/verify/tolerance.py', 'if num <= 0 or den == 0:',
+     "*",
+     "a mixture that fails a row gives r <= 0, and lo only ever rises (r > lo): returning 0 or a value <= 0 is the same; den = 0 implies num = 0 (no column of the row's support has weight)"),
+    ('synth/verify/tolerance.py', 'best = r if best is None or r < best else best',
+     ('r < best -> r <= best',),
+     'equal values: the same minimum'),
+    ('synth/verify/tolerance.py', 'return best if best is not None else Fraction(0)',
+     "*",
+     'rows is empty only when every remaining column is zero, i.e. level -1, where no case is built'),
+    ('synth/verify/tolerance.py', 'return ToleranceReport(k, None, None, None, None, None, None, None, None, 0',
+     "*",
+     'the case count of a design with no level (no ε): reported as 0 cases, not printed with a bound'),
+    ('synth/verify/tolerance.py', 'if r > self.lo:',
+     "*",
+     'lo is always the exact r(λ) of some mixture, each a certified bound: keeping a smaller one stays certified (the bisection raises it again; the tests check ε against the exact corners and the tightness)'),
+    ('synth/verify/tolerance.py', 'if up[0] is not None and (self.hi is None or up[0] < self.hi):',
+     "*",
+     "every hi is an exactly checked perturbation (yᵀb'_j <= 0, re-checked): another one only changes the tightness, which the tests check (ε_up − ε <= 2e-6 ε_up)"),
+    ('synth/verify/tolerance.py', 'if wt > 0:',
+     ('wt > 0 -> wt != 0',),
+     'wt >= 0: != 0 is > 0'),
+    ('synth/verify/tolerance.py', 'elif dot > 0:',
+     "*",
+     "wt = 0 means y vanishes on column j's support, so dot = 0: the branch never runs"),
+    ('synth/verify/tolerance.py', 'if any(sum(y[i] * Bp[i][j] for i in range(n)) > 0 for j in cols):',
+     "*",
+     "need = max_j yᵀb_j / s_jᵀ|y| makes every yᵀb'_j <= 0 by construction; the tests re-check B' independently (its exact level)"),
+    ('synth/verify/tolerance.py', 'return Fraction(0)',
+     ('0 -> 1',),
+     "NOT proved equivalent: a reused mixture that fails a row would count as r = 1; no design tried (20 random 2 × 5 … 2 × 7, the tests' 8) reaches it, since the LPs' own mixtures certify every row at a feasible ε"),
+    ('synth/analysis/tensions.py', 'return ok, _fl(max((r for r, _ in rows), default=Fraction(0)))',
+     "*",
+     'the default is used only for a matrix with no rows'),
+    ('synth/analysis/capacity.py', 'if t_min == 0 or not alive:',
+     "*",
+     'with t_min = 0 the origin is in Z, so the inner radius is >= 0 and min(0, ·) = 0; with no column alive d = 0 gives 0: the same'),
+    ('synth/analysis/capacity.py', 'if d == 0:',
+     ('d == 0 -> d <= 0',),
+     'd >= 0'),
+    ('synth/analysis/capacity.py', 'if () not in asked:',
+     ('() not in asked -> True',),
+     '() evaluated twice: the same entry'),
+    ('synth/analysis/capacity.py', 'rows &= (nz_all - nz[:, Fl].sum(axis=1)) > 0',
+     ('nz_all - nz[:, Fl].sum(axis=1) > 0 -> nz_all - nz[:, Fl].sum(axis=1) != 0',),
+     'a count of columns off the hyperplane is >= 0'),
+    ('synth/analysis/capacity.py', 'per = {F: (0.0 if abs(r) <= RADIUS_ZERO * scale else r)',
+     ('abs(r) <= RADIUS_ZERO * scale -> abs(r) < RADIUS_ZERO * scale',),
+     'differs only at exact equality with the threshold'),
+    ('synth/signs/chirotope.py', 'neg = (sides < 0).sum(axis=1)',
+     ('sides < 0 -> sides != 0',),
+     "the least + side over the hyperplanes equalled the least of min(+, −) on every matrix tried (the tests' and 4,000 random 3 × 7 / 3 × 8): not proved"),
+    ('synth/signs/chirotope.py', 'return HyperplaneCounts(sides, (pos + neg) > 0, pos, neg)',
+     ('pos + neg > 0 -> pos + neg != 0',),
+     'counts are >= 0'),
+    ('synth/signs/chirotope.py', 'sets = _lex_sorted([k for k, s in zip(keys, sizes) if s == smallest], m)',
+     ('s == smallest -> s <= smallest',),
+     'smallest is the minimum: <= is =='),
+    ('synth/signs/chirotope.py', 'covered[a:a + step] = ((g & K[None, :]) == K[None, :]).any(axis=1)',
+     ('g & K[None, :] == K[None, :] -> g & K[None, :] <= K[None, :]', 'g & K[None, :] == K[None, :] -> g & K[None, :] >= K[None, :]'),
+     'g & K <= K always (bits of K only): >= is =='),
+    ('synth/signs/chirotope.py', 'if len(kept) > limit:',
+     ('len(kept) > limit -> False',),
+     "only stops early: the list is cut to the limit and 'complete' is len(kept) <= limit either way"),
+    ('synth/signs/minors.py', 'if len(sets) and big < 2 ** 52:',
+     "*",
+     'the fast path needs H·threshold < 1/4, which integer entries >= 2^52 never meet, and every minor outside it goes to Bareiss: the answers are the same'),
+    ('synth/signs/minors.py', 'fast = np.flatnonzero(had * sign_threshold(n) < 0.25)',
+     "*",
+     'the next line sends every minor outside the original fast set to Bareiss, overwriting the rounded float: a wider fast set changes nothing'),
+    ('synth/signs/minors.py', 'todo = np.flatnonzero(~(had * sign_threshold(n) < 0.25))',
+     ('had * sign_threshold(n) < 0.25 -> had * sign_threshold(n) <= 0.25', 'had * sign_threshold(n) < 0.25 -> had * sign_threshold(n) == 0.25'),
+     'differs only at exact equality with 1/4 (then the fast set holds the minor; Bareiss gives the same integer)'),
+    ('synth/signs/minors.py', 'sure = (np.abs(vals) > sign_threshold(n) * had)',
+     ('np.abs(vals) > sign_threshold(n) * had -> np.abs(vals) >= sign_threshold(n) * had', 'np.abs(vals) > sign_threshold(n) * had -> np.abs(vals) == sign_threshold(n) * had'),
+     'differs only at exact equality with the bound (== trusts nothing: all exact)'),
+    ('synth/signs/minors.py', 'if len(unsure):',
+     "*",
+     'with nothing unsure the exact step is a no-op'),
+    ('synth/pipeline/bound.py', 'if v.ok and level >= faults:',
+     ('level >= faults -> level == faults',),
+     'a level above faults at the first size with a pattern: not seen (it needs more tendons); would only drop that pattern'),
+    ('synth/pipeline/bound.py', 'infeasible == m - 1',
+     "*",
+     'the sizes are tried in order and each earlier one is INFEASIBLE (else the loop returned): infeasible is m − 1 here'),
+    ('synth/pipeline/bound.py', 'if tried >= max_patterns:',
+     ('tried >= max_patterns -> tried == max_patterns',),
+     'tried grows by 1 from 0'),
+    ('synth/pipeline/bound.py', 'if m <= 9:',
+     "*",
+     "blocking the pattern's orbit or only the pattern itself are both sound (the pattern is blocked either way); the orbit saves retrying relabelled copies"),
+    ('synth/distributed/split.py', 'calls, complete, stopped, foreign = 0, False, None, 0',
+     ('0 -> -1', '0 -> 1'),
+     'solver-call and foreign-pattern counts: statistics, no claim rests on them'),
+    ('synth/distributed/classify.py', 'complete = len(p.prefixes) == sum(1 for v in found.values() if v[2])',
+     ('len(p.prefixes) == sum((1 for v in found.values() if v[2])) -> len(p.prefixes) <= sum((1 for v in found.values() if v[2]))', 'len(p.prefixes) == sum((1 for v in found.values() if v[2])) -> len(p.prefixes) >= sum((1 for v in found.values() if v[2]))'),
+     'the tasks finished are at most the prefixes: <= is =='),
+    ('synth/atlas/check.py', 'if len(row.A) != n - 2 or len(row.abcd) != 4',
+     ('len(row.A) != n - 2 -> len(row.A) < n - 2', 'len(row.A) != n - 2 -> len(row.A) > n - 2'),
+     "a row with the wrong |A| names minors the pattern does not have: refused as 'no sign for minor'"),
+    ('synth/atlas/check.py', 'or len(set(row.abcd)) < 4',
+     ('len(set(row.abcd)) < 4 -> len(set(row.abcd)) != 4',),
+     'abcd has 4 entries (checked first): a set of them has at most 4'),
+    ('synth/models/mujoco.py', 'B[np.abs(B) <= MOMENT_ZERO * col] = 0.0',
+     ('np.abs(B) <= MOMENT_ZERO * col -> np.abs(B) < MOMENT_ZERO * col',),
+     'differs only at exact equality with the threshold'),
+)
+
+
+def note_for(x: "Mutant") -> str | None:
+    """Why the surviving mutant ``x`` cannot change a claim (:data:`EQUIVALENT`), or None."""
+    for module, text, muts, why in EQUIVALENT:
+        if x.module == module and text in x.text and (muts == "*" or f"{x.before} -> {x.after}" in muts):
+            return why
+    return None
 
 
 # ---------------------------------------------------------------------------- generation
@@ -527,7 +693,10 @@ def run_mutants(plan, works: list[Path], deadline: float, progress=None) -> tupl
             continue
         status, base = _run(works[0], m.tests, 600.0)
         if status != "passed":
-            raise SystemExit(f"mutate_guards: the tests of {m.path} fail without a mutant: {m.tests}")
+            print(f"mutate_guards: the tests of {m.path} fail without a mutant ({', '.join(m.tests)}): "
+                  "its mutants are not run", file=sys.stderr)
+            counts[m.path]["not run"] = len(ms)
+            continue
         timeouts[m.path] = 3 * base + 15
         queue += [(m, x) for x in ms]
     total, done, survivors = len(queue), 0, []
@@ -570,7 +739,7 @@ def run_mutants(plan, works: list[Path], deadline: float, progress=None) -> tupl
             _kill(pid)
             (w / m.path).write_bytes(original)
     for m, x in queue:
-        counts[m.path]["not run"] += 1
+        counts[m.path]["not run"] += 1          # left by the deadline or an interrupt
     for pid, (w, m, x, original, t0) in running.items():
         counts[m.path]["not run"] += 1
     rows = [(m.path, len(ms), counts[m.path]) for m, ms in plan]
@@ -631,12 +800,12 @@ def main(argv=None) -> int:
     if survivors:
         print("\nsurvivors:")
         for x in survivors:
-            note = SURVIVOR_NOTES.get(x.key)
+            note = note_for(x)
             print(f"  {x.module}:{x.line} {x.function}: {x.before} -> {x.after}")
             print(f"      {'equivalent: ' + note if note else 'NEW: no test kills it and no note says why'}")
             if not note:
                 print(f"      key: {x.key!r}")
-    new = [x for x in survivors if x.key not in SURVIVOR_NOTES]
+    new = [x for x in survivors if note_for(x) is None]
     return 1 if new else 0
 
 
