@@ -966,6 +966,13 @@ def test_tolerance_printed_eps_is_the_certified_lower_bound(eps, up):
     assert got_up is not None and got_up >= up * (1 - Fraction(1, 10**5))
 
 
+def test_tolerance_printed_for_fig2_is_rounded_towards_safety():
+    from synth.verify.tolerance import radius_tolerance, tolerance_text
+    eps, up = _printed_eps(tolerance_text(radius_tolerance(FIG2)))
+    assert eps <= Fraction(1, 49) <= up                 # ε down, the fatal error up (1/49 = 0.020408163…)
+    assert Fraction(1, 49) - eps < Fraction(1, 10**6)
+
+
 def test_tolerance_of_fig2_is_below_its_fatal_perturbation():
     from synth.verify.tolerance import radius_tolerance
     t = radius_tolerance(FIG2)
