@@ -68,7 +68,8 @@ def force_lines(fa: ForceAnalysis, axes=("x", "y", "z"), unit: str = "N", limit_
         if wr != w:
             row("", f"smallest ball after losing {fa.name(wr)}: {radius_text(fa.after[wr], wr)}")
     r = fa.robust
-    row(f"robust to {fa.faults}", f"volume {_g(r.volume)} {vu} = {_pct(fa.robust_fraction)} of intact "
+    flat = " (flat or empty: no volume)" if r.flat else ""
+    row(f"robust to {fa.faults}", f"volume {_g(r.volume)} {vu}{flat} = {_pct(fa.robust_fraction)} of intact "
         f"(sure after any loss of at most {fa.faults}); {radius_text(r, 'robust')}")
     if fa.direction is not None:
         dv = fa.direction
