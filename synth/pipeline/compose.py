@@ -55,6 +55,17 @@ DEFAULT_COMPOSE_TIME = 180.0
 #: polish, whatever the time limit: a longer search rarely improves a block of this size much.
 BLOCK_TIME_CAP = 60.0
 POLISH_TIME_CAP = 120.0
+#: Polishes of the whole (the composition and variants, :func:`polish_starts`) within the polish time,
+#: and the share of the time left kept for the whole's verification after them.
+POLISH_STARTS = 6
+#: Random box vertices under the mask screened for the polish starts (:func:`vertex_starts`).
+VERTEX_POOL = 4096
+#: ... at most this many hyperplane × tendon × candidate float terms (the gripper: 3,367 vertices;
+#: seven joints and 18 tendons: 60).
+VERTEX_ELEMENTS = 20_000_000
+VERIFY_SHARE = 0.25
+#: A polish is given the time left divided by this (the realiser may overrun its limit about 2x).
+POLISH_OVERRUN = 2.5
 #: Share of the budget the blocks get when a polish of the whole will follow (else 0.8).
 BLOCK_SHARE = 0.45
 #: Block entries below this fraction of radius_max are set to 0 when the block stays f-fault
@@ -341,17 +352,73 @@ def compose(spec: ProblemSpec, solve_block: Callable[[ProblemSpec], object], *,
         composed = cap.fault_tolerant_capacity
         say(f"composition: {level}-fault tolerant, fault-tolerant capacity {composed:.4g} (exact)")
         if polish and left() > 1.0:
-            tl = min(POLISH_TIME_CAP, 0.8 * left())
-            say(f"optimising the whole under the mask from the composition ({tl:.0f} s)")
-            got = polish_whole(spec, B, tl, realise_settings)
-            if got is not None and got[1] > composed:
-                best, polished = got[0], True
-                say(f"polish: fault-tolerant capacity {got[1]:.4g}")
-            else:
+            tl = min(POLISH_TIME_CAP, (1 - VERIFY_SHARE) * left())
+            say(f"optimising the whole under the mask from the composition, box vertices and variants "
+                f"({POLISH_STARTS} polishes at most, {tl:.0f} s)")
+            stop = time.monotonic() + tl
+            best_cap, slowest = composed, 0.0
+            rng = np.random.default_rng(spec.seed)
+            vx = vertex_starts(n, m, blocks, f, limits, POLISH_STARTS // 2, rng)
+            for k, X0 in enumerate(polish_starts(B, blocks, spec.seed, POLISH_STARTS, limits.radius_max, vx)):
+                now = time.monotonic()
+                if now + max(1.0, slowest) > stop:
+                    break                           # a polish that would be cut is not started
+                # the realiser can run past its own limit (measured: 18 s for 10 s at 7 × 18), so
+                # each polish is asked for a fraction of what is left
+                got = polish_whole(spec, X0, (stop - now) / POLISH_OVERRUN, realise_settings)
+                slowest = max(slowest, time.monotonic() - now)
+                if got is not None and got[1] > best_cap:
+                    best, best_cap, polished = got[0], got[1], True
+                say(f"polish {k + 1}/{POLISH_STARTS}: "
+                    + (f"no {f}-fault-tolerant result" if got is None else f"fault-tolerant capacity {got[1]:.4g}")
+                    + f"; best {best_cap:.4g}")
+            if not polished:
                 say("polish: no improvement on the composition; keeping it")
     else:
         composed = composed_lower
     return _verify(spec, designs, best, composed, polished, fits, t0, left())
+
+
+def vertex_starts(n: int, m: int, blocks, faults: int, limits: Limits, count: int, rng, pool: int = VERTEX_POOL):
+    """The ``count`` best of ``pool`` random box vertices under the mask (each block's rows balanced
+    ±1 over its tendons, the mask's zeros and signs kept), ranked by their float fault-tolerant
+    capacity (a ranking only; every polished result is figured exactly); those with capacity > 0."""
+    from synth.realise.structured import batched_capacity, vertex_pool
+
+    pool = max(8, min(pool, VERTEX_ELEMENTS // (comb(m, n - 1) * m)))
+    X = np.zeros((pool, n, m))
+    for b in blocks:
+        sub = np.array([list(r) for r in b.mask.split(";")])
+        X[np.ix_(np.arange(pool), b.joints, b.tendons)] = vertex_pool(b.n, b.m, pool, rng, sub)
+    v = batched_capacity(X, faults, limits.tension_min / limits.tension_max, 1.0)
+    order = [int(k) for k in np.argsort(-v) if np.isfinite(v[k]) and v[k] > 0]
+    return [X[k] * limits.radius_max for k in order[:count]]
+
+
+def polish_starts(B, blocks, seed: int, count: int, radius_max: float = 1.0, vertices=()):
+    """The composition, then (deterministic for a seed) the best box vertices under the mask
+    (``vertices``) alternating with variants of the composition: the own rows of some blocks negated
+    (each block stays f-fault tolerant: a row sign is a change of joint coordinates, so the
+    composition is still sound) and a small perturbation of the nonzero entries — the shared rows
+    couple the blocks, and the polish finds different optima from different starts."""
+    rng = np.random.default_rng(seed)
+    Bf = _float(B)
+    yield Bf
+    vertices = list(vertices)
+    shared = {i for i in range(Bf.shape[0]) if sum(i in b.joints for b in blocks) > 1}
+    for k in range(count - 1):
+        if k % 2 == 0 and vertices:
+            yield vertices.pop(0)
+            continue
+        X = Bf.copy()
+        for b in blocks[1:]:
+            own = [i for i in b.joints if i not in shared]
+            flip = [i for i in own if rng.random() < 0.5]
+            for i in flip:
+                X[i, list(b.tendons)] *= -1
+        nz = X != 0
+        X[nz] = np.clip(X[nz] * (1 + 0.1 * rng.standard_normal(int(nz.sum()))), -radius_max, radius_max)
+        yield X
 
 
 def polish_whole(spec: ProblemSpec, B, time_limit: float, realise_settings=None):
@@ -360,10 +427,18 @@ def polish_whole(spec: ProblemSpec, B, time_limit: float, realise_settings=None)
     from synth.realise import realise
     from synth.realise.global_search import exact_figures
 
+    from synth.realise.global_search import GlobalSearchSettings
+    from synth.settings import RealiseSettings
+
     n, m, f = spec.n, spec.m, spec.faults
+    gs = GlobalSearchSettings()
+    rs = realise_settings or RealiseSettings()
+    if comb(m, n - 1) * m > gs.quick_above:
+        # the global search's brief polish at this size: a full one runs for minutes past its limit
+        rs = rs.with_(max_iter=gs.quick_iters,
+                      polish=rs.polish.with_(final_rounds=1, final_iters=gs.quick_polish_iters))
     try:
-        r = realise({}, replace(spec, time_limit=time_limit), starts=1, initial=[_float(B)],
-                    settings=realise_settings)
+        r = realise({}, replace(spec, time_limit=time_limit), starts=1, initial=[_float(B)], settings=rs)
     except ValueError:
         return None
     if r.matrix is None or r.status != Status.REALISED or not mask_respected(r.matrix, spec):
