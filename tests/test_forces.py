@@ -435,3 +435,21 @@ def test_checks_catch_a_missing_or_a_wrong_vertex():
     V[far] *= 1.01
     c = verify_force_set(J, B, lo, hi, dataclasses.replace(s, vertices=V))
     assert not c.vertices_feasible
+
+
+def test_check_model_strengths_capacity_in_newton_metres(capsys):
+    """check MODEL.xml --strengths: the torque capacity with each muscle's peak force is that of B·diag(F0)."""
+    import json
+
+    from synth.analysis.capacity import capacity_profile
+    from synth.cli.main import main
+    code = main(["check", FINGER, "--strengths", "--keyframe", "pinch", "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0
+    B = np.array(out["structure_matrix"])
+    F0 = np.array([86.0, 62.0, 22.0, 23.0, 9.0, 57.0, 31.0])
+    assert out["tension_max"] == F0.tolist()
+    assert out["capacity_radius"] == pytest.approx(capacity_profile(B * F0, 0.0, 1.0, 0).capacity_radius, abs=1e-12)
+    assert any("the model's strengths" in n for n in out["notes"])
+    code = main(["check", FINGER, "--strengths", "--workspace"])
+    assert code == 2 and "per-tendon" in capsys.readouterr().err

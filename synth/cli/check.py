@@ -137,7 +137,14 @@ def run(args) -> int:
         if args.tension_min is not None or args.tension_max is not None:
             lim = replace(lim, tension_min=lim.tension_min if args.tension_min is None else args.tension_min,
                           tension_max=lim.tension_max if args.tension_max is None else args.tension_max)
+        if args.strengths:
+            if args.tension_min is not None or args.tension_max is not None:
+                raise InputError("--strengths reads the tension limits from the model; drop --tension-min/--tension-max")
+            return run_model(args, "model")
         return run_model(args, lim.validate("--tension-min/--tension-max"))
+    if args.strengths:
+        raise InputError("--strengths needs a MuJoCo model (.xml, .mjcf or .mjb); a design file gives its limits "
+                         "in [limits]")
     used = [k for k in _MODEL_ONLY if getattr(args, k) is not None and getattr(args, k) is not False]   # 0 is a value
     if used:
         raise InputError(f"--{used[0].replace('_', '-')} needs a MuJoCo model (.xml, .mjcf or .mjb), not a design "

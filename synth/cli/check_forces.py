@@ -23,6 +23,9 @@ def tension_value(flag: str):
 
 
 def add_force_args(g) -> None:
+    g.add_argument("--strengths", action="store_true",
+                   help="tension limits from the model (muscle peak forces, motor gear x control and force "
+                        "ranges): the capacity in the model's units (N·m); one posture, exact method")
     g.add_argument("--site", help="the force sets of this site (a fingertip): intact, after each loss of --faults "
                                   "tendons, robust; in the model's units with the model's strengths")
     g.add_argument("--direction", help="with --site or a design file's [forces]: the largest force along this "

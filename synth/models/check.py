@@ -171,7 +171,19 @@ def check_model(path, posture: str | dict | None = None, keyframe: str | None = 
     if n > m:
         raise InputError(f"{tm.path}: {n} joints but only {m} {what} cross them; a controllable "
                          f"chain needs at least {n + 1} (pick fewer joints with --joints)")
+    if isinstance(limits, str) and limits == "model":      # the model's strengths: capacities in N·m, N
+        if any(len(u) > 1 for u in units):
+            raise InputError("limits: the model's strengths are per actuator; a tendon pulled by several is one "
+                             "failure unit here: give failure_unit actuator", params=("failure_unit",))
+        from synth.models.limits import model_tension_limits
+        lo_s, hi_s, srcs = model_tension_limits(tm, [u[0] for u in units])
+        limits = Limits(tension_min=tuple(lo_s.tolist()), tension_max=tuple(hi_s.tolist()))
+        notes = notes + [f"tension limits: the model's strengths ({'; '.join(f'{nm} {s}' for nm, s in zip(tm.unit_names(units), srcs))})"]
     lim = (limits or Limits()).validate("limits")
+    if lim.per_tendon and (workspace or choose_method(method, n, m) == "lp"):
+        raise InputError("limits: per-tendon tension limits (the model's strengths) are used at one posture by the "
+                         "exact method; the workspace map and the LP method take one range for every tendon",
+                         params=("tension_max",))
     if faults is not None and faults > m - n:
         raise InputError(f"faults: {faults} is impossible with {m} {what} on {n} joints (after more "
                          f"than {m - n} break fewer than {n + 1} remain); give at most {m - n}", params=("faults",))
