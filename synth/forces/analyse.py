@@ -17,6 +17,7 @@ import numpy as np
 from synth.analysis.capacity import failure_sets_problem
 from synth.errors import InputError
 from synth.forces.polytope import (
+    MAX_HALFSPACES,
     ForceSet,
     check_inputs,
     force_halfspaces,
@@ -163,6 +164,11 @@ def analyse_forces(J, B, tension_min=0.0, tension_max=1.0, faults: int = 1, dire
         raise InputError(why, params=("faults",))
     if tendon_names and len(tendon_names) != m:
         raise InputError(f"tendon_names: {len(tendon_names)} names for {m} tendons", params=("tendon_names",))
+    total = sum(2 * math.comb(m - len(L), n - 1) for L in losses(m, faults))
+    if total > MAX_HALFSPACES:
+        raise InputError(f"faults: {n} joints and {m} tendons with {faults} loss(es) give about {total:,} halfspaces, "
+                         f"more than {MAX_HALFSPACES:,}; give fewer faults, or fewer joints (--joints)",
+                         params=("faults",))
     scale = force_scale(J, B, hi, lo)
     parts = {L: force_halfspaces(J, B, lo, hi, L) for L in losses(m, faults)}
     intact = polytope_from_halfspaces(*parts[()], scale)

@@ -11,6 +11,7 @@ worst posture (smallest robust fraction) is analysed again in full
 """
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -21,6 +22,7 @@ import numpy as np
 from synth.errors import InputError
 from synth.forces.analyse import ForceAnalysis, analyse_forces
 from synth.forces.polytope import (
+    MAX_HALFSPACES,
     RANK_TOL,
     check_inputs,
     force_halfspaces,
@@ -61,7 +63,12 @@ class PostureForces:
 def posture_forces(J, B, lo, hi, faults: int = 1, check: bool = True) -> PostureForces:
     """Intact and robust volumes, the ball inside the robust set, the loss that leaves least (one posture)."""
     J, B, lo, hi = check_inputs(J, B, lo, hi)
-    m = B.shape[1]
+    n, m = B.shape
+    total = sum(2 * math.comb(m - len(L), n - 1) for L in losses(m, faults))
+    if total > MAX_HALFSPACES:
+        raise InputError(f"faults: {n} joints and {m} tendons with {faults} loss(es) give about {total:,} "
+                         f"halfspaces per posture, more than {MAX_HALFSPACES:,}; give fewer faults or joints",
+                         params=("faults",))
     scale = force_scale(J, B, hi, lo)
     parts = {L: force_halfspaces(J, B, lo, hi, L) for L in losses(m, faults)}
     intact = polytope_from_halfspaces(*parts[()], scale)
