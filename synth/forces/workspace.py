@@ -212,6 +212,9 @@ def force_workspace(path, site: str, joints=None, keyframe=None, posture=None, s
     q0 = tm.posture(vals, keyframe)
     jn = parse_names(joints, "--joints") if isinstance(joints, str) else joints
     rows, cols, _ = select(tm, jn, q0)
+    if isinstance(faults, bool) or not isinstance(faults, int) or not 0 <= faults <= len(cols):
+        raise InputError(f"faults: expected 0 to {len(cols)} losses of the {len(cols)} pulling elements, got {faults!r}",
+                         params=("faults",))
     lo, hi, _src = model_tension_limits(tm, cols)
     lo, hi, _src = tension_arrays(lo, hi, len(cols), tension_min, tension_max, _src)
     srows = rows if sample_rows is None else sample_rows
