@@ -144,3 +144,17 @@ def test_random_round_trip(tmp_path_factory, B, model):
     rounded = [[float(f"{x:.12g}") for x in r] for r in got]
     assert level(rounded) == level(B) == ex.read_back.level_read == ex.read_back.level
     assert ex.read_back.ok and ex.read_back.signs_differ == 0
+
+
+def test_a_zero_entry_that_reads_back_nonzero_is_named(tmp_path):
+    """A model whose tendon 1 crosses joint 2 (a small pulley) is not the design whose b[2,1] is 0."""
+    from synth.report.mjcf import to_mjcf
+    from synth.report.mjcf_export import read_back
+
+    B = [[1, 1, -1, -1, 1], [0, 1, 1, -1, -1]]
+    other = [[1, 1, -1, -1, 1], [Fraction(1, 1000), 1, 1, -1, -1]]
+    p = tmp_path / "other.xml"
+    p.write_text(to_mjcf(other))
+    rb = read_back(B, mujoco.MjModel.from_xml_path(str(p)), "pulley", 90.0)
+    assert not rb.ok and "b[2,1] = 0 reads back as 0.001" in rb.problem and "does not cross a joint" in rb.problem
+    assert level(B) == level(other)            # same level: only the zero check tells them apart
