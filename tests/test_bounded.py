@@ -65,7 +65,12 @@ class FakeServer:
             except OSError:
                 return
             self.conns.append(c)
-            if self.mode == "http":
+            if isinstance(self.mode, bytes):               # these bytes, then silence
+                try:
+                    c.sendall(self.mode)
+                except OSError:
+                    pass
+            elif self.mode == "http":
                 try:
                     c.sendall(b"HTTP/1.0 200 OK\r\nContent-Type: text/html\r\n\r\n<html>hello</html>")
                 except OSError:
@@ -303,3 +308,47 @@ def test_the_probe_accepts_a_dask_handshake():
     """The other side of the probe's guards: a real Dask comm's first message passes it."""
     from synth.distributed.engine import probe_scheduler
     probe_scheduler(DaskCommThatNeverReplies().address, 10.0)
+
+
+def dask_message(msg) -> bytes:
+    """``msg`` as a Dask comm sends it: the 8-byte length, then the frames (prelude and msgpack)."""
+    import struct
+
+    from distributed.protocol import dumps
+    from distributed.protocol.utils import pack_frames
+    body = pack_frames(dumps(msg))
+    return struct.pack("<Q", len(body)) + body
+
+
+def _probe_says(payload: bytes) -> str:
+    from synth.distributed.engine import probe_scheduler
+    from synth.errors import InputError
+    s = FakeServer(payload)
+    try:
+        with pytest.raises(InputError) as e:
+            probe_scheduler(s.address, 1.5)
+        return str(e.value)
+    finally:
+        s.close()
+
+
+def test_the_probe_bounds_are_exact():
+    """Each bound of the probe on its failing and its passing side (what a mutant of it changes)."""
+    import struct
+
+    from synth.distributed.engine import MAX_HANDSHAKE_BYTES as MAX
+    first = "its first bytes are not a Dask message"
+    for size in (0, 7, MAX + 1, 10 ** 12):                       # a frame length no handshake has
+        assert first in _probe_says(struct.pack("<Q", size) + b"\0" * 16), size
+    for size in (8, MAX):                                        # allowed lengths, then no frames: not Dask
+        said = _probe_says(struct.pack("<Q", size) + b"\0" * size)
+        assert first not in said and "not a Dask scheduler" in said, size
+    # frames that announce buffers: more than MAX in all is refused at once; MAX is read (then not Dask)
+    big = struct.pack("<Q", 1) + struct.pack("<Q", 10 ** 6)
+    assert "too large" in _probe_says(struct.pack("<Q", len(big)) + big)
+    edge = struct.pack("<Q", 1) + struct.pack("<Q", MAX)
+    said = _probe_says(struct.pack("<Q", len(edge)) + edge + b"\0" * MAX)
+    assert "too large" not in said and "not a Dask scheduler" in said
+    # a well-formed Dask message that is not a handshake
+    for msg in ({"op": "hello"}, ["pickle-protocol"]):
+        assert "not a Dask handshake" in _probe_says(dask_message(msg)), msg
