@@ -32,6 +32,10 @@ def level(B) -> int:
     return fault_tolerance_from_signs(compute_minors(Bq).signs, len(Bq), len(Bq[0]))
 
 
+def signs(B):
+    return compute_minors([[Fraction(x) for x in r] for r in B]).signs
+
+
 def mujoco_moments(path) -> np.ndarray:
     """B as MuJoCo gives it: actuator_moment (per unit control, pulls positive) at qpos0, n × m."""
     m = mujoco.MjModel.from_xml_path(str(path))
@@ -126,16 +130,33 @@ def designs(draw):
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(B=designs(), model=st.sampled_from(["pulley", "fixed"]))
 def test_random_round_trip(tmp_path_factory, B, model):
-    """Every random design with nonzero entries at most 60× apart exports, and MuJoCo gives back B and its level."""
+    """A random design (nonzero entries at most 60× apart) exports and MuJoCo gives back B and its level, or it
+    is refused and MuJoCo indeed gives back something else."""
     p = tmp_path_factory.mktemp("rt") / "d.xml"
     if model == "fixed" and any(all(r[j] == 0 for r in B) for j in range(len(B[0]))):
         with pytest.raises(InputError, match="crosses no joint"):     # MuJoCo has no fixed tendon without joints
             export_mjcf(B, p, tendon_model=model)
         assert not p.exists()
         return
-    ex = export_mjcf(B, p, tendon_model=model)
-    got = mujoco_moments(p)                         # per unit control: B itself in both models
     Bf = np.array(B)
+    try:
+        ex = export_mjcf(B, p, tendon_model=model)
+    except InputError:
+        # refused: then an independent read of the export written without the check must differ from B
+        # (a moment arm, or the exact minor signs of MuJoCo's values read to 12 digits: -0.9999999999999999
+        # next to 1 is a minor of 1e-16 that MuJoCo's precision cannot keep)
+        from synth.report.mjcf import to_mjcf
+
+        assert not p.exists()
+        raw = p.with_name("raw.xml")
+        raw.write_text(to_mjcf(B, tendon_model=model))
+        got = mujoco_moments(raw)
+        nz = Bf != 0
+        close = np.all(got[~nz] == 0) and np.all(np.abs(got[nz] - Bf[nz]) <= 1e-8 * np.abs(Bf[nz]))
+        rounded = [[float(f"{x:.12g}") for x in r] for r in got]
+        assert not close or not np.array_equal(signs(rounded), signs(B)), B
+        return
+    got = mujoco_moments(p)                         # per unit control: B itself in both models
     nz = Bf != 0
     assert np.all(got[~nz] == 0)
     assert np.all(np.abs(got[nz] - Bf[nz]) <= 1e-12 * np.abs(Bf[nz]))
@@ -158,3 +179,12 @@ def test_a_zero_entry_that_reads_back_nonzero_is_named(tmp_path):
     rb = read_back(B, mujoco.MjModel.from_xml_path(str(p)), "pulley", 90.0)
     assert not rb.ok and "b[2,1] = 0 reads back as 0.001" in rb.problem and "does not cross a joint" in rb.problem
     assert level(B) == level(other)            # same level: only the zero check tells them apart
+
+
+def test_a_minor_below_mujocos_precision_is_refused_with_its_size(tmp_path, capsys):
+    """-0.9999999999999999 next to 1: every moment arm reads back within 1e-16, but D234 = 1e-16 becomes 0."""
+    out = tmp_path / "z.xml"
+    code, stdout, err = run(["export", "--matrix", "0 1 0 0; 0 0 -0.9999999999999999 1; 0 0 -1 1", "--mjcf",
+                             str(out)], capsys)
+    assert code == 2 and err.count("\n") == 1 and not out.exists()
+    assert "D234 of B is 1e-16" in err and "-1, not -0.9999999999999999" in err and "reads back as" not in err

@@ -41,7 +41,7 @@ from synth.report.mjcf import (
 )
 from synth.signs.chirotope import fault_tolerance_from_signs
 from synth.signs.combinatorics import minor_index
-from synth.signs.minors import compute_minors
+from synth.signs.minors import compute_minors, exact_minor
 from synth.tolerances import EXPORT_RTOL
 
 #: Fraction of the joint range at which the pulley model is read back at its ends (the range
@@ -161,8 +161,13 @@ def read_back(design_or_matrix, model, tendon_model: str = "pulley", joint_range
             i, j = map(int, np.unravel_index(int(np.argmax(rel)), rel.shape))
             what = [_entry(i, j, Bq[i][j], raw[i, j])] if rel[i, j] > EXPORT_RTOL else []
             if differ:
-                S = mi.sets[int(np.flatnonzero(read_signs != signs)[0])]
-                what.append(f"{differ} minor sign(s) differ (D{''.join(str(c + 1) for c in S) if m < 10 else S})")
+                S = tuple(int(c) for c in mi.sets[int(np.flatnonzero(read_signs != signs)[0])])
+                name = "D" + ("".join(str(c + 1) for c in S) if m < 10 else str([c + 1 for c in S]))
+                what.append(f"{differ} minor sign(s) differ ({name})")
+                if not what[:-1]:            # every moment arm is right: the minor itself is below the precision
+                    D = exact_minor(Bq, S)
+                    what.append(f"{name} of B is {float(D):.3g} against {_column_scale(B, S):.3g} for the product "
+                                f"of its columns' lengths, {SIGN_BELOW_PRECISION}")
             if lvl != level:
                 what.append(f"it reads back {_level(lvl)}, the design is {_level(level)}")
             where = "" if k == 0 else f" at the {'upper' if k == 1 else 'lower'} end of the joint range"
@@ -171,6 +176,15 @@ def read_back(design_or_matrix, model, tendon_model: str = "pulley", joint_range
             return result("the minor signs are not decided at the model's precision (synth check would call the "
                           "verdict undecided)", worst, lvl, 0, precision, 1)
     return result(None, worst, level, 0, precision, len(postures))
+
+
+#: The words of a refusal whose moment arms are all right but a minor's sign is lost in MuJoCo's float64.
+SIGN_BELOW_PRECISION = "a sign MuJoCo's float64 moment arms do not keep"
+
+
+def _column_scale(B: np.ndarray, S) -> float:
+    """Hadamard's bound of the minor of columns S: the size a minor of those columns can have."""
+    return float(np.prod(np.linalg.norm(B[:, list(S)], axis=0)))
 
 
 def _level(k: int) -> str:
@@ -231,8 +245,11 @@ def export_mjcf(design_or_matrix, path: str | Path, limits: Limits | None = None
             raise InputError(f"{path}: MuJoCo rejects the exported model ({e}); nothing was written") from None
         rb = read_back(d, model, tendon_model, geo.joint_range if tendon_model == "pulley" else None)
         if not rb.ok:
+            fix = ("make the design exact where it is degenerate (-1, not -0.9999999999999999) or move it away "
+                   "from the degeneracy (synth solve keeps a minor margin)" if SIGN_BELOW_PRECISION in rb.problem
+                   else _advice(tendon_model, scale, geo))
             raise InputError(f"{path}: MuJoCo does not represent this design as exported: {rb.problem}; nothing "
-                             f"was written. To fix: {_advice(tendon_model, scale, geo)}",
+                             f"was written. To fix: {fix}",
                              params=("scale", "link_length", "tendon_model"))
         loaded.append((model, rb))
 
