@@ -43,7 +43,7 @@ from synth.signs import exact as X
 
 #: (name, base joints, finger lengths, synth's time limit in s)
 TOPOLOGIES = [
-    ("gripper 1+2x2", 1, (2, 2), 60.0),
+    ("gripper 1+2x2", 1, (2, 2), 90.0),
     ("wrist 1 + 2x3", 1, (3, 3), 90.0),
     ("base 1 + 3x2", 1, (2, 2, 2), 90.0),
     ("hand 2+4x4+5", 2, (4, 4, 4, 4, 5), 150.0),

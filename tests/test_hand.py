@@ -192,3 +192,54 @@ def test_23_joint_hand():
     r = design_hand(mask, faults=1, time_limit=150)
     assert r.ok and (r.dof, r.tendons) == (23, 46) and not r.capacity_exact
     assert any("LP/MILP" in c for c in r.checks)
+
+
+def _scaled_moment_curve(n, f, ts):
+    M = moment_curve(n, f, ts)
+    return tuple(tuple(q / max(abs(x) for x in r) for q in r) for r in M)
+
+
+def test_tree_parent_and_branch_error():
+    from synth.errors import InputError
+    from synth.report.mjcf import to_mjcf, tree_parent
+
+    n, m, mask = hand_routing(2, (2, 3), faults=1)
+    _, W = compose_blocks(mask, n, m, 1, [_scaled_moment_curve(4, 1, [-3, -2, -1, 1, 2, 3, 4]),
+                                           _scaled_moment_curve(5, 1, [-4, -3, -2, -1, 1, 2, 3, 4])])
+    assert tree_parent(W) == (-1, 0, 1, 2, 1, 4, 5)
+    assert tree_parent([[1, -1, 2], [1, 1, -1]]) == (-1, 0)                 # a full chain
+    with pytest.raises(InputError, match="different branches"):
+        to_mjcf([[1, -1, 1, 1], [1, 1, 0, 1], [0, 0, 1, 1]], parent=(-1, 0, 0))   # tendon 4 over two siblings
+    assert "<body" in to_mjcf([[1, -1, 1, -1], [1, 1, 0, 0], [0, 0, 1, 1]], parent=(-1, 0, 0))
+
+
+@pytest.mark.parametrize("base,fingers", [(1, (2, 2)), (1, (2, 2, 2)),
+                                          pytest.param(2, (4, 4, 4, 4, 5), marks=pytest.mark.slow)])
+def test_tree_export_round_trip(tmp_path, base, fingers):
+    """A composed hand exported as a branching pulley model; synth's model reader gives back B (MuJoCo
+    computes the moment arms from the wrapping geometry) at the straight posture."""
+    mujoco = pytest.importorskip("mujoco")
+    from synth.models.mujoco import read_model
+    from synth.report.mjcf_export import export_mjcf
+
+    n, m, mask = hand_routing(base, fingers, faults=1)
+    mats = [_scaled_moment_curve(base + k, 1, [t for t in range(-6, 7) if t][:base + k + 3]) for k in fingers]
+    _, W = compose_blocks(mask, n, m, 1, mats)
+    e = export_mjcf([list(r) for r in W], tmp_path / "hand.xml", parent="auto")
+    assert e.read_back.ok and e.read_back.level >= 1 and e.read_back.level_read == e.read_back.level
+    assert e.parent == C_tree(base, fingers)
+    model = mujoco.MjModel.from_xml_path(str(tmp_path / "hand.xml"))
+    raw = np.asarray(read_model(model).read_matrix(np.array(model.qpos0)).raw, dtype=float)
+    Wf = np.array(W, dtype=float)
+    assert np.all(raw[Wf == 0] == 0)
+    assert np.max(np.abs(raw - Wf)) <= 1e-9 * np.abs(Wf).max()
+
+
+def C_tree(base, fingers):
+    """The expected tree: a base chain, each finger a chain on the base's last joint."""
+    p = list(range(-1, base - 1))
+    off = base
+    for k in fingers:
+        p += [base - 1] + list(range(off, off + k - 1))
+        off += k
+    return tuple(p)
