@@ -173,18 +173,31 @@ def test_a_zero_entry_that_reads_back_nonzero_is_named(tmp_path):
     from synth.report.mjcf_export import read_back
 
     B = [[1, 1, -1, -1, 1], [0, 1, 1, -1, -1]]
-    other = [[1, 1, -1, -1, 1], [Fraction(1, 1000), 1, 1, -1, -1]]
-    p = tmp_path / "other.xml"
-    p.write_text(to_mjcf(other))
-    rb = read_back(B, mujoco.MjModel.from_xml_path(str(p)), "pulley", 90.0)
-    assert not rb.ok and "b[2,1] = 0 reads back as 0.001" in rb.problem and "does not cross a joint" in rb.problem
-    assert level(B) == level(other)            # same level: only the zero check tells them apart
+    for small in (Fraction(1, 1000), Fraction(-1, 1000)):        # read back above 0 and below it
+        other = [[1, 1, -1, -1, 1], [small, 1, 1, -1, -1]]
+        p = tmp_path / "other.xml"
+        p.write_text(to_mjcf(other))
+        rb = read_back(B, mujoco.MjModel.from_xml_path(str(p)), "pulley", 90.0)
+        assert not rb.ok and f"b[2,1] = 0 reads back as {float(small):g}" in rb.problem
+        assert "does not cross a joint" in rb.problem
+        assert level(B) == level(other)        # same level: only the zero check tells them apart
 
 
-def test_a_minor_below_mujocos_precision_is_refused_with_its_size(tmp_path, capsys):
-    """-0.9999999999999999 next to 1: every moment arm reads back within 1e-16, but D234 = 1e-16 becomes 0."""
+@pytest.mark.parametrize("matrix, minor", [("0 1 0 0; 0 0 -0.9999999999999999 1; 0 0 -1 1", "1e-16"),
+                                           ("0 1 0 0; 0 0 1 -0.9999999999999999; 0 0 1 -1", "-1e-16")])
+def test_a_minor_below_mujocos_precision_is_refused_with_its_size(tmp_path, capsys, matrix, minor):
+    """-0.9999999999999999 next to 1: every moment arm reads back within 1e-16, but D234 = ±1e-16 becomes 0
+    (a positive minor read lower, a negative one read higher)."""
     out = tmp_path / "z.xml"
-    code, stdout, err = run(["export", "--matrix", "0 1 0 0; 0 0 -0.9999999999999999 1; 0 0 -1 1", "--mjcf",
-                             str(out)], capsys)
+    code, stdout, err = run(["export", "--matrix", matrix, "--mjcf", str(out)], capsys)
     assert code == 2 and err.count("\n") == 1 and not out.exists()
-    assert "D234 of B is 1e-16" in err and "-1, not -0.9999999999999999" in err and "reads back as" not in err
+    assert f"D234 of B is {minor} " in err and "-1, not -0.9999999999999999" in err and "reads back as" not in err
+
+
+def test_the_tolerance_is_inclusive(tmp_path, monkeypatch):
+    """An error exactly at EXPORT_RTOL is accepted: the bound is 'within', not 'below'."""
+    B = [[1, 1, 1.5, -1.4, -2], [-1, 1, 1, -1, -1]]
+    err = export_mjcf(B, tmp_path / "a.xml").read_back.largest_error
+    assert err > 0
+    monkeypatch.setattr(mjcf_export, "EXPORT_RTOL", err)
+    assert export_mjcf(B, tmp_path / "b.xml").read_back.ok

@@ -355,6 +355,10 @@ EQUIVALENT: tuple[tuple[str, str, tuple[str, ...] | str, str], ...] = (
     ('synth/models/mujoco.py', 'B[np.abs(B) <= MOMENT_ZERO * col] = 0.0',
      ('np.abs(B) <= MOMENT_ZERO * col -> np.abs(B) < MOMENT_ZERO * col',),
      'differs only at exact equality with the threshold'),
+    ('synth/report/mjcf_export.py', 'if worst > EXPORT_RTOL or differ or lvl != level:',
+     ('lvl != level -> lvl < level', 'lvl != level -> lvl > level'),
+     'with the exact method the level is a function of the minor signs compared just before (differ): '
+     'equal signs, equal levels; the clause decides only on the LP/MILP path'),
 )
 
 
