@@ -487,3 +487,91 @@ def test_a_slow_recheck_honours_the_time_limit_and_counts_nothing_unchecked(tmp_
     monkeypatch.setattr(type(G), "analyse", slow_from)
     again = classify(3, 7, 1, resume=str(ck))
     assert (again.result.count, again.result.classes, again.result.complete) == (COUNT, CLASSES, True)
+
+
+# ---------------------------------------------------------------- each record check on its own
+
+def _sizes_plus_one(r):
+    r["orbit_sizes"] = r["orbit_sizes"] + [5040]
+
+
+@pytest.mark.parametrize("edit,words", [
+    (lambda r: r.__setitem__("representatives", [5] * len(r["representatives"])), "'representatives' is not a list"),
+    (lambda r: r.__setitem__("representatives", "+-+"), "'representatives' is not a list"),
+    (lambda r: r.__setitem__("orbit_sizes", "5040"), "'orbit_sizes' is not a list as long"),
+    (_sizes_plus_one, "'orbit_sizes' is not a list as long"),
+    (lambda r: r.__setitem__("orbit_sizes", r["orbit_sizes"][:-1]), "'orbit_sizes' is not a list as long"),
+    (lambda r: r["orbit_sizes"].__setitem__(0, 1), "orbit size 1 of task"),          # in range: re-derived
+    (lambda r: r.__setitem__("complete", "yes"), "'complete' is not true or false"),
+    (lambda r: r.__setitem__("complete", 1), "'complete' is not true or false"),
+    (lambda r: r.__setitem__("slice", 1), "out of sequence"),
+    (lambda r: r.__setitem__("slice", "0"), "whole number"),
+    (lambda r: r.__setitem__("before", 3), "'before' does not match"),
+])
+def test_each_field_of_a_resigned_record_is_checked(tmp_path, capsys, checkpoint, edit, words):
+    ck = tmp_path / "ck.jsonl"
+    ck.write_text(checkpoint)
+    resign(ck, first_with_classes(checkpoint.splitlines()), edit)
+    assert main([*PAT, "--resume", str(ck)]) == 2
+    one_line_error(capsys, words)
+
+
+def test_a_resigned_record_without_solver_calls_is_accepted(tmp_path, capsys, checkpoint):
+    ck = tmp_path / "ck.jsonl"
+    ck.write_text(checkpoint)
+    resign(ck, first_with_classes(checkpoint.splitlines()), lambda r: r.pop("solver_calls"))
+    assert main([*PAT, "--resume", str(ck), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["count"] == COUNT
+
+
+@pytest.mark.parametrize("line,words", [("[1, 2]", "not a task record"), ("5", "not a task record"),
+                                        ("null", "not a task record"), ('{"prefix": 7}', "'prefix' is not"),
+                                        ('{"prefix": "01"}', "'prefix' is not"),
+                                        ('{"prefix": "' + "2" * 20 + '"}', "'prefix' is not")])
+def test_a_line_that_is_not_a_record_is_refused(tmp_path, capsys, checkpoint, line, words):
+    ck = tmp_path / "ck.jsonl"
+    ck.write_text(checkpoint + line + "\n")
+    assert main([*PAT, "--resume", str(ck)]) == 2
+    one_line_error(capsys, words)
+
+
+def test_a_prefix_one_bit_off_is_refused_even_when_resigned(tmp_path, capsys, checkpoint):
+    for cut in (lambda p: p[:-1], lambda p: p + "0"):
+        ck = tmp_path / "ck.jsonl"
+        ck.write_text(checkpoint)
+        resign(ck, first_with_classes(checkpoint.splitlines()), lambda r: r.__setitem__("prefix", cut(r["prefix"])))
+        assert main([*PAT, "--resume", str(ck)]) == 2
+        one_line_error(capsys, "'prefix' is not a string of 20 key bits")
+
+
+def test_a_record_after_a_tasks_last_one_is_refused(tmp_path, capsys, checkpoint):
+    ck = tmp_path / "ck.jsonl"
+    lines = checkpoint.splitlines()
+    rec = json.loads(lines[first_with_classes(lines) - 1])
+    rec["slice"] = 1
+    rec["before"] = len(rec["representatives"])
+    rec["digest"] = record_digest(json.loads(lines[0])["run_key"], rec)
+    ck.write_text(checkpoint + json.dumps(rec) + "\n")
+    assert main([*PAT, "--resume", str(ck)]) == 2
+    one_line_error(capsys, "after its last one")
+
+
+def test_a_slice_numbered_back_is_out_of_sequence(tmp_path, capsys):
+    ck = tmp_path / "ck.jsonl"
+    classify(3, 7, 1, resume=str(ck), slice_seconds=0.0)
+    lines = ck.read_text().splitlines()
+    second = next(i for i, ln in enumerate(lines[1:], 2) if json.loads(ln)["slice"] == 1)
+    resign(ck, second, lambda r: (r.__setitem__("slice", 0), r.__setitem__("before", 0)))
+    assert main([*PAT, "--resume", str(ck)]) == 2
+    one_line_error(capsys, "out of sequence")
+
+
+@pytest.mark.parametrize("key", ["0" * 33, "0" * 31, "G" * 32, 5])
+def test_a_run_key_not_of_synths_form_is_refused(tmp_path, capsys, checkpoint, key):
+    ck = tmp_path / "ck.jsonl"
+    lines = checkpoint.splitlines()
+    head = json.loads(lines[0])
+    head["run_key"] = key
+    ck.write_text("\n".join([json.dumps(head)] + lines[1:]) + "\n")
+    assert main([*PAT, "--resume", str(ck)]) == 2
+    one_line_error(capsys, "run_key")
