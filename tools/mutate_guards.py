@@ -300,7 +300,8 @@ EQUIVALENT: tuple[tuple[str, str, tuple[str, ...] | str, str], ...] = (
      'differs only at exact equality with the threshold'),
     ('synth/signs/chirotope.py', 'neg = (sides < 0).sum(axis=1)',
      ('sides < 0 -> sides != 0',),
-     "the least + side over the hyperplanes equalled the least of min(+, −) on every matrix tried (the tests' and 4,000 random 3 × 7 / 3 × 8): not proved"),
+     "NOT proved equivalent: the least + side over the hyperplanes equalled the least of min(+, −) on every "
+     "matrix tried (the tests' and 4,000 random 3 × 7 / 3 × 8)"),
     ('synth/signs/chirotope.py', 'return HyperplaneCounts(sides, (pos + neg) > 0, pos, neg)',
      ('pos + neg > 0 -> pos + neg != 0',),
      'counts are >= 0'),
@@ -359,6 +360,23 @@ EQUIVALENT: tuple[tuple[str, str, tuple[str, ...] | str, str], ...] = (
      ('lvl != level -> lvl < level', 'lvl != level -> lvl > level'),
      'with the exact method the level is a function of the minor signs compared just before (differ): '
      'equal signs, equal levels; the clause decides only on the LP/MILP path'),
+    ('synth/signs/minors.py', 'sure = (np.abs(vals) > sign_threshold(n) * had) & (had > 1e-290)',
+     ('had > 1e-290 -> had >= 1e-290', 'had > 1e-290 -> had == 1e-290', '1e-290 -> 1e-287'),
+     'trusts fewer float signs (or none): the rest are decided exactly, the same signs'),
+    ('synth/signs/chirotope.py', 'new = [k for k in group if not any(t & k == t for t in kept)]',
+     ('t & k == t -> t & k >= t', 't & k == t -> t & k <= t'),
+     't & k <= t always: >= is =='),
+    ('synth/atlas/check.py', 'if len(row.A) != n - 2 or len(row.abcd) != 4',
+     ('len(row.abcd) != 4 -> len(row.abcd) < 4', 'len(row.abcd) != 4 -> len(row.abcd) > 4'),
+     'three indices have fewer than 4 distinct ones (refused next); five fail to unpack: an error, never an '
+     'accepted certificate'),
+    ('synth/atlas/check.py', 'if len(row.A) != n - 2 or len(row.abcd) != 4',
+     ('sorted(row.abcd) != list(row.abcd) -> sorted(row.abcd) < list(row.abcd)',
+      'sorted(row.abcd) != list(row.abcd) -> sorted(row.abcd) > list(row.abcd)'),
+     'the sorted order is a normal form, not a soundness condition: the term signs are recomputed with their '
+     'own sorting signs, so a row with its indices in another order is still a valid inequality'),
+    ('synth/verify/tolerance.py', 'return Fraction(0)', ('0 -> -1',),
+     'a failed row gives r <= 0 either way, and lo only ever rises (r > lo)'),
 )
 
 
@@ -806,7 +824,12 @@ def main(argv=None) -> int:
         for x in survivors:
             note = note_for(x)
             print(f"  {x.module}:{x.line} {x.function}: {x.before} -> {x.after}")
-            print(f"      {'equivalent: ' + note if note else 'NEW: no test kills it and no note says why'}")
+            if note is None:
+                print("      NEW: no test kills it and no note says why")
+            elif note.startswith("NOT proved"):
+                print(f"      known: {note}")
+            else:
+                print(f"      equivalent: {note}")
             if not note:
                 print(f"      key: {x.key!r}")
     new = [x for x in survivors if note_for(x) is None]
