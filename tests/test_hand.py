@@ -243,3 +243,41 @@ def C_tree(base, fingers):
         p += [base - 1] + list(range(off, off + k - 1))
         off += k
     return tuple(p)
+
+
+def test_buildable_sizes_and_tolerance_block_by_block():
+    """discretise_composed keeps the mask's zeros and every entry on the grid, verifies the whole; the
+    composed tolerance is the smallest block's, and random errors below it keep the level (checked
+    exactly), as the composition rule says."""
+    from synth.realise.discrete import grid_catalogue
+
+    n, m, mask = hand_routing(1, (2, 2, 2), faults=1)
+    mats = [_scaled_moment_curve(3, 1, [-3, -2, -1, 1, 2, 3])] * 3       # one distinct block: one search
+    _, W = compose_blocks(mask, n, m, 1, mats)
+    cat = grid_catalogue(0.1)
+    d = C.discretise_composed(W, mask, 1, cat, Limits(), time_limit=10)
+    assert d.ok and d.fault_tolerance >= 1
+    mk = C.parse_routing(mask, n, m)
+    assert all(d.matrix[i][j] == 0 for i in range(n) for j in range(m) if mk[i, j] == "0")
+    assert all(cat.allows(q) for r in d.matrix for q in r)
+    assert analyse([list(r) for r in d.matrix], faults=1).fault_tolerance >= 1          # independent, exact
+    eps, k = C.composed_tolerance(d.matrix, mask, 1, Limits())
+    assert eps > 0
+    rng = np.random.default_rng(0)
+    for _ in range(2):
+        P = [[q + Fraction(float(rng.uniform(-0.99, 0.99)) * eps).limit_denominator(10 ** 6) if q else q
+              for q in r] for r in d.matrix]
+        assert analyse(P, faults=1).fault_tolerance >= 1
+
+
+def test_discretise_keeps_mask_zeros():
+    """The buildable search never puts a pulley where the routing mask says a tendon does not cross."""
+    from synth.realise.discrete import discretise, grid_catalogue
+
+    A = _scaled_moment_curve(3, 1, [-3, -2, -1, 1, 2, 3])
+    B = [list(A[0]), [A[1][j] if j < 3 else 0 for j in range(6)], list(A[2])]
+    mask = "******;***000;******"
+    if analyse(B, faults=0).fault_tolerance < 0:
+        pytest.skip("the masked start is not controllable")
+    d = discretise(B, 0, grid_catalogue(0.5), time_limit=10, mask=mask)
+    assert all(d.matrix[1][j] == 0 for j in range(3, 6))

@@ -159,6 +159,10 @@ def run_buildable(args, r, spec, rerun, say) -> int:
     L = spec.limits
     lines, out, ok = [], {}, r.ok
     tol = None
+    if r.method == "composed" and r.matrix is not None:
+        from synth.pipeline.compose import exact_fits
+        if not exact_fits(r.dof, r.tendons, r.faults):
+            return _buildable_composed(args, r, spec, cat, eps, say)
     if ok and eps is not None and cat is None:
         tol = radius_tolerance(r.matrix, L.tension_min, L.tension_max)
         tries = [(4 ** a, spec.seed + a) for a in range(1, TOLERANCE_ATTEMPTS)]
@@ -179,7 +183,8 @@ def run_buildable(args, r, spec, rerun, say) -> int:
     disc = None
     if ok and cat is not None:
         disc = discretise(r.matrix, r.faults, cat, L.tension_min, L.tension_max, time_limit=spec.time_limit,
-                          seed=spec.seed, continuous_capacity=r.fault_tolerant_capacity, progress=say)
+                          seed=spec.seed, continuous_capacity=r.fault_tolerant_capacity, progress=say,
+                          mask=spec.routing)
         out["discrete"] = disc.to_json()
         lines.append(discrete_text(disc))
         ok = disc.ok
@@ -221,6 +226,55 @@ def run_buildable(args, r, spec, rerun, say) -> int:
             print(f"  written           {written}  (the buildable design; read it back with: synth check {written})")
     if args.output and not ok:
         sys.stderr.write(f"synth solve: no design meets the request, so {args.output} was not written\n")
+    return 0 if ok else 1
+
+
+def _buildable_composed(args, r, spec, cat, eps, say) -> int:
+    """--radii/--grid/--tolerance for a composed design past the exact limits: block by block
+    (synth.pipeline.compose.discretise_composed, composed_tolerance), the whole verified again."""
+    from synth.pipeline.compose import composed_tolerance, discretise_composed
+    from synth.pipeline.solve import solve_text
+    from synth.problem.design import Design, write_design
+    from synth.realise.discrete import discrete_text
+
+    L = spec.limits
+    B, ok, disc, out = r.matrix, r.ok, None, {}
+    lines = []
+    if ok and cat is not None:
+        disc = discretise_composed(r.matrix, spec.routing, r.faults, cat, L, time_limit=spec.time_limit,
+                                   seed=spec.seed, continuous_capacity=r.fault_tolerant_capacity, progress=say)
+        out["discrete"] = disc.to_json()
+        lines.append(discrete_text(disc))
+        ok, B = disc.ok, disc.matrix
+    if ok:
+        e, k = composed_tolerance(B, spec.routing, r.faults, L)
+        out["radius_tolerance"] = {"epsilon": e, "certified": "by the composition rule from each block's exact "
+                                              "certificate", "weakest_block": k + 1}
+        lines.append(f"  radius tolerance  ε = {fmt_down(e, 6)} [certified: each block's exact certificate, the whole "
+                     f"by the composition rule; weakest block {k + 1}]: every nonzero b_ij may be off by less than ε "
+                     "(zeros stay zero) and the design stays "
+                     f"{r.faults}-fault tolerant; no upper side is claimed for the whole")
+        if eps is not None and not e > eps:
+            ok = False
+            lines.append(f"  not met: --tolerance {eps:g} asked, the certified tolerance is {fmt_down(e, 6)}")
+    written = None
+    if args.output and ok:
+        write_design(Design(matrix=B, faults=r.faults, limits=r.limits, name=f"synth solve: {r.dof} joints, "
+                            f"{r.tendons} tendons, composed"), args.output,
+                     comment=f"written by synth solve --dof {r.dof} --tendons {r.tendons} --faults {r.faults} "
+                             f"--seed {r.seed}
+verified: {r.faults}-fault tolerant (LP/MILP method)")
+        written = args.output
+    if args.json:
+        js = r.to_json()
+        js.update(out)
+        js["written"], js["ok"] = written, ok
+        print_json(js)
+    else:
+        print(solve_text(r, None))
+        print("\n".join(lines))
+        if written:
+            print(f"  written           {written}  (read it back with: synth check {written} --method lp)")
     return 0 if ok else 1
 
 

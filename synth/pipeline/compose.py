@@ -552,3 +552,75 @@ def _exact_minors(B):
 
     mn = compute_minors([list(r) for r in B], _float(B))
     return mn.values, mn.signs
+
+
+# ------------------------------------------------------------------ buildable sizes, tolerance
+def blocks_of(B, routing, n: int, m: int, faults: int):
+    """The blocks of a routing mask with each block's rows and columns of ``B`` (exact)."""
+    blocks = find_blocks(routing, n, m, faults)
+    if blocks is None:
+        raise ValueError("the routing mask has no block structure")
+    return [(b, tuple(tuple(B[i][j] for j in b.tendons) for i in b.joints)) for b in blocks]
+
+
+def discretise_composed(B, routing, faults: int, catalogue, limits: Limits, time_limit: float | None = None,
+                        seed: int = 0, continuous_capacity: float | None = None, progress=None):
+    """Buildable sizes for a composed design past the exact limits: each distinct block rounded to
+    the catalogue by :func:`synth.realise.discrete.discretise` (its own mask's zeros kept, checked
+    exactly), the whole assembled and verified by :func:`verify_whole`; the fault-tolerant capacity
+    is the composition's certified lower bound (the smallest block's exact figure).
+    Returns a :class:`synth.realise.discrete.DiscreteResult`."""
+    from synth.realise.discrete import DiscreteResult, discretise
+
+    t0 = time.monotonic()
+    n, m = len(B), len(B[0])
+    parts = blocks_of(B, routing, n, m, faults)
+    done: dict[tuple, object] = {}
+    per = None if time_limit is None else time_limit / max(1, len({(b.mask, M) for b, M in parts}))
+    out = [[Fraction(0)] * m for _ in range(n)]
+    caps, radii, evals, stopped = [], [], 0, "converged"
+    for b, M in parts:
+        key = (b.mask, M)
+        if key not in done:
+            done[key] = discretise(M, faults, catalogue, limits.tension_min, limits.tension_max, time_limit=per,
+                                   seed=seed, progress=progress, mask=b.mask)
+        d = done[key]
+        evals += d.evaluations
+        stopped = "time limit" if d.stopped == "time limit" else stopped
+        if not d.ok:
+            return DiscreteResult(tuple(map(tuple, out)), catalogue, faults, -1, float("nan"), float("nan"),
+                                  continuous_capacity, False, (f"block {b.joints}: no buildable {faults}-fault-"
+                                                               "tolerant design",), evals,
+                                  time.monotonic() - t0, stopped)
+        caps.append(d.fault_tolerant_capacity)
+        radii.append(d.capacity_radius)
+        for a, i in enumerate(b.joints):
+            for c, j in enumerate(b.tendons):
+                out[i][j] = d.matrix[a][c]
+    W = tuple(map(tuple, out))
+    level, checked, problems, _ = verify_whole(W, faults, limits)
+    ok = not problems and all(catalogue.allows(q) for r in W for q in r)
+    checked.append(f"fault-tolerant capacity >= {min(caps):.6g} by the composition bound (the smallest block's "
+                   "exact figure)")
+    return DiscreteResult(W, catalogue, faults, level, min(radii), min(caps), continuous_capacity, ok,
+                          tuple(checked + [f"PROBLEM: {p}" for p in problems]), evals, time.monotonic() - t0, stopped)
+
+
+def composed_tolerance(B, routing, faults: int, limits: Limits) -> tuple[float, int]:
+    """(ε, block) certified for the whole past the exact limits: the smallest of the blocks' exact
+    radius tolerances (:func:`synth.verify.tolerance.radius_tolerance`, each certified exactly). If
+    every nonzero entry moves by less than ε (zeros stay zero), every block stays f-fault tolerant
+    in its own joints, so the whole does by the composition rule. Only this lower side is claimed:
+    a perturbation that breaks one block need not break the whole."""
+    from synth.verify.tolerance import radius_tolerance
+
+    n, m = len(B), len(B[0])
+    best, arg = None, -1
+    seen: dict[tuple, float] = {}
+    for k, (b, M) in enumerate(blocks_of(B, routing, n, m, faults)):
+        if M not in seen:
+            t = radius_tolerance(M, limits.tension_min, limits.tension_max, level=faults)
+            seen[M] = t.epsilon or 0.0
+        if best is None or seen[M] < best:
+            best, arg = seen[M], k
+    return float(best), arg

@@ -297,9 +297,13 @@ def _starts(B0: np.ndarray, vals: np.ndarray) -> list[np.ndarray]:
 
 
 class _Search:
-    def __init__(self, ev: _Evaluator, vals: np.ndarray, deadline: float, rng):
+    def __init__(self, ev: _Evaluator, vals: np.ndarray, deadline: float, rng, fixed: np.ndarray | None = None):
         self.ev, self.vals, self.deadline, self.rng = ev, vals, deadline, rng
         self.V = len(vals)
+        self.fixed = fixed          # (n, m) bool: entries the routing mask keeps at 0 (never moved)
+
+    def free(self, i: int, j: int) -> bool:
+        return self.fixed is None or not self.fixed[i, j]
 
     def value(self, codes):
         return float(self.ev(self.vals[codes][None])[0])
@@ -313,6 +317,8 @@ class _Search:
             cands = []
             for i in range(n):
                 for j in range(m):
+                    if not self.free(i, j):
+                        continue
                     for v in range(self.V):
                         if v != codes[i, j]:
                             c = codes.copy()
@@ -327,7 +333,7 @@ class _Search:
                 return codes, f, True
             # pairs: both entries moved by one step (or to zero / sign flip) at once
             cands = []
-            flat = [(i, j) for i in range(n) for j in range(m)]
+            flat = [(i, j) for i in range(n) for j in range(m) if self.free(i, j)]
             for (a, b) in combinations(flat, 2):
                 for da in (-1, 1):
                     for db in (-1, 1):
@@ -348,20 +354,23 @@ class _Search:
     def kick(self, codes: np.ndarray, k: int) -> np.ndarray:
         c = codes.copy()
         n, m = c.shape
+        free = [(i, j) for i in range(n) for j in range(m) if self.free(i, j)]
         for _ in range(k):
-            i, j = self.rng.integers(n), self.rng.integers(m)
+            i, j = free[self.rng.integers(len(free))]
             c[i, j] = self.rng.integers(self.V)
         return c
 
 
 def discretise(B0, faults: int, catalogue: Catalogue, tension_min: float = 0.0, tension_max: float = 1.0,
                time_limit: float | None = None, seed: int = 0, continuous_capacity: float | None = None,
-               kicks: int | None = None, progress=None) -> DiscreteResult:
+               kicks: int | None = None, progress=None, mask=None) -> DiscreteResult:
     """Best fault-tolerant capacity with every entry 0 or ± a catalogue size, starting from ``B0``.
 
     ``B0`` is the continuous design (n × m, exact or float). Returns the best matrix found within
     ``time_limit`` seconds (default :data:`DEFAULT_TIME`), checked exactly; ``kicks`` bounds the
-    iterated-local-search restarts (default :data:`KICKS`, fewer if the time runs out).
+    iterated-local-search restarts (default :data:`KICKS`, fewer if the time runs out). ``mask``:
+    a routing mask (text or (n, m) array of + - 0 *); its zeros stay 0 (a tendon that does not
+    cross a joint is not given a pulley there).
     """
     t0 = time.monotonic()
     B0f = np.array([[float(x) for x in r] for r in B0], dtype=float)
@@ -374,9 +383,19 @@ def discretise(B0, faults: int, catalogue: Catalogue, tension_min: float = 0.0, 
     vals_exact = catalogue.values()
     vals = np.array([float(v) for v in vals_exact])
     ev = _Evaluator(n, m, faults, tension_min, tension_max)
-    search = _Search(ev, vals, t0 + budget, np.random.default_rng(seed))
+    fixed = None
+    if mask is not None:
+        from synth.problem.spec import parse_routing
+
+        fixed = parse_routing(mask, n, m) == "0"
+        if np.any(B0f[fixed] != 0):
+            raise InputError("mask: the continuous design has a nonzero entry where the routing mask has 0")
+    search = _Search(ev, vals, t0 + budget, np.random.default_rng(seed), fixed)
+    zero = int(np.flatnonzero(vals == 0)[0]) if np.any(vals == 0) else None
     best_codes, best_f, converged = None, -np.inf, True
     for s in _starts(B0f, vals):
+        if fixed is not None and zero is not None:
+            s = np.where(fixed, zero, s)
         c, f, conv = search.ascend(s, search.value(s))
         converged &= conv
         if f > best_f:
