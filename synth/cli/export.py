@@ -262,8 +262,7 @@ def _buildable_composed(args, r, spec, cat, eps, say) -> int:
         write_design(Design(matrix=B, faults=r.faults, limits=r.limits, name=f"synth solve: {r.dof} joints, "
                             f"{r.tendons} tendons, composed"), args.output,
                      comment=f"written by synth solve --dof {r.dof} --tendons {r.tendons} --faults {r.faults} "
-                             f"--seed {r.seed}
-verified: {r.faults}-fault tolerant (LP/MILP method)")
+                             f"--seed {r.seed}\nverified: {r.faults}-fault tolerant (LP/MILP method)")
         written = args.output
     if args.json:
         js = r.to_json()
