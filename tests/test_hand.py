@@ -281,3 +281,19 @@ def test_discretise_keeps_mask_zeros():
         pytest.skip("the masked start is not controllable")
     d = discretise(B, 0, grid_catalogue(0.5), time_limit=10, mask=mask)
     assert all(d.matrix[1][j] == 0 for j in range(3, 6))
+
+
+def test_plot_topology(tmp_path):
+    """synth plot --kind topology draws the tree and the routing of a composed design."""
+    from synth.problem.design import Design, write_design
+    from synth.report.topology_plot import supports_blocks
+
+    n, m, mask = hand_routing(1, (2, 2), faults=1)
+    _, W = compose_blocks(mask, n, m, 1, [_scaled_moment_curve(3, 1, [-3, -2, -1, 1, 2, 3])] * 2)
+    assert [sorted(S) for S, _ in supports_blocks(np.array(W, dtype=float))] == [[0, 1, 2], [0, 3, 4]]
+    f = tmp_path / "g.toml"
+    write_design(Design(matrix=W, faults=1), f)
+    p = subprocess.run([sys.executable, "-m", "synth.cli", "plot", str(f), "--kind", "topology", "-o",
+                        str(tmp_path / "t.png")], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert "kinematic tree, routing" in p.stdout and (tmp_path / "t.png").stat().st_size > 1000

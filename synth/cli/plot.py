@@ -21,7 +21,8 @@ def register(sub) -> None:
                     "polytopes; more: radii per failure), routing (schematic of tendons over pulleys), all.")
     add_design_args(p)
     p.add_argument("-o", "--output", required=True, metavar="FILE.png", help="output file")
-    p.add_argument("--kind", default="all", help="vectors | capacity | routing | all (default all)")
+    p.add_argument("--kind", default="all", help="vectors | capacity | routing | all (default all); topology: the kinematic tree and the "
+                        "routing of a masked design; forces: a [forces] table")
     p.add_argument("--faults", type=nonneg_int("--faults"), default=None,
                    help="failure-set size drawn for capacity (default: the file's, else 1)")
     p.add_argument("--tension-min", type=finite_float("--tension-min"), default=None)
@@ -185,6 +186,18 @@ def run(args) -> int:
     if args.kind == "forces":
         return run_design_forces(args)
     d = design_from_args(args)
+    if args.kind == "topology":        # the kinematic tree and the routing (report/topology_plot.py)
+        from synth.report.topology_plot import plot_topology
+
+        if args.dpi is not None and not 20 <= args.dpi <= 1200:
+            raise InputError(f"--dpi: expected a value between 20 and 1200, got {args.dpi}")
+        check_output_arg(args.output, "-o", "figure")
+        r = plot_topology(d, args.output, dpi=args.dpi or DPI)
+        if args.json:
+            print_json({"path": r.path, "kind": r.kind, "width": r.width, "height": r.height, "panels": list(r.panels)})
+        else:
+            print(f"wrote {r.path} ({r.width}×{r.height} px): {', '.join(r.panels)}")
+        return 0
     if args.kind not in KINDS:
         raise InputError(f"--kind: expected one of {', '.join(KINDS)}, got {args.kind!r}")
     if args.dpi is not None and not 20 <= args.dpi <= 1200:
