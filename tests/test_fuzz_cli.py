@@ -28,7 +28,7 @@ from fractions import Fraction
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from synth.signs.exact import to_fraction
@@ -558,7 +558,7 @@ def io_text(text: str):
 COEF = st.one_of(st.integers(-3, 3).map(str),
                  st.tuples(st.integers(-3, 3), st.integers(-9, 9), st.sampled_from([1e-13, 1e-12, 1e-10]))
                  .map(lambda t: repr(t[0] + t[1] * t[2])),
-                 st.sampled_from(["0.3", "-0.2", "1.0000000000051", "3.0000000000154", "1/3", "1e-300", "nan"]))
+                 st.sampled_from(["0.3", "-0.2", "1.0000000000051", "3.0000000000154"]))
 
 
 @st.composite
@@ -566,8 +566,15 @@ def edge_model(draw):
     """Two hinges, 3–5 fixed tendons with coefficients near degenerate, 1–2 motors per tendon."""
     k = draw(st.integers(3, 5))
     ten, act, gears = [], [], []
+    near = draw(st.sampled_from([None, 0.0, 1e-13, 3e-12, 1e-9]))   # tendon 1 nearly antiparallel to 0
+    first = None
     for t in range(k):
         a, b = draw(COEF), draw(COEF)
+        if t == 0:
+            first = (a, b)
+        if t == 1 and near is not None:
+            a = repr(-float(first[0]) * (1 + near))
+            b = repr(-float(first[1]) * (1 + draw(st.sampled_from([0.0, near, -near]))))
         ten.append(f'<fixed name="t{t}"><joint joint="a" coef="{a}"/><joint joint="b" coef="{b}"/></fixed>')
         for e in range(draw(st.integers(1, 2))):
             g = draw(st.sampled_from(["-1", "-2", "-0.7", "-1e-9"]))
@@ -576,12 +583,27 @@ def edge_model(draw):
     xml = ('<mujoco><worldbody><body><joint name="a" type="hinge" axis="0 1 0"/><geom size=".1"/>'
            '<body pos=".3 0 0"><joint name="b" type="hinge" axis="0 1 0"/><geom size=".1"/></body></body>'
            f'</worldbody><tendon>{"".join(ten)}</tendon><actuator>{"".join(act)}</actuator></mujoco>')
+    bad = draw(st.sampled_from([None] * 8 + ["nan", "1/3", "1e-300", "inf"]))     # now and then a broken one
+    if bad is not None:
+        i = xml.index('coef="') + 6
+        xml = xml[:i] + bad + xml[xml.index('"', i):]
     return xml
+
+
+EDGE_ISSUE = ('<mujoco><worldbody><body><joint name="a" type="hinge" axis="0 1 0"/><geom size=".1"/><body pos=".3 0 0">'
+              '<joint name="b" type="hinge" axis="0 1 0"/><geom size=".1"/></body></body></worldbody><tendon>'
+              '<fixed name="t0"><joint joint="a" coef="-1"/><joint joint="b" coef="-3"/></fixed>'
+              '<fixed name="t1"><joint joint="a" coef="1.0000000000051"/><joint joint="b" coef="3.0000000000154"/>'
+              '</fixed><fixed name="t2"><joint joint="a" coef="-1"/><joint joint="b" coef="1"/></fixed></tendon>'
+              '<actuator><motor tendon="t0" gear="-1" ctrlrange="0 1"/><motor tendon="t1" gear="-1" ctrlrange="0 1"/>'
+              '<motor tendon="t2" gear="-1" ctrlrange="0 1"/></actuator></mujoco>')
 
 
 @FUZZ
 @given(edge_model(), st.sampled_from([[], ["--fail-unit", "actuator"], ["--precision", "0"],
                                       ["--precision", "1e-11"], ["--joints", '"a",b']]))
+@example(EDGE_ISSUE, [])                       # undecided: exit 1
+@example(EDGE_ISSUE, ["--precision", "0"])     # decided by the float64: not controllable
 def test_fuzz_check_models_at_their_precision(tmp_path_factory, xml, extra):
     """exit 0 with status exact: the level holds for MuJoCo's values and at a corner of the precision box
     (independent exact verifier); status short: for the values read; exit 1 only for an undecided model."""
@@ -596,7 +618,9 @@ def test_fuzz_check_models_at_their_precision(tmp_path_factory, xml, extra):
     assert (r.returncode == 1) == (out["status"] == "undecided")
     lo, hi = out["precision"]["level_range"]
     assert lo <= out["precision"]["level_as_read"] <= hi
-    B = [[to_fraction(x) for x in row] for row in out["structure_matrix"]]
+    # the values read are within the precision of their printed decimals, except at precision 0: the float64
+    exact = Fraction if "0" in extra else to_fraction
+    B = [[exact(x) for x in row] for row in out["structure_matrix"]]
     level = out["fault_tolerance"]
     if out["status"] == "short":
         assert verify_fault_tolerance(B, level).ok

@@ -131,8 +131,15 @@ def test_exported_degenerate_design_reads_back_as_written_and_says_so(tmp_path, 
     assert not r.controllable and r.decided
     assert r.precision.status == "short"
     # MuJoCo's float64 itself is not exactly degenerate everywhere, which is why it is reported
-    raw = r.model.read_matrix().raw
+    rm = r.model.read_matrix()
+    raw = rm.raw
+    nz = raw != 0
+    assert r.precision.short_entries == int(nz.sum())            # every entry read as the design's decimal
+    assert r.precision.moved == int((rm.values != raw).sum())
     assert r.precision.moved > 0 or np.array_equal(raw, np.array(want, dtype=float))
+    moves = np.abs(rm.values - raw)[nz] / np.broadcast_to(rm.tol, raw.shape)[nz]
+    assert r.precision.largest_move == pytest.approx(float(moves.max())) and r.precision.largest_move <= 1
+    assert r.precision.undecided == () and len(r.precision.short_read) >= 1
     text = model_text(r)
     assert "read as short decimals" in text
     assert main(["check", str(xml), "--json"]) == 0
@@ -177,18 +184,31 @@ def test_a_decided_minor_keeps_its_sign_at_every_corner_of_the_precision_box(int
             assert np.sign(_exact_det2(Bc, *S)) == s0, (B, S)
 
 
-def test_level_bounds_cover_every_sign_of_the_unknown_minors():
-    """Brute force over every sign (−, 0, +) of two unknown minors of a 2 x 4 pattern."""
+@pytest.mark.parametrize("n, m", [(2, 4), (3, 5), (2, 5)])
+def test_level_bounds_cover_every_sign_of_the_unknown_minors(n, m):
+    """Brute force over every sign (−, 0, +) of up to two unknown minors, for random sign vectors:
+    the true level always lies in the bounds, and with nothing unknown both are the level."""
+    from math import comb
+
     from synth.signs.chirotope import fault_tolerance_from_signs
-    base = np.array([1, 1, -1, -1, 1, 1], dtype=np.int8)        # minors 12 13 14 23 24 34
-    for unk in combinations(range(6), 2):
-        mask = np.zeros(6, bool)
+    rng = np.random.default_rng(n * 10 + m)
+    C = comb(m, n)
+    for trial in range(25):
+        base = rng.choice(np.array([-1, 0, 1], dtype=np.int8), size=C, p=[0.45, 0.1, 0.45])
+        level = fault_tolerance_from_signs(base, n, m)
+        assert level_bounds(base, np.zeros(C, bool), n, m) == (level, level)
+        unk = tuple(sorted(rng.choice(C, size=1 + trial % 2, replace=False).tolist()))
+        mask = np.zeros(C, bool)
         mask[list(unk)] = True
-        lo, hi = level_bounds(base, mask, 2, 4)
-        for a, b in product((-1, 0, 1), repeat=2):
+        lo, hi = level_bounds(base, mask, n, m)
+        seen = set()
+        for vals in product((-1, 0, 1), repeat=len(unk)):
             s = base.copy()
-            s[unk[0]], s[unk[1]] = a, b
-            assert lo <= fault_tolerance_from_signs(s, 2, 4) <= hi
+            s[list(unk)] = vals
+            lv = fault_tolerance_from_signs(s, n, m)
+            seen.add(lv)
+            assert lo <= lv <= hi
+        assert lo == min(seen)          # the lower bound is attained here (a change of one side count)
 
 
 def test_two_actuators_on_one_spatial_tendon_are_not_undecided(tmp_path):
@@ -417,3 +437,37 @@ def test_workspace_precision_per_posture_agrees_with_the_single_posture_check(tm
     assert ws.to_json()["precision"][want] == 8
     assert ws.csv_text().splitlines()[0].endswith(",precision")
     assert all(line.endswith("," + want) for line in ws.csv_text().splitlines()[1:])
+
+
+@pytest.mark.parametrize("n, m", [(1, 3), (2, 4), (3, 5)])
+def test_batch_precision_equals_the_single_reading_on_near_degenerate_matrices(n, m):
+    """assess_batch against assess, posture by posture: integer matrices with exact zeros, repeated
+    groups, columns nudged by about the precision, some entries read as short decimals."""
+    from synth.models.precision import assess_batch
+    rng = np.random.default_rng(7 * n + m)
+    N = 40
+    raw = rng.integers(-3, 4, size=(N, n, m)).astype(float)
+    raw[:, :, 1] = -raw[:, :, 0] * rng.choice([1.0, 2.0], size=(N, 1))          # antiparallel pairs
+    if m > 3:
+        raw[:, :, 3] = raw[:, :, 0] + raw[:, :, 2]                                 # a dependent column
+    nudge = rng.choice([0.0, 1e-14, 1e-13, 1e-12, 1e-9], size=(N, n, m)) * rng.choice([-1, 1], size=(N, n, m))
+    raw = raw + np.where(raw != 0, nudge, 0.0)
+    col = np.abs(raw).max(axis=1, keepdims=True)
+    tol = (2.0 ** -42 * np.where(col > 0, col, 1.0))[:, 0, :]
+    groups = [0, 1] + list(range(2, m)) if rng.random() < 0.5 else [0, 0] + list(range(2, m))
+    vals, short = M.snap_short(raw, tol[:, None, :])
+    got = assess_batch(raw, vals, short, tol, groups)
+    codes = {"exact": 0, "short": 1, "undecided": 2}
+    seen = set()
+    for p in range(N):
+        ex = M.exact_reading(vals[p], short[p])
+        rm = M.ReadMatrix(raw[p], tuple(map(tuple, ex)), vals[p], short[p], tol[p], tuple(groups))
+        signs = compute_minors(ex).signs.copy()
+        if len(set(groups)) < m:                  # same-group minors are 0 as read (proportional columns)
+            from synth.signs.combinatorics import minor_index
+            dup = np.array([len({groups[j] for j in S}) < n for S in minor_index(n, m).sets.tolist()])
+            signs[dup] = 0
+        want = codes[assess(rm, signs).status]
+        assert got[p] == want, (p, raw[p])
+        seen.add(want)
+    assert n == 1 or len(seen) >= 2               # the cases exercise more than one status

@@ -468,6 +468,20 @@ class TendonModel:
                 S[k, e.tendon] += e.force_sign * e.gear
         return S
 
+    def _finite(self, J: np.ndarray, units, sampled: bool = False) -> None:
+        """A one-line InputError naming the first non-finite entry of the tendon Jacobian ``J``
+        (ntendon × joints) on a tendon of ``units`` (MuJoCo computes NaN or ∞ from a NaN or infinite
+        coefficient, or degenerate sites, and does not refuse the model)."""
+        used = sorted({self.elements[j].tendon for u in units for j in u})
+        bad = np.argwhere(~np.isfinite(J[used]))
+        if len(bad):
+            t, i = used[bad[0][0]], int(bad[0][1])
+            name = next(e.tendon_name for e in self.elements if e.tendon == t)
+            at = " at a sampled posture" if sampled else ""
+            raise InputError(f"{self.path}: MuJoCo computes a moment arm of {J[t, i]} for tendon {name} on joint "
+                             f"{self.joints[i].name}{at}; check that tendon's coefficients and sites (every moment "
+                             "arm must be a finite number)")
+
     def read_matrix(self, q: np.ndarray | None = None, rows=None, units=None,
                     relative: float = MOMENT_PRECISION) -> ReadMatrix:
         """B at posture ``q`` as synth reads it (:class:`ReadMatrix`): rows × failure units
@@ -479,8 +493,10 @@ class TendonModel:
         self.data.qpos[:] = self.model.qpos0 if q is None else q
         mj.mj_forward(self.model, self.data)
         J = self.tendon_jacobian()[:, [j.dof for j in self.joints]]
+        self._finite(J, units)
         Sg = self.unit_matrix(units)
-        full, col = _zeroed((Sg @ J).T)
+        used = sorted({self.elements[j].tendon for u in units for j in u})    # another tendon's ∞ must not leak
+        full, col = _zeroed((Sg[:, used] @ J[used]).T)
         rows = self._rows(rows)
         raw = full[rows]
         tol = (relative * col).reshape(-1)
@@ -546,8 +562,12 @@ class TendonModel:
             if progress is not None and k % 256 == 0:
                 progress(k)
         out = out[:done]
-        Sg = self.unit_matrix(self.as_units(cols))
-        B = np.einsum("et,ntj->nje", Sg, out)
+        units = self.as_units(cols)
+        for k in (np.flatnonzero(~np.isfinite(out).all(axis=(1, 2))).tolist()[:1]):
+            self._finite(out[k], units, sampled=True)
+        Sg = self.unit_matrix(units)
+        used = sorted({self.elements[j].tendon for u in units for j in u})
+        B = np.einsum("et,ntj->nje", Sg[:, used], out[:, used])
         if relative is None:
             return _clean(B)[:, sel]
         Bz, col = _zeroed(B)
@@ -563,8 +583,10 @@ class TendonModel:
 
     def _assemble(self, J: np.ndarray, rows, cols) -> np.ndarray:
         dofs = [j.dof for j in self.joints]       # cleaned over every joint, then ``rows`` kept
-        Sg = self.unit_matrix(self.as_units(cols))
-        return _clean(np.einsum("et,ntj->nje", Sg, J[:, :, dofs]))[:, self._rows(rows)]
+        units = self.as_units(cols)
+        Sg = self.unit_matrix(units)
+        used = sorted({self.elements[j].tendon for u in units for j in u})
+        return _clean(np.einsum("et,ntj->nje", Sg[:, used], J[:, used][:, :, dofs]))[:, self._rows(rows)]
 
     def ball_free_moments(self, q: np.ndarray | None = None) -> dict[str, float]:
         """Largest |moment arm| of any pulling element on each ball/free joint's dofs at q."""
@@ -633,9 +655,10 @@ def snap_short(B: np.ndarray, tol) -> tuple[np.ndarray, np.ndarray]:
             k = d - 1 - e                               # decimals kept
             ok_k = np.abs(k) <= 22                      # 10^k exact in a double
             p = 10.0 ** np.clip(np.abs(k), 0, 22)
-            # the nearest double of the d-digit decimal: one correctly rounded * or / of exact operands
+            # the nearest double of the d-digit decimal: one correctly rounded * or / of exact operands;
+            # the decimal itself is within half an ulp of it, so |decimal − B| ≤ |cand − B| + ulp(B)
             cand = np.where(k >= 0, np.round(B * p) / p, np.round(B / p) * p)
-            ok = todo & ok_k & np.isfinite(cand) & (cand != 0) & (np.abs(cand - B) <= tol)
+            ok = todo & ok_k & np.isfinite(cand) & (cand != 0) & (np.abs(cand - B) + np.spacing(np.abs(B)) <= tol)
             out[ok] = cand[ok]
             short |= ok
             todo &= ~ok
