@@ -56,6 +56,7 @@ _LAZY = {
                                               "unrestricted_bound", "alternating_matrix")},
     **{k: "synth.problem.topology" for k in ("Topology", "parse_topology", "topology_from_table")},
     "topology_from_mujoco": "synth.models.skeleton", "structural_zeros": "synth.signs.structural",
+    "check_model": "synth.models.check", "read_model": "synth.models.mujoco",
     "enumerate_patterns": "synth.search.enumerate", "PatternSearch": "synth.search.enumerate",
     "distribute": "synth.analysis.tensions",
     **{k: "synth.forces" for k in ("ForceAnalysis", "ForceSet", "analyse_forces", "force_set", "max_force_along",
