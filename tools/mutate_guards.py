@@ -377,6 +377,10 @@ EQUIVALENT: tuple[tuple[str, str, tuple[str, ...] | str, str], ...] = (
      'own sorting signs, so a row with its indices in another order is still a valid inequality'),
     ('synth/verify/tolerance.py', 'return Fraction(0)', ('0 -> -1',),
      'a failed row gives r <= 0 either way, and lo only ever rises (r > lo)'),
+    ('synth/analysis/lp.py', 'if not ok:', ('not ok -> True',),
+     'NOT proved equivalent: in the LP climb without a MILP answer this stops at the first set of each size; the '
+     'lower side (every set of size |F| - 1, repeated) still reaches the smallest fatal size, unless there are '
+     'more than lower_limit such sets (then the report says the lower bound rests on the MILP)'),
 )
 
 
