@@ -680,7 +680,8 @@ def test_fuzz_export_reads_back_or_refuses(tmp_path_factory, rows, model):
     text = "; ".join(" ".join(r) for r in rows)
     r = synth("export", f"--matrix={text}", "--mjcf", str(out), "--tendon-model", model, category="export read back")
     assert_clean(r)
-    B = [[float(to_fraction(x)) for x in row] for row in rows]
+    Bx = [[to_fraction(x) for x in row] for row in rows]             # the design, exactly
+    B = [[float(x) for x in row] for row in Bx]
     if r.returncode == 2:
         assert out.read_text() == "old\n"
         if "reads back" in r.stderr or "minor sign" in r.stderr:
@@ -689,14 +690,14 @@ def test_fuzz_export_reads_back_or_refuses(tmp_path_factory, rows, model):
             got = _independent_moments(raw)
             close = all((b == 0 and g == 0) or (b != 0 and abs(g - b) <= 1e-8 * abs(b))
                         for gr, br in zip(got, B) for g, b in zip(gr, br))
-            rounded = [[float(f"{x:.12g}") for x in gr] for gr in got]
+            rounded = [[Fraction(f"{x:.12g}") for x in gr] for gr in got]     # short decimals, exactly
             from synth.models.mujoco import MOMENT_ZERO     # synth's reader: below it, rounding noise, read as 0
             below = any(0 < abs(b) <= MOMENT_ZERO * max(abs(c[j]) for c in B)
                         for br in B for j, b in enumerate(br))
-            assert not close or below or level(rounded) != level(B), (text, model, r.stderr)
+            assert not close or below or level(rounded) != level(Bx), (text, model, r.stderr)
         return
     got = _independent_moments(out)
     for gr, br in zip(got, B):
         for g, b in zip(gr, br):
             assert (g == 0) if b == 0 else abs(g - b) <= 1e-8 * abs(b), (text, model, g, b)
-    assert level([[float(f"{x:.12g}") for x in gr] for gr in got]) == level(B)
+    assert level([[Fraction(f"{x:.12g}") for x in gr] for gr in got]) == level(Bx)
