@@ -11,7 +11,7 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from synth.cli.main import main
@@ -27,13 +27,18 @@ TINY = "1 1 -1 -1e-7"                      # 1-fault tolerant; the pulley of -1e
 WIDE = "1e-12 1 -1 -1; 1 -1e12 1 -1"       # controllable; 1e-12 next to 1 in a column is lost in both models
 
 
+def exact(x) -> Fraction:
+    """An entry as synth reads it: a float by its shortest decimal (the design), a Fraction as it is."""
+    return x if isinstance(x, Fraction) else Fraction(repr(float(x)))
+
+
 def level(B) -> int:
-    Bq = [[Fraction(x) for x in r] for r in B]
+    Bq = [[exact(x) for x in r] for r in B]
     return fault_tolerance_from_signs(compute_minors(Bq).signs, len(Bq), len(Bq[0]))
 
 
 def signs(B):
-    return compute_minors([[Fraction(x) for x in r] for r in B]).signs
+    return compute_minors([[exact(x) for x in r] for r in B]).signs
 
 
 def mujoco_moments(path) -> np.ndarray:
@@ -129,6 +134,8 @@ def designs(draw):
 
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(B=designs(), model=st.sampled_from(["pulley", "fixed"]))
+@example(B=[[0.0, 0.15, 0.0, 0.05], [0.0, 3.0, 0.0, 0.9999999999999999]], model="pulley")   # D24 = -1.5e-17
+@example(B=[[0.0, 1.0, 0.0, 0.0], [0.0, 0.0, -0.9999999999999999, 1.0], [0.0, 0.0, -1.0, 1.0]], model="pulley")
 def test_random_round_trip(tmp_path_factory, B, model):
     """A random design (nonzero entries at most 60× apart) exports and MuJoCo gives back B and its level, or it
     is refused and MuJoCo indeed gives back something else."""
@@ -153,7 +160,7 @@ def test_random_round_trip(tmp_path_factory, B, model):
         got = mujoco_moments(raw)
         nz = Bf != 0
         close = np.all(got[~nz] == 0) and np.all(np.abs(got[nz] - Bf[nz]) <= 1e-8 * np.abs(Bf[nz]))
-        rounded = [[float(f"{x:.12g}") for x in r] for r in got]
+        rounded = [[Fraction(f"{x:.12g}") for x in r] for r in got]
         assert not close or not np.array_equal(signs(rounded), signs(B)), B
         return
     got = mujoco_moments(p)                         # per unit control: B itself in both models
@@ -162,7 +169,7 @@ def test_random_round_trip(tmp_path_factory, B, model):
     assert np.all(np.abs(got[nz] - Bf[nz]) <= 1e-12 * np.abs(Bf[nz]))
     # the exact level of MuJoCo's values, rounded to 12 digits as any reader must (its 1e-16 noise
     # decides exactly degenerate minors otherwise), is the design's
-    rounded = [[float(f"{x:.12g}") for x in r] for r in got]
+    rounded = [[Fraction(f"{x:.12g}") for x in r] for r in got]
     assert level(rounded) == level(B) == ex.read_back.level_read == ex.read_back.level
     assert ex.read_back.ok and ex.read_back.signs_differ == 0
 
