@@ -45,6 +45,7 @@ nav:
       - Realisability atlas: atlas.md
       - "synth bound": manual/bound.md
       - Routing topologies: topologies.md
+      - "Tutorial: a gripper, a hand, MuJoCo": hand-tutorial.md
       - "synth solve": manual/solve.md
       - How solve finds the best design: solve-quality.md
       - "synth tensions": manual/tensions.md
