@@ -208,3 +208,20 @@ def test_the_tolerance_is_inclusive(tmp_path, monkeypatch):
     assert err > 0
     monkeypatch.setattr(mjcf_export, "EXPORT_RTOL", err)
     assert export_mjcf(B, tmp_path / "b.xml").read_back.ok
+
+
+@pytest.mark.parametrize("model", ["fixed", "pulley"])
+def test_signs_right_but_undecided_at_the_models_precision_is_refused(tmp_path, capsys, model):
+    """Two tendons 1e-13 apart in direction: MuJoCo keeps the sign of their minor (-1e-13), but no reader can
+    tell it from 0 at the model's precision, and the level depends on it: synth check would say undecided."""
+    a, b = "0.7071067811865476", "0.7071067811865475"
+    c = repr(float(Fraction(a) + Fraction(14, 10**14)))
+    out = tmp_path / "u.xml"
+    code, _, err = run(["export", "--matrix", f"{a} {c} -1 1; {b} {b} -1 -1", "--mjcf", str(out),
+                        "--tendon-model", model], capsys)
+    assert code == 2 and err.count("\n") == 1 and not out.exists()
+    assert "make the design exact" in err
+    if model == "fixed":            # coefficients kept exactly: every sign reads back, D12 is undecided
+        assert "not decided at the model's precision" in err
+    else:                           # the pulley geometry also loses D13 = b - a = -1e-16
+        assert "D13 of B is -1e-16" in err

@@ -246,7 +246,8 @@ def export_mjcf(design_or_matrix, path: str | Path, limits: Limits | None = None
         rb = read_back(d, model, tendon_model, geo.joint_range if tendon_model == "pulley" else None)
         if not rb.ok:
             fix = ("make the design exact where it is degenerate (-1, not -0.9999999999999999) or move it away "
-                   "from the degeneracy (synth solve keeps a minor margin)" if SIGN_BELOW_PRECISION in rb.problem
+                   "from the degeneracy (synth solve keeps a minor margin)"
+                   if SIGN_BELOW_PRECISION in rb.problem or rb.precision == "undecided"
                    else _advice(tendon_model, scale, geo))
             raise InputError(f"{path}: MuJoCo does not represent this design as exported: {rb.problem}; nothing "
                              f"was written. To fix: {fix}",
