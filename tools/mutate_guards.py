@@ -360,6 +360,10 @@ EQUIVALENT: tuple[tuple[str, str, tuple[str, ...] | str, str], ...] = (
      ('lvl != level -> lvl < level', 'lvl != level -> lvl > level'),
      'with the exact method the level is a function of the minor signs compared just before (differ): '
      'equal signs, equal levels; the clause decides only on the LP/MILP path'),
+    ('synth/report/mjcf_export.py', 'if lvl != level:',
+     ('lvl != level -> lvl < level', 'lvl != level -> lvl <= level', 'lvl != level -> lvl == level',
+      'lvl != level -> lvl > level', 'lvl != level -> lvl >= level', 'lvl != level -> False', 'lvl != level -> True'),
+     'only the wording of a refusal already decided on the line before (whether the levels are named)'),
     ('synth/signs/minors.py', 'sure = (np.abs(vals) > sign_threshold(n) * had) & (had > 1e-290)',
      ('had > 1e-290 -> had >= 1e-290', 'had > 1e-290 -> had == 1e-290', '1e-290 -> 1e-287'),
      'trusts fewer float signs (or none): the rest are decided exactly, the same signs'),
