@@ -190,7 +190,7 @@ def test_a_header_without_its_run_key_is_refused(tmp_path, capsys, checkpoint):
     head["run_key"] = "abc"
     ck.write_text("\n".join([json.dumps(head)] + lines[1:]) + "\n")
     assert main([*PAT, "--resume", str(ck)]) == 2
-    one_line_error(capsys, "run_key")
+    one_line_error(capsys, "no valid 'run_key'")
 
 
 @pytest.mark.parametrize("key,value", [("faults", True), ("bits", 1.5), ("bits", "20"), ("version", 1)])
@@ -527,7 +527,8 @@ def test_a_resigned_record_without_solver_calls_is_accepted(tmp_path, capsys, ch
 @pytest.mark.parametrize("line,words", [("[1, 2]", "not a task record"), ("5", "not a task record"),
                                         ("null", "not a task record"), ('{"prefix": 7}', "'prefix' is not"),
                                         ('{"prefix": "01"}', "'prefix' is not"),
-                                        ('{"prefix": "' + "2" * 20 + '"}', "'prefix' is not")])
+                                        ('{"prefix": "' + "2" * 20 + '"}', "'prefix' is not"),
+                                        ('{"prefix": "0' + "2" * 18 + '1"}', "'prefix' is not")])
 def test_a_line_that_is_not_a_record_is_refused(tmp_path, capsys, checkpoint, line, words):
     ck = tmp_path / "ck.jsonl"
     ck.write_text(checkpoint + line + "\n")
@@ -574,4 +575,15 @@ def test_a_run_key_not_of_synths_form_is_refused(tmp_path, capsys, checkpoint, k
     head["run_key"] = key
     ck.write_text("\n".join([json.dumps(head)] + lines[1:]) + "\n")
     assert main([*PAT, "--resume", str(ck)]) == 2
-    one_line_error(capsys, "run_key")
+    one_line_error(capsys, "no valid 'run_key'")
+
+
+def test_the_record_check_accepts_prefixes_of_one_symbol(tmp_path):
+    """A prefix of zeros only (or ones only) is a valid task: the check is 'only 0 and 1'."""
+    from synth.distributed.checkpoint import ClassificationCheckpoint
+    ck = ClassificationCheckpoint(tmp_path / "c.jsonl", 3, 7, 1, "exact", 4)
+    for prefix in ("0000", "1111", "0101"):
+        rec = {"prefix": prefix, "representatives": [], "orbit_sizes": [], "complete": True, "slice": 0,
+               "before": 0}
+        rec["digest"] = record_digest(ck.key, rec)
+        assert ck._check_record(rec, 4, 10080) is None, prefix
