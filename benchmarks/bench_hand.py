@@ -20,7 +20,9 @@ scores "—".
 Peak memory: tracemalloc's peak of Python allocations (numpy included) during each run, and
 the process's peak resident set (ru_maxrss, which only grows: it is the peak so far).
 
-Run: ``.venv/bin/python benchmarks/bench_hand.py`` (``--quick``: the small topologies only).
+Run: ``.venv/bin/python benchmarks/bench_hand.py`` (``--quick``: the small topologies only;
+``--no-trace``: without tracemalloc, whose overhead slows synth's pure-Python exact arithmetic
+several-fold, so the times are the commands' own).
 """
 from __future__ import annotations
 
@@ -56,15 +58,21 @@ def peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
+TRACE = True
+
+
 def measured(fn):
-    """(result, seconds, tracemalloc peak MB, ru_maxrss MB after)."""
-    tracemalloc.start()
+    """(result, seconds, tracemalloc peak MB (nan without tracing), ru_maxrss MB after)."""
+    if TRACE:
+        tracemalloc.start()
     t0 = time.perf_counter()
     out = fn()
     sec = time.perf_counter() - t0
-    _, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
-    return out, sec, peak / 2 ** 20, peak_rss_mb()
+    peak = float("nan")
+    if TRACE:
+        peak = tracemalloc.get_traced_memory()[1] / 2 ** 20
+        tracemalloc.stop()
+    return out, sec, peak, peak_rss_mb()
 
 
 def figure(B: np.ndarray, n: int, m: int, mask: str, blocks) -> float | None:
@@ -139,7 +147,10 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="the two small topologies only")
     ap.add_argument("--cap", type=float, default=45.0, help="CMA-ES seconds at most per topology (default 45)")
     ap.add_argument("--factor", type=float, default=20.0, help="CMA-ES time as a multiple of synth's (default 20)")
+    ap.add_argument("--no-trace", action="store_true", help="no tracemalloc (times without its overhead)")
     args = ap.parse_args(argv)
+    global TRACE
+    TRACE = not args.no_trace
     rows = []
     for name, base, fingers, tl in (QUICK if args.quick else TOPOLOGIES):
         n, m, mask = hand_routing(base, fingers, faults=FAULTS)
@@ -165,6 +176,9 @@ def main(argv=None) -> int:
         print(f"{name:<16} {n:>3} {m:>3} {kind:<6} | {fmt(sy):>7} {ts:>7.1f} {tm:>14.1f} {rss:>9.0f} "
               f"{str(ver):>8} | {fmt(cf):>7} {tc:>7.1f}{'*' if capped else ' '} {cm:>14.1f} {crss:>9.0f} {ev:>7}")
     print(f"(hyperplanes of the 23-joint hand: C({46}, 22) = {comb(46, 22):.3g}; the exact capacity does not fit)")
+    if TRACE:
+        print("(times are measured under tracemalloc, which slows Python-level work such as synth's exact rational "
+              "arithmetic several-fold; --no-trace times without it)")
     return 0
 
 
