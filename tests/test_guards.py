@@ -726,6 +726,8 @@ def test_atlas_a_valid_final_polynomial_and_every_tampering(monkeypatch):
            FinalPolynomial(tuple((r, -w) for r, w in fp.rows))]               # every weight negated: cancels too
     for i, f in enumerate(bad):
         assert not check_final_polynomial(pat, 4, f).ok, i
+    short = {S: v for S, v in pat.items() if S != tuple(sorted(r0.A + r0.abcd[:2]))}
+    assert not check_final_polynomial(short, 4, fp).ok                                # a sign missing
     for A, abcd in (((0, 1), (0, 2, 4, 5)), ((0, 1), (2, 3, 4, 1))):                  # a tendon twice in a term
         with pytest.raises(ValueError, match="repeats a tendon"):
             gp_term_signs(pat, A, abcd)
@@ -735,6 +737,20 @@ def test_atlas_a_valid_final_polynomial_and_every_tampering(monkeypatch):
     monkeypatch.setattr(D, "check_final_polynomial", lambda *a: Verification(False, (), ("tampered",)))
     with pytest.raises(Exception, match="final polynomial failed the exact check"):
         D.decide(x, 4, 8)
+
+
+def test_atlas_two_rows_that_cancel_are_refused_unless_each_is_valid():
+    """(big b, small j) and (big j, small b) of one relation always cancel; at most one of them is a
+    valid inequality (only one term has the sign opposite to the other two)."""
+    from synth.atlas.bfp import BFPRow, FinalPolynomial
+    from synth.atlas.check import check_final_polynomial
+    pat = _atlas_pattern()
+    for b in range(3):
+        for j in range(3):
+            if b != j:
+                fp = FinalPolynomial(((BFPRow((), (0, 1, 2, 3), b, j), 1), (BFPRow((), (0, 1, 2, 3), j, b), 1)))
+                assert _row_sum(fp) == {}
+                assert not check_final_polynomial(pat, 2, fp).ok, (b, j)
 
 
 def test_atlas_gp_violation_needs_three_terms_of_one_sign():
@@ -748,10 +764,33 @@ def test_atlas_gp_violation_needs_three_terms_of_one_sign():
     S = ((0, 1), (0, 2), (0, 3))[big]
     flip[S] = -flip[S]
     assert check_gp_violation(flip, (), (0, 1, 2, 3)).ok
+    neg = dict(flip)
+    for T in ((0, 1), (0, 2), (0, 3)):          # one minor of each term: every term changes sign
+        neg[T] = -neg[T]
+    assert set(gp_term_signs(neg, (), (0, 1, 2, 3))) == {-gp_term_signs(flip, (), (0, 1, 2, 3))[0]}
+    assert check_gp_violation(neg, (), (0, 1, 2, 3)).ok
     import importlib
     D = importlib.import_module("synth.atlas.decide")
     d = D.decide(flip, 2, 4)
     assert d.status == "certificate" and d.gp_violation == ((), (0, 1, 2, 3))
+
+
+def test_atlas_a_gp_violation_the_check_does_not_confirm_is_an_error(monkeypatch):
+    import importlib
+
+    from synth.verify.checks import Verification
+    D = importlib.import_module("synth.atlas.decide")
+    from synth.atlas.check import gp_term_signs
+    pat = _atlas_pattern()
+    t = gp_term_signs(pat, (), (0, 1, 2, 3))
+    big = next(k for k in range(3) if all(t[j] == -t[k] for j in range(3) if j != k))
+    flip = dict(pat)
+    S = ((0, 1), (0, 2), (0, 3))[big]
+    flip[S] = -flip[S]
+    assert D.decide(flip, 2, 4).gp_violation is not None
+    monkeypatch.setattr(D, "check_gp_violation", lambda *a: Verification(False, (), ("no",)))
+    with pytest.raises(Exception, match="not confirmed by the exact check"):
+        D.decide(flip, 2, 4)
 
 
 # ------------------------------------------------------------------ analysis/lp.py

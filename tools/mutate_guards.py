@@ -385,6 +385,19 @@ EQUIVALENT: tuple[tuple[str, str, tuple[str, ...] | str, str], ...] = (
      'NOT proved equivalent: in the LP climb without a MILP answer this stops at the first set of each size; the '
      'lower side (every set of size |F| - 1, repeated) still reaches the smallest fatal size, unless there are '
      'more than lower_limit such sets (then the report says the lower bound rests on the MILP)'),
+    ('synth/atlas/check.py', 'or not {row.big, row.small} <= {0, 1, 2}',
+     ('{row.big, row.small} <= {0, 1, 2} -> {row.big, row.small} < {0, 1, 2}',),
+     'big != small (checked before): a 2-set inside {0, 1, 2} is a proper subset'),
+    ('synth/atlas/check.py', 'if not (others[0] == others[1] == -t[row.big]):',
+     ('others[0] == others[1] == -t[row.big] -> others[0] == others[1] <= -t[row.big]',
+      'others[0] == others[1] == -t[row.big] -> others[0] == others[1] >= -t[row.big]'),
+     'accepts in addition only rows of a relation whose three terms have one sign, which no real matrix has '
+     'either (a Grassmann-Plücker violation)'),
+    ('synth/atlas/check.py', 'if all(v > 0 for v in t) or all(v < 0 for v in t):',
+     ('v > 0 -> v >= 0', '0 -> -1', 'v < 0 -> v <= 0', '0 -> 1'),
+     'the terms are +1 or -1: these tests are the same'),
+    ('synth/atlas/decide.py', 'if fp is not None:', ('fp is not None -> True',),
+     'with no final polynomial the check fails on None: an error, never a certificate'),
 )
 
 
