@@ -364,6 +364,10 @@ EQUIVALENT: tuple[tuple[str, str, tuple[str, ...] | str, str], ...] = (
      ('lvl != level -> lvl < level', 'lvl != level -> lvl <= level', 'lvl != level -> lvl == level',
       'lvl != level -> lvl > level', 'lvl != level -> lvl >= level', 'lvl != level -> False', 'lvl != level -> True'),
      'only the wording of a refusal already decided on the line before (whether the levels are named)'),
+    ('synth/report/mjcf_export.py', 'if k == 0 and precision == "undecided":',
+     ('k == 0 -> k <= 0', 'k == 0 -> k >= 0', "precision == 'undecided' -> precision >= 'undecided'"),
+     'k counts postures from 0 and precision is set at k = 0 only (an undecided one returns there); '
+     "'undecided' sorts after 'exact' and 'short', the only other statuses"),
     ('synth/signs/minors.py', 'sure = (np.abs(vals) > sign_threshold(n) * had) & (had > 1e-290)',
      ('had > 1e-290 -> had >= 1e-290', 'had > 1e-290 -> had == 1e-290', '1e-290 -> 1e-287'),
      'trusts fewer float signs (or none): the rest are decided exactly, the same signs'),
