@@ -471,3 +471,22 @@ def test_batch_precision_equals_the_single_reading_on_near_degenerate_matrices(n
         assert got[p] == want, (p, raw[p])
         seen.add(want)
     assert n == 1 or len(seen) >= 2               # the cases exercise more than one status
+
+
+@pytest.mark.parametrize("factor, decided", [(1.05, True), (0.95, False)])
+def test_the_perturbation_bound_is_where_a_minor_becomes_undecided(factor, decided):
+    """A minor 5% above the bound Π(‖b_j‖ + ‖e_j‖) − Π‖b_j‖ (computed here) is decided, 5% below it is
+    not, by the single reading and by the workspace's batch alike."""
+    from synth.models.precision import assess_batch
+    tol = np.array([3.0, 3.0, 1.0]) * 2.0 ** -42
+    b1, b2 = np.array([1.0, 3.0]), np.array([-1.0, -3.0])
+    e = tol * np.sqrt(2)
+    bound = (np.linalg.norm(b1) + e[0]) * (np.linalg.norm(b2) + e[1]) - np.linalg.norm(b1) * np.linalg.norm(b2)
+    raw = np.array([[1.0, -1.0, -1.0], [3.0, -3.0 + factor * bound, 1.0]])
+    assert abs(_exact_det2([[Fraction(x) for x in r] for r in raw], 0, 1) - Fraction(factor * bound)) < 1e-15
+    rm = _read(raw, tol)
+    p = assess(rm, compute_minors([list(r) for r in rm.exact]).signs)
+    assert ((0, 1) not in p.undecided) == decided
+    assert p.status == ("exact" if decided else "undecided")
+    got = assess_batch(raw[None], raw[None], np.zeros((1, 2, 3), bool), tol[None], (0, 1, 2))
+    assert got.tolist() == [0 if decided else 2]
