@@ -744,13 +744,16 @@ def test_atlas_two_rows_that_cancel_are_refused_unless_each_is_valid():
     valid inequality (only one term has the sign opposite to the other two)."""
     from synth.atlas.bfp import BFPRow, FinalPolynomial
     from synth.atlas.check import check_final_polynomial
-    pat = _atlas_pattern()
-    for b in range(3):
-        for j in range(3):
-            if b != j:
-                fp = FinalPolynomial(((BFPRow((), (0, 1, 2, 3), b, j), 1), (BFPRow((), (0, 1, 2, 3), j, b), 1)))
-                assert _row_sum(fp) == {}
-                assert not check_final_polynomial(pat, 2, fp).ok, (b, j)
+    from itertools import permutations
+    for perm in permutations(range(4)):          # the odd term in every position, of either sign
+        B = [[row[j] for j in perm] for row in ATLAS_B]
+        pat = {S: (1 if det([[B[i][j] for j in S] for i in range(2)]) > 0 else -1) for S in combinations(range(4), 2)}
+        for b in range(3):
+            for j in range(3):
+                if b != j:
+                    fp = FinalPolynomial(((BFPRow((), (0, 1, 2, 3), b, j), 1), (BFPRow((), (0, 1, 2, 3), j, b), 1)))
+                    assert _row_sum(fp) == {}
+                    assert not check_final_polynomial(pat, 2, fp).ok, (perm, b, j)
 
 
 def test_atlas_gp_violation_needs_three_terms_of_one_sign():
