@@ -587,3 +587,30 @@ def test_the_record_check_accepts_prefixes_of_one_symbol(tmp_path):
                "before": 0}
         rec["digest"] = record_digest(ck.key, rec)
         assert ck._check_record(rec, 4, 10080) is None, prefix
+
+
+def test_a_resigned_class_moved_to_another_task_is_refused(tmp_path, capsys, checkpoint):
+    """A canonical class in the record of a task whose prefix it does not start with."""
+    ck = tmp_path / "ck.jsonl"
+    lines = checkpoint.splitlines()
+    recs = [json.loads(x) for x in lines[1:]]
+    full = next(i for i, r in enumerate(recs) if r["representatives"])
+    empty = next(i for i, r in enumerate(recs) if not r["representatives"])
+    recs[empty]["representatives"] = [recs[full]["representatives"].pop()]
+    recs[empty]["orbit_sizes"] = [recs[full]["orbit_sizes"].pop()]
+    key = json.loads(lines[0])["run_key"]
+    for r in recs:
+        r["digest"] = record_digest(key, r)
+    ck.write_text("\n".join([lines[0]] + [json.dumps(r) for r in recs]) + "\n")
+    assert main([*PAT, "--resume", str(ck)]) == 2
+    one_line_error(capsys, "does not start with its task's prefix")
+
+
+def test_a_later_slice_claiming_fewer_classes_before_is_refused(tmp_path, capsys):
+    ck = tmp_path / "ck.jsonl"
+    classify(3, 7, 1, resume=str(ck), slice_seconds=0.0)
+    lines = ck.read_text().splitlines()
+    later = next(i for i, ln in enumerate(lines[1:], 2) if json.loads(ln)["before"] > 0)
+    resign(ck, later, lambda r: r.__setitem__("before", r["before"] - 1))
+    assert main([*PAT, "--resume", str(ck)]) == 2
+    one_line_error(capsys, "'before' does not match")

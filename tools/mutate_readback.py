@@ -26,7 +26,7 @@ mg.GUARDS = mg.GUARDS + (
     Module("synth/distributed/classify.py", (
         G("recheck_resumed", "classes read back are canonical, in their prefix, and their orbit sizes re-derived",
           "if ", "size =", "sizes.append", "verify_classes"),
-    ), (f"{RB}::-k resigned or truncated or resumed_run or slow or issues",)),
+    ), (f"{RB}::-k not sweep and not count and not certificates and not truncated",)),
     Module("synth/distributed/extension_count.py", (
         G("_Checkpoint.open", "a count read back is digest-checked and within its bounds",
           "if not", "whole_number", "if s %", "if c >", "free =", "most_fixed", "g = gcd"),
