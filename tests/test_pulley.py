@@ -253,3 +253,20 @@ def test_round_trip_check_of_the_exported_model(source, tmp_path, capsys):
     assert w["complete"] and w["postures"] == 32
     assert w["lowest_level"] == level and w["level_fractions"] == {str(level): 1.0}
     assert w["fault_tolerant_capacity_min"] == pytest.approx(cap, rel=1e-9)
+
+
+def test_per_tendon_strengths_become_each_motors_range(tmp_path):
+    """A design file with one tension_max per tendon exports each motor with its own ctrl/force range,
+    read back from the compiled model (not from the XML text)."""
+    import mujoco
+
+    out = tmp_path / "pf.xml"
+    assert main(["export", str(ROOT / "problems" / "planar_finger.toml"), "--mjcf", str(out)]) == 0
+    d = load_design(ROOT / "problems" / "planar_finger.toml")
+    hi = np.array(d.limits.tension_max, dtype=float)
+    lo = np.broadcast_to(np.asarray(d.limits.tension_min, dtype=float), hi.shape)
+    model = mujoco.MjModel.from_xml_path(str(out))
+    assert model.nu == len(hi)
+    assert np.array_equal(model.actuator_ctrlrange[:, 1], hi) and np.array_equal(model.actuator_ctrlrange[:, 0], lo)
+    assert np.array_equal(model.actuator_forcerange[:, 1], hi)
+    assert len(set(hi.tolist())) > 1          # the precondition: the strengths differ between tendons

@@ -51,6 +51,11 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def _range_words(lim: Limits) -> str:
+    """'in [0, 1]' for one range, 'per tendon: min …, max …' for per-tendon strengths."""
+    return lim.describe() if lim.per_tendon else f"in {lim.describe()}"
+
+
 def run(args) -> int:
     d = design_from_args(args)
     topo = getattr(d, "topology", None)
@@ -60,8 +65,8 @@ def run(args) -> int:
     L = d.limits
     lim = Limits(tension_min=L.tension_min if args.tension_min is None else args.tension_min,
                  tension_max=L.tension_max if args.tension_max is None else args.tension_max,
-                 radius_min=L.radius_min, radius_max=L.radius_max).validate("--tension-min/--tension-max").scalar(
-                     "synth export")
+                 radius_min=L.radius_min, radius_max=L.radius_max).validate("--tension-min/--tension-max")
+    lim.tension_arrays(len(d.matrix[0]), "--tension-min/--tension-max")   # per-tendon lists: one per tendon
     geo = ChainGeometry(link_length=args.link_length, link_mass=args.link_mass, damping=args.damping,
                         joint_range=args.joint_range).validate()
     pulley = args.tendon_model == "pulley"
@@ -91,10 +96,10 @@ def run(args) -> int:
         if pulley:
             print(f"wrote {path}: {d.dof} hinge joints (range ±{geo.joint_range:g}°), {d.tendons} spatial tendons "
                   f"on pulleys of radius {scale:.6g}·|b_ij| m, {d.tendons} tendon motors (gear -1/{scale:.6g}, "
-                  f"tension in [{lim.tension_min:g}, {lim.tension_max:g}] in B's units)")
+                  f"tension {_range_words(lim)} in B's units)")
         else:
             print(f"wrote {path}: {d.dof} hinge joints, {d.tendons} fixed tendons (coef = -b_ij), "
-                  f"{d.tendons} tendon motors (gear -1, tension in [{lim.tension_min:g}, {lim.tension_max:g}])")
+                  f"{d.tendons} tendon motors (gear -1, tension {_range_words(lim)})")
         if ex.parent is not None:
             roots = sum(1 for p in ex.parent if p < 0)
             branch = sum(1 for i in range(-1, d.dof) if sum(1 for p in ex.parent if p == i) > 1)

@@ -266,9 +266,10 @@ def to_mjcf(design_or_matrix, limits: Limits | None = None, geometry: ChainGeome
             out.append("    </spatial>")
     out.append("  </tendon>")
     out.append("  <actuator>")
-    lo, hi = _num(lim.tension_min), _num(lim.tension_max)
+    los, his = lim.tension_arrays(m)          # one range per actuator: per-tendon strengths carry over
     gear = "-1" if S is None else _num(-1.0 / S)
     for j in range(m):
+        lo, hi = _num(los[j]), _num(his[j])
         out.append(f'    <motor name="tendon{j + 1}" tendon="tendon{j + 1}" gear="{gear}" '
                    f'ctrlrange="{lo} {hi}" forcerange="{lo} {hi}"/>')
     out.append("  </actuator>")
