@@ -167,7 +167,7 @@ def test_a_resigned_duplicate_class_is_refused(tmp_path, capsys, checkpoint):
         r["orbit_sizes"].append(r["orbit_sizes"][0])
     resign(ck, i, twice)
     assert main([*PAT, "--resume", str(ck)]) == 2
-    one_line_error(capsys, "twice")
+    one_line_error(capsys, "twice", "fail the re-check")
 
 
 def test_a_resigned_flipped_sign_is_refused(tmp_path, capsys, checkpoint):
@@ -467,7 +467,7 @@ def test_certificates_rewrite_their_own_files_keeping_modes(tmp_path, capsys):
     assert main(["certify", str(d)]) == 0
 
 
-def test_a_slow_recheck_honours_the_time_limit_and_counts_nothing_unchecked(tmp_path, monkeypatch, checkpoint):
+def test_a_slow_recheck_honours_the_time_limit_and_leaves_tasks_out(tmp_path, monkeypatch, checkpoint):
     """Re-checking is part of the run: with slowness injected into the stabiliser computation, the
     tasks not re-checked before the limit are left out (incomplete), and a later run counts them."""
     import time as _time
@@ -589,13 +589,16 @@ def test_the_record_check_accepts_prefixes_of_one_symbol(tmp_path):
         assert ck._check_record(rec, 4, 10080) is None, prefix
 
 
-def test_a_resigned_class_moved_to_another_task_is_refused(tmp_path, capsys, checkpoint):
-    """A canonical class in the record of a task whose prefix it does not start with."""
+@pytest.mark.parametrize("direction", ["to a smaller prefix", "to a larger prefix"])
+def test_a_resigned_class_moved_to_another_task_is_refused(tmp_path, capsys, checkpoint, direction):
+    """A canonical class in the record of a task whose prefix it does not start with (below or above it)."""
     ck = tmp_path / "ck.jsonl"
     lines = checkpoint.splitlines()
     recs = [json.loads(x) for x in lines[1:]]
-    full = next(i for i, r in enumerate(recs) if r["representatives"])
-    empty = next(i for i, r in enumerate(recs) if not r["representatives"])
+    pairs = [(i, j) for i, r in enumerate(recs) if r["representatives"]
+             for j, q in enumerate(recs) if not q["representatives"]
+             and (q["prefix"] < r["prefix"]) == (direction == "to a smaller prefix")]
+    full, empty = pairs[0]
     recs[empty]["representatives"] = [recs[full]["representatives"].pop()]
     recs[empty]["orbit_sizes"] = [recs[full]["orbit_sizes"].pop()]
     key = json.loads(lines[0])["run_key"]
