@@ -341,7 +341,7 @@ def compose(spec: ProblemSpec, solve_block: Callable[[ProblemSpec], object], *,
         M = _clean(tuple(map(tuple, r.matrix)), f, limits, rows)
         level, r0, cap = block_capacity(M, f, limits)
         designs.append(BlockDesign(b, M, level, cap, time.monotonic() - t1, capacity_radius=r0))
-        say(f"block {k + 1}: {level}-fault tolerant, fault-tolerant capacity {cap:.4g}")
+        say(f"block {k + 1}: {level}-fault tolerant, fault-tolerant capacity {fmt_down(cap)}")
     B = _assemble(n, m, designs)
     composed_lower = min(d.fault_tolerant_capacity for d in designs)
     best, polished = B, False
@@ -350,7 +350,7 @@ def compose(spec: ProblemSpec, solve_block: Callable[[ProblemSpec], object], *,
 
         level, cap, _ = exact_figures(B, n, m, f, limits)
         composed = cap.fault_tolerant_capacity
-        say(f"composition: {level}-fault tolerant, fault-tolerant capacity {composed:.4g} (exact)")
+        say(f"composition: {level}-fault tolerant, fault-tolerant capacity {fmt_down(composed)} (exact)")
         if polish and left() > 1.0:
             tl = min(POLISH_TIME_CAP, (1 - VERIFY_SHARE) * left())
             say(f"optimising the whole under the mask from the composition, box vertices and variants "
@@ -370,7 +370,7 @@ def compose(spec: ProblemSpec, solve_block: Callable[[ProblemSpec], object], *,
                 if got is not None and got[1] > best_cap:
                     best, best_cap, polished = got[0], got[1], True
                 say(f"polish {k + 1}/{POLISH_STARTS}: "
-                    + (f"no {f}-fault-tolerant result" if got is None else f"fault-tolerant capacity {got[1]:.4g}")
+                    + (f"no {f}-fault-tolerant result" if got is None else f"fault-tolerant capacity {fmt_down(got[1])}")
                     + f"; best {best_cap:.4g}")
             if not polished:
                 say("polish: no improvement on the composition; keeping it")

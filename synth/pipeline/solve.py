@@ -441,7 +441,7 @@ def first_round(run: Run, board: Board, screen: bool) -> None:
                                    r.minor_margin, time.monotonic() - t1,
                                    r.fault_tolerant_capacity if screen else None)
         run.say(f"class {i + 1}/{len(cands)}{' ' + name if name else ''}: {r.status}"
-                + (f", fault-tolerant capacity {r.fault_tolerant_capacity:.4g}"
+                + (f", fault-tolerant capacity {fmt_down(r.fault_tolerant_capacity)}"
                    if r.fault_tolerant_capacity is not None else "")
                 + (" (screening run)" if screen else ""))
         board.last_msg = r.message
@@ -484,7 +484,7 @@ def refine_round(run: Run, board: Board) -> None:
         board.update(i, t1, status=r.status, fault_tolerant_capacity=r.fault_tolerant_capacity,
                      minor_margin=r.minor_margin, refined=True)
         run.say(f"class {i + 1} refined: {r.status}"
-                + (f", fault-tolerant capacity {r.fault_tolerant_capacity:.4g}" if r.ok else ""))
+                + (f", fault-tolerant capacity {fmt_down(r.fault_tolerant_capacity)}" if r.ok else ""))
 
 
 def winner_round(run: Run, board: Board) -> None:
@@ -505,7 +505,7 @@ def winner_round(run: Run, board: Board) -> None:
     rr = board.results[i]
     board.update(i, t1, status=rr.status, fault_tolerant_capacity=rr.fault_tolerant_capacity,
                  minor_margin=rr.minor_margin, refined=True)
-    run.say(f"class {i + 1} from {len(new)} new start(s): fault-tolerant capacity {rr.fault_tolerant_capacity:.4g}")
+    run.say(f"class {i + 1} from {len(new)} new start(s): fault-tolerant capacity {fmt_down(rr.fault_tolerant_capacity)}")
 
 
 def solve_composed(run: Run, blocks) -> SolveResult:
